@@ -1,0 +1,130 @@
+//! Spring laws of the buttocks model. Each gives the force (N) of the spring for a stretch λ = l / L
+//! (eq 4.7); the force is negative in compression (λ < 1) and zero at λ = 1.
+
+use serde::{Deserialize, Serialize};
+
+/// A spring law. Parameters describe the total seat force of both buttocks (DESIGN §5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum Spring {
+    /// eq 4.3, F = k ΔL with ΔL = (λ - 1) L: stiffness `k_n_per_m` (N/m).
+    Linear { k_n_per_m: f64 },
+    /// eq 4.4, F = μ (λ - λ⁻²), μ in N.
+    NeoHookean { mu_n: f64 },
+    /// eq 4.5, F = μ1 (λ - λ⁻²) + μ2 (λ⁻³ - 1), μ in N.
+    MooneyRivlin { mu1_n: f64, mu2_n: f64 },
+    /// eq B.14, F = Σ μj (λ^(αj-1) - λ^(-αj/2-1)), any number of (μj in N, αj) terms.
+    Ogden { terms: Vec<(f64, f64)> },
+}
+
+impl Spring {
+    /// Spring force (N) at stretch `lambda` (dimensionless, > 0) of tissue of undeformed thickness
+    /// `l0_m` (m; only the linear law, which is written in ΔL, uses it).
+    ///
+    /// ```
+    /// use sts_lab::contact::Spring;
+    /// let mr = Spring::MooneyRivlin { mu1_n: 213.0, mu2_n: 34.0 };   // Table 4.1
+    /// assert_eq!(mr.force_n(1.0, 0.08), 0.0);
+    /// assert!(mr.force_n(0.55, 0.08) < -400.0);
+    /// ```
+    pub fn force_n(&self, lambda: f64, l0_m: f64) -> f64 {
+        match self {
+            Spring::Linear { k_n_per_m } => k_n_per_m * (lambda - 1.0) * l0_m, // eq 4.3
+            Spring::NeoHookean { mu_n } => mu_n * (lambda - lambda.powi(-2)),  // eq 4.4
+            Spring::MooneyRivlin { mu1_n, mu2_n } => {
+                mu1_n * (lambda - lambda.powi(-2)) + mu2_n * (lambda.powi(-3) - 1.0)
+                // eq 4.5
+            }
+            Spring::Ogden { terms } => terms
+                .iter()
+                .map(|&(mu, alpha)| mu * (lambda.powf(alpha - 1.0) - lambda.powf(-alpha / 2.0 - 1.0))) // eq B.14
+                .sum(),
+        }
+    }
+
+    /// Stretch (dimensionless) at which the spring force equals `force_n` (< 0), by bisection on
+    /// (`lo`, 1); `None` when the force is not reached on that interval.
+    pub fn stretch_for_force(&self, force_n: f64, lo: f64, l0_m: f64) -> Option<f64> {
+        let f = |l: f64| self.force_n(l, l0_m) - force_n;
+        let (mut a, mut b) = (lo, 1.0);
+        if f(a) * f(b) > 0.0 {
+            return None;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if f(a) * f(m) <= 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        Some(0.5 * (a + b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_at_unit_stretch() {
+        let springs = [
+            Spring::Linear { k_n_per_m: 12700.0 },
+            Spring::NeoHookean { mu_n: 53.0 },
+            Spring::MooneyRivlin {
+                mu1_n: 213.0,
+                mu2_n: 34.0,
+            },
+            Spring::Ogden {
+                terms: vec![(2090.0, 2.0), (94.0, -2.0), (7650.0, -0.7)],
+            },
+        ];
+        for s in springs {
+            assert!(s.force_n(1.0, 0.08).abs() < 1e-12);
+        }
+    }
+
+    /// Table 4.1 Mooney-Rivlin at λ = 0.55, by hand:
+    /// 213 (0.55 - 1/0.3025) + 34 (1/0.166375 - 1) = 213 (-2.755785) + 34 (5.010518) = -586.982 + 170.358
+    /// = -416.62 N
+    #[test]
+    fn table_4_1_mooney_rivlin_at_055() {
+        let f = Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 34.0,
+        }
+        .force_n(0.55, 0.08);
+        assert!((f + 416.62).abs() < 0.01, "{f}");
+    }
+
+    #[test]
+    fn ogden_reduces_to_neo_hookean_and_mooney_rivlin() {
+        let nh = Spring::NeoHookean { mu_n: 53.0 };
+        let o1 = Spring::Ogden {
+            terms: vec![(53.0, 2.0)],
+        };
+        let mr = Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 34.0,
+        };
+        let o2 = Spring::Ogden {
+            terms: vec![(213.0, 2.0), (34.0, -2.0)],
+        };
+        for i in 0..=80 {
+            let l = 0.2 + 0.01 * i as f64;
+            assert!((nh.force_n(l, 0.08) - o1.force_n(l, 0.08)).abs() <= 1e-12 * nh.force_n(l, 0.08).abs().max(1.0));
+            assert!((mr.force_n(l, 0.08) - o2.force_n(l, 0.08)).abs() <= 1e-12 * mr.force_n(l, 0.08).abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn stretch_for_force_inverts() {
+        let mr = Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 34.0,
+        };
+        let l = mr.stretch_for_force(-416.6246, 0.3, 0.08).unwrap();
+        assert!((l - 0.55).abs() < 1e-6);
+        assert!(mr.stretch_for_force(10.0, 0.3, 0.08).is_none());
+    }
+}

@@ -1,0 +1,377 @@
+//! Event detection on the feet-plate reaction (F_X fore-aft, F_Y vertical, M_Z sagittal moment, at the
+//! analog rate) and the knee angle (at the marker rate).
+//!
+//! Rules (DESIGN §4): derivatives by central differences; the first and last `edge_s` of the recording
+//! are excluded from every search and from the peak-to-peak; body weight and the standing knee angle are
+//! means over the last `standing_window_s`. Threshold events are onsets: the condition must be false at
+//! the first searched sample, otherwise the event is not discernible (movement before the search
+//! started). Quiet standing is required: the knee must stay within the event4 tolerance of its standing
+//! value over the whole standing window.
+
+/// The two sets of definitions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Definition {
+    /// Kralj et al. 1990, eqs 2.1-2.6.
+    Original,
+    /// Thesis eqs 4.12-4.13 (event0 on M_Z only; event5 at F_Y ≥ 99 % body weight).
+    Modified,
+}
+
+/// Numbers of the event rules; `Default` is DESIGN §4 / eqs 2.1-2.6, 4.12-4.13.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rules {
+    /// Excluded at each end of the recording, s.
+    pub edge_s: f64,
+    /// event0 threshold, fraction of the derivative's peak-to-peak (eq 2.1: 2.5 %).
+    pub event0_fraction: f64,
+    /// event1 threshold, fraction of dF_Y/dt peak-to-peak (eq 2.2: 10 %).
+    pub event1_fraction: f64,
+    /// event4: knee within this of its standing value, rad (eq 2.5: 2°).
+    pub knee_tolerance_rad: f64,
+    /// Quiet standing window at the end of the recording, s.
+    pub standing_window_s: f64,
+    /// event5 (modified, eq 4.13): F_Y ≥ this fraction of body weight.
+    pub event5_fraction: f64,
+    /// event5 (original, eq 2.6): |F_Y − BW| ≤ this fraction of body weight.
+    pub event5_band: f64,
+}
+
+impl Default for Rules {
+    fn default() -> Self {
+        Rules {
+            edge_s: 0.25,
+            event0_fraction: 0.025,
+            event1_fraction: 0.10,
+            knee_tolerance_rad: 2f64.to_radians(),
+            standing_window_s: 1.0,
+            event5_fraction: 0.99,
+            event5_band: 0.01,
+        }
+    }
+}
+
+/// Signals the events are found on.
+#[derive(Debug, Clone, Copy)]
+pub struct KraljSignals<'a> {
+    /// Analog rate, Hz.
+    pub analog_hz: f64,
+    /// Feet reaction, fore-aft force (N), vertical force (N), sagittal moment (N m), analog rate.
+    pub fx_n: &'a [f64],
+    pub fy_n: &'a [f64],
+    pub mz_nm: &'a [f64],
+    /// Marker rate, Hz.
+    pub marker_hz: f64,
+    /// Knee flexion, rad, marker rate.
+    pub knee_rad: &'a [f64],
+}
+
+/// Event times (s from the start of the recording) and the body weight (N) they used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialEvents {
+    pub times_s: [f64; 6],
+    pub bodyweight_n: f64,
+}
+
+/// Central-difference derivative (one-sided at the ends), per second.
+pub fn derivative(x: &[f64], rate_hz: f64) -> Vec<f64> {
+    let n = x.len();
+    (0..n)
+        .map(|i| match i {
+            _ if n < 2 => 0.0,
+            0 => (x[1] - x[0]) * rate_hz,
+            _ if i == n - 1 => (x[n - 1] - x[n - 2]) * rate_hz,
+            _ => (x[i + 1] - x[i - 1]) * 0.5 * rate_hz,
+        })
+        .collect()
+}
+
+fn peak_to_peak(x: &[f64]) -> f64 {
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    });
+    hi - lo
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Search window [first, last] (inclusive sample indices) for a signal of `n` samples at `rate`.
+fn window(n: usize, rate: f64, edge_s: f64) -> Option<(usize, usize)> {
+    let e = (edge_s * rate).ceil() as usize;
+    (n > 2 * e + 2).then(|| (e, n - 1 - e))
+}
+
+/// First index in `from..=last` where `cond` holds; an onset: `Err` if it already holds at `from`.
+fn onset(from: usize, last: usize, cond: impl Fn(usize) -> bool, what: &str) -> Result<usize, String> {
+    if from > last {
+        return Err(format!("{what}: nothing left to search"));
+    }
+    if cond(from) {
+        return Err(format!(
+            "{what} not discernible: condition already met when the search starts"
+        ));
+    }
+    (from..=last)
+        .find(|&i| cond(i))
+        .ok_or_else(|| format!("{what} not found"))
+}
+
+fn argext(x: &[f64], from: usize, last: usize, max: bool) -> usize {
+    let mut best = from;
+    for i in from..=last {
+        if (max && x[i] > x[best]) || (!max && x[i] < x[best]) {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Detect event0..event5 by `def`; `Err(reason)` when a trial is not accepted (an event missing or
+/// not discernible, events out of order, standing not quiet).
+///
+/// ```
+/// use sts_lab::events::{detect, Definition, KraljSignals, Rules};
+/// let s = KraljSignals { analog_hz: 100.0, fx_n: &[0.0; 10], fy_n: &[0.0; 10], mz_nm: &[0.0; 10],
+///                        marker_hz: 100.0, knee_rad: &[0.0; 10] };
+/// assert!(detect(&s, &Rules::default(), Definition::Modified).is_err());   // too short
+/// ```
+pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialEvents, String> {
+    let n = s.fy_n.len();
+    if s.fx_n.len() != n || s.mz_nm.len() != n {
+        return Err("feet force channels differ in length".into());
+    }
+    let (first, last) = window(n, s.analog_hz, rules.edge_s).ok_or("recording too short for the event search")?;
+    let (kfirst, klast) =
+        window(s.knee_rad.len(), s.marker_hz, rules.edge_s).ok_or("knee angle too short for the event search")?;
+    let t = |i: usize| i as f64 / s.analog_hz;
+    let dfx = derivative(s.fx_n, s.analog_hz);
+    let dfy = derivative(s.fy_n, s.analog_hz);
+    let dmz = derivative(s.mz_nm, s.analog_hz);
+    let pp = |d: &[f64]| peak_to_peak(&d[first..=last]);
+    let (pp_fx, pp_fy, pp_mz) = (pp(&dfx), pp(&dfy), pp(&dmz));
+    let stand_n = ((rules.standing_window_s * s.analog_hz).round() as usize).clamp(1, n);
+    let bodyweight_n = mean(&s.fy_n[n - stand_n..]);
+    let knee_stand_n = ((rules.standing_window_s * s.marker_hz).round() as usize).clamp(1, s.knee_rad.len());
+    let knee_window = &s.knee_rad[s.knee_rad.len() - knee_stand_n..];
+    let knee_standing = mean(knee_window);
+    let knee_spread = knee_window
+        .iter()
+        .map(|k| (k - knee_standing).abs())
+        .fold(0.0, f64::max);
+    if knee_spread > rules.knee_tolerance_rad {
+        return Err(format!(
+            "standing not quiet: knee angle varies by {:.1} deg (> {:.1} deg) in the last {:.1} s",
+            knee_spread.to_degrees(),
+            rules.knee_tolerance_rad.to_degrees(),
+            rules.standing_window_s
+        ));
+    }
+    // eq 4.12 (and the M_Z half of eq 2.1)
+    let e0_mz = onset(
+        first,
+        last,
+        |i| dmz[i].abs() >= rules.event0_fraction * pp_mz,
+        "event0 (dMz/dt)",
+    );
+    let e0 = match def {
+        Definition::Modified => e0_mz?,
+        Definition::Original => {
+            let e0_fx = onset(
+                first,
+                last,
+                |i| dfx[i].abs() >= rules.event0_fraction * pp_fx,
+                "event0 (dFx/dt)",
+            );
+            match (e0_mz, e0_fx) {
+                (Ok(a), Ok(b)) => a.min(b),
+                (Err(e), _) | (_, Err(e)) => return Err(e),
+            }
+        }
+    };
+    let e1 = onset(
+        e0 + 1,
+        last,
+        |i| dfy[i].abs() >= rules.event1_fraction * pp_fy,
+        "event1",
+    )?; // eq 2.2
+    let e2 = argext(s.fx_n, first, last, true); // eq 2.3
+    if e2 <= e1 {
+        return Err(format!(
+            "events out of order: seat-off (event2, max F_X) at {:.3} s is not after event1 at {:.3} s",
+            t(e2),
+            t(e1)
+        ));
+    }
+    if e2 >= last {
+        return Err("event3 not found: seat-off at the end of the search".into());
+    }
+    let e3 = argext(&dfy, e2 + 1, last, false); // eq 2.4
+    let t3 = t(e3);
+    let k_from = ((t3 * s.marker_hz).floor() as usize + 1).max(kfirst);
+    let e4 = (k_from..=klast)
+        .find(|&k| (s.knee_rad[k] - knee_standing).abs() <= rules.knee_tolerance_rad) // eq 2.5
+        .ok_or("event4 not found: the knee never comes within tolerance of its standing angle")?;
+    let t4 = e4 as f64 / s.marker_hz;
+    let i_from = ((t4 * s.analog_hz).floor() as usize + 1).max(e3 + 1);
+    let e5_cond = |i: usize| match def {
+        Definition::Modified => s.fy_n[i] >= rules.event5_fraction * bodyweight_n, // eq 4.13
+        Definition::Original => (s.fy_n[i] - bodyweight_n).abs() <= rules.event5_band * bodyweight_n, // eq 2.6
+    };
+    let e5 = (i_from..=last)
+        .find(|&i| e5_cond(i))
+        .ok_or("event5 not found: F_Y never reaches body weight")?;
+    Ok(TrialEvents {
+        times_s: [t(e0), t(e1), t(e2), t3, t4, t(e5)],
+        bodyweight_n,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Analytic trial at 1000 Hz, 10 s. M_Z is a cubic ramp starting at 2 s: its derivative 3a(t-2)²
+    /// crosses 2.5 % of its peak-to-peak where (t-2)² = 0.025 (T²) → closed form below.
+    fn synthetic(knee_end: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+        let hz = 1000.0;
+        let n = 10_000;
+        let mut fx = vec![0.0; n];
+        let mut fy = vec![500.0; n];
+        let mut mz = vec![0.0; n];
+        for i in 0..n {
+            let t = i as f64 / hz;
+            // M_Z: smooth bump 2..4 s: (t-2)^3 rising to peak derivative then held linear...
+            mz[i] = if t < 2.0 {
+                0.0
+            } else if t < 3.0 {
+                (t - 2.0).powi(3)
+            } else {
+                1.0 + 3.0 * (t - 3.0) - 1.5 * (t - 3.0).powi(2)
+            };
+            if t >= 4.0 {
+                mz[i] = 2.5;
+            }
+            // F_Y: rises linearly 3..4 s (slope 100 N/s), then falls along a half cosine 5..5.5 s
+            // (100 - 37.5 (1 - cos 2π(t-5)): steepest, -75π N/s, at 5.25 s) and stays at 525 N
+            fy[i] = 500.0
+                + if t < 3.0 {
+                    0.0
+                } else if t < 4.0 {
+                    100.0 * (t - 3.0)
+                } else if t < 5.0 {
+                    100.0
+                } else if t < 5.5 {
+                    100.0 - 37.5 * (1.0 - (std::f64::consts::TAU * (t - 5.0)).cos())
+                } else {
+                    25.0
+                };
+            // F_X: a triangle peaking at 4.5 s
+            fx[i] = (50.0 - 50.0 * (t - 4.5).abs()).max(0.0);
+        }
+        let knee: Vec<f64> = (0..1000)
+            .map(|k| {
+                let t = k as f64 / 100.0;
+                let deg = if t < 5.0 {
+                    90.0
+                } else if t < 6.0 {
+                    90.0 - 85.0 * (t - 5.0)
+                } else {
+                    knee_end
+                };
+                f64::to_radians(deg)
+            })
+            .collect();
+        (fx, fy, mz, knee)
+    }
+
+    #[test]
+    fn analytic_events() {
+        let (fx, fy, mz, knee) = synthetic(5.0);
+        let s = KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let e = detect(&s, &Rules::default(), Definition::Modified).unwrap();
+        // dMz/dt: 3 (t-2)^2 on [2,3], max 3 at t = 3; min 0 -> p-p = 3 (central difference at the
+        // kink t = 3 is exact enough); threshold 0.075 -> (t-2)^2 = 0.025 -> t = 2.158114
+        let t0 = 2.0 + 0.025f64.sqrt();
+        assert!((e.times_s[0] - t0).abs() <= 1.5e-3, "{:?}", e.times_s);
+        // dFy/dt p-p = 100 + 75π = 335.6; 10 % = 33.6 -> first sample at slope 100: t = 3.000 (+1 sample)
+        assert!((e.times_s[1] - 3.0).abs() <= 1.5e-3);
+        assert!((e.times_s[2] - 4.5).abs() <= 1e-9);
+        // min dFy/dt after 4.5 s: the steepest point of the half cosine, 5.25 s
+        assert!((e.times_s[3] - 5.25).abs() <= 1.5e-3, "{}", e.times_s[3]);
+        // knee 90 - 85 (t-5): within 2 deg of 5 deg when 85 (t - 5) >= 83 -> t = 5.976..., first frame 5.98
+        assert!((e.times_s[4] - 5.98).abs() < 1e-9, "{}", e.times_s[4]);
+        // BW = 525 N; 99 % = 519.75 -> 100 - 150 (t-5) = 19.75 -> t = 5.535 > 5.5 so F_Y = 525 at 5.5 s
+        assert!((e.times_s[5] - 5.98).abs() < 2e-3, "{}", e.times_s[5]);
+        assert!((e.bodyweight_n - 525.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn original_event5_within_band() {
+        let (fx, fy, mz, knee) = synthetic(5.0);
+        let s = KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let e = detect(&s, &Rules::default(), Definition::Original).unwrap();
+        // dFx/dt is ±50 (p-p 100): |dFx| >= 2.5 first at 4.0 s (triangle start), later than Mz at 2.158
+        assert!((e.times_s[0] - (2.0 + 0.025f64.sqrt())).abs() <= 1.5e-3);
+        assert!(e.times_s[5] >= e.times_s[4]);
+    }
+
+    #[test]
+    fn rejections_name_the_reason() {
+        let (fx, fy, mut mz, knee) = synthetic(5.0);
+        for (i, v) in mz.iter_mut().enumerate() {
+            *v += 0.5 * ((i as f64 / 1000.0 - 0.25) * 6.0).sin(); // movement while sitting, fastest at 0.25 s
+        }
+        let s = KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        assert!(r.contains("event0") && r.contains("not discernible"), "{r}");
+
+        let (mut fx, fy, mz, knee) = synthetic(5.0);
+        fx[2600] = 80.0; // a forward push before event1: max F_X out of order
+        let s = KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        assert!(r.contains("out of order"), "{r}");
+
+        let (fx, fy, mz, mut knee) = synthetic(5.0);
+        let n = knee.len();
+        knee[n - 50] = 10f64.to_radians();
+        let s = KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        assert!(r.contains("standing not quiet"), "{r}");
+    }
+}

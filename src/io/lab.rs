@@ -1,0 +1,217 @@
+//! `lab.toml`: the lab set-up (DESIGN §3), and the lab-to-sagittal axis map.
+
+use crate::error::{Error, Location, Result};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The required landmarks (virtual markers digitised in First Principles).
+pub const REQUIRED_LANDMARKS: [&str; 8] = ["R_GT", "R_LFE", "R_MFE", "R_MM", "R_ASIS", "L_ASIS", "R_PSIS", "L_PSIS"];
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Streams {
+    pub markers_hz: f64,
+    pub analog_hz: f64,
+}
+
+/// Lab axis (with sign, e.g. "-y") that points in each sagittal direction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Axes {
+    pub anterior: String,
+    pub vertical: String,
+    pub lateral: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Chair {
+    /// Seat surface above the floor, m.
+    pub height_m: f64,
+    /// Chair mass, kg (its weight is removed from the seat plate's vertical force).
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlateDef {
+    /// "seat" or "feet".
+    pub name: String,
+    pub serial: String,
+    /// Calibration file, relative to lab.toml.
+    pub calibration: String,
+    /// Analog channels of the outputs Fx' Fy' Fz' Mx' My' Mz'.
+    pub channels: [String; 6],
+    /// Top-surface centre in the lab frame, m.
+    pub origin_lab_m: [f64; 3],
+    /// R[i][j] = lab component i of plate axis j.
+    pub rotation_plate_to_lab: [[f64; 3]; 3],
+    /// "action": outputs are the loads applied to the plate.
+    pub reports: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Lab {
+    #[serde(default)]
+    pub synthetic: bool,
+    pub streams: Streams,
+    pub axes: Axes,
+    pub chair: Chair,
+    /// landmark -> marker name in the 3D export.
+    pub landmarks: BTreeMap<String, String>,
+    pub plates: Vec<PlateDef>,
+}
+
+fn axis_vector(text: &str) -> Option<Vector3<f64>> {
+    let t = text.trim();
+    let (sign, axis) = match t.as_bytes() {
+        [b'+', a] => (1.0, *a),
+        [b'-', a] => (-1.0, *a),
+        [a] => (1.0, *a),
+        _ => return None,
+    };
+    let mut v = Vector3::zeros();
+    v[match axis.to_ascii_lowercase() {
+        b'x' => 0,
+        b'y' => 1,
+        b'z' => 2,
+        _ => return None,
+    }] = sign;
+    Some(v)
+}
+
+fn matrix3(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| m[i][j])
+}
+
+impl Lab {
+    /// Read and check a lab.toml.
+    pub fn read(path: &Path) -> Result<Lab> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse and check lab.toml text; errors name the file (and the line where TOML gives one).
+    pub fn parse(text: &str, path: &Path) -> Result<Lab> {
+        let lab: Lab = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        lab.validate(path)?;
+        Ok(lab)
+    }
+
+    fn validate(&self, path: &Path) -> Result<()> {
+        let bad = |m: String| Err(Error::input(Location::file(path), m));
+        if !(self.streams.markers_hz > 0.0 && self.streams.analog_hz > 0.0) {
+            return bad("[streams]: expected positive rates in Hz".into());
+        }
+        self.sagittal_to_lab(path)?;
+        for l in REQUIRED_LANDMARKS {
+            if !self.landmarks.contains_key(l) {
+                return bad(format!("[landmarks]: expected an entry for the required landmark {l}"));
+            }
+        }
+        for name in ["seat", "feet"] {
+            if self.plate(name).is_none() {
+                return bad(format!("[[plates]]: expected a plate named '{name}'"));
+            }
+        }
+        for p in &self.plates {
+            let r = matrix3(&p.rotation_plate_to_lab);
+            if (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-9 || (r.determinant() - 1.0).abs() > 1e-9 {
+                return bad(format!(
+                    "plate '{}': rotation_plate_to_lab is not a proper rotation",
+                    p.name
+                ));
+            }
+            if p.reports != "action" {
+                return bad(format!(
+                    "plate '{}': reports = '{}', expected \"action\"",
+                    p.name, p.reports
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The plate named `name`.
+    pub fn plate(&self, name: &str) -> Option<&PlateDef> {
+        self.plates.iter().find(|p| p.name == name)
+    }
+
+    /// Matrix whose columns are the lab components of the sagittal X (anterior), Y (up), Z (right):
+    /// v_lab = A v_sagittal. The axes must be distinct and right-handed (anterior × vertical = right).
+    pub fn sagittal_to_lab(&self, path: &Path) -> Result<Matrix3<f64>> {
+        let parse = |name: &str, t: &str| {
+            axis_vector(t).ok_or_else(|| {
+                Error::input(
+                    Location::file(path),
+                    format!("[axes] {name} = '{t}': expected one of +x -x +y -y +z -z"),
+                )
+            })
+        };
+        let a = parse("anterior", &self.axes.anterior)?;
+        let v = parse("vertical", &self.axes.vertical)?;
+        let l = parse("lateral", &self.axes.lateral)?;
+        if (a.cross(&v) - l).norm() > 1e-12 {
+            return Err(Error::input(
+                Location::file(path),
+                "[axes]: expected anterior x vertical = lateral (right-handed, lateral to the right)".to_string(),
+            ));
+        }
+        Ok(Matrix3::from_columns(&[a, v, l]))
+    }
+
+    /// Serialise as TOML text.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::Bug(format!("lab.toml serialisation: {e}")))
+    }
+}
+
+impl PlateDef {
+    /// Plate geometry for the load computations.
+    pub fn geometry(&self) -> crate::signal::PlateGeometry {
+        crate::signal::PlateGeometry {
+            origin_lab_m: Vector3::from(self.origin_lab_m),
+            rotation_plate_to_lab: matrix3(&self.rotation_plate_to_lab),
+        }
+    }
+}
+
+/// A TOML error with the line and column TOML reports.
+pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> Error {
+    let (line, col) = e.span().map_or((0, 0), |s| {
+        let before = &text[..s.start.min(text.len())];
+        (
+            before.matches('\n').count() + 1,
+            before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
+        )
+    });
+    Error::input(Location::at(path, line, col), e.message().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LAB: &str = include_str!("../../experiments/lab/lab.toml");
+
+    #[test]
+    fn default_lab_axis_map() {
+        let lab = Lab::parse(LAB, Path::new("lab.toml")).unwrap();
+        let a = lab.sagittal_to_lab(Path::new("lab.toml")).unwrap();
+        // anterior = -y, vertical = +z, right = -x
+        assert_eq!(a * Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, -1.0, 0.0));
+        assert_eq!(a * Vector3::new(0.0, 0.0, 1.0), Vector3::new(-1.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn bad_axes_and_missing_keys_are_errors() {
+        let e = Lab::parse(
+            &LAB.replace("lateral = \"-x\"", "lateral = \"+x\""),
+            Path::new("lab.toml"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("right-handed"), "{e}");
+        let e = Lab::parse(&LAB.replace("analog_hz = 2048.0", ""), Path::new("lab.toml")).unwrap_err();
+        assert!(e.to_string().contains("analog_hz"), "{e}");
+        let e = Lab::parse(&LAB.replace("R_MM = \"R_MM\"", ""), Path::new("lab.toml")).unwrap_err();
+        assert!(e.to_string().contains("R_MM"), "{e}");
+    }
+}

@@ -1,0 +1,13 @@
+//! Readers and writers of external formats. No physics here.
+
+pub mod amti;
+pub mod atomic;
+pub mod lab;
+pub mod ndi;
+pub mod participants;
+pub mod tables;
+
+pub use atomic::write_atomic;
+pub use lab::Lab;
+pub use ndi::{NdiTable, MISSING_NDI};
+pub use participants::Participant;

@@ -1,0 +1,149 @@
+//! `participants.csv`: one row per participant, Table A.1 columns, any column order.
+
+use crate::anatomy::Sex;
+use crate::error::{Error, Location, Result};
+use std::path::Path;
+
+/// The columns of participants.csv (Table A.1).
+pub const COLUMNS: [&str; 7] = [
+    "participant",
+    "sex",
+    "age_years",
+    "mass_kg",
+    "hip_to_floor_m",
+    "height_m",
+    "training_status",
+];
+
+/// One participant (Table A.1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Participant {
+    pub id: String,
+    pub sex: Sex,
+    pub age_years: f64,
+    pub mass_kg: f64,
+    /// Standing hip joint centre height, m.
+    pub hip_to_floor_m: f64,
+    pub height_m: f64,
+    pub training_status: String,
+}
+
+/// Parse participants.csv text. Errors name file, line, column and what was expected.
+pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| Error::input(Location::at(path, 1, 1), format!("unreadable header: {e}")))?
+        .clone();
+    let idx: Vec<usize> = COLUMNS
+        .iter()
+        .map(|c| {
+            headers.iter().position(|h| h == *c).ok_or_else(|| {
+                Error::input(
+                    Location::at(path, 1, 1),
+                    format!("expected a column '{c}' in the header"),
+                )
+            })
+        })
+        .collect::<Result<_>>()?;
+    let mut out = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| {
+            Error::input(
+                Location::at(path, e.position().map_or(0, |p| p.line() as usize), 1),
+                e.to_string(),
+            )
+        })?;
+        let line = rec.position().map_or(0, |p| p.line() as usize);
+        let cell = |k: usize| rec.get(idx[k]).unwrap_or("");
+        let num = |k: usize| -> Result<f64> {
+            cell(k).parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                Error::input(
+                    Location::at(path, line, idx[k] + 1),
+                    format!("{}: expected a number, found '{}'", COLUMNS[k], cell(k)),
+                )
+            })
+        };
+        let sex = cell(1)
+            .parse::<Sex>()
+            .map_err(|m| Error::input(Location::at(path, line, idx[1] + 1), format!("sex: {m}")))?;
+        if cell(0).is_empty() {
+            return Err(Error::input(
+                Location::at(path, line, idx[0] + 1),
+                "participant: expected an identifier",
+            ));
+        }
+        out.push(Participant {
+            id: cell(0).to_string(),
+            sex,
+            age_years: num(2)?,
+            mass_kg: num(3)?,
+            hip_to_floor_m: num(4)?,
+            height_m: num(5)?,
+            training_status: cell(6).to_string(),
+        });
+    }
+    if out.is_empty() {
+        return Err(Error::input(
+            Location::file(path),
+            "expected at least one participant row",
+        ));
+    }
+    Ok(out)
+}
+
+/// Read participants.csv.
+pub fn read_participants(path: &Path) -> Result<Vec<Participant>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse_participants(&text, path)
+}
+
+/// participants.csv text (Table A.1 column order).
+pub fn participants_csv(ps: &[Participant]) -> String {
+    let mut s = COLUMNS.join(",");
+    s.push('\n');
+    for p in ps {
+        let sex = match p.sex {
+            Sex::Female => "female",
+            Sex::Male => "male",
+        };
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            p.id, sex, p.age_years, p.mass_kg, p.hip_to_floor_m, p.height_m, p.training_status
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_a1_parses_in_any_order() {
+        let ps = parse_participants(include_str!("../../experiments/participants.csv"), Path::new("p.csv")).unwrap();
+        assert_eq!(ps.len(), 15);
+        assert_eq!(ps[12].id, "P13");
+        assert_eq!(ps[12].height_m, 1.91);
+        let text =
+            "sex,participant,height_m,mass_kg,age_years,hip_to_floor_m,training_status\nfemale,X1,1.6,55,20,0.8,low\n";
+        let ps = parse_participants(text, Path::new("p.csv")).unwrap();
+        assert_eq!(ps[0].id, "X1");
+        assert_eq!(ps[0].mass_kg, 55.0);
+        let back = parse_participants(&participants_csv(&ps), Path::new("p.csv")).unwrap();
+        assert_eq!(back, ps);
+    }
+
+    #[test]
+    fn bad_cells_are_located() {
+        let text = "participant,sex,age_years,mass_kg,hip_to_floor_m,height_m,training_status\nP1,female,20,heavy,0.8,1.6,low\n";
+        let e = parse_participants(text, Path::new("p.csv")).unwrap_err().to_string();
+        assert!(e.starts_with("p.csv:2:4") && e.contains("mass_kg"), "{e}");
+        let e = parse_participants("participant,sex\n", Path::new("p.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("age_years"), "{e}");
+    }
+}

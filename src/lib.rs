@@ -1,0 +1,18 @@
+//! sts-lab: predictive simulation of healthy sit-to-stand, from a lab's exports to fitted buttocks
+//! models and STS predictions (Waterloo 2019 thesis, see DESIGN.md).
+//!
+//! Physics and numerics (`anatomy`, `body`, `contact`, `events`, `signal`, `synth`) never touch files
+//! or the terminal; `io` reads and writes formats; `stages` glue them into the commands.
+
+pub mod anatomy;
+pub mod body;
+pub mod contact;
+pub mod data;
+pub mod error;
+pub mod events;
+pub mod io;
+pub mod signal;
+pub mod stages;
+pub mod synth;
+
+pub use error::{Error, Result};

@@ -1,0 +1,157 @@
+//! The `sts-lab` command line: parse arguments, run one stage, map errors to exit codes
+//! (0 success, 1 user error, 2 bug).
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use sts_lab::stages::{all, bench, synth};
+
+#[derive(Parser)]
+#[command(
+    name = "sts-lab",
+    version,
+    about = "Predictive simulation of healthy sit-to-stand: lab twin, ingest, buttocks fits, prediction"
+)]
+struct Cli {
+    /// Print nothing but errors (no progress bars, no summaries).
+    #[arg(long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write a synthetic cohort (the lab's digital twin) in the lab's export formats, with ground truth.
+    Synth {
+        /// Output directory (raw_data/ layout); same as --out.
+        dir: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Experiment definition (TOML); default: the embedded experiments/default.toml.
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+        /// Random seed (default: the experiment's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// participants.csv to use instead of the experiment's (Table A.1 columns).
+        #[arg(long)]
+        participants: Option<PathBuf>,
+        /// Trials per participant (default: the experiment's 8-10, 147 in all).
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Number of defective trials (default: the experiment's proportion, 9 of 147).
+        #[arg(long)]
+        defects: Option<usize>,
+        /// Recording length per trial, s (default 10).
+        #[arg(long)]
+        duration: Option<f64>,
+    },
+    /// Run the whole chain on the embedded default experiment (so far: synth into raw_data/).
+    All {
+        /// Project root holding raw_data/, analysis/, reports/.
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Print the wall time of each stage.
+        #[arg(long)]
+        timings: bool,
+    },
+    /// Measure the stages on the full default cohort (figures, not pass/fail).
+    Bench {
+        /// Scratch directory (removed afterwards).
+        #[arg(long, default_value = "target/sts-lab-bench")]
+        dir: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn run(cli: Cli) -> sts_lab::Result<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Synth {
+            dir,
+            out,
+            experiment,
+            seed,
+            participants,
+            trials,
+            defects,
+            duration,
+        } => {
+            let out = out.or(dir).ok_or_else(|| {
+                sts_lab::Error::Usage("synth: expected an output directory (DIR or --out DIR)".into())
+            })?;
+            let opts = synth::SynthOptions {
+                out: out.clone(),
+                experiment,
+                participants,
+                seed,
+                trials,
+                defects,
+                duration_s: duration,
+                quiet,
+            };
+            let s = synth::run(&opts)?;
+            if !quiet {
+                println!(
+                    "synth: {} participants, {} trials ({} defective), {:.1} MB of exports in {}",
+                    s.participants,
+                    s.trials,
+                    s.defective,
+                    s.export_bytes as f64 / 1e6,
+                    out.display()
+                );
+            }
+        }
+        Command::All { root, timings } => {
+            let (s, t) = all::run(&all::AllOptions { root, quiet })?;
+            if !quiet {
+                println!("all: synth {} trials ({} defective)", s.trials, s.defective);
+            }
+            if timings {
+                for st in t {
+                    println!("timing {:<10} {:>8.2} s", st.stage, st.seconds);
+                }
+            }
+        }
+        Command::Bench { dir, json } => {
+            let results = bench::run(&dir, quiet)?;
+            for r in results {
+                if json {
+                    println!(
+                        "{{\"name\":\"{}\",\"seconds\":{:.3},\"items\":{},\"bytes\":{}}}",
+                        r.name, r.seconds, r.items, r.bytes
+                    );
+                } else {
+                    println!("{}", r.line());
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 1 } else { 0 }; // --help / --version are not errors
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("sts-lab: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+        Err(_) => {
+            eprintln!("sts-lab: internal error (a bug): please report it with the command line");
+            ExitCode::from(2)
+        }
+    }
+}

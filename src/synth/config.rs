@@ -1,0 +1,186 @@
+//! The experiment definition (`experiments/*.toml`) as far as the digital twin needs it.
+
+use crate::error::{Error, Location, Result};
+use crate::io::lab::toml_error;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A defect planted in a trial (section 4.1.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DefectKind {
+    None,
+    /// Too much movement while sitting for event0 to be discerned.
+    SittingMovement,
+    /// Too much movement while standing for quiet standing (event5's reference) to be discerned.
+    StandingMovement,
+    /// A forward rock before rising puts the F_X maximum before event1.
+    EventsOutOfOrder,
+    /// A required landmark occluded for longer than the gap filler may bridge.
+    LongGap,
+}
+
+impl DefectKind {
+    /// The label written in the truth files.
+    pub fn label(self) -> &'static str {
+        match self {
+            DefectKind::None => "none",
+            DefectKind::SittingMovement => "sitting_movement",
+            DefectKind::StandingMovement => "standing_movement",
+            DefectKind::EventsOutOfOrder => "events_out_of_order",
+            DefectKind::LongGap => "long_gap",
+        }
+    }
+}
+
+/// A (mean, sd) pair.
+pub type MeanSd = [f64; 2];
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct ButtocksConfig {
+    pub mu1_n: f64,
+    pub mu2_n: f64,
+    pub c_ns_per_m: f64,
+    pub scatter_cv: f64,
+    pub undeformed_thickness_female_m: f64,
+    pub undeformed_thickness_male_m: f64,
+    pub undeformed_thickness_sd_m: f64,
+    pub seated_load_fraction_female: f64,
+    pub seated_load_fraction_male: f64,
+    pub seated_load_fraction_sd: f64,
+    pub seated_load_fraction_range: [f64; 2],
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct PelvisConfig {
+    pub nominal_height_female_m: f64,
+    pub nominal_height_smaller_male_m: f64,
+    pub nominal_height_larger_male_m: f64,
+    pub scale_sd: f64,
+    pub it_sd_m: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct TimingConfig {
+    pub interval_mean_s: [f64; 5],
+    pub interval_sd_s: [f64; 5],
+    pub interval_min_s: [f64; 5],
+    pub interval_max_s: [f64; 5],
+    pub onset_s: [f64; 2],
+    pub standing_tail_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct PostureConfig {
+    pub shank_sitting_deg: MeanSd,
+    pub hat_peak_flexion_deg: MeanSd,
+    pub knee_standing_deg: MeanSd,
+    pub hat_standing_deg: MeanSd,
+    pub pelvis_tilt_ratio: f64,
+    pub cop_sitting_from_ankle_m: MeanSd,
+    pub cop_standing_from_ankle_m: MeanSd,
+    pub feet_from_plate_centre_m: MeanSd,
+    pub it_bump_m: MeanSd,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct SwayConfig {
+    pub sitting_hat_deg: f64,
+    pub standing_hip_m: f64,
+    pub frequency_hz: [f64; 2],
+    pub breathing_it_m: f64,
+    pub defect_sitting_hat_deg: f64,
+    pub defect_sitting_until_s: f64,
+    pub defect_sitting_cop_m: f64,
+    pub defect_standing_bob_m: f64,
+    pub defect_frequency_hz: [f64; 2],
+    pub defect_rock_deg: f64,
+    pub defect_rock_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct MarkerConfig {
+    pub thigh: Vec<[f64; 3]>,
+    pub leg: Vec<[f64; 3]>,
+    pub foot: Vec<[f64; 3]>,
+    pub sacrum: Vec<[f64; 3]>,
+    pub chair: Vec<[f64; 3]>,
+    pub chair_com: [f64; 3],
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct ShapeConfig {
+    pub initiation_flexion_share: f64,
+    pub hat_peak_after_e2_s: f64,
+    pub hat_extension_end_after_e5_s: f64,
+    pub com_forward_end_after_e4_s: f64,
+    pub ascent_start_before_e2_s: f64,
+    pub ascent_end_after_e4_s: f64,
+    pub handover_s: f64,
+    pub support_knot_s: f64,
+    pub cop_margin_m: f64,
+    pub feet_min_load_fraction: f64,
+    pub cop_at_seat_off_toe_fraction: f64,
+    pub bump_before_e2_s: f64,
+    pub bump_half_width_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct NoiseConfig {
+    pub marker_sd_m: f64,
+    pub amplifier_sd_v: f64,
+    pub amplifier_offset_sd_v: f64,
+    pub occlusions_per_trial: [usize; 2],
+    pub occlusion_s: [f64; 2],
+    pub long_gap_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct SynthConfig {
+    pub seed: u64,
+    pub duration_s: f64,
+    pub gravity_m_s2: f64,
+    pub trials_min: usize,
+    pub trials_max: usize,
+    pub trials_total: usize,
+    pub defective_total: usize,
+    pub defect_kinds: Vec<DefectKind>,
+    pub buttocks: ButtocksConfig,
+    pub pelvis: PelvisConfig,
+    pub timing: TimingConfig,
+    pub posture: PostureConfig,
+    pub sway: SwayConfig,
+    pub markers: MarkerConfig,
+    pub noise: NoiseConfig,
+    pub shape: ShapeConfig,
+}
+
+/// An experiment file.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Experiment {
+    pub name: String,
+    /// participants.csv, relative to the experiment file.
+    pub participants: PathBuf,
+    /// lab.toml, relative to the experiment file.
+    pub lab: PathBuf,
+    pub synth: SynthConfig,
+}
+
+impl Experiment {
+    /// Parse experiment text (errors name `path` and the line).
+    pub fn parse(text: &str, path: &Path) -> Result<Experiment> {
+        let e: Experiment = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        let s = &e.synth;
+        let bad = |m: &str| Err(Error::input(Location::file(path), m.to_string()));
+        if s.trials_min == 0 || s.trials_min > s.trials_max {
+            return bad("[synth] trials_min/trials_max: expected 1 <= min <= max");
+        }
+        if s.duration_s.is_nan() || s.duration_s <= 4.0 {
+            return bad("[synth] duration_s: expected more than 4 s (sitting, rising and 1 s of quiet standing)");
+        }
+        if s.defect_kinds.is_empty() && s.defective_total > 0 {
+            return bad("[synth] defect_kinds: expected at least one kind when defective_total > 0");
+        }
+        Ok(e)
+    }
+}

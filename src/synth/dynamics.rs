@@ -1,0 +1,146 @@
+//! Newton-Euler on the planned motion: segment accelerations by central differences of the
+//! analytic plan, the buttocks force of the planted Kelvin-Voigt model, seat shear, feet reaction.
+
+use super::motion::{com_positions, Geometry, Plan, State};
+use super::Subject;
+use crate::body::{cross, ground_reaction, MassPoint, Reaction, Vec2};
+use crate::error::{Error, Result};
+
+/// Step for the central differences of the analytic motion, s.
+const DIFF_STEP_S: f64 = 1e-4;
+
+/// Kinetics at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Kinetics {
+    /// Seat force on the body (shear, vertical), N.
+    pub seat_n: Vec2,
+    /// Mean IT point, m.
+    pub it: Vec2,
+    /// Tissue thickness l and its rate, m and m/s.
+    pub l_m: f64,
+    pub dl_m_s: f64,
+    pub feet: Reaction,
+}
+
+/// The plan's state at `t`, or a bug if the hip leaves the workspace.
+pub fn state_at(plan: &Plan, g: &Geometry, t: f64) -> Result<State> {
+    plan.state(g, t)
+        .ok_or_else(|| Error::Bug(format!("hip outside the legs' workspace at t = {t:.3} s")))
+}
+
+/// States at t − h, t, t + h and the mass points with their accelerations.
+fn points(subject: &Subject, plan: &Plan, g: &Geometry, t: f64) -> Result<([State; 3], [MassPoint; 4])> {
+    let h = DIFF_STEP_S;
+    let s = [
+        state_at(plan, g, t - h)?,
+        state_at(plan, g, t)?,
+        state_at(plan, g, t + h)?,
+    ];
+    let b = &subject.body;
+    let c = s.map(|x| com_positions(g, &x));
+    let acc = |k: usize| {
+        [
+            (c[2][k][0] - 2.0 * c[1][k][0] + c[0][k][0]) / (h * h),
+            (c[2][k][1] - 2.0 * c[1][k][1] + c[0][k][1]) / (h * h),
+        ]
+    };
+    let alpha = |f: fn(&State) -> f64| -(f(&s[2]) - 2.0 * f(&s[1]) + f(&s[0])) / (h * h); // ω_z = −dφ/dt
+    let p = [
+        MassPoint {
+            mass_kg: 2.0 * b.foot.mass_kg,
+            pos: c[1][0],
+            acc: [0.0; 2],
+            inertia_kgm2: 0.0,
+            ang_acc_z: 0.0,
+        },
+        MassPoint {
+            mass_kg: 2.0 * b.leg.mass_kg,
+            pos: c[1][1],
+            acc: acc(1),
+            inertia_kgm2: 2.0 * b.leg.inertia_kgm2,
+            ang_acc_z: alpha(|x| x.seg.leg),
+        },
+        MassPoint {
+            mass_kg: 2.0 * b.thigh.mass_kg,
+            pos: c[1][2],
+            acc: acc(2),
+            inertia_kgm2: 2.0 * b.thigh.inertia_kgm2,
+            ang_acc_z: alpha(|x| x.seg.thigh),
+        },
+        MassPoint {
+            mass_kg: b.hat.mass_kg,
+            pos: c[1][3],
+            acc: acc(3),
+            inertia_kgm2: b.hat.inertia_kgm2,
+            ang_acc_z: alpha(|x| x.seg.hat),
+        },
+    ];
+    Ok((s, p))
+}
+
+/// Total force the body needs (Σ m (a + g ŷ)), N, and its moment about the origin, N m.
+fn needs(p: &[MassPoint; 4], gravity: f64) -> (Vec2, f64) {
+    p.iter().fold(([0.0; 2], 0.0), |(f, h), q| {
+        let load = [q.mass_kg * q.acc[0], q.mass_kg * (q.acc[1] + gravity)];
+        (
+            [f[0] + load[0], f[1] + load[1]],
+            h + cross(q.pos, load) + q.inertia_kgm2 * q.ang_acc_z,
+        )
+    })
+}
+
+/// Seat shear (N) for a vertical seat force: the seat carries the share of the horizontal force that
+/// it carries of the vertical one (equal friction utilisation at seat and feet; assumed).
+fn shear(total: Vec2, seat_up: f64) -> f64 {
+    total[0] * seat_up / total[1]
+}
+
+/// Kinetics at `t` with the planted buttocks.
+pub fn kinetics(subject: &Subject, plan: &Plan, g: &Geometry, t: f64, gravity: f64) -> Result<Kinetics> {
+    let (s, p) = points(subject, plan, g, t)?;
+    let l = s[1].it[1] - g.seat_height_m;
+    let dl = (s[2].it[1] - s[0].it[1]) / (2.0 * DIFF_STEP_S);
+    let seat_up = -subject.buttocks.force_n(l, dl);
+    let (total, _) = needs(&p, gravity);
+    let seat = [shear(total, seat_up), seat_up];
+    let feet = ground_reaction(&p, gravity, seat, [s[1].it[0], g.seat_height_m], 0.0);
+    Ok(Kinetics {
+        seat_n: seat,
+        it: s[1].it,
+        l_m: l,
+        dl_m_s: dl,
+        feet,
+    })
+}
+
+/// What the moment balance asks of the seat at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct SeatDemand {
+    /// Total vertical force the body needs, N.
+    pub total_y_n: f64,
+    h: f64,
+    total_x: f64,
+    xs: f64,
+    ys: f64,
+}
+
+impl SeatDemand {
+    /// Vertical seat force (N) that puts the feet centre of pressure at `cop_x_m`:
+    /// c (F_y − F_s) = H − x_s F_s + y_s F_x F_s / F_y (moment balance about the origin, floor at Y = 0).
+    pub fn seat_force_n(&self, cop_x_m: f64) -> f64 {
+        (self.h - cop_x_m * self.total_y_n) / (self.xs - cop_x_m - self.ys * self.total_x / self.total_y_n)
+    }
+}
+
+/// The seat demand of the plan at `t`.
+pub fn seat_demand(subject: &Subject, plan: &Plan, g: &Geometry, t: f64, gravity: f64) -> Result<SeatDemand> {
+    let (s, p) = points(subject, plan, g, t)?;
+    let (total, h) = needs(&p, gravity);
+    Ok(SeatDemand {
+        total_y_n: total[1],
+        h,
+        total_x: total[0],
+        xs: s[1].it[0],
+        ys: g.seat_height_m,
+    })
+}
