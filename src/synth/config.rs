@@ -14,7 +14,7 @@ pub enum DefectKind {
     SittingMovement,
     /// Too much movement while standing for quiet standing (event5's reference) to be discerned.
     StandingMovement,
-    /// A forward rock before rising puts the F_X maximum before event1.
+    /// A forward push of the feet against the seat before rising puts the F_X maximum before event0.
     EventsOutOfOrder,
     /// A required landmark occluded for longer than the gap filler may bridge.
     LongGap,
@@ -94,8 +94,8 @@ pub struct SwayConfig {
     pub defect_sitting_cop_m: f64,
     pub defect_standing_bob_m: f64,
     pub defect_frequency_hz: [f64; 2],
-    pub defect_rock_deg: f64,
-    pub defect_rock_s: f64,
+    pub defect_push_n: f64,
+    pub defect_push_s: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -102,7 +102,7 @@ pub fn kinetics(subject: &Subject, plan: &Plan, g: &Geometry, t: f64, gravity: f
     let dl = (s[2].it[1] - s[0].it[1]) / (2.0 * DIFF_STEP_S);
     let seat_up = -subject.buttocks.force_n(l, dl);
     let (total, _) = needs(&p, gravity);
-    let seat = [shear(total, seat_up), seat_up];
+    let seat = [shear(total, seat_up) - plan.push_n(t), seat_up];
     let feet = ground_reaction(&p, gravity, seat, [s[1].it[0], g.seat_height_m], 0.0);
     Ok(Kinetics {
         seat_n: seat,
@@ -122,13 +122,16 @@ pub struct SeatDemand {
     total_x: f64,
     xs: f64,
     ys: f64,
+    push: f64,
 }
 
 impl SeatDemand {
-    /// Vertical seat force (N) that puts the feet centre of pressure at `cop_x_m`:
-    /// c (F_y − F_s) = H − x_s F_s + y_s F_x F_s / F_y (moment balance about the origin, floor at Y = 0).
+    /// Vertical seat force (N) that puts the feet centre of pressure at `cop_x_m`, with the seat
+    /// shear F_sx = F_x F_s / F_y − P (P: the feet-against-seat push):
+    /// c (F_y − F_s) = H − x_s F_s + y_s F_sx (moment balance about the origin, floor at Y = 0).
     pub fn seat_force_n(&self, cop_x_m: f64) -> f64 {
-        (self.h - cop_x_m * self.total_y_n) / (self.xs - cop_x_m - self.ys * self.total_x / self.total_y_n)
+        (self.h - cop_x_m * self.total_y_n - self.ys * self.push)
+            / (self.xs - cop_x_m - self.ys * self.total_x / self.total_y_n)
     }
 }
 
@@ -142,5 +145,6 @@ pub fn seat_demand(subject: &Subject, plan: &Plan, g: &Geometry, t: f64, gravity
         total_x: total[0],
         xs: s[1].it[0],
         ys: g.seat_height_m,
+        push: plan.push_n(t),
     })
 }

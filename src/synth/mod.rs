@@ -178,8 +178,9 @@ pub fn synth_trial(subjects: &[Subject], cfg: &SynthConfig, lab: &SynthLab, spec
         }
     }
     Err(Error::Bug(format!(
-        "{} {}: no plausible trial in {MAX_REDRAWS} draws; last: {last}",
+        "{} {} ({}): no plausible trial in {MAX_REDRAWS} draws; last: {last}",
         subject.participant.id,
-        spec.trial_id()
+        spec.trial_id(),
+        spec.defect.label()
     )))
 }

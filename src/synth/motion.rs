@@ -191,8 +191,9 @@ pub struct Plan {
     pub sway_hat: [Sine; 2],
     pub sway_hip: [Sine; 2],
     pub breathing: Sine,
-    /// Defect: forward rock of the HAT [start s, duration s, amplitude rad].
-    pub rock: Option<[f64; 3]>,
+    /// Defect: the feet push forward against the seat (equal and opposite seat shear)
+    /// [centre s, half duration s, peak force N].
+    pub push: Option<[f64; 3]>,
     /// Defect: HAT rocking and feet-pressure shifting (the targeted COP) at the start of the
     /// recording, faded out by the given time (s).
     pub sitting_rock: Option<([Sine; 2], Sine, f64)>,
@@ -211,13 +212,15 @@ impl Plan {
                         * skewed_ramp(t, self.hat_flex[0], self.hat_flex[1], self.hat_flex[2]))
             - (self.hat_peak_rad - self.hat_stand_rad) * ramp(t, self.hat_ext)
             + self.sway_hat.iter().map(|s| s.at(t)).sum::<f64>();
-        if let Some([start, dur, amp]) = self.rock {
-            v += amp * bump(t, start + 0.5 * dur, 0.5 * dur);
-        }
         if let Some((r, _, until)) = &self.sitting_rock {
             v += fidget_fade(t, *until) * r.iter().map(|s| s.at(t)).sum::<f64>();
         }
         v
+    }
+
+    /// Feet-against-seat push of the out-of-order defect at `t`, N (0 when absent).
+    pub fn push_n(&self, t: f64) -> f64 {
+        self.push.map_or(0.0, |[centre, half, f]| f * bump(t, centre, half))
     }
 
     /// Feet centre of pressure targeted while seated (absolute X), m.

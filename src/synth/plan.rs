@@ -188,7 +188,11 @@ pub fn draw_plan(
     });
     let total: f64 = d.iter().sum();
     let latest = cfg.duration_s - tm.standing_tail_s - total - sh.hat_extension_end_after_e5_s;
-    let onset = uniform(rng, tm.onset_s[0], tm.onset_s[1]).min(latest);
+    let earliest = match defect {
+        DefectKind::EventsOutOfOrder => sw.defect_push_s + 0.6,
+        _ => tm.onset_s[0],
+    };
+    let onset = uniform(rng, earliest.max(tm.onset_s[0]), tm.onset_s[1].max(earliest)).min(latest);
     if onset < 0.8 {
         return Err(Error::Usage(format!(
             "duration {} s is too short for a {total:.2} s rise",
@@ -240,7 +244,7 @@ pub fn draw_plan(
             freq_hz: uniform(rng, fr[0], fr[1]),
             phase_rad: uniform(rng, 0.0, std::f64::consts::TAU),
         },
-        rock: None,
+        push: None,
         sitting_rock: None,
         standing_bob: None,
     };
@@ -269,7 +273,9 @@ pub fn draw_plan(
             plan.standing_bob = Some((s, t[5] + 0.3));
         }
         DefectKind::EventsOutOfOrder => {
-            plan.rock = Some([t[0] + 0.05, sw.defect_rock_s, deg(sw.defect_rock_deg)]);
+            // the push ends a little before the initiation (the recording starts at least this early)
+            let half = 0.5 * sw.defect_push_s;
+            plan.push = Some([(t[0] - half - 0.3).max(half + 0.3), half, sw.defect_push_n]);
         }
         DefectKind::None | DefectKind::LongGap => {}
     }

@@ -187,6 +187,37 @@ fn to_lab(a: &Matrix3<f64>, p: [f64; 3]) -> Vector3<f64> {
     a * Vector3::from(p)
 }
 
+/// Check the physics of a draw sampled at `rate_hz`: COP under the foot, deformation rate below
+/// 0.4 m/s, ITs above the seat. Returns the maximum deformation rate (m/s).
+fn check_plausible(subject: &Subject, g: &Geometry, kin: &[Kinetics], rate_hz: f64) -> Result<f64> {
+    let b = &subject.body;
+    let (heel, toe) = (g.ankle[0] - b.foot.heel_m, g.ankle[0] + b.foot.toe_m);
+    if let Some((i, k)) = kin
+        .iter()
+        .enumerate()
+        .find(|(_, k)| k.feet.cop_x_m < heel || k.feet.cop_x_m > toe)
+    {
+        return Err(Error::Bug(format!(
+            "COP {:.3} m outside the foot [{heel:.3}, {toe:.3}] at {:.3} s",
+            k.feet.cop_x_m,
+            i as f64 / rate_hz
+        )));
+    }
+    let l0 = subject.buttocks.undeformed_thickness_m;
+    let max_rate = kin
+        .iter()
+        .filter(|k| k.l_m < l0)
+        .map(|k| k.dl_m_s.abs())
+        .fold(0.0, f64::max);
+    if max_rate >= MAX_DEFORMATION_RATE_M_S {
+        return Err(Error::Bug(format!("deformation rate {max_rate:.3} m/s")));
+    }
+    if kin.iter().any(|k| k.l_m <= 0.0) {
+        return Err(Error::Bug("IT below the seat surface".into()));
+    }
+    Ok(max_rate)
+}
+
 /// Generate one trial.
 pub fn generate_trial(
     subject: &Subject,
@@ -200,6 +231,11 @@ pub fn generate_trial(
     let n_a = (cfg.duration_s * lab.analog_hz).round() as usize;
     let n_m = (cfg.duration_s * lab.markers_hz).round() as usize;
     let weight = subject.weight_n(gravity);
+    // the marker-rate kinetics first: they reject an implausible draw cheaply and feed the truth
+    let coarse: Vec<Kinetics> = (0..n_m)
+        .map(|k| kinetics(subject, plan, g, k as f64 / lab.markers_hz, gravity))
+        .collect::<Result<_>>()?;
+    check_plausible(subject, g, &coarse, lab.markers_hz)?;
     let kin: Vec<Kinetics> = (0..n_a)
         .map(|i| kinetics(subject, plan, g, i as f64 / lab.analog_hz, gravity))
         .collect::<Result<_>>()?;
@@ -211,32 +247,7 @@ pub fn generate_trial(
         .map(|k| (k.feet.cop_x_m - feet_x) * k.feet.force[1])
         .collect();
 
-    // plausibility of the physics
-    let b = &subject.body;
-    let (heel, toe) = (g.ankle[0] - b.foot.heel_m, g.ankle[0] + b.foot.toe_m);
-    if let Some((i, k)) = kin
-        .iter()
-        .enumerate()
-        .find(|(_, k)| k.feet.cop_x_m < heel || k.feet.cop_x_m > toe)
-    {
-        return Err(Error::Bug(format!(
-            "COP {:.3} m outside the foot [{heel:.3}, {toe:.3}] at {:.3} s",
-            k.feet.cop_x_m,
-            i as f64 / lab.analog_hz
-        )));
-    }
-    let contact = |k: &Kinetics| k.l_m < subject.buttocks.undeformed_thickness_m;
-    let max_rate = kin
-        .iter()
-        .filter(|k| contact(k))
-        .map(|k| k.dl_m_s.abs())
-        .fold(0.0, f64::max);
-    if max_rate >= MAX_DEFORMATION_RATE_M_S {
-        return Err(Error::Bug(format!("deformation rate {max_rate:.3} m/s")));
-    }
-    if kin.iter().any(|k| k.l_m <= 0.0) {
-        return Err(Error::Bug("IT below the seat surface".into()));
-    }
+    let max_rate = check_plausible(subject, g, &kin, lab.analog_hz)?;
 
     // markers, noise-free, at the marker rate
     let a = &lab.sagittal_to_lab;
@@ -253,7 +264,7 @@ pub fn generate_trial(
         }
         let knee = knee_from_landmarks([pos[0][0], pos[0][1]], [pos[1][0], pos[1][1]], [pos[3][0], pos[3][1]]);
         knee_rad.push(knee);
-        let ka = kinetics(subject, plan, g, t, gravity)?;
+        let ka = &coarse[k];
         let l0 = subject.buttocks.undeformed_thickness_m;
         let j = s.seg.joints();
         series.t_s.push(t);
