@@ -255,7 +255,7 @@ pub fn generate_trial(
     let mut clean = vec![Vec::with_capacity(n_m); names.len()];
     let mut series = TruthSeries::default();
     let mut knee_rad = Vec::with_capacity(n_m);
-    for k in 0..n_m {
+    for (k, ka) in coarse.iter().enumerate() {
         let t = k as f64 / lab.markers_hz;
         let s = state_at(plan, g, t)?;
         let (pos, its) = marker_positions(subject, cfg, lab, g, &s);
@@ -264,7 +264,6 @@ pub fn generate_trial(
         }
         let knee = knee_from_landmarks([pos[0][0], pos[0][1]], [pos[1][0], pos[1][1]], [pos[3][0], pos[3][1]]);
         knee_rad.push(knee);
-        let ka = &coarse[k];
         let l0 = subject.buttocks.undeformed_thickness_m;
         let j = s.seg.joints();
         series.t_s.push(t);
