@@ -119,6 +119,8 @@ pub struct ShapeConfig {
     pub handover_s: f64,
     pub support_knot_s: f64,
     pub cop_margin_m: f64,
+    pub cop_back_m: f64,
+    pub cop_back_half_s: f64,
     pub feet_min_load_fraction: f64,
     pub cop_at_seat_off_toe_fraction: f64,
     pub bump_before_e2_s: f64,

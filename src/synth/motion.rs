@@ -186,6 +186,8 @@ pub struct Plan {
     pub cop_sit_m: f64,
     pub cop_stand_m: f64,
     pub cop_shift: [f64; 2],
+    /// Initiation: the COP first moves back and returns (Kralj's initiation) [centre s, half s, m].
+    pub cop_back: [f64; 3],
     /// IT bump: centre (s), half width (s), depth (m).
     pub bump: [f64; 3],
     pub sway_hat: [Sine; 2],
@@ -229,7 +231,11 @@ impl Plan {
             .sitting_rock
             .as_ref()
             .map_or(0.0, |(_, c, until)| fidget_fade(t, *until) * c.at(t));
-        self.cop_sit_m + (self.cop_stand_m - self.cop_sit_m) * ramp(t, self.cop_shift) + fidget
+        // the COP moves with the HAT: the initiation share during initiation, the rest until seat-off
+        let s =
+            self.initiation_share * ramp(t, self.hat_init) + (1.0 - self.initiation_share) * ramp(t, self.cop_shift);
+        let [centre, half, back] = self.cop_back;
+        self.cop_sit_m + (self.cop_stand_m - self.cop_sit_m) * s - back * bump(t, centre, half) + fidget
     }
 
     /// Ankle-to-hip distance of the leg lift, m.

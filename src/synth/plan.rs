@@ -232,6 +232,10 @@ pub fn draw_plan(
         cop_sit_m: cop_sit,
         cop_stand_m: g.ankle[0] + sh.cop_at_seat_off_toe_fraction * b.foot.toe_m,
         cop_shift: [t[1], t[2] - t[1]],
+        cop_back: {
+            let half = sh.cop_back_half_s.min(0.5 * (t[1] - t[0]));
+            [t[0] + half, half, sh.cop_back_m]
+        },
         bump: [
             t[2] - sh.bump_before_e2_s,
             sh.bump_half_width_s,
