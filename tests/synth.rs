@@ -192,3 +192,52 @@ fn same_seed_same_bytes_and_defects_are_labelled() {
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
+
+/// The full default cohort (147 trials, 9 defective, the experiment's own seed) against Table 4.2 of the
+/// thesis ("This study" row, independent numbers read from the embedded table): event times of the
+/// accepted trials relative to event0, detected by the Kralj rules on the noise-free signals. Tolerance:
+/// 0.45 s on means, 0.2 s on SDs (the twin's calibration is not finer yet; see the README).
+#[test]
+fn default_cohort_reproduces_table_4_2_timing() {
+    let out = tmp("cohort");
+    let s = run(&SynthOptions {
+        out: out.clone(),
+        quiet: true,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!((s.participants, s.trials, s.defective), (15, 147, 9));
+    let truth = columns(&out.join("_truth/trials.csv"));
+    let accepted: Vec<usize> = (0..s.trials)
+        .filter(|&i| truth["expect_accepted"][i] == "true")
+        .collect();
+    assert_eq!(accepted.len(), 138, "section 4.1.3: 138 trials analysed");
+    // every defective trial is labelled as rejected, with a reason; every good one accepted
+    for i in 0..s.trials {
+        assert_eq!(
+            truth["defect"][i] == "none",
+            truth["expect_accepted"][i] == "true",
+            "row {i}"
+        );
+    }
+    let table = sts_lab::data::table_4_2().unwrap().thesis_experiment;
+    for k in 1..6 {
+        let v: Vec<f64> = accepted
+            .iter()
+            .map(|&i| truth[&format!("e{k}_s")][i].parse::<f64>().unwrap() - truth["e0_s"][i].parse::<f64>().unwrap())
+            .collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+        assert!(
+            (mean - table.mean[k]).abs() < 0.45,
+            "event{k}: mean {mean:.2} vs {}",
+            table.mean[k]
+        );
+        assert!(
+            (sd - table.sd[k]).abs() < 0.2,
+            "event{k}: sd {sd:.2} vs {}",
+            table.sd[k]
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -111,6 +111,7 @@ pub struct MarkerConfig {
 #[derive(Debug, Clone, Deserialize)]
 pub struct ShapeConfig {
     pub initiation_flexion_share: f64,
+    pub initiation_min_s: f64,
     pub hat_peak_after_e2_s: f64,
     pub hat_extension_end_after_e5_s: f64,
     pub com_forward_end_after_e4_s: f64,

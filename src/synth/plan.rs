@@ -214,7 +214,7 @@ pub fn draw_plan(
         hat_peak_rad: hat_peak,
         hat_stand_rad: hat_st,
         initiation_share: sh.initiation_flexion_share,
-        hat_init: [t[0], t[1] - t[0]],
+        hat_init: [t[0], (t[1] - t[0]).max(sh.initiation_min_s)],
         hat_flex: [t[1], t[2], peak],
         hat_ext: [peak, t[5] + sh.hat_extension_end_after_e5_s - peak],
         pelvis_ratio: ratio,
@@ -232,10 +232,7 @@ pub fn draw_plan(
         cop_sit_m: cop_sit,
         cop_stand_m: g.ankle[0] + sh.cop_at_seat_off_toe_fraction * b.foot.toe_m,
         cop_shift: [t[1], t[2] - t[1]],
-        cop_back: {
-            let half = sh.cop_back_half_s.min(0.5 * (t[1] - t[0]));
-            [t[0] + half, half, sh.cop_back_m]
-        },
+        cop_back: [t[0] + sh.cop_back_half_s, sh.cop_back_half_s, sh.cop_back_m],
         bump: [
             t[2] - sh.bump_before_e2_s,
             sh.bump_half_width_s,
