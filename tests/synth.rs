@@ -213,12 +213,8 @@ fn default_cohort_reproduces_table_4_2_timing() {
         .collect();
     assert_eq!(accepted.len(), 138, "section 4.1.3: 138 trials analysed");
     // every defective trial is labelled as rejected, with a reason; every good one accepted
-    for i in 0..s.trials {
-        assert_eq!(
-            truth["defect"][i] == "none",
-            truth["expect_accepted"][i] == "true",
-            "row {i}"
-        );
+    for (i, (defect, accepted)) in truth["defect"].iter().zip(&truth["expect_accepted"]).enumerate() {
+        assert_eq!(defect == "none", accepted == "true", "row {i}");
     }
     let table = sts_lab::data::table_4_2().unwrap().thesis_experiment;
     for k in 1..6 {
