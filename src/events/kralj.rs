@@ -285,17 +285,22 @@ mod tests {
         (fx, fy, mz, knee)
     }
 
+    /// The analytic trial's signals: analog at 1000 Hz, knee at 100 Hz.
+    fn signals<'a>(fx: &'a [f64], fy: &'a [f64], mz: &'a [f64], knee: &'a [f64]) -> KraljSignals<'a> {
+        KraljSignals {
+            analog_hz: 1000.0,
+            fx_n: fx,
+            fy_n: fy,
+            mz_nm: mz,
+            marker_hz: 100.0,
+            knee_rad: knee,
+        }
+    }
+
     #[test]
     fn analytic_events() {
         let (fx, fy, mz, knee) = synthetic(5.0);
-        let s = KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = signals(&fx, &fy, &mz, &knee);
         let e = detect(&s, &Rules::default(), Definition::Modified).unwrap();
         // dMz/dt: 3 (t-2)^2 on [2,3], max 3 at t = 3; min 0 -> p-p = 3 (central difference at the
         // kink t = 3 is exact enough); threshold 0.075 -> (t-2)^2 = 0.025 -> t = 2.158114
@@ -308,7 +313,8 @@ mod tests {
         assert!((e.times_s[3] - 5.25).abs() <= 1.5e-3, "{}", e.times_s[3]);
         // knee 90 - 85 (t-5): within 2 deg of 5 deg when 85 (t - 5) >= 83 -> t = 5.976..., first frame 5.98
         assert!((e.times_s[4] - 5.98).abs() < 1e-9, "{}", e.times_s[4]);
-        // BW = 525 N; 99 % = 519.75 -> 100 - 150 (t-5) = 19.75 -> t = 5.535 > 5.5 so F_Y = 525 at 5.5 s
+        // BW = 525 N (flat from 5.5 s); 99 % = 519.75 N is met from 5.5 s on, so event5 is the first
+        // analog sample after event4 (5.98 s)
         assert!((e.times_s[5] - 5.98).abs() < 2e-3, "{}", e.times_s[5]);
         assert!((e.bodyweight_n - 525.0).abs() < 1e-9);
     }
@@ -316,14 +322,7 @@ mod tests {
     #[test]
     fn original_event5_within_band() {
         let (fx, fy, mz, knee) = synthetic(5.0);
-        let s = KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = signals(&fx, &fy, &mz, &knee);
         let e = detect(&s, &Rules::default(), Definition::Original).unwrap();
         // dFx/dt is ±50 (p-p 100): |dFx| >= 2.5 first at 4.0 s (triangle start), later than Mz at 2.158
         assert!((e.times_s[0] - (2.0 + 0.025f64.sqrt())).abs() <= 1.5e-3);
@@ -336,41 +335,20 @@ mod tests {
         for (i, v) in mz.iter_mut().enumerate() {
             *v += 0.5 * ((i as f64 / 1000.0 - 0.25) * 6.0).sin(); // movement while sitting, fastest at 0.25 s
         }
-        let s = KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = signals(&fx, &fy, &mz, &knee);
         let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
         assert!(r.contains("event0") && r.contains("not discernible"), "{r}");
 
         let (mut fx, fy, mz, knee) = synthetic(5.0);
         fx[2600] = 80.0; // a forward push before event1: max F_X out of order
-        let s = KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = signals(&fx, &fy, &mz, &knee);
         let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
         assert!(r.contains("out of order"), "{r}");
 
         let (fx, fy, mz, mut knee) = synthetic(5.0);
         let n = knee.len();
         knee[n - 50] = 10f64.to_radians();
-        let s = KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = signals(&fx, &fy, &mz, &knee);
         let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
         assert!(r.contains("standing not quiet"), "{r}");
     }

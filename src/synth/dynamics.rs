@@ -3,6 +3,7 @@
 
 use super::motion::{com_positions, Geometry, Plan, State};
 use super::Subject;
+use crate::anatomy::Body;
 use crate::body::{cross, ground_reaction, MassPoint, Reaction, Vec2};
 use crate::error::{Error, Result};
 
@@ -45,37 +46,34 @@ fn points(subject: &Subject, plan: &Plan, g: &Geometry, t: f64) -> Result<([Stat
         ]
     };
     let alpha = |f: fn(&State) -> f64| -(f(&s[2]) - 2.0 * f(&s[1]) + f(&s[0])) / (h * h); // ω_z = −dφ/dt
-    let p = [
-        MassPoint {
-            mass_kg: 2.0 * b.foot.mass_kg,
-            pos: c[1][0],
-            acc: [0.0; 2],
-            inertia_kgm2: 0.0,
-            ang_acc_z: 0.0,
-        },
-        MassPoint {
-            mass_kg: 2.0 * b.leg.mass_kg,
-            pos: c[1][1],
-            acc: acc(1),
-            inertia_kgm2: 2.0 * b.leg.inertia_kgm2,
-            ang_acc_z: alpha(|x| x.seg.leg),
-        },
-        MassPoint {
-            mass_kg: 2.0 * b.thigh.mass_kg,
-            pos: c[1][2],
-            acc: acc(2),
-            inertia_kgm2: 2.0 * b.thigh.inertia_kgm2,
-            ang_acc_z: alpha(|x| x.seg.thigh),
-        },
-        MassPoint {
-            mass_kg: b.hat.mass_kg,
-            pos: c[1][3],
-            acc: acc(3),
-            inertia_kgm2: b.hat.inertia_kgm2,
-            ang_acc_z: alpha(|x| x.seg.hat),
-        },
-    ];
+    let alphas = [alpha(|x| x.seg.leg), alpha(|x| x.seg.thigh), alpha(|x| x.seg.hat)];
+    let p = mass_points(b, c[1], [[0.0; 2], acc(1), acc(2), acc(3)], alphas);
     Ok((s, p))
+}
+
+/// The body's mass points (both feet, both legs, both thighs, HAT) at CoM positions `com` (m) with
+/// accelerations `acc` (m/s²) and angular accelerations about +Z of leg, thigh, HAT (rad/s²).
+pub fn mass_points(b: &Body, com: [Vec2; 4], acc: [Vec2; 4], alpha_z: [f64; 3]) -> [MassPoint; 4] {
+    let masses = [
+        2.0 * b.foot.mass_kg,
+        2.0 * b.leg.mass_kg,
+        2.0 * b.thigh.mass_kg,
+        b.hat.mass_kg,
+    ];
+    let inertias = [
+        0.0,
+        2.0 * b.leg.inertia_kgm2,
+        2.0 * b.thigh.inertia_kgm2,
+        b.hat.inertia_kgm2,
+    ];
+    let alphas = [0.0, alpha_z[0], alpha_z[1], alpha_z[2]];
+    std::array::from_fn(|k| MassPoint {
+        mass_kg: masses[k],
+        pos: com[k],
+        acc: acc[k],
+        inertia_kgm2: inertias[k],
+        ang_acc_z: alphas[k],
+    })
 }
 
 /// Total force the body needs (Σ m (a + g ŷ)), N, and its moment about the origin, N m.

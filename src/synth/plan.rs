@@ -2,11 +2,11 @@
 //! physically consistent centre of pressure, sway and defects.
 
 use super::config::{DefectKind, SynthConfig};
-use super::dynamics::{seat_demand, state_at};
+use super::dynamics::{mass_points, seat_demand, state_at};
 use super::motion::{com_positions, com_x, Geometry, Plan, Sine, Spline, State};
 use super::random::{lognormal, normal, uniform};
 use super::Subject;
-use crate::body::{along, ground_reaction, rotate_forward, MassPoint, Reaction, SegmentAngles, Vec2};
+use crate::body::{along, ground_reaction, rotate_forward, MassPoint, Reaction, SegmentAngles};
 use crate::error::{Error, Result};
 use rand_chacha::ChaCha8Rng;
 
@@ -22,21 +22,7 @@ pub struct Layout {
 
 /// The mass points of the body at `s` with zero accelerations (a static pose).
 pub fn static_points(subject: &Subject, g: &Geometry, s: &State) -> [MassPoint; 4] {
-    let b = &subject.body;
-    let c = com_positions(g, s);
-    let p = |m: f64, pos: Vec2, i: f64| MassPoint {
-        mass_kg: m,
-        pos,
-        acc: [0.0; 2],
-        inertia_kgm2: i,
-        ang_acc_z: 0.0,
-    };
-    [
-        p(2.0 * b.foot.mass_kg, c[0], 0.0),
-        p(2.0 * b.leg.mass_kg, c[1], 2.0 * b.leg.inertia_kgm2),
-        p(2.0 * b.thigh.mass_kg, c[2], 2.0 * b.thigh.inertia_kgm2),
-        p(b.hat.mass_kg, c[3], b.hat.inertia_kgm2),
-    ]
+    mass_points(&subject.body, com_positions(g, s), [[0.0; 2]; 4], [0.0; 3])
 }
 
 /// Bisection for a root of a monotone `f` on [lo, hi]; `None` without a sign change.
