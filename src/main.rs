@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, synth};
+use sts_lab::stages::{all, bench, ingest, synth};
 
 #[derive(Parser)]
 #[command(
@@ -48,7 +48,24 @@ enum Command {
         #[arg(long)]
         duration: Option<f64>,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth into raw_data/).
+    /// Lab exports to Kralj events, ischial tuberosities and buttocks deformation (analysis/ingest/).
+    Ingest {
+        /// The lab's export folder (lab.toml, participants.csv, calibration/, <P>/<P>_<T>_*.csv).
+        raw: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "analysis/ingest")]
+        out: PathBuf,
+        /// Butterworth cutoff, Hz.
+        #[arg(long, default_value_t = 6.0)]
+        cutoff_hz: f64,
+        /// Apply Winter's correction of the cutoff for the dual pass.
+        #[arg(long)]
+        winter: bool,
+        /// Longest marker gap that is filled, s.
+        #[arg(long, default_value_t = 0.5)]
+        max_gap_s: f64,
+    },
+    /// Run the whole chain on the embedded default experiment (so far: synth, ingest).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]
@@ -106,13 +123,37 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 );
             }
         }
-        Command::All { root, timings } => {
-            let (s, t) = all::run(&all::AllOptions { root, quiet })?;
+        Command::Ingest {
+            raw,
+            out,
+            cutoff_hz,
+            winter,
+            max_gap_s,
+        } => {
+            let config = ingest::IngestConfig {
+                cutoff_hz,
+                winter_correction: winter,
+                max_gap_s,
+                ..Default::default()
+            };
+            let s = ingest::run(&ingest::IngestOptions {
+                raw,
+                out,
+                config,
+                quiet,
+            })?;
             if !quiet {
-                println!("all: synth {} trials ({} defective)", s.trials, s.defective);
+                print!("{}", ingest::report(&s)?);
+            }
+        }
+        Command::All { root, timings } => {
+            let s = all::run(&all::AllOptions { root, quiet })?;
+            if !quiet {
+                println!("all: synth {} trials ({} defective)", s.synth.trials, s.synth.defective);
+                print!("{}", ingest::report(&s.ingest)?);
             }
             if timings {
-                for st in t {
+                for st in s.timings {
                     println!("timing {:<10} {:>8.2} s", st.stage, st.seconds);
                 }
             }

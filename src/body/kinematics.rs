@@ -19,6 +19,25 @@ pub fn rotate_forward(v: Vec2, theta_rad: f64) -> Vec2 {
     [v[0] * c + v[1] * s, -v[0] * s + v[1] * c]
 }
 
+/// Angle (rad) from vertical of the vector from `distal` to `proximal`, positive when the proximal
+/// end is anterior (the segment-angle convention of DESIGN §6).
+pub fn segment_angle(distal: Vec2, proximal: Vec2) -> f64 {
+    (proximal[0] - distal[0]).atan2(proximal[1] - distal[1])
+}
+
+/// Knee flexion (rad) from the sagittal projection of the greater trochanter, the femoral epicondyle
+/// midpoint and the medial malleolus: φ_leg − φ_thigh.
+///
+/// ```
+/// use sts_lab::body::knee_from_landmarks;
+/// // leg vertical, thigh horizontal backwards: 90 degrees
+/// let k = knee_from_landmarks([-0.4, 0.5], [0.0, 0.5], [0.0, 0.08]);
+/// assert!((k - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+/// ```
+pub fn knee_from_landmarks(gt: Vec2, knee: Vec2, mm: Vec2) -> f64 {
+    segment_angle(mm, knee) - segment_angle(knee, gt)
+}
+
 /// Segment angles of leg, thigh and HAT, rad.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentAngles {

@@ -9,4 +9,6 @@ pub mod dynamics;
 pub mod kinematics;
 
 pub use dynamics::{cross, ground_reaction, MassPoint, Reaction};
-pub use kinematics::{along, leg_ik, rotate_forward, JointAngles, SegmentAngles, Vec2};
+pub use kinematics::{
+    along, knee_from_landmarks, leg_ik, rotate_forward, segment_angle, JointAngles, SegmentAngles, Vec2,
+};

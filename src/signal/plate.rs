@@ -157,6 +157,25 @@ impl PlateGeometry {
     }
 }
 
+impl PlateGeometry {
+    /// The reaction on the subject in the sagittal frame — [F_X (N), F_Y (N), M_Z (N m) about the
+    /// top-surface centre] — from action loads about the transducer origin `o` (plate axes, m), with
+    /// `sagittal_to_lab` the lab components of the sagittal axes (v_lab = A v_sagittal).
+    pub fn sagittal_reaction(&self, loads: &Loads, o: &Vector3<f64>, sagittal_to_lab: &Matrix3<f64>) -> [f64; 3] {
+        let f = Vector3::new(loads[0], loads[1], loads[2]);
+        let m_centre = Vector3::new(loads[3], loads[4], loads[5]) + o.cross(&f);
+        let to_sag = sagittal_to_lab.transpose() * self.rotation_plate_to_lab;
+        let (fr, mr) = (-(to_sag * f), -(to_sag * m_centre));
+        [fr[0], fr[1], mr[2]]
+    }
+
+    /// Sagittal X (anterior, m) of a centre of pressure given in plate axes.
+    pub fn cop_sagittal_x(&self, cop_plate: [f64; 2], sagittal_to_lab: &Matrix3<f64>) -> f64 {
+        let lab = self.origin_lab_m + self.rotation_plate_to_lab * Vector3::new(cop_plate[0], cop_plate[1], 0.0);
+        (sagittal_to_lab.transpose() * lab)[0]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,6 +222,29 @@ mod tests {
         let c = cal(MatrixKind::Sensitivity, s);
         let e = c.calibration_matrix(Path::new("bad.toml")).unwrap_err().to_string();
         assert!(e.contains("bad.toml") && e.contains("singular"), "{e}");
+    }
+
+    /// Worked by hand on the default lab's feet plate (plate y = lab −y = anterior, plate z down): a
+    /// 700 N downward push 0.1 m anterior of the top-surface centre. About the transducer origin
+    /// o = (0.0004, −0.0006, 0.0414): M = (p − o) × F = (70.42, 0.28, 0) N m. The reaction on the subject
+    /// is F_X = 0, F_Y = +700 N, M_Z = 0.1 · 700 = 70 N m, and the COP is 0.1 m anterior of the centre.
+    #[test]
+    fn static_load_on_the_feet_plate() {
+        let lab = crate::io::Lab::parse(include_str!("../../experiments/lab/lab.toml"), Path::new("lab.toml")).unwrap();
+        let a = lab.sagittal_to_lab(Path::new("lab.toml")).unwrap();
+        let g = lab.plate("feet").unwrap().geometry();
+        let loads = [0.0, 0.0, 700.0, 70.42, 0.28, 0.0];
+        let o = Vector3::new(0.0004, -0.0006, 0.0414);
+        let r = g.sagittal_reaction(&loads, &o, &a);
+        assert!(
+            r[0].abs() < 1e-12 && (r[1] - 700.0).abs() < 1e-12 && (r[2] - 70.0).abs() < 1e-9,
+            "{r:?}"
+        );
+        let mut cal = cal(MatrixKind::Calibration, [[0.0; 6]; 6]);
+        cal.origin_m = [0.0004, -0.0006, -0.0414];
+        let cop = cal.cop_m(&loads, 20.0).unwrap();
+        let centre_x = (a.transpose() * g.origin_lab_m)[0];
+        assert!((g.cop_sagittal_x(cop, &a) - (centre_x + 0.1)).abs() < 1e-12);
     }
 
     /// A 500 N vertical push at plate point (0.1, -0.05, 0): the AMTI COP formulas return the point.

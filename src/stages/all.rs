@@ -1,5 +1,6 @@
-//! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth).
+//! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest).
 
+use super::ingest::{self, IngestOptions, IngestSummary};
 use super::synth::{self, SynthOptions, SynthSummary};
 use crate::error::Result;
 use std::path::PathBuf;
@@ -20,19 +21,45 @@ pub struct StageTiming {
     pub seconds: f64,
 }
 
-/// Run every stage that exists, in order; returns the synth summary and the per-stage timings.
-pub fn run(opts: &AllOptions) -> Result<(SynthSummary, Vec<StageTiming>)> {
+/// What `all` did.
+#[derive(Debug, Clone)]
+pub struct AllSummary {
+    pub synth: SynthSummary,
+    pub ingest: IngestSummary,
+    pub timings: Vec<StageTiming>,
+}
+
+/// Run every stage that exists, in order.
+pub fn run(opts: &AllOptions) -> Result<AllSummary> {
+    let raw = opts.root.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {
-        out: opts.root.join("raw_data"),
+        out: raw.clone(),
         quiet: opts.quiet,
         ..Default::default()
     })?;
-    Ok((
-        s,
-        vec![StageTiming {
+    let t_synth = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let out = opts.root.join("analysis/ingest");
+    let i = ingest::run(&IngestOptions {
+        raw,
+        out,
+        config: Default::default(),
+        quiet: opts.quiet,
+    })?;
+    let timings = vec![
+        StageTiming {
             stage: "synth",
+            seconds: t_synth,
+        },
+        StageTiming {
+            stage: "ingest",
             seconds: t.elapsed().as_secs_f64(),
-        }],
-    ))
+        },
+    ];
+    Ok(AllSummary {
+        synth: s,
+        ingest: i,
+        timings,
+    })
 }

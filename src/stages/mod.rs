@@ -3,5 +3,6 @@
 pub mod all;
 pub mod bench;
 pub mod experiment;
+pub mod ingest;
 pub mod progress;
 pub mod synth;

@@ -7,7 +7,7 @@ use super::motion::{Geometry, Plan, State};
 use super::plan::Layout;
 use super::random::{normal, uniform, uniform_usize};
 use super::Subject;
-use crate::body::{along, rotate_forward, Vec2};
+use crate::body::{along, knee_from_landmarks, rotate_forward, Vec2};
 use crate::error::{Error, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
 use crate::io::lab::REQUIRED_LANDMARKS;
@@ -173,14 +173,6 @@ pub fn marker_names(cfg: &SynthConfig, lab: &SynthLab) -> Vec<String> {
         v.extend((1..=n).map(|i| format!("{prefix}{i}")));
     }
     v
-}
-
-/// Knee flexion (rad) from the sagittal projection of the greater trochanter, the femoral epicondyle
-/// midpoint and the medial malleolus: φ_leg − φ_thigh with φ the segment angles (DESIGN §6).
-pub fn knee_from_landmarks(gt: Vec2, knee: Vec2, mm: Vec2) -> f64 {
-    let leg = (knee[0] - mm[0]).atan2(knee[1] - mm[1]);
-    let thigh = (gt[0] - knee[0]).atan2(gt[1] - knee[1]);
-    leg - thigh
 }
 
 fn to_lab(a: &Matrix3<f64>, p: [f64; 3]) -> Vector3<f64> {

@@ -1,0 +1,432 @@
+//! `sts-lab ingest RAW`: a lab's exports to Kralj events, ischial tuberosities and buttocks
+//! deformation (DESIGN §4), written to `analysis/ingest/`.
+
+pub mod trial;
+
+use super::progress::Progress;
+use crate::data::{table_4_2, EventStats};
+use crate::error::{Error, Location, Result};
+use crate::io::tables::{num, CsvTable};
+use crate::io::{amti, participants, write_atomic, Lab};
+use crate::signal::PlateCalibration;
+use rayon::prelude::*;
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+pub use trial::{Accepted, Context, IngestPlate, TrialInput};
+
+/// Processing choices (DESIGN §4 defaults).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IngestConfig {
+    /// Butterworth cutoff, Hz (section 4.1.3: 6 Hz).
+    pub cutoff_hz: f64,
+    /// Winter's correction of the cutoff for the dual pass (DESIGN §4: off by default).
+    pub winter_correction: bool,
+    /// Longest marker gap that is filled, s (DESIGN §4: 0.5 s).
+    pub max_gap_s: f64,
+    /// Contact loss: seat force below this fraction of body weight (DESIGN §4: 1 %).
+    pub contact_loss_fraction: f64,
+}
+
+impl Default for IngestConfig {
+    fn default() -> Self {
+        IngestConfig {
+            cutoff_hz: 6.0,
+            winter_correction: false,
+            max_gap_s: 0.5,
+            contact_loss_fraction: 0.01,
+        }
+    }
+}
+
+/// Standard gravity used to remove the chair's weight, m/s² (assumed, as in the twin).
+const GRAVITY_M_S2: f64 = 9.81;
+
+/// Options of `sts-lab ingest`.
+#[derive(Debug, Clone)]
+pub struct IngestOptions {
+    pub raw: PathBuf,
+    pub out: PathBuf,
+    pub config: IngestConfig,
+    pub quiet: bool,
+}
+
+/// One trial's outcome.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub input: TrialInput,
+    pub result: std::result::Result<Accepted, String>,
+}
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct IngestSummary {
+    pub outcomes: Vec<Outcome>,
+    pub bytes: u64,
+}
+
+impl IngestSummary {
+    pub fn accepted(&self) -> usize {
+        self.outcomes.iter().filter(|o| o.result.is_ok()).count()
+    }
+}
+
+fn plate(lab: &Lab, raw: &Path, name: &str) -> Result<(IngestPlate, PathBuf)> {
+    let def = lab
+        .plate(name)
+        .ok_or_else(|| Error::Bug(format!("lab.toml lacks the {name} plate")))?;
+    let path = raw.join(&def.calibration);
+    let calibration: PlateCalibration = amti::read_calibration(&path)?;
+    Ok((
+        IngestPlate {
+            c: calibration.calibration_matrix(&path)?,
+            calibration,
+            geometry: def.geometry(),
+            channels: def.channels.clone(),
+        },
+        path,
+    ))
+}
+
+/// The trials under `raw`: `<P>/<P>_<T>_3d.csv` with `<P>/<P>_<T>_analog.csv`, sorted.
+fn discover(raw: &Path, people: &[participants::Participant]) -> Result<Vec<TrialInput>> {
+    let mut out = Vec::new();
+    let entries = std::fs::read_dir(raw).map_err(|e| Error::io(raw, e))?;
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let pid = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .map_err(|e| Error::io(&dir, e))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        files.sort();
+        for f in files {
+            let name = f
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            let Some(stem) = name.strip_suffix("_3d.csv") else {
+                continue;
+            };
+            let Some(trial) = stem.strip_prefix(&format!("{pid}_")) else {
+                continue;
+            };
+            out.push(TrialInput {
+                participant: people.iter().find(|p| p.id == pid).cloned(),
+                participant_id: pid.clone(),
+                trial: trial.to_string(),
+                analog: dir.join(format!("{stem}_analog.csv")),
+                markers: f,
+            });
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::input(
+            Location::file(raw),
+            "no trials found: expected <P>/<P>_<T>_3d.csv with <P>_<T>_analog.csv",
+        ));
+    }
+    Ok(out)
+}
+
+fn sha256(path: &Path) -> String {
+    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| format!("{:x}", Sha256::digest(&b)))
+}
+
+/// Run `sts-lab ingest`.
+pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
+    let lab_path = opts.raw.join("lab.toml");
+    let lab = Lab::read(&lab_path)?;
+    let people = participants::read_participants(&opts.raw.join("participants.csv"))?;
+    let sagittal_to_lab = lab.sagittal_to_lab(&lab_path)?;
+    let (seat, seat_cal) = plate(&lab, &opts.raw, "seat")?;
+    let (feet, feet_cal) = plate(&lab, &opts.raw, "feet")?;
+    let inputs = discover(&opts.raw, &people)?;
+    let ctx = Context {
+        lab,
+        sagittal_to_lab,
+        seat,
+        feet,
+        gravity_m_s2: GRAVITY_M_S2,
+        config: opts.config.clone(),
+    };
+    let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
+    let outcomes: Vec<Outcome> = inputs
+        .into_par_iter()
+        .map(|input| {
+            let result = trial::ingest_trial(&ctx, &input);
+            progress.tick(&format!("{} {}", input.participant_id, input.trial));
+            Outcome { input, result }
+        })
+        .collect();
+    progress.finish();
+    let bytes = outcomes
+        .iter()
+        .filter_map(|o| o.result.as_ref().ok())
+        .map(|a| a.bytes)
+        .sum();
+    let summary = IngestSummary { outcomes, bytes };
+    let mut sources: Vec<PathBuf> = vec![lab_path, opts.raw.join("participants.csv"), seat_cal, feet_cal];
+    sources.extend(
+        summary
+            .outcomes
+            .iter()
+            .flat_map(|o| [o.input.markers.clone(), o.input.analog.clone()]),
+    );
+    write_outputs(&opts.out, &summary, &sources, &opts.config)?;
+    Ok(summary)
+}
+
+fn events_cells(e: Option<&crate::events::TrialEvents>) -> Vec<String> {
+    e.map_or_else(
+        || vec![String::new(); 6],
+        |ev| ev.times_s.iter().map(|t| num(*t, 5)).collect(),
+    )
+}
+
+/// Event times relative to event0 of the accepted trials: per event (mean, sd, max, min).
+pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
+    let rel: Vec<[f64; 6]> = s
+        .outcomes
+        .iter()
+        .filter_map(|o| o.result.as_ref().ok())
+        .map(|a| a.events.times_s.map(|t| t - a.events.times_s[0]))
+        .collect();
+    if rel.is_empty() {
+        return None;
+    }
+    let n = rel.len() as f64;
+    let col = |k: usize| rel.iter().map(move |r| r[k]);
+    let mean: [f64; 6] = std::array::from_fn(|k| col(k).sum::<f64>() / n);
+    let sd = std::array::from_fn(|k| {
+        if n > 1.0 {
+            (col(k).map(|v| (v - mean[k]).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        }
+    });
+    Some(EventStats {
+        mean,
+        sd,
+        max: std::array::from_fn(|k| col(k).fold(f64::MIN, f64::max)),
+        min: std::array::from_fn(|k| col(k).fold(f64::MAX, f64::min)),
+    })
+}
+
+fn write_with_provenance(path: &Path, text: &str, provenance: &str) -> Result<()> {
+    write_atomic(path, text.as_bytes())?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    write_atomic(
+        &path.with_file_name(format!("{name}.provenance.toml")),
+        provenance.as_bytes(),
+    )
+}
+
+fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &IngestConfig) -> Result<()> {
+    let hashes: Vec<String> = sources
+        .par_iter()
+        .map(|p| {
+            format!(
+                "  {{ path = {:?}, sha256 = \"{}\" }},",
+                p.display().to_string(),
+                sha256(p)
+            )
+        })
+        .collect();
+    let provenance = format!(
+        "# Provenance of an sts-lab ingest output.\nsts_lab_version = \"{}\"\nstage = \"ingest\"\n\n[config]\n{}\ninputs = [\n{}\n]\n",
+        env!("CARGO_PKG_VERSION"),
+        toml::to_string(config).map_err(|e| Error::Bug(e.to_string()))?,
+        hashes.join("\n")
+    );
+    let mut header: Vec<String> = ["participant", "trial", "accepted", "reject_reason", "bodyweight_n"]
+        .map(String::from)
+        .to_vec();
+    header.extend((0..6).map(|k| format!("e{k}_s")));
+    header.extend((0..6).map(|k| format!("e{k}_orig_s")));
+    header.extend(["contact_loss_s", "undeformed_thickness_m", "max_deformation_m"].map(String::from));
+    let mut trials = CsvTable::new(&header);
+    let mut contact = CsvTable::new(&[
+        "participant",
+        "trial",
+        "t_s",
+        "t_rel_contact_loss_s",
+        "seat_force_n",
+        "it_height_m",
+        "deformation_m",
+        "deformation_rate_m_per_s",
+        "stretch",
+    ]);
+    let mut kin = CsvTable::new(&[
+        "participant",
+        "trial",
+        "t_s",
+        "pct_sts",
+        "ankle_deg",
+        "knee_deg",
+        "hip_deg",
+    ]);
+    for o in &s.outcomes {
+        let (p, t) = (o.input.participant_id.clone(), o.input.trial.clone());
+        let mut row = vec![p.clone(), t.clone()];
+        match &o.result {
+            Ok(a) => {
+                row.extend([String::from("true"), String::new(), num(a.events.bodyweight_n, 3)]);
+                row.extend(events_cells(Some(&a.events)));
+                row.extend(events_cells(a.events_original.as_ref()));
+                row.extend([
+                    num(a.contact_loss_s, 5),
+                    num(a.undeformed_thickness_m, 6),
+                    num(a.max_deformation_m, 6),
+                ]);
+                for r in &a.contact {
+                    contact.push(vec![
+                        p.clone(),
+                        t.clone(),
+                        num(r.t_s, 3),
+                        num(r.t_rel_contact_loss_s, 5),
+                        num(r.seat_force_n, 3),
+                        num(r.it_height_m, 6),
+                        num(r.deformation_m, 6),
+                        num(r.deformation_rate_m_per_s, 6),
+                        num(r.stretch, 6),
+                    ]);
+                }
+                for r in &a.kinematics {
+                    kin.push(vec![
+                        p.clone(),
+                        t.clone(),
+                        num(r.t_s, 3),
+                        num(r.pct_sts, 3),
+                        num(r.ankle_deg, 4),
+                        num(r.knee_deg, 4),
+                        num(r.hip_deg, 4),
+                    ]);
+                }
+            }
+            Err(reason) => {
+                row.extend([String::from("false"), reason.clone(), String::new()]);
+                row.extend(vec![String::new(); 15]);
+            }
+        }
+        trials.push(row);
+    }
+    write_with_provenance(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
+    write_with_provenance(&out.join("seat_contact.csv"), &contact.to_csv(), &provenance)?;
+    write_with_provenance(&out.join("kinematics.csv"), &kin.to_csv(), &provenance)?;
+    let stats = timing_stats(s);
+    write_with_provenance(
+        &out.join("events_summary.csv"),
+        &events_summary_csv(stats.as_ref()),
+        &provenance,
+    )?;
+    write_with_provenance(
+        &out.join("normative.toml"),
+        &normative_toml(stats.as_ref(), s.accepted()),
+        &provenance,
+    )
+}
+
+const EVENT_NAMES: [&str; 6] = [
+    "event0",
+    "event1",
+    "event2_seat_off",
+    "event3",
+    "event4",
+    "event5_standing_on",
+];
+const PHASES: [(&str, usize, usize); 5] = [
+    ("initiation", 0, 1),
+    ("seat_unloading", 1, 2),
+    ("ascending", 2, 4),
+    ("stabilisation", 4, 5),
+    ("duration", 0, 5),
+];
+
+fn events_summary_csv(stats: Option<&EventStats>) -> String {
+    let mut t = CsvTable::new(&["quantity", "mean_s", "sd_s", "max_s", "min_s"]);
+    if let Some(st) = stats {
+        for (k, name) in EVENT_NAMES.iter().enumerate() {
+            t.push(vec![
+                name.to_string(),
+                num(st.mean[k], 4),
+                num(st.sd[k], 4),
+                num(st.max[k], 4),
+                num(st.min[k], 4),
+            ]);
+        }
+        for (name, a, b) in PHASES {
+            t.push(vec![
+                name.to_string(),
+                num(st.mean[b] - st.mean[a], 4),
+                String::new(),
+                String::new(),
+                String::new(),
+            ]);
+        }
+    }
+    t.to_csv()
+}
+
+fn normative_toml(stats: Option<&EventStats>, n: usize) -> String {
+    let arr = |v: &[f64; 6]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+    let mut s = format!(
+        "# Event timing of the ingested cohort (s from event0), the normative timing predict compares with.\nevents = {:?}\ntrials = {n}\n",
+        EVENT_NAMES
+    );
+    if let Some(st) = stats {
+        s += &format!(
+            "mean = [{}]\nsd = [{}]\nmax = [{}]\nmin = [{}]\n",
+            arr(&st.mean),
+            arr(&st.sd),
+            arr(&st.max),
+            arr(&st.min)
+        );
+    }
+    s
+}
+
+/// The printed summary: trials accepted/rejected with reasons, and the Table 4.2-form timing beside
+/// the thesis' two rows.
+pub fn report(s: &IngestSummary) -> Result<String> {
+    let mut out = format!(
+        "ingest: {} trials, {} accepted, {} rejected\n",
+        s.outcomes.len(),
+        s.accepted(),
+        s.outcomes.len() - s.accepted()
+    );
+    for o in &s.outcomes {
+        if let Err(r) = &o.result {
+            out += &format!("  rejected {} {}: {r}\n", o.input.participant_id, o.input.trial);
+        }
+    }
+    let t = table_4_2()?;
+    let row = |name: &str, st: &EventStats| {
+        format!(
+            "{name:<14}{}\n",
+            (1..6)
+                .map(|k| format!("{:>7.2} ({:.2})", st.mean[k], st.sd[k]))
+                .collect::<String>()
+        )
+    };
+    out += &format!(
+        "{:<14}{}\n",
+        "event (s)",
+        (1..6).map(|k| format!("{:>14}", format!("e{k}"))).collect::<String>()
+    );
+    if let Some(st) = timing_stats(s) {
+        out += &row("this cohort", &st);
+    }
+    out += &row("thesis", &t.thesis_experiment);
+    out += &row("Kralj 1990", &t.kralj_1990);
+    Ok(out)
+}

@@ -1,0 +1,339 @@
+//! One trial through the ingest chain (DESIGN §4): parse, fill gaps, loads, filter, knee angle, Kralj
+//! events, ischial tuberosities, deformation. Every failure is a reason string that names the file
+//! and what was wrong; the trial is then rejected and the others go on.
+
+use super::IngestConfig;
+use crate::anatomy::registration::register;
+use crate::anatomy::{pelvis_type, Pelvis};
+use crate::body::{knee_from_landmarks, segment_angle, Vec2};
+use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
+use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
+use crate::io::{NdiTable, Participant};
+use crate::signal::filter::{butter2_lowpass, winter_corrected_cutoff_hz, Iir};
+use crate::signal::gaps::fill_gaps;
+use crate::signal::{PlateCalibration, PlateGeometry};
+use nalgebra::{Matrix3, Matrix6, Vector3};
+use std::path::{Path, PathBuf};
+
+/// Minimum |F_z| (N) for a centre of pressure (DESIGN §3: undefined below a documented threshold).
+pub const COP_MIN_FZ_N: f64 = 20.0;
+
+/// A plate as ingest needs it.
+pub struct IngestPlate {
+    pub calibration: PlateCalibration,
+    pub c: Matrix6<f64>,
+    pub geometry: PlateGeometry,
+    pub channels: [String; 6],
+}
+
+/// What every trial shares.
+pub struct Context {
+    pub lab: Lab,
+    pub sagittal_to_lab: Matrix3<f64>,
+    pub seat: IngestPlate,
+    pub feet: IngestPlate,
+    pub gravity_m_s2: f64,
+    pub config: IngestConfig,
+}
+
+/// One trial to ingest.
+#[derive(Debug, Clone)]
+pub struct TrialInput {
+    pub participant: Option<Participant>,
+    pub participant_id: String,
+    pub trial: String,
+    pub markers: PathBuf,
+    pub analog: PathBuf,
+}
+
+/// A seat-contact frame (DESIGN §4 columns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactRow {
+    pub t_s: f64,
+    pub t_rel_contact_loss_s: f64,
+    pub seat_force_n: f64,
+    pub it_height_m: f64,
+    pub deformation_m: f64,
+    pub deformation_rate_m_per_s: f64,
+    pub stretch: f64,
+}
+
+/// A kinematics frame: time, % of STS (event0 = 0, event5 = 100), joint angles (deg).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KinematicsRow {
+    pub t_s: f64,
+    pub pct_sts: f64,
+    pub ankle_deg: f64,
+    pub knee_deg: f64,
+    pub hip_deg: f64,
+}
+
+/// An accepted trial's results.
+#[derive(Debug, Clone)]
+pub struct Accepted {
+    pub events: TrialEvents,
+    pub events_original: Option<TrialEvents>,
+    pub contact_loss_s: f64,
+    pub undeformed_thickness_m: f64,
+    pub max_deformation_m: f64,
+    pub contact: Vec<ContactRow>,
+    pub kinematics: Vec<KinematicsRow>,
+    /// Bytes of export data read.
+    pub bytes: u64,
+}
+
+fn read(path: &Path) -> Result<(NdiTable, u64), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let t = NdiTable::parse(&text, path).map_err(|e| e.to_string())?;
+    Ok((t, text.len() as u64))
+}
+
+fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<(), String> {
+    if (t.frequency_hz - expected).abs() > 1e-9 * expected {
+        return Err(format!(
+            "{}: header says Frequency {} Hz, lab.toml says {what} = {expected} Hz",
+            path.display(),
+            t.frequency_hz
+        ));
+    }
+    Ok(())
+}
+
+fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>, String> {
+    f.filtfilt(x).map_err(|e| format!("{what}: {e}"))
+}
+
+/// Landmark tracks in the sagittal frame (m), gap-filled and filtered, in REQUIRED_LANDMARKS order.
+fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>, String> {
+    let scale = match t.units.to_ascii_lowercase().as_str() {
+        "mm" => 1e-3,
+        "m" => 1.0,
+        u => return Err(format!("{}: Units: expected mm or m, found {u}", path.display())),
+    };
+    let at = ctx.sagittal_to_lab.transpose();
+    let mut out = Vec::with_capacity(REQUIRED_LANDMARKS.len());
+    for lm in REQUIRED_LANDMARKS {
+        let name = &ctx.lab.landmarks[lm];
+        let mut cols = Vec::with_capacity(3);
+        for axis in ["x", "y", "z"] {
+            let col = format!("{name} {axis}");
+            let j = t.column(&col).ok_or_else(|| {
+                format!(
+                    "{}: line 5: expected a column '{col}' for the required landmark {lm}",
+                    path.display()
+                )
+            })?;
+            let mut v = t.data[j].clone();
+            fill_gaps(&mut v, t.frequency_hz, ctx.config.max_gap_s).map_err(|g| {
+                format!(
+                    "gap longer than max_gap_s ({} s) in {name}: {:.2} s from {:.2} s",
+                    ctx.config.max_gap_s, g.duration_s, g.start_s
+                )
+            })?;
+            cols.push(filter(f, &v, name)?);
+        }
+        out.push(
+            (0..t.frames())
+                .map(|k| (at * Vector3::new(cols[0][k], cols[1][k], cols[2][k]) * scale).into())
+                .collect(),
+        );
+    }
+    Ok(out)
+}
+
+/// Sagittal reaction [F_X, F_Y, M_Z] series of one plate at the analog rate, filtered.
+fn plate_reaction(ctx: &Context, p: &IngestPlate, t: &NdiTable, path: &Path, f: &Iir) -> Result<[Vec<f64>; 3], String> {
+    let idx: Vec<usize> = p
+        .channels
+        .iter()
+        .map(|ch| {
+            t.column(ch).ok_or_else(|| {
+                format!(
+                    "{}: line 5: expected the analog channel '{ch}' named in lab.toml",
+                    path.display()
+                )
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let o = p.calibration.transducer_origin_m();
+    let mut out = [
+        Vec::with_capacity(t.frames()),
+        Vec::with_capacity(t.frames()),
+        Vec::with_capacity(t.frames()),
+    ];
+    for k in 0..t.frames() {
+        let volts: [f64; 6] = std::array::from_fn(|i| t.data[idx[i]][k]);
+        if let Some(i) = volts.iter().position(|v| v.is_nan()) {
+            return Err(format!(
+                "{}: frame {}: channel '{}' has no value",
+                path.display(),
+                k + 1,
+                p.channels[i]
+            ));
+        }
+        let r = p
+            .geometry
+            .sagittal_reaction(&p.calibration.volts_to_loads(&p.c, volts), &o, &ctx.sagittal_to_lab);
+        for c in 0..3 {
+            out[c].push(r[c]);
+        }
+    }
+    let [a, b, c] = out;
+    Ok([filter(f, &a, "F_X")?, filter(f, &b, "F_Y")?, filter(f, &c, "M_Z")?])
+}
+
+/// Linear interpolation of `x` (sampled at `rate_hz`) at time `t_s`.
+fn interp(x: &[f64], rate_hz: f64, t_s: f64) -> f64 {
+    let u = (t_s * rate_hz).clamp(0.0, (x.len() - 1) as f64);
+    let i = (u.floor() as usize).min(x.len().saturating_sub(2));
+    let w = u - i as f64;
+    x[i] * (1.0 - w) + x[(i + 1).min(x.len() - 1)] * w
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
+}
+
+/// Mean IT height above the seat surface per frame (m): the participant's reference pelvis (eq 4.1
+/// type), scaled AP/SI by the median mid-ASIS to mid-PSIS distance and ML by the median inter-ASIS
+/// distance, rigidly registered to the four tracked spines in every frame.
+fn it_heights(ctx: &Context, p: &Participant, lm: &[Vec<[f64; 3]>]) -> Result<Vec<f64>, String> {
+    let reference = Pelvis::reference(pelvis_type(p.sex, p.height_m, p.mass_kg)).map_err(|e| e.to_string())?;
+    // REQUIRED_LANDMARKS order: R_GT, R_LFE, R_MFE, R_MM, R_ASIS, L_ASIS, R_PSIS, L_PSIS
+    let (ra, la, rp, lp) = (&lm[4], &lm[5], &lm[6], &lm[7]);
+    let n = ra.len();
+    let ap = median((0..n).map(|k| dist(mid(ra[k], la[k]), mid(rp[k], lp[k]))).collect()) / reference.asis_psis_m();
+    let ml = median((0..n).map(|k| dist(ra[k], la[k])).collect()) / reference.inter_asis_m();
+    let s = reference.scaled(ap, ml);
+    let refs: Vec<Vector3<f64>> = [s.r_asis, s.l_asis, s.r_psis, s.l_psis]
+        .iter()
+        .map(|v| Vector3::from(*v))
+        .collect();
+    let (rit, lit) = (Vector3::from(s.r_it), Vector3::from(s.l_it));
+    (0..n)
+        .map(|k| {
+            let q: Vec<Vector3<f64>> = [ra[k], la[k], rp[k], lp[k]].iter().map(|v| Vector3::from(*v)).collect();
+            let g = register(&refs, &q).map_err(|e| format!("pelvis registration at frame {}: {e:?}", k + 1))?;
+            Ok(0.5 * (g.apply(&rit)[1] + g.apply(&lit)[1]) - ctx.lab.chair.height_m)
+        })
+        .collect()
+}
+
+fn xy(p: [f64; 3]) -> Vec2 {
+    [p[0], p[1]]
+}
+
+/// Run the chain on one trial.
+pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, String> {
+    let p = input
+        .participant
+        .as_ref()
+        .ok_or_else(|| format!("participant {} is not in participants.csv", input.participant_id))?;
+    let (m, mb) = read(&input.markers)?;
+    check_rate(&m, ctx.lab.streams.markers_hz, &input.markers, "markers_hz")?;
+    let (a, ab) = read(&input.analog)?;
+    check_rate(&a, ctx.lab.streams.analog_hz, &input.analog, "analog_hz")?;
+    let (tm, ta) = (m.frames() as f64 / m.frequency_hz, a.frames() as f64 / a.frequency_hz);
+    if ta + 1e-9 < tm {
+        return Err(format!(
+            "{}: analog lasts {ta:.3} s, shorter than the markers' {tm:.3} s",
+            input.analog.display()
+        ));
+    }
+    let passes = 2;
+    let cutoff = if ctx.config.winter_correction {
+        winter_corrected_cutoff_hz(ctx.config.cutoff_hz, passes)
+    } else {
+        ctx.config.cutoff_hz
+    };
+    let fm = butter2_lowpass(cutoff, m.frequency_hz).map_err(|e| e.to_string())?;
+    let fa = butter2_lowpass(cutoff, a.frequency_hz).map_err(|e| e.to_string())?;
+    let lm = landmarks(ctx, &m, &input.markers, &fm)?;
+    let feet = plate_reaction(ctx, &ctx.feet, &a, &input.analog, &fa)?;
+    let seat = plate_reaction(ctx, &ctx.seat, &a, &input.analog, &fa)?;
+    let knee: Vec<f64> = (0..m.frames())
+        .map(|k| knee_from_landmarks(xy(lm[0][k]), xy(mid(lm[1][k], lm[2][k])), xy(lm[3][k])))
+        .collect();
+    let sig = KraljSignals {
+        analog_hz: a.frequency_hz,
+        fx_n: &feet[0],
+        fy_n: &feet[1],
+        mz_nm: &feet[2],
+        marker_hz: m.frequency_hz,
+        knee_rad: &knee,
+    };
+    let rules = Rules::default();
+    let events = detect(&sig, &rules, Definition::Modified)?;
+    let events_original = detect(&sig, &rules, Definition::Original).ok();
+    let bw = events.bodyweight_n;
+    let chair_n = ctx.lab.chair.mass_kg * ctx.gravity_m_s2;
+    let seat_force: Vec<f64> = seat[1].iter().map(|f| f - chair_n).collect();
+    let i0 = (events.times_s[0] * a.frequency_hz).ceil() as usize;
+    let cl = (i0..seat_force.len())
+        .find(|&i| seat_force[i] < ctx.config.contact_loss_fraction * bw)
+        .ok_or("no contact loss: the seat force never falls below 1 % of body weight")?;
+    let t_cl = cl as f64 / a.frequency_hz;
+    let l = it_heights(ctx, p, &lm)?;
+    let l0 = interp(&l, m.frequency_hz, t_cl);
+    if !(l0 > 0.0) {
+        return Err(format!(
+            "ischial tuberosities {:.1} mm above the seat at contact loss: expected above it",
+            l0 * 1e3
+        ));
+    }
+    let k0 = (events.times_s[0] * m.frequency_hz).ceil() as usize;
+    let k1 = ((t_cl * m.frequency_hz).floor() as usize).min(l.len() - 2);
+    let contact: Vec<ContactRow> = (k0..=k1)
+        .map(|k| {
+            let t = k as f64 / m.frequency_hz;
+            let rate = (l[k + 1] - l[k.saturating_sub(1)]) * m.frequency_hz / if k == 0 { 1.0 } else { 2.0 };
+            ContactRow {
+                t_s: t,
+                t_rel_contact_loss_s: t - t_cl,
+                seat_force_n: interp(&seat_force, a.frequency_hz, t),
+                it_height_m: l[k],
+                deformation_m: l[k] - l0, // eq 4.2
+                deformation_rate_m_per_s: rate,
+                stretch: l[k] / l0, // eq 4.7
+            }
+        })
+        .collect();
+    let max_deformation_m = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::max);
+    let (e0, e5) = (events.times_s[0], events.times_s[5]);
+    let kinematics = (0..m.frames())
+        .map(|k| {
+            let t = k as f64 / m.frequency_hz;
+            let leg = segment_angle(xy(lm[3][k]), xy(mid(lm[1][k], lm[2][k])));
+            let thigh = segment_angle(xy(mid(lm[1][k], lm[2][k])), xy(lm[0][k]));
+            // pelvis segment angle: the normal of the mid-PSIS -> mid-ASIS line, turned up
+            let (asis, psis) = (xy(mid(lm[4][k], lm[5][k])), xy(mid(lm[6][k], lm[7][k])));
+            let pelvis = segment_angle(psis, asis) - std::f64::consts::FRAC_PI_2;
+            KinematicsRow {
+                t_s: t,
+                pct_sts: 100.0 * (t - e0) / (e5 - e0),
+                ankle_deg: leg.to_degrees(),
+                knee_deg: knee[k].to_degrees(),
+                hip_deg: (pelvis - thigh).to_degrees(),
+            }
+        })
+        .collect();
+    Ok(Accepted {
+        events,
+        events_original,
+        contact_loss_s: t_cl,
+        undeformed_thickness_m: l0,
+        max_deformation_m,
+        contact,
+        kinematics,
+        bytes: mb + ab,
+    })
+}
