@@ -12,14 +12,14 @@ use crate::error::{Error, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
 use crate::io::lab::REQUIRED_LANDMARKS;
 use crate::io::NdiTable;
+use crate::processing::IngestConfig;
+use crate::signal::filter::butter2_lowpass;
 use crate::signal::PlateCalibration;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rand_chacha::ChaCha8Rng;
 
 /// Plausibility: the deformation rate stays below this (section 4.1.4), m/s.
 const MAX_DEFORMATION_RATE_M_S: f64 = 0.4;
-/// Contact loss: seat force below this fraction of body weight (DESIGN §4).
-const CONTACT_LOSS_FRACTION: f64 = 0.01;
 
 /// A plate of the lab as the twin needs it.
 #[derive(Debug, Clone)]
@@ -246,7 +246,6 @@ pub fn generate_trial(
     let names = marker_names(cfg, lab);
     let mut clean = vec![Vec::with_capacity(n_m); names.len()];
     let mut series = TruthSeries::default();
-    let mut knee_rad = Vec::with_capacity(n_m);
     for (k, ka) in coarse.iter().enumerate() {
         let t = k as f64 / lab.markers_hz;
         let s = state_at(plan, g, t)?;
@@ -254,8 +253,6 @@ pub fn generate_trial(
         for (track, p) in clean.iter_mut().zip(&pos) {
             track.push(*p);
         }
-        let knee = knee_from_landmarks([pos[0][0], pos[0][1]], [pos[1][0], pos[1][1]], [pos[3][0], pos[3][1]]);
-        knee_rad.push(knee);
         let l0 = subject.buttocks.undeformed_thickness_m;
         let j = s.seg.joints();
         series.t_s.push(t);
@@ -276,7 +273,24 @@ pub fn generate_trial(
         series.hip_deg.push(j.hip.to_degrees());
     }
 
-    // truth events on the noise-free signals
+    // truth events on the noise-free signals, filtered as ingest filters by default (processing.rs)
+    let proc = IngestConfig::default();
+    let fa = butter2_lowpass(proc.cutoff_hz, lab.analog_hz)?;
+    let fm = butter2_lowpass(proc.cutoff_hz, lab.markers_hz)?;
+    let (fx, fy, mz) = (fa.filtfilt(&fx)?, fa.filtfilt(&fy)?, fa.filtfilt(&mz)?);
+    // knee from the filtered sagittal projections of R_GT, the epicondyle midpoint (the knee) and R_MM
+    let coord = |j: usize, c: usize| fm.filtfilt(&clean[j].iter().map(|p| p[c]).collect::<Vec<f64>>());
+    let (gx, gy, kx, ky, mx, my) = (
+        coord(0, 0)?,
+        coord(0, 1)?,
+        coord(1, 0)?,
+        coord(1, 1)?,
+        coord(3, 0)?,
+        coord(3, 1)?,
+    );
+    let knee_rad: Vec<f64> = (0..n_m)
+        .map(|k| knee_from_landmarks([gx[k], gy[k]], [kx[k], ky[k]], [mx[k], my[k]]))
+        .collect();
     let sig = KraljSignals {
         analog_hz: lab.analog_hz,
         fx_n: &fx,
@@ -290,8 +304,10 @@ pub fn generate_trial(
     let events_original = detect(&sig, &rules, Definition::Original);
     let e0 = events.as_ref().map_or(plan.planned_s[0], |e| e.times_s[0]);
     let i0 = (e0 * lab.analog_hz).ceil() as usize;
+    let seat_f = fa.filtfilt(&kin.iter().map(|k| k.seat_n[1]).collect::<Vec<f64>>())?;
+    let bw = events.as_ref().map_or(weight, |e| e.bodyweight_n);
     let cl = (i0..n_a)
-        .find(|&i| kin[i].seat_n[1] < CONTACT_LOSS_FRACTION * weight)
+        .find(|&i| seat_f[i] < proc.contact_loss_fraction * bw)
         .ok_or_else(|| Error::Bug("no contact loss".into()))?;
     let max_def = kin
         .iter()

@@ -8,35 +8,12 @@ use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
 use crate::io::tables::{num, CsvTable};
 use crate::io::{amti, participants, write_atomic, Lab};
+pub use crate::processing::IngestConfig;
 use crate::signal::PlateCalibration;
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 pub use trial::{Accepted, Context, IngestPlate, TrialInput};
-
-/// Processing choices (DESIGN §4 defaults).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct IngestConfig {
-    /// Butterworth cutoff, Hz (section 4.1.3: 6 Hz).
-    pub cutoff_hz: f64,
-    /// Winter's correction of the cutoff for the dual pass (DESIGN §4: off by default).
-    pub winter_correction: bool,
-    /// Longest marker gap that is filled, s (DESIGN §4: 0.5 s).
-    pub max_gap_s: f64,
-    /// Contact loss: seat force below this fraction of body weight (DESIGN §4: 1 %).
-    pub contact_loss_fraction: f64,
-}
-
-impl Default for IngestConfig {
-    fn default() -> Self {
-        IngestConfig {
-            cutoff_hz: 6.0,
-            winter_correction: false,
-            max_gap_s: 0.5,
-            contact_loss_fraction: 0.01,
-        }
-    }
-}
 
 /// Standard gravity used to remove the chair's weight, m/s² (assumed, as in the twin).
 const GRAVITY_M_S2: f64 = 9.81;

@@ -2,13 +2,13 @@
 //! events, ischial tuberosities, deformation. Every failure is a reason string that names the file
 //! and what was wrong; the trial is then rejected and the others go on.
 
-use super::IngestConfig;
 use crate::anatomy::registration::register;
 use crate::anatomy::{pelvis_type, Pelvis};
 use crate::body::{knee_from_landmarks, segment_angle, Vec2};
 use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
 use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
 use crate::io::{NdiTable, Participant};
+use crate::processing::IngestConfig;
 use crate::signal::filter::{butter2_lowpass, winter_corrected_cutoff_hz, Iir};
 use crate::signal::gaps::fill_gaps;
 use crate::signal::{PlateCalibration, PlateGeometry};
@@ -284,7 +284,7 @@ pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, Strin
     let t_cl = cl as f64 / a.frequency_hz;
     let l = it_heights(ctx, p, &lm)?;
     let l0 = interp(&l, m.frequency_hz, t_cl);
-    if !(l0 > 0.0) {
+    if l0.is_nan() || l0 <= 0.0 {
         return Err(format!(
             "ischial tuberosities {:.1} mm above the seat at contact loss: expected above it",
             l0 * 1e3

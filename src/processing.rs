@@ -1,0 +1,27 @@
+//! Processing choices shared by `ingest` and the twin's truth (which applies the same filter to its
+//! noise-free signals, so that truth and measurement differ only by what a lab adds: noise, offsets,
+//! calibration rounding, landmark estimation).
+
+/// Processing choices (DESIGN §4 defaults).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IngestConfig {
+    /// Butterworth cutoff, Hz (section 4.1.3: 6 Hz).
+    pub cutoff_hz: f64,
+    /// Winter's correction of the cutoff for the dual pass (DESIGN §4: off by default).
+    pub winter_correction: bool,
+    /// Longest marker gap that is filled, s (DESIGN §4: 0.5 s).
+    pub max_gap_s: f64,
+    /// Contact loss: seat force below this fraction of body weight (DESIGN §4: 1 %).
+    pub contact_loss_fraction: f64,
+}
+
+impl Default for IngestConfig {
+    fn default() -> Self {
+        IngestConfig {
+            cutoff_hz: 6.0,
+            winter_correction: false,
+            max_gap_s: 0.5,
+            contact_loss_fraction: 0.01,
+        }
+    }
+}

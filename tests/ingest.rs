@@ -1,0 +1,196 @@
+//! End-to-end: `ingest` on the committed synthetic sample against its planted truth (issue 3, point 9),
+//! and bad input rejecting only the trial it is in.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use sts_lab::stages::ingest::{run, IngestConfig, IngestOptions};
+
+fn sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sts_lab_ingest_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records()
+        .map(|rec| h.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect())
+        .collect()
+}
+
+fn f(r: &BTreeMap<String, String>, k: &str) -> f64 {
+    r[k].parse().unwrap_or_else(|_| panic!("{k}: '{}'", r[k]))
+}
+
+#[test]
+fn sample_against_truth() {
+    let out = tmp("truth");
+    let s = run(&IngestOptions {
+        raw: sample(),
+        out: out.clone(),
+        config: IngestConfig::default(),
+        quiet: true,
+    })
+    .unwrap();
+    assert_eq!(s.outcomes.len(), 4);
+    let truth: BTreeMap<(String, String), BTreeMap<String, String>> = rows(&sample().join("_truth/trials.csv"))
+        .into_iter()
+        .map(|r| ((r["participant"].clone(), r["trial"].clone()), r))
+        .collect();
+    let got = rows(&out.join("trials.csv"));
+    for g in &got {
+        let t = &truth[&(g["participant"].clone(), g["trial"].clone())];
+        // every defective trial rejected, no good trial rejected
+        assert_eq!(
+            g["accepted"], t["expect_accepted"],
+            "{} {}: {}",
+            g["participant"], g["trial"], g["reject_reason"]
+        );
+        if g["accepted"] != "true" {
+            assert!(!g["reject_reason"].is_empty());
+            continue;
+        }
+        for k in 0..6 {
+            let tol = if k == 4 { 0.020 } else { 0.010 }; // s: kinetic events 10 ms, event4 20 ms
+            let d = f(g, &format!("e{k}_s")) - f(t, &format!("e{k}_s"));
+            assert!(
+                d.abs() <= tol,
+                "{} {} event{k}: {:.4} s off",
+                g["participant"],
+                g["trial"],
+                d
+            );
+        }
+        let dl = f(g, "undeformed_thickness_m") - f(t, "thickness_at_contact_loss_m");
+        assert!(
+            dl.abs() <= 0.002,
+            "{} {}: L {dl:.4} m off",
+            g["participant"],
+            g["trial"]
+        );
+    }
+    // IT heights and seat force along the contact phase
+    let contact = rows(&out.join("seat_contact.csv"));
+    let mut by_trial: BTreeMap<(String, String), Vec<&BTreeMap<String, String>>> = BTreeMap::new();
+    for r in &contact {
+        by_trial
+            .entry((r["participant"].clone(), r["trial"].clone()))
+            .or_default()
+            .push(r);
+    }
+    assert_eq!(by_trial.len(), 3);
+    for ((p, t), rs) in by_trial {
+        let series = rows(&sample().join("_truth").join(&p).join(format!("{p}_{t}_truth.csv")));
+        let at = |ts: f64| &series[(ts * 100.0).round() as usize];
+        let sq: f64 = rs
+            .iter()
+            .map(|r| (f(r, "it_height_m") - f(at(f(r, "t_s")), "it_height_m")).powi(2))
+            .sum();
+        let rms = (sq / rs.len() as f64).sqrt();
+        assert!(rms <= 0.003, "{p} {t}: IT height RMS {rms:.4} m");
+        // seat force within 1 % of body weight-scale truth outside the filter's transition (the last
+        // 0.15 s before contact loss, where the 6 Hz filter rounds the corner)
+        let peak = rs
+            .iter()
+            .map(|r| f(at(f(r, "t_s")), "seat_force_n"))
+            .fold(0.0, f64::max);
+        for r in rs.iter().filter(|r| f(r, "t_rel_contact_loss_s") < -0.15) {
+            let e = f(r, "seat_force_n") - f(at(f(r, "t_s")), "seat_force_n");
+            assert!(
+                e.abs() <= 0.01 * peak,
+                "{p} {t} at {} s: seat force {e:.2} N off",
+                r["t_s"]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Copy the sample, break one file, ingest: that trial is rejected with a reason naming the file (and
+/// line/column where one exists); the other trials complete.
+fn broken(name: &str, file: &str, edit: impl Fn(String) -> String) -> (String, usize) {
+    broken_trial(name, file, ("P13", "T01"), edit)
+}
+
+fn broken_trial(
+    name: &str,
+    file: &str,
+    (pid, trial): (&str, &str),
+    edit: impl Fn(String) -> String,
+) -> (String, usize) {
+    let raw = tmp(&format!("raw_{name}"));
+    copy_dir(&sample(), &raw);
+    let path = raw.join(file);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, edit(text)).unwrap();
+    let out = tmp(&format!("out_{name}"));
+    let s = run(&IngestOptions {
+        raw: raw.clone(),
+        out: out.clone(),
+        config: IngestConfig::default(),
+        quiet: true,
+    })
+    .unwrap();
+    let o = s
+        .outcomes
+        .iter()
+        .find(|o| o.input.participant_id == pid && o.input.trial == trial)
+        .unwrap();
+    let reason = o.result.as_ref().err().cloned().unwrap_or_default();
+    let _ = std::fs::remove_dir_all(&raw);
+    let _ = std::fs::remove_dir_all(&out);
+    (reason, s.accepted())
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_dir(&p, &dest)
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
+#[test]
+fn bad_input_rejects_only_its_trial() {
+    // 3 of the 4 sample trials are good; breaking one of them leaves 2 accepted
+    let (r, ok) = broken("cell", "P13/P13_T01_3d.csv", |t| t.replacen("\n1,", "\n1,abc", 1));
+    assert!(
+        r.contains("P13_T01_3d.csv:6:2") && r.contains("expected a number"),
+        "{r}"
+    );
+    assert_eq!(ok, 2);
+    let (r, ok) = broken("rate", "P13/P13_T01_analog.csv", |t| {
+        t.replacen("Frequency: 2048", "Frequency: 1000", 1)
+    });
+    assert!(r.contains("P13_T01_analog.csv") && r.contains("analog_hz"), "{r}");
+    assert_eq!(ok, 2);
+    let (r, ok) = broken("truncated", "P13/P13_T01_analog.csv", |t| t[..t.len() / 2].to_string());
+    assert!(r.contains("P13_T01_analog.csv"), "{r}");
+    assert_eq!(ok, 2);
+    let (r, ok) = broken("landmark", "P13/P13_T01_3d.csv", |t| {
+        t.replacen("R_ASIS x", "R_ASIX x", 1)
+    });
+    assert!(r.contains("R_ASIS") && r.contains("P13_T01_3d.csv"), "{r}");
+    assert_eq!(ok, 2);
+    let (r, ok) = broken("empty", "P13/P13_T01_3d.csv", |_| String::new());
+    assert!(r.contains("P13_T01_3d.csv") && r.contains("Number of frames"), "{r}");
+    assert_eq!(ok, 2);
+    let (r, ok) = broken("participant", "participants.csv", |t| {
+        t.lines()
+            .filter(|l| !l.starts_with("P13"))
+            .map(|l| format!("{l}\n"))
+            .collect()
+    });
+    assert!(r.contains("P13") && r.contains("participants.csv"), "{r}");
+    assert_eq!(ok, 1);
+}
