@@ -1,9 +1,10 @@
-//! `sts-lab bench`: measured speed of the stages on the full default cohort (later issues add their
-//! stages). Figures, never pass/fail.
+//! `sts-lab bench`: measured speed of the stages on the full default cohort. Figures, never
+//! pass/fail.
 
+use super::ingest::{self, IngestOptions};
 use super::synth::{self, SynthOptions};
 use crate::error::{Error, Result};
-use std::path::PathBuf;
+use std::path::Path;
 use std::time::Instant;
 
 /// One benchmark figure.
@@ -30,21 +31,34 @@ impl BenchResult {
     }
 }
 
-/// Run the benchmarks in `dir` (a scratch directory, removed afterwards).
-pub fn run(dir: &std::path::Path, quiet: bool) -> Result<Vec<BenchResult>> {
-    let out: PathBuf = dir.join("raw_data");
+/// Run the benchmarks in `dir` (a scratch directory, removed afterwards): synth writes the default
+/// cohort, ingest reads it back.
+pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
+    let raw = dir.join("raw_data");
     let t = Instant::now();
-    let s = synth::run(&SynthOptions {
-        out: out.clone(),
-        quiet,
-        ..Default::default()
-    })?;
+    let s = synth::run(&SynthOptions { out: raw.clone(), quiet, ..Default::default() })?;
     let synth_result = BenchResult {
         name: "synth (default cohort)".into(),
         seconds: t.elapsed().as_secs_f64(),
         items: s.trials,
         bytes: s.export_bytes,
     };
+    let t = Instant::now();
+    let out = dir.join("analysis/ingest");
+    let i = ingest::run(&IngestOptions { raw, out, config: Default::default(), quiet })?;
+    let read: u64 = i
+        .outcomes
+        .iter()
+        .flat_map(|o| [&o.input.markers, &o.input.analog])
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum();
+    let ingest_result = BenchResult {
+        name: "ingest (default cohort)".into(),
+        seconds: t.elapsed().as_secs_f64(),
+        items: i.outcomes.len(),
+        bytes: read,
+    };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    Ok(vec![synth_result])
+    Ok(vec![synth_result, ingest_result])
 }
