@@ -36,7 +36,11 @@ impl BenchResult {
 pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     let raw = dir.join("raw_data");
     let t = Instant::now();
-    let s = synth::run(&SynthOptions { out: raw.clone(), quiet, ..Default::default() })?;
+    let s = synth::run(&SynthOptions {
+        out: raw.clone(),
+        quiet,
+        ..Default::default()
+    })?;
     let synth_result = BenchResult {
         name: "synth (default cohort)".into(),
         seconds: t.elapsed().as_secs_f64(),
@@ -45,7 +49,12 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     };
     let t = Instant::now();
     let out = dir.join("analysis/ingest");
-    let i = ingest::run(&IngestOptions { raw, out, config: Default::default(), quiet })?;
+    let i = ingest::run(&IngestOptions {
+        raw,
+        out,
+        config: Default::default(),
+        quiet,
+    })?;
     let read: u64 = i
         .outcomes
         .iter()
