@@ -6,3 +6,11 @@ pub mod experiment;
 pub mod ingest;
 pub mod progress;
 pub mod synth;
+
+/// Six event-time cells (s, 5 decimals), empty when there are no events.
+pub(crate) fn event_cells(e: Option<&crate::events::TrialEvents>) -> Vec<String> {
+    e.map_or_else(
+        || vec![String::new(); 6],
+        |ev| ev.times_s.iter().map(|t| crate::io::tables::num(*t, 5)).collect(),
+    )
+}

@@ -1,5 +1,6 @@
 //! `sts-lab synth`: write the digital twin's cohort in the lab's export formats, with the truth.
 
+use super::event_cells;
 use super::experiment::{self, Loaded};
 use super::progress::Progress;
 use crate::error::{Error, Result};
@@ -180,13 +181,6 @@ fn series_csv(t: &synth::TrialTruth) -> String {
     tab.to_csv()
 }
 
-fn events_cells(e: &std::result::Result<crate::events::TrialEvents, String>) -> Vec<String> {
-    match e {
-        Ok(ev) => ev.times_s.iter().map(|t| num(*t, 5)).collect(),
-        Err(_) => vec![String::new(); 6],
-    }
-}
-
 fn write_truth_tables(
     out: &Path,
     loaded: &Loaded,
@@ -229,8 +223,8 @@ fn write_truth_tables(
             t.expect_reason.clone(),
             num(t.bodyweight_n, 3),
         ];
-        row.extend(events_cells(&t.events));
-        row.extend(events_cells(&t.events_original));
+        row.extend(event_cells(t.events.as_ref().ok()));
+        row.extend(event_cells(t.events_original.as_ref().ok()));
         row.extend(t.planned_s.iter().map(|v| num(*v, 5)));
         row.extend([
             num(t.contact_loss_s, 5),

@@ -3,6 +3,7 @@
 
 pub mod trial;
 
+use super::event_cells;
 use super::progress::Progress;
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
@@ -160,13 +161,6 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     Ok(summary)
 }
 
-fn events_cells(e: Option<&crate::events::TrialEvents>) -> Vec<String> {
-    e.map_or_else(
-        || vec![String::new(); 6],
-        |ev| ev.times_s.iter().map(|t| num(*t, 5)).collect(),
-    )
-}
-
 /// Event times relative to event0 of the accepted trials: per event (mean, sd, max, min).
 pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
     let rel: Vec<[f64; 6]> = s
@@ -258,8 +252,8 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         match &o.result {
             Ok(a) => {
                 row.extend([String::from("true"), String::new(), num(a.events.bodyweight_n, 3)]);
-                row.extend(events_cells(Some(&a.events)));
-                row.extend(events_cells(a.events_original.as_ref()));
+                row.extend(event_cells(Some(&a.events)));
+                row.extend(event_cells(a.events_original.as_ref()));
                 row.extend([
                     num(a.contact_loss_s, 5),
                     num(a.undeformed_thickness_m, 6),
