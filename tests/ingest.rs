@@ -194,3 +194,53 @@ fn bad_input_rejects_only_its_trial() {
     assert!(r.contains("P13") && r.contains("participants.csv"), "{r}");
     assert_eq!(ok, 1);
 }
+
+#[test]
+fn analog_shorter_than_markers_is_rejected() {
+    // keep the header consistent (frame count) but stop the analog export at 5 s of its 10 s
+    let (r, ok) = broken("short_analog", "P13/P13_T01_analog.csv", |t| {
+        let keep = 5 * 2048;
+        let mut lines = t.lines();
+        let first = lines.next().unwrap();
+        assert!(first.starts_with("Number of frames"));
+        let rest: Vec<&str> = lines.take(4 + keep).collect();
+        format!("Number of frames: {keep}\n{}\n", rest.join("\n"))
+    });
+    assert!(r.contains("shorter than the markers"), "{r}");
+    assert_eq!(ok, 2);
+}
+
+#[test]
+fn missing_or_singular_calibration_names_the_file() {
+    for (name, edit) in [("missing", None), ("singular", Some(()))] {
+        let raw = tmp(&format!("cal_{name}"));
+        copy_dir(&sample(), &raw);
+        let cal = raw.join("calibration/OR6-7-4522.toml");
+        match edit {
+            None => std::fs::remove_file(&cal).unwrap(),
+            Some(()) => {
+                // a sensitivity matrix with a zero row cannot be inverted
+                let text = std::fs::read_to_string(&cal).unwrap();
+                let bad = text.replace(
+                    "[0.0013, -0.0017, 0.1699, 0.0006, 0.0004, -0.0003]",
+                    "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+                );
+                assert_ne!(bad, text);
+                std::fs::write(&cal, bad).unwrap();
+            }
+        }
+        let e = run(&IngestOptions {
+            raw: raw.clone(),
+            out: tmp("cal_out"),
+            config: IngestConfig::default(),
+            quiet: true,
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("OR6-7-4522.toml"), "{name}: {e}");
+        if edit.is_some() {
+            assert!(e.contains("singular"), "{e}");
+        }
+        let _ = std::fs::remove_dir_all(&raw);
+    }
+}
