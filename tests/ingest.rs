@@ -84,6 +84,40 @@ fn sample_against_truth() {
             .push(r);
     }
     assert_eq!(by_trial.len(), 3);
+    // the Parquet twins hold the same rows, and a second run writes the same bytes
+    use polars::prelude::{ParquetReader, SerReader};
+    let pq = |name: &str| {
+        ParquetReader::new(std::fs::File::open(out.join(name)).unwrap())
+            .finish()
+            .unwrap()
+    };
+    assert_eq!(pq("seat_contact.parquet").height(), contact.len());
+    assert_eq!(
+        pq("kinematics.parquet").height(),
+        rows(&out.join("kinematics.csv")).len()
+    );
+    let again = tmp("truth_again");
+    run(&IngestOptions {
+        raw: sample(),
+        out: again.clone(),
+        config: IngestConfig::default(),
+        quiet: true,
+    })
+    .unwrap();
+    for name in [
+        "trials.csv",
+        "seat_contact.csv",
+        "seat_contact.parquet",
+        "kinematics.parquet",
+        "normative.toml",
+    ] {
+        assert_eq!(
+            std::fs::read(out.join(name)).unwrap(),
+            std::fs::read(again.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&again);
     for ((p, t), rs) in by_trial {
         let series = rows(&sample().join("_truth").join(&p).join(format!("{p}_{t}_truth.csv")));
         let at = |ts: f64| &series[(ts * 100.0).round() as usize];

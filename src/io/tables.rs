@@ -41,3 +41,47 @@ pub fn num(v: f64, d: usize) -> String {
         format!("{v:.d$}")
     }
 }
+
+/// A column for a Parquet table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParquetColumn {
+    F64(Vec<f64>),
+    Str(Vec<String>),
+}
+
+/// Parquet bytes (polars, zstd) of named columns of equal length.
+pub fn parquet_bytes(columns: Vec<(&str, ParquetColumn)>) -> crate::Result<Vec<u8>> {
+    use polars::prelude::{Column, DataFrame, ParquetWriter};
+    let cols: Vec<Column> = columns
+        .into_iter()
+        .map(|(name, c)| match c {
+            ParquetColumn::F64(v) => Column::new(name.into(), v),
+            ParquetColumn::Str(v) => Column::new(name.into(), v),
+        })
+        .collect();
+    let bug = |e: polars::prelude::PolarsError| crate::Error::Bug(format!("parquet: {e}"));
+    let mut df = DataFrame::new_infer_height(cols).map_err(bug)?;
+    let mut buf = Vec::new();
+    ParquetWriter::new(&mut buf).finish(&mut df).map_err(bug)?;
+    Ok(buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parquet_round_trip() {
+        use polars::prelude::{ParquetReader, SerReader};
+        let bytes = parquet_bytes(vec![
+            ("participant", ParquetColumn::Str(vec!["P01".into(), "P02".into()])),
+            ("t_s", ParquetColumn::F64(vec![0.01, 0.02])),
+        ])
+        .unwrap();
+        let df = ParquetReader::new(std::io::Cursor::new(bytes)).finish().unwrap();
+        assert_eq!(df.shape(), (2, 2));
+        let t = df.column("t_s").unwrap().f64().unwrap();
+        assert_eq!(t.get(1), Some(0.02));
+        assert_eq!(df.column("participant").unwrap().str().unwrap().get(0), Some("P01"));
+    }
+}

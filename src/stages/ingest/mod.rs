@@ -7,7 +7,7 @@ use super::event_cells;
 use super::progress::Progress;
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
-use crate::io::tables::{num, CsvTable};
+use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
 use crate::io::{amti, participants, write_atomic, Lab};
 pub use crate::processing::IngestConfig;
 use crate::signal::PlateCalibration;
@@ -191,7 +191,63 @@ pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
 }
 
 fn write_with_provenance(path: &Path, text: &str, provenance: &str) -> Result<()> {
-    write_atomic(path, text.as_bytes())?;
+    write_bytes_with_provenance(path, text.as_bytes(), provenance)
+}
+
+fn write_parquet(path: &Path, columns: Vec<(&str, ParquetColumn)>, provenance: &str) -> Result<()> {
+    write_bytes_with_provenance(path, &parquet_bytes(columns)?, provenance)
+}
+
+/// The accepted trials' rows of one kind, flattened with their participant and trial columns.
+fn flatten<'a, R: 'a>(
+    s: &'a IngestSummary,
+    rows: impl Fn(&'a Accepted) -> &'a [R],
+) -> (Vec<String>, Vec<String>, Vec<&'a R>) {
+    let (mut p, mut t, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    for o in &s.outcomes {
+        if let Ok(a) = &o.result {
+            for row in rows(a) {
+                p.push(o.input.participant_id.clone());
+                t.push(o.input.trial.clone());
+                r.push(row);
+            }
+        }
+    }
+    (p, t, r)
+}
+
+fn contact_columns(s: &IngestSummary) -> Vec<(&'static str, ParquetColumn)> {
+    let (p, t, r) = flatten(s, |a| &a.contact);
+    let col = |f: fn(&trial::ContactRow) -> f64| ParquetColumn::F64(r.iter().map(|x| f(x)).collect());
+    vec![
+        ("participant", ParquetColumn::Str(p)),
+        ("trial", ParquetColumn::Str(t)),
+        ("t_s", col(|x| x.t_s)),
+        ("t_rel_contact_loss_s", col(|x| x.t_rel_contact_loss_s)),
+        ("seat_force_n", col(|x| x.seat_force_n)),
+        ("it_height_m", col(|x| x.it_height_m)),
+        ("deformation_m", col(|x| x.deformation_m)),
+        ("deformation_rate_m_per_s", col(|x| x.deformation_rate_m_per_s)),
+        ("stretch", col(|x| x.stretch)),
+    ]
+}
+
+fn kinematics_columns(s: &IngestSummary) -> Vec<(&'static str, ParquetColumn)> {
+    let (p, t, r) = flatten(s, |a| &a.kinematics);
+    let col = |f: fn(&trial::KinematicsRow) -> f64| ParquetColumn::F64(r.iter().map(|x| f(x)).collect());
+    vec![
+        ("participant", ParquetColumn::Str(p)),
+        ("trial", ParquetColumn::Str(t)),
+        ("t_s", col(|x| x.t_s)),
+        ("pct_sts", col(|x| x.pct_sts)),
+        ("ankle_deg", col(|x| x.ankle_deg)),
+        ("knee_deg", col(|x| x.knee_deg)),
+        ("hip_deg", col(|x| x.hip_deg)),
+    ]
+}
+
+fn write_bytes_with_provenance(path: &Path, bytes: &[u8], provenance: &str) -> Result<()> {
+    write_atomic(path, bytes)?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -294,6 +350,8 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     write_with_provenance(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
     write_with_provenance(&out.join("seat_contact.csv"), &contact.to_csv(), &provenance)?;
     write_with_provenance(&out.join("kinematics.csv"), &kin.to_csv(), &provenance)?;
+    write_parquet(&out.join("seat_contact.parquet"), contact_columns(s), &provenance)?;
+    write_parquet(&out.join("kinematics.parquet"), kinematics_columns(s), &provenance)?;
     let stats = timing_stats(s);
     write_with_provenance(
         &out.join("events_summary.csv"),
