@@ -206,7 +206,7 @@ fn bad_input_rejects_only_its_trial() {
     let (r, ok) = broken("rate", "P13/P13_T01_analog.csv", |t| {
         t.replacen("Frequency: 2048", "Frequency: 1000", 1)
     });
-    assert!(r.contains("P13_T01_analog.csv") && r.contains("analog_hz"), "{r}");
+    assert!(r.contains("P13_T01_analog.csv:2:") && r.contains("analog_hz"), "{r}");
     assert_eq!(ok, 2);
     let (r, ok) = broken("truncated", "P13/P13_T01_analog.csv", |t| t[..t.len() / 2].to_string());
     assert!(r.contains("P13_T01_analog.csv"), "{r}");

@@ -247,6 +247,28 @@ mod tests {
         assert!((g.cop_sagittal_x(cop, &a) - (centre_x + 0.1)).abs() < 1e-12);
     }
 
+    /// Worked by hand on the default lab's seat plate (plate x = lab +y = posterior, plate y = lab +x,
+    /// plate z down): a 400 N downward push 0.05 m anterior of the centre, i.e. at plate (−0.05, 0, 0).
+    /// About o = (0.0002, 0.0009, 0.0409): M = (p − o) × F = (−0.36, 20.08, 0) N m. Reaction on the
+    /// subject: F_X = 0, F_Y = 400 N, M_Z = 0.05 · 400 = 20 N m; COP 0.05 m anterior of the centre.
+    #[test]
+    fn static_load_on_the_seat_plate() {
+        let lab = crate::io::Lab::parse(include_str!("../../experiments/lab/lab.toml"), Path::new("lab.toml")).unwrap();
+        let a = lab.sagittal_to_lab(Path::new("lab.toml")).unwrap();
+        let g = lab.plate("seat").unwrap().geometry();
+        let loads = [0.0, 0.0, 400.0, -0.36, 20.08, 0.0];
+        let r = g.sagittal_reaction(&loads, &Vector3::new(0.0002, 0.0009, 0.0409), &a);
+        assert!(
+            r[0].abs() < 1e-12 && (r[1] - 400.0).abs() < 1e-12 && (r[2] - 20.0).abs() < 1e-9,
+            "{r:?}"
+        );
+        let mut cal = cal(MatrixKind::Calibration, [[0.0; 6]; 6]);
+        cal.origin_m = [0.0002, 0.0009, -0.0409];
+        let cop = cal.cop_m(&loads, 20.0).unwrap();
+        let centre_x = (a.transpose() * g.origin_lab_m)[0];
+        assert!((g.cop_sagittal_x(cop, &a) - (centre_x + 0.05)).abs() < 1e-12);
+    }
+
     /// A 500 N vertical push at plate point (0.1, -0.05, 0): the AMTI COP formulas return the point.
     #[test]
     fn cop_of_a_point_load() {

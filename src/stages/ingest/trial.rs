@@ -91,7 +91,7 @@ fn read(path: &Path) -> Result<(NdiTable, u64), String> {
 fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<(), String> {
     if (t.frequency_hz - expected).abs() > 1e-9 * expected {
         return Err(format!(
-            "{}: header says Frequency {} Hz, lab.toml says {what} = {expected} Hz",
+            "{}:2: header says Frequency {} Hz, lab.toml says {what} = {expected} Hz",
             path.display(),
             t.frequency_hz
         ));
