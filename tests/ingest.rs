@@ -278,3 +278,29 @@ fn missing_or_singular_calibration_names_the_file() {
         let _ = std::fs::remove_dir_all(&raw);
     }
 }
+
+#[test]
+fn long_marker_gap_rejects_with_marker_and_time() {
+    // blank R_MM (all three coordinates) for 0.8 s from frame 301 (t = 3.00 s): longer than max_gap_s
+    let (r, ok) = broken("gap", "P13/P13_T01_3d.csv", |t| {
+        let mut lines: Vec<String> = t.lines().map(String::from).collect();
+        let header: Vec<&str> = lines[4].split(',').collect();
+        let cols: Vec<usize> = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.starts_with("R_MM "))
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(cols.len(), 3);
+        for line in &mut lines[5 + 300..5 + 380] {
+            let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+            for &c in &cols {
+                cells[c] = String::new();
+            }
+            *line = cells.join(",");
+        }
+        lines.join("\n") + "\n"
+    });
+    assert!(r.contains("R_MM") && r.contains("0.80 s from 3.00 s"), "{r}");
+    assert_eq!(ok, 2);
+}
