@@ -1,5 +1,4 @@
-//! Progress bars for long stages (hidden with --quiet). Messages go through `suspend` so they never
-//! tear the bar.
+//! Progress bars for long stages (hidden with --quiet); the current item is the bar's message.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -30,11 +29,6 @@ impl Progress {
     pub fn tick(&self, msg: &str) {
         self.bar.set_message(msg.to_string());
         self.bar.inc(1);
-    }
-
-    /// Print a line without breaking the bar.
-    pub fn println(&self, line: &str) {
-        self.bar.suspend(|| eprintln!("{line}"));
     }
 
     pub fn finish(&self) {

@@ -10,9 +10,10 @@ use crate::error::{Error, Result};
 use crate::io::Participant;
 use rand_chacha::ChaCha8Rng;
 
-/// Lowest sitting stretch searched: 70 % compression, beyond the -27 % to -54 % Linder-Ganz et al.
-/// report (section 4.1.4) and above the stretch where a Mooney-Rivlin spring stops stiffening.
-const MIN_SITTING_STRETCH: f64 = 0.3;
+/// Lowest stretch the twin asks of the buttocks (sitting and the seated support): 70 % compression,
+/// beyond the -27 % to -54 % Linder-Ganz et al. report (section 4.1.4) and above the stretch where a
+/// Mooney-Rivlin spring stops stiffening.
+pub const MIN_SITTING_STRETCH: f64 = 0.3;
 
 /// A participant with everything the twin plants.
 #[derive(Debug, Clone)]

@@ -1,6 +1,7 @@
 //! Drawing a trial's plan: event timing (Table 4.2), sitting and standing postures solved for a
 //! physically consistent centre of pressure, sway and defects.
 
+use super::cohort::MIN_SITTING_STRETCH;
 use super::config::{DefectKind, SynthConfig};
 use super::dynamics::{mass_points, seat_demand, state_at};
 use super::motion::{com_positions, com_x, Geometry, Plan, Sine, Spline, State};
@@ -301,8 +302,8 @@ fn fit_support(subject: &Subject, cfg: &SynthConfig, g: &Geometry, plan: &mut Pl
             l0
         } else {
             kv.spring
-                .stretch_for_force(-f, MIN_STRETCH, l0)
-                .map_or(l0 * MIN_STRETCH, |s| s * l0)
+                .stretch_for_force(-f, MIN_SITTING_STRETCH, l0)
+                .map_or(l0 * MIN_SITTING_STRETCH, |s| s * l0)
         };
         c.push(g.seat_height_m + l);
     }
@@ -311,6 +312,3 @@ fn fit_support(subject: &Subject, cfg: &SynthConfig, g: &Geometry, plan: &mut Pl
     plan.reach_start_m = (s0.hip[0] - g.ankle[0]).hypot(s0.hip[1] - g.ankle[1]);
     Ok(())
 }
-
-/// Lowest stretch the support solver may ask of the buttocks.
-const MIN_STRETCH: f64 = 0.3;
