@@ -118,8 +118,7 @@ impl Pelvis {
 
     /// Distance from the mid-ASIS to the mid-PSIS point, m (the AP scaling measure).
     pub fn asis_psis_m(&self) -> f64 {
-        let mid = |a: [f64; 3], b: [f64; 3]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
-        dist(mid(self.r_asis, self.l_asis), mid(self.r_psis, self.l_psis))
+        asis_psis_m(self.r_asis, self.l_asis, self.r_psis, self.l_psis)
     }
 
     /// Inter-ASIS distance, m (the ML scaling measure).
@@ -128,8 +127,19 @@ impl Pelvis {
     }
 }
 
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+/// Distance from the mid-ASIS to the mid-PSIS point of four spine positions, m.
+pub fn asis_psis_m(r_asis: [f64; 3], l_asis: [f64; 3], r_psis: [f64; 3], l_psis: [f64; 3]) -> f64 {
+    dist(mid(r_asis, l_asis), mid(r_psis, l_psis))
+}
+
+/// Euclidean distance of two points, m.
+pub fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Mid-point of two points.
+pub fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
 }
 
 #[cfg(test)]

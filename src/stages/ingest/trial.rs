@@ -2,6 +2,7 @@
 //! events, ischial tuberosities, deformation. Every failure is a reason string that names the file
 //! and what was wrong; the trial is then rejected and the others go on.
 
+use crate::anatomy::pelvis::{asis_psis_m, dist, mid};
 use crate::anatomy::registration::register;
 use crate::anatomy::{pelvis_type, Pelvis};
 use crate::body::{knee_from_landmarks, segment_angle, Vec2};
@@ -195,14 +196,6 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
-}
-
 /// Mean IT height above the seat surface per frame (m): the participant's reference pelvis (eq 4.1
 /// type), scaled AP/SI by the median mid-ASIS to mid-PSIS distance and ML by the median inter-ASIS
 /// distance, rigidly registered to the four tracked spines in every frame.
@@ -211,7 +204,7 @@ fn it_heights(ctx: &Context, p: &Participant, lm: &[Vec<[f64; 3]>]) -> Result<Ve
     // REQUIRED_LANDMARKS order: R_GT, R_LFE, R_MFE, R_MM, R_ASIS, L_ASIS, R_PSIS, L_PSIS
     let (ra, la, rp, lp) = (&lm[4], &lm[5], &lm[6], &lm[7]);
     let n = ra.len();
-    let ap = median((0..n).map(|k| dist(mid(ra[k], la[k]), mid(rp[k], lp[k]))).collect()) / reference.asis_psis_m();
+    let ap = median((0..n).map(|k| asis_psis_m(ra[k], la[k], rp[k], lp[k])).collect()) / reference.asis_psis_m();
     let ml = median((0..n).map(|k| dist(ra[k], la[k])).collect()) / reference.inter_asis_m();
     let s = reference.scaled(ap, ml);
     let refs: Vec<Vector3<f64>> = [s.r_asis, s.l_asis, s.r_psis, s.l_psis]
