@@ -43,3 +43,69 @@ struct ThesisTables {
 pub fn table_4_2() -> Result<EventTimingTable> {
     Ok(parse::<ThesisTables>("thesis_tables.toml", THESIS_TOML)?.table_4_2_event_timings_s)
 }
+
+/// Table 4.1 of the thesis: the population-identified buttocks parameters (total seat force).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct ButtocksTable {
+    pub linear: LinearRow,
+    pub neo_hookean: NeoHookeanRow,
+    pub mooney_rivlin: MooneyRivlinRow,
+    pub ogden: OgdenRow,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct LinearRow {
+    pub k_n_per_m: f64,
+    pub c_ns_per_m: f64,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct NeoHookeanRow {
+    pub mu_n: f64,
+    pub c_ns_per_m: f64,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct MooneyRivlinRow {
+    pub mu1_n: f64,
+    pub mu2_n: f64,
+    pub c_ns_per_m: f64,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct OgdenRow {
+    pub mu1_n: f64,
+    pub mu2_n: f64,
+    pub mu3_n: f64,
+    pub alpha: f64,
+    pub c_ns_per_m: f64,
+}
+
+impl ButtocksTable {
+    /// The thesis' parameters of `model`, in [`crate::contact::fit::Model::parameter_names`] order.
+    pub fn params(&self, model: crate::contact::fit::Model) -> Vec<f64> {
+        use crate::contact::fit::Model;
+        match model {
+            Model::Linear => vec![self.linear.k_n_per_m, self.linear.c_ns_per_m],
+            Model::NeoHookean => vec![self.neo_hookean.mu_n, self.neo_hookean.c_ns_per_m],
+            Model::MooneyRivlin => {
+                let m = &self.mooney_rivlin;
+                vec![m.mu1_n, m.mu2_n, m.c_ns_per_m]
+            }
+            Model::Ogden => {
+                let o = &self.ogden;
+                vec![o.mu1_n, o.mu2_n, o.mu3_n, o.alpha, o.c_ns_per_m]
+            }
+        }
+    }
+}
+
+#[derive(serde::Deserialize)]
+struct ThesisButtocks {
+    table_4_1_buttocks_parameters: ButtocksTable,
+}
+
+/// Table 4.1 (thesis) as data.
+pub fn table_4_1() -> Result<ButtocksTable> {
+    Ok(parse::<ThesisButtocks>("thesis_tables.toml", THESIS_TOML)?.table_4_1_buttocks_parameters)
+}

@@ -14,6 +14,7 @@ pub mod io;
 pub mod processing;
 pub mod signal;
 pub mod stages;
+pub mod stats;
 pub mod synth;
 
 pub use error::{Error, Result};

@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, ingest, synth};
+use sts_lab::stages::{all, bench, fit_buttocks, ingest, synth};
 
 #[derive(Parser)]
 #[command(
@@ -65,7 +65,20 @@ enum Command {
         #[arg(long, default_value_t = 0.5)]
         max_gap_s: f64,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth, ingest).
+    /// Fit the four buttocks models across the population, compare their errors, choose one
+    /// (analysis/buttocks/).
+    FitButtocks {
+        /// The ingest outputs to read (seat_contact.csv).
+        #[arg(long, default_value = "analysis/ingest")]
+        ingest: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "analysis/buttocks")]
+        out: PathBuf,
+        /// Experiment whose [fit_buttocks] settings to use; default: the embedded experiments/default.toml.
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+    },
+    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]
@@ -146,11 +159,27 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 print!("{}", ingest::report(&s)?);
             }
         }
+        Command::FitButtocks {
+            ingest,
+            out,
+            experiment,
+        } => {
+            let s = fit_buttocks::run(&fit_buttocks::FitOptions {
+                ingest,
+                out,
+                experiment,
+                quiet,
+            })?;
+            if !quiet {
+                print!("{}", fit_buttocks::report(&s)?);
+            }
+        }
         Command::All { root, timings } => {
             let s = all::run(&all::AllOptions { root, quiet })?;
             if !quiet {
                 println!("all: synth {} trials ({} defective)", s.synth.trials, s.synth.defective);
                 print!("{}", ingest::report(&s.ingest)?);
+                print!("{}", fit_buttocks::report(&s.buttocks)?);
             }
             if timings {
                 for st in s.timings {

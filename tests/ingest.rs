@@ -1,6 +1,8 @@
 //! End-to-end: `ingest` on the committed synthetic sample against its planted truth (issue 3, point 9),
 //! and bad input rejecting only the trial it is in.
 
+mod common;
+use common::{f, rows};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use sts_lab::stages::ingest::{run, IngestConfig, IngestOptions};
@@ -13,18 +15,6 @@ fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sts_lab_ingest_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
-}
-
-fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    r.records()
-        .map(|rec| h.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect())
-        .collect()
-}
-
-fn f(r: &BTreeMap<String, String>, k: &str) -> f64 {
-    r[k].parse().unwrap_or_else(|_| panic!("{k}: '{}'", r[k]))
 }
 
 #[test]

@@ -28,17 +28,73 @@ impl Spring {
     /// assert!(mr.force_n(0.55, 0.08) < -400.0);
     /// ```
     pub fn force_n(&self, lambda: f64, l0_m: f64) -> f64 {
+        self.force_and_gradient(lambda, l0_m, None)
+    }
+
+    /// Number of parameters of the law: 1 (linear, neo-Hookean), 2 (Mooney-Rivlin), 2 per Ogden term.
+    pub fn parameter_count(&self) -> usize {
         match self {
-            Spring::Linear { k_n_per_m } => k_n_per_m * (lambda - 1.0) * l0_m, // eq 4.3
-            Spring::NeoHookean { mu_n } => mu_n * (lambda - lambda.powi(-2)),  // eq 4.4
-            Spring::MooneyRivlin { mu1_n, mu2_n } => {
-                mu1_n * (lambda - lambda.powi(-2)) + mu2_n * (lambda.powi(-3) - 1.0)
-                // eq 4.5
+            Spring::Linear { .. } | Spring::NeoHookean { .. } => 1,
+            Spring::MooneyRivlin { .. } => 2,
+            Spring::Ogden { terms } => 2 * terms.len(),
+        }
+    }
+
+    /// Partial derivatives of [`Spring::force_n`] with respect to the parameters, in declaration
+    /// order (Ogden: ∂/∂μj, ∂/∂αj per term), at stretch `lambda` and thickness `l0_m` (m), into `out`
+    /// (length [`Spring::parameter_count`]).
+    ///
+    /// ```
+    /// use sts_lab::contact::Spring;
+    /// let mut g = [0.0; 2];
+    /// Spring::MooneyRivlin { mu1_n: 213.0, mu2_n: 34.0 }.force_gradient(0.5, 0.08, &mut g);
+    /// assert_eq!(g, [0.5 - 4.0, 8.0 - 1.0]); // λ − λ⁻², λ⁻³ − 1
+    /// ```
+    pub fn force_gradient(&self, lambda: f64, l0_m: f64, out: &mut [f64]) {
+        self.force_and_gradient(lambda, l0_m, Some(out));
+    }
+
+    /// The force (N) and, when `gradient` is given, the partials of [`Spring::force_gradient`], in
+    /// one pass (each power of λ is computed once).
+    pub fn force_and_gradient(&self, lambda: f64, l0_m: f64, gradient: Option<&mut [f64]>) -> f64 {
+        match self {
+            Spring::Linear { k_n_per_m } => {
+                let basis = (lambda - 1.0) * l0_m; // eq 4.3, x = ΔL
+                if let Some(g) = gradient {
+                    g[0] = basis;
+                }
+                k_n_per_m * basis
             }
-            Spring::Ogden { terms } => terms
-                .iter()
-                .map(|&(mu, alpha)| mu * (lambda.powf(alpha - 1.0) - lambda.powf(-alpha / 2.0 - 1.0))) // eq B.14
-                .sum(),
+            Spring::NeoHookean { mu_n } => {
+                let basis = lambda - lambda.powi(-2); // eq 4.4
+                if let Some(g) = gradient {
+                    g[0] = basis;
+                }
+                mu_n * basis
+            }
+            Spring::MooneyRivlin { mu1_n, mu2_n } => {
+                let (b1, b2) = (lambda - lambda.powi(-2), lambda.powi(-3) - 1.0); // eq 4.5
+                if let Some(g) = gradient {
+                    g[0] = b1;
+                    g[1] = b2;
+                }
+                mu1_n * b1 + mu2_n * b2
+            }
+            Spring::Ogden { terms } => {
+                // eq B.14: Σ μj (λ^(αj−1) − λ^(−αj/2−1)), powers as exp(· ln λ) with ln λ once
+                let ln = lambda.ln();
+                let mut force = 0.0;
+                let mut g = gradient;
+                for (j, &(mu, alpha)) in terms.iter().enumerate() {
+                    let (up, down) = (((alpha - 1.0) * ln).exp(), ((-alpha / 2.0 - 1.0) * ln).exp());
+                    force += mu * (up - down);
+                    if let Some(g) = g.as_deref_mut() {
+                        g[2 * j] = up - down;
+                        g[2 * j + 1] = mu * ln * (up + 0.5 * down);
+                    }
+                }
+                force
+            }
         }
     }
 
@@ -115,6 +171,34 @@ mod tests {
             assert!((nh.force_n(l, 0.08) - o1.force_n(l, 0.08)).abs() <= 1e-12 * nh.force_n(l, 0.08).abs().max(1.0));
             assert!((mr.force_n(l, 0.08) - o2.force_n(l, 0.08)).abs() <= 1e-12 * mr.force_n(l, 0.08).abs().max(1.0));
         }
+    }
+
+    /// The analytic partials against central differences of force_n (step 1e-6 relative).
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let ogden = |p: &[f64]| Spring::Ogden {
+            terms: vec![(p[0], p[1]), (p[2], p[3])],
+        };
+        let p = [2090.0, 2.0, 7650.0, -0.7];
+        let mut g = [0.0; 4];
+        for lambda in [0.3, 0.55, 0.9] {
+            ogden(&p).force_gradient(lambda, 0.08, &mut g);
+            for i in 0..4 {
+                let h = 1e-6 * p[i].abs();
+                let (mut a, mut b) = (p, p);
+                a[i] += h;
+                b[i] -= h;
+                let fd = (ogden(&a).force_n(lambda, 0.08) - ogden(&b).force_n(lambda, 0.08)) / (2.0 * h);
+                assert!(
+                    (fd - g[i]).abs() < 1e-6 * fd.abs().max(1.0),
+                    "λ {lambda} p{i}: {fd} vs {}",
+                    g[i]
+                );
+            }
+        }
+        let mut g1 = [0.0];
+        Spring::Linear { k_n_per_m: 12700.0 }.force_gradient(0.5, 0.08, &mut g1);
+        assert_eq!(g1, [-0.04]);
     }
 
     #[test]

@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod lab;
 pub mod ndi;
 pub mod participants;
+pub mod seat_contact;
 pub mod tables;
 
 pub use atomic::write_atomic;

@@ -1,5 +1,6 @@
 //! `participants.csv`: one row per participant, Table A.1 columns, any column order.
 
+use super::tables::CsvInput;
 use crate::anatomy::Sex;
 use crate::error::{Error, Location, Result};
 use std::path::Path;
@@ -30,58 +31,23 @@ pub struct Participant {
 
 /// Parse participants.csv text. Errors name file, line, column and what was expected.
 pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let headers = rdr
-        .headers()
-        .map_err(|e| Error::input(Location::at(path, 1, 1), format!("unreadable header: {e}")))?
-        .clone();
-    let idx: Vec<usize> = COLUMNS
-        .iter()
-        .map(|c| {
-            headers.iter().position(|h| h == *c).ok_or_else(|| {
-                Error::input(
-                    Location::at(path, 1, 1),
-                    format!("expected a column '{c}' in the header"),
-                )
-            })
-        })
-        .collect::<Result<_>>()?;
-    let mut out = Vec::new();
-    for rec in rdr.records() {
-        let rec = rec.map_err(|e| {
-            Error::input(
-                Location::at(path, e.position().map_or(0, |p| p.line() as usize), 1),
-                e.to_string(),
-            )
-        })?;
-        let line = rec.position().map_or(0, |p| p.line() as usize);
-        let cell = |k: usize| rec.get(idx[k]).unwrap_or("");
-        let num = |k: usize| -> Result<f64> {
-            cell(k).parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                Error::input(
-                    Location::at(path, line, idx[k] + 1),
-                    format!("{}: expected a number, found '{}'", COLUMNS[k], cell(k)),
-                )
-            })
-        };
+    let csv = CsvInput::parse(text, path, &COLUMNS)?;
+    let mut out = Vec::with_capacity(csv.len());
+    for row in 0..csv.len() {
+        let cell = |k: usize| csv.text(row, k);
         let sex = cell(1)
             .parse::<Sex>()
-            .map_err(|m| Error::input(Location::at(path, line, idx[1] + 1), format!("sex: {m}")))?;
+            .map_err(|m| csv.error(row, 1, &format!("sex: {m}")))?;
         if cell(0).is_empty() {
-            return Err(Error::input(
-                Location::at(path, line, idx[0] + 1),
-                "participant: expected an identifier",
-            ));
+            return Err(csv.error(row, 0, "participant: expected an identifier"));
         }
         out.push(Participant {
             id: cell(0).to_string(),
             sex,
-            age_years: num(2)?,
-            mass_kg: num(3)?,
-            hip_to_floor_m: num(4)?,
-            height_m: num(5)?,
+            age_years: csv.number(row, 2)?,
+            mass_kg: csv.number(row, 3)?,
+            hip_to_floor_m: csv.number(row, 4)?,
+            height_m: csv.number(row, 5)?,
             training_status: cell(6).to_string(),
         });
     }

@@ -85,3 +85,94 @@ mod tests {
         assert_eq!(df.column("participant").unwrap().str().unwrap().get(0), Some("P01"));
     }
 }
+
+/// A CSV file read for named columns (any order, extra columns ignored); cells are fetched with
+/// their line and column so that a bad cell is reported where it is.
+#[derive(Debug, Clone)]
+pub struct CsvInput {
+    pub path: std::path::PathBuf,
+    names: Vec<String>,
+    /// Position of each requested column in the file.
+    columns: Vec<usize>,
+    records: Vec<csv::StringRecord>,
+}
+
+impl CsvInput {
+    /// Read `path`, requiring every column of `required` in its header.
+    pub fn read(path: &std::path::Path, required: &[&str]) -> crate::Result<CsvInput> {
+        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+        Self::parse(&text, path, required)
+    }
+
+    /// Parse CSV `text` read from `path` (named in errors), requiring the columns `required`.
+    pub fn parse(text: &str, path: &std::path::Path, required: &[&str]) -> crate::Result<CsvInput> {
+        use crate::error::{Error, Location};
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let headers = rdr
+            .headers()
+            .map_err(|e| Error::input(Location::at(path, 1, 1), format!("unreadable header: {e}")))?
+            .clone();
+        let columns = required
+            .iter()
+            .map(|c| {
+                headers.iter().position(|h| h == *c).ok_or_else(|| {
+                    Error::input(
+                        Location::at(path, 1, 1),
+                        format!("expected a column '{c}' in the header"),
+                    )
+                })
+            })
+            .collect::<crate::Result<Vec<usize>>>()?;
+        let records = rdr
+            .records()
+            .map(|r| {
+                r.map_err(|e| {
+                    let line = e.position().map_or(0, |p| p.line() as usize);
+                    Error::input(Location::at(path, line, 1), e.to_string())
+                })
+            })
+            .collect::<crate::Result<Vec<_>>>()?;
+        Ok(CsvInput {
+            path: path.to_path_buf(),
+            names: required.iter().map(|s| s.to_string()).collect(),
+            columns,
+            records,
+        })
+    }
+
+    /// Number of data rows.
+    pub fn len(&self) -> usize {
+        self.records.len()
+    }
+
+    /// Whether there are no data rows.
+    pub fn is_empty(&self) -> bool {
+        self.records.is_empty()
+    }
+
+    /// The text of requested column `k` in data row `row`.
+    pub fn text(&self, row: usize, k: usize) -> &str {
+        self.records[row].get(self.columns[k]).unwrap_or("")
+    }
+
+    /// Requested column `k` of data row `row` as a finite number, or an error naming the file, line,
+    /// column and what was found.
+    pub fn number(&self, row: usize, k: usize) -> crate::Result<f64> {
+        let cell = self.text(row, k);
+        cell.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.error(row, k, &format!("{}: expected a number, found '{cell}'", self.names[k])))
+    }
+
+    /// An input error at requested column `k` of data row `row` (file:line:column: message).
+    pub fn error(&self, row: usize, k: usize, message: &str) -> crate::Error {
+        let line = self.records[row].position().map_or(0, |p| p.line() as usize);
+        crate::error::Error::input(
+            crate::error::Location::at(&self.path, line, self.columns[k] + 1),
+            message.to_string(),
+        )
+    }
+}

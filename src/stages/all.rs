@@ -1,5 +1,7 @@
-//! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest).
+//! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest,
+//! fit-buttocks).
 
+use super::fit_buttocks::{self, FitOptions, FitSummary};
 use super::ingest::{self, IngestOptions, IngestSummary};
 use super::synth::{self, SynthOptions, SynthSummary};
 use crate::error::Result;
@@ -26,6 +28,7 @@ pub struct StageTiming {
 pub struct AllSummary {
     pub synth: SynthSummary,
     pub ingest: IngestSummary,
+    pub buttocks: FitSummary,
     pub timings: Vec<StageTiming>,
 }
 
@@ -43,8 +46,16 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     let out = opts.root.join("analysis/ingest");
     let i = ingest::run(&IngestOptions {
         raw,
-        out,
+        out: out.clone(),
         config: Default::default(),
+        quiet: opts.quiet,
+    })?;
+    let t_ingest = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let b = fit_buttocks::run(&FitOptions {
+        ingest: out,
+        out: opts.root.join("analysis/buttocks"),
+        experiment: None,
         quiet: opts.quiet,
     })?;
     let timings = vec![
@@ -54,12 +65,17 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         },
         StageTiming {
             stage: "ingest",
+            seconds: t_ingest,
+        },
+        StageTiming {
+            stage: "fit-buttocks",
             seconds: t.elapsed().as_secs_f64(),
         },
     ];
     Ok(AllSummary {
         synth: s,
         ingest: i,
+        buttocks: b,
         timings,
     })
 }

@@ -1,6 +1,7 @@
 //! `sts-lab bench`: measured speed of the stages on the full default cohort. Figures, never
 //! pass/fail.
 
+use super::fit_buttocks::{self, FitOptions};
 use super::ingest::{self, IngestOptions};
 use super::synth::{self, SynthOptions};
 use crate::error::{Error, Result};
@@ -32,7 +33,7 @@ impl BenchResult {
 }
 
 /// Run the benchmarks in `dir` (a scratch directory, removed afterwards): synth writes the default
-/// cohort, ingest reads it back.
+/// cohort, ingest reads it back, fit-buttocks fits the four models to it.
 pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     let raw = dir.join("raw_data");
     let t = Instant::now();
@@ -51,7 +52,7 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     let out = dir.join("analysis/ingest");
     let i = ingest::run(&IngestOptions {
         raw,
-        out,
+        out: out.clone(),
         config: Default::default(),
         quiet,
     })?;
@@ -68,6 +69,20 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         items: i.outcomes.len(),
         bytes: read,
     };
+    let t = Instant::now();
+    let contact = out.join("seat_contact.csv");
+    let b = fit_buttocks::run(&FitOptions {
+        ingest: out,
+        out: dir.join("analysis/buttocks"),
+        experiment: None,
+        quiet,
+    })?;
+    let fit_result = BenchResult {
+        name: "fit-buttocks (4 models)".into(),
+        seconds: t.elapsed().as_secs_f64(),
+        items: b.fits.first().map_or(0, |f| f.frames),
+        bytes: std::fs::metadata(&contact).map_or(0, |m| m.len()),
+    };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    Ok(vec![synth_result, ingest_result])
+    Ok(vec![synth_result, ingest_result, fit_result])
 }

@@ -3,8 +3,10 @@
 pub mod all;
 pub mod bench;
 pub mod experiment;
+pub mod fit_buttocks;
 pub mod ingest;
 pub mod progress;
+mod provenance;
 pub mod synth;
 
 /// Six event-time cells (s, 5 decimals), empty when there are no events.

@@ -77,9 +77,11 @@ pub fn draw_subject(p: &Participant, cfg: &SynthConfig, rng: &mut ChaCha8Rng) ->
         Sex::Female => (b.undeformed_thickness_female_m, b.seated_load_fraction_female),
         Sex::Male => (b.undeformed_thickness_male_m, b.seated_load_fraction_male),
     };
+    // one stiffness scale per participant: the same tissue law, stiffer or softer (assumed)
+    let stiffness = lognormal(rng, 1.0, b.scatter_cv);
     let spring = Spring::MooneyRivlin {
-        mu1_n: lognormal(rng, b.mu1_n, b.scatter_cv * b.mu1_n),
-        mu2_n: lognormal(rng, b.mu2_n, b.scatter_cv * b.mu2_n),
+        mu1_n: stiffness * b.mu1_n,
+        mu2_n: stiffness * b.mu2_n,
     };
     let buttocks = KelvinVoigt {
         spring,

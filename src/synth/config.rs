@@ -167,6 +167,16 @@ pub struct Experiment {
     /// lab.toml, relative to the experiment file.
     pub lab: PathBuf,
     pub synth: SynthConfig,
+    pub fit_buttocks: FitButtocksConfig,
+}
+
+/// `[fit_buttocks]`: the population fit (section 4.2.2) and the choice rule (section 4.2.3).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+pub struct FitButtocksConfig {
+    #[serde(flatten)]
+    pub fit: crate::contact::fit::FitSettings,
+    #[serde(flatten)]
+    pub choice: crate::contact::choice::ChoiceSettings,
 }
 
 impl Experiment {

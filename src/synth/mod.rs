@@ -12,7 +12,7 @@ pub mod random;
 pub mod trial;
 
 pub use cohort::{draw_subject, Subject};
-pub use config::{DefectKind, Experiment, SynthConfig};
+pub use config::{DefectKind, Experiment, FitButtocksConfig, SynthConfig};
 pub use plan::Layout;
 pub use trial::{generate_trial, SynthLab, SynthPlate, TrialData, TrialTruth};
 

@@ -5,14 +5,14 @@ pub mod trial;
 
 use super::event_cells;
 use super::progress::Progress;
+use super::provenance::{provenance, write_with_provenance};
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
 use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
-use crate::io::{amti, participants, write_atomic, Lab};
+use crate::io::{amti, participants, Lab};
 pub use crate::processing::IngestConfig;
 use crate::signal::PlateCalibration;
 use rayon::prelude::*;
-use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 pub use trial::{Accepted, Context, IngestPlate, TrialInput};
 
@@ -113,10 +113,6 @@ fn discover(raw: &Path, people: &[participants::Participant]) -> Result<Vec<Tria
     Ok(out)
 }
 
-fn sha256(path: &Path) -> String {
-    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| format!("{:x}", Sha256::digest(&b)))
-}
-
 /// Run `sts-lab ingest`.
 pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     let lab_path = opts.raw.join("lab.toml");
@@ -190,12 +186,12 @@ pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
     })
 }
 
-fn write_with_provenance(path: &Path, text: &str, provenance: &str) -> Result<()> {
-    write_bytes_with_provenance(path, text.as_bytes(), provenance)
+fn write_text(path: &Path, text: &str, provenance: &str) -> Result<()> {
+    write_with_provenance(path, text.as_bytes(), provenance)
 }
 
 fn write_parquet(path: &Path, columns: Vec<(&str, ParquetColumn)>, provenance: &str) -> Result<()> {
-    write_bytes_with_provenance(path, &parquet_bytes(columns)?, provenance)
+    write_with_provenance(path, &parquet_bytes(columns)?, provenance)
 }
 
 /// The accepted trials' rows of one kind, flattened with their participant and trial columns.
@@ -246,34 +242,11 @@ fn kinematics_columns(s: &IngestSummary) -> Vec<(&'static str, ParquetColumn)> {
     ]
 }
 
-fn write_bytes_with_provenance(path: &Path, bytes: &[u8], provenance: &str) -> Result<()> {
-    write_atomic(path, bytes)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    write_atomic(
-        &path.with_file_name(format!("{name}.provenance.toml")),
-        provenance.as_bytes(),
-    )
-}
-
 fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &IngestConfig) -> Result<()> {
-    let hashes: Vec<String> = sources
-        .par_iter()
-        .map(|p| {
-            format!(
-                "  {{ path = {:?}, sha256 = \"{}\" }},",
-                p.display().to_string(),
-                sha256(p)
-            )
-        })
-        .collect();
-    let provenance = format!(
-        "# Provenance of an sts-lab ingest output.\nsts_lab_version = \"{}\"\nstage = \"ingest\"\n\n[config]\n{}\ninputs = [\n{}\n]\n",
-        env!("CARGO_PKG_VERSION"),
-        toml::to_string(config).map_err(|e| Error::Bug(e.to_string()))?,
-        hashes.join("\n")
+    let provenance = provenance(
+        "ingest",
+        &toml::to_string(config).map_err(|e| Error::Bug(e.to_string()))?,
+        sources,
     );
     let mut header: Vec<String> = ["participant", "trial", "accepted", "reject_reason", "bodyweight_n"]
         .map(String::from)
@@ -282,17 +255,7 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     header.extend((0..6).map(|k| format!("e{k}_orig_s")));
     header.extend(["contact_loss_s", "undeformed_thickness_m", "max_deformation_m"].map(String::from));
     let mut trials = CsvTable::new(&header);
-    let mut contact = CsvTable::new(&[
-        "participant",
-        "trial",
-        "t_s",
-        "t_rel_contact_loss_s",
-        "seat_force_n",
-        "it_height_m",
-        "deformation_m",
-        "deformation_rate_m_per_s",
-        "stretch",
-    ]);
+    let mut contact = CsvTable::new(&crate::io::seat_contact::COLUMNS);
     let mut kin = CsvTable::new(&[
         "participant",
         "trial",
@@ -347,18 +310,18 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         }
         trials.push(row);
     }
-    write_with_provenance(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
-    write_with_provenance(&out.join("seat_contact.csv"), &contact.to_csv(), &provenance)?;
-    write_with_provenance(&out.join("kinematics.csv"), &kin.to_csv(), &provenance)?;
+    write_text(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
+    write_text(&out.join("seat_contact.csv"), &contact.to_csv(), &provenance)?;
+    write_text(&out.join("kinematics.csv"), &kin.to_csv(), &provenance)?;
     write_parquet(&out.join("seat_contact.parquet"), contact_columns(s), &provenance)?;
     write_parquet(&out.join("kinematics.parquet"), kinematics_columns(s), &provenance)?;
     let stats = timing_stats(s);
-    write_with_provenance(
+    write_text(
         &out.join("events_summary.csv"),
         &events_summary_csv(stats.as_ref()),
         &provenance,
     )?;
-    write_with_provenance(
+    write_text(
         &out.join("normative.toml"),
         &normative_toml(stats.as_ref(), s.accepted()),
         &provenance,

@@ -1,0 +1,501 @@
+//! `sts-lab fit-buttocks`: the four candidate Kelvin-Voigt buttocks models fitted across the
+//! population (section 4.2.2), their errors compared (Kruskal-Wallis, multiple comparisons; section
+//! 4.2.3), and the choice of the model the prediction engine uses (DESIGN §5), written to
+//! `analysis/buttocks/`.
+
+use super::progress::Progress;
+use super::provenance::{provenance, write_with_provenance};
+use crate::contact::choice::{choose, monotone_over, Candidate, Choice};
+use crate::contact::fit::{fit_model, predict, sse_n2, Frame, Model, ModelFit};
+use crate::data::table_4_1;
+use crate::error::{Error, Location, Result};
+use crate::io::seat_contact::{read_seat_contact, ContactTrial, RejectedTrial};
+use crate::io::tables::{num, CsvTable};
+use crate::stats::{dunn, kruskal_wallis, tukey_kramer, Adjustment, KruskalWallis, Pairwise};
+use crate::synth::FitButtocksConfig;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Options of `sts-lab fit-buttocks`.
+#[derive(Debug, Clone)]
+pub struct FitOptions {
+    /// The ingest outputs (reads `seat_contact.csv`).
+    pub ingest: PathBuf,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Experiment whose `[fit_buttocks]` settings are used; `None`: the embedded default.
+    pub experiment: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+/// The three multiple-comparison methods, in output order.
+pub const METHODS: [&str; 3] = ["tukey_kramer", "dunn_bonferroni", "dunn_holm"];
+
+/// What a run found.
+#[derive(Debug, Clone)]
+pub struct FitSummary {
+    pub config: FitButtocksConfig,
+    /// The fitted models, in [`Model::ALL`] order.
+    pub fits: Vec<ModelFit>,
+    pub trials: Vec<ContactTrial>,
+    pub rejected: Vec<RejectedTrial>,
+    /// Per trial (in `trials` order) and model (ALL order): SSE per frame, N².
+    pub trial_errors: Vec<Vec<f64>>,
+    /// Per participant (sorted): trials used and the mean over its trials of the SSE per frame, N²,
+    /// per model (section 4.2.3: one error per participant-model pair).
+    pub participant_errors: Vec<(String, usize, Vec<f64>)>,
+    pub kruskal_wallis: KruskalWallis,
+    /// Pairwise comparisons per method of [`METHODS`].
+    pub pairwise: Vec<Vec<Pairwise>>,
+    /// Lowest measured stretch (dimensionless): the range checked and plotted is [this, 1].
+    pub stretch_min: f64,
+    /// Mean undeformed thickness over the trials, m (for the linear spring's force-stretch curve).
+    pub mean_thickness_m: f64,
+    /// Whether each model's spring is monotone over the measured range (ALL order).
+    pub monotone: Vec<bool>,
+    pub choice: Choice,
+}
+
+impl FitSummary {
+    /// The fit of `model`.
+    pub fn fit(&self, model: Model) -> &ModelFit {
+        &self.fits[Model::ALL.iter().position(|m| *m == model).unwrap_or(0)]
+    }
+
+    /// Mean over participants of the participant errors, per model (N² per frame).
+    pub fn mean_errors(&self) -> Vec<f64> {
+        let n = self.participant_errors.len().max(1) as f64;
+        (0..Model::ALL.len())
+            .map(|m| self.participant_errors.iter().map(|p| p.2[m]).sum::<f64>() / n)
+            .collect()
+    }
+}
+
+fn stats_error(path: &Path, e: crate::stats::StatsError) -> Error {
+    Error::input(Location::file(path), format!("model errors cannot be compared: {e}"))
+}
+
+/// Run `sts-lab fit-buttocks`.
+pub fn run(opts: &FitOptions) -> Result<FitSummary> {
+    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let config = loaded.experiment.fit_buttocks.clone();
+    let contact_path = opts.ingest.join("seat_contact.csv");
+    let contact = read_seat_contact(&contact_path)?;
+    if contact.trials.is_empty() {
+        return Err(Error::input(
+            Location::file(&contact_path),
+            "expected at least one accepted trial with seat contact (run `sts-lab ingest` first)",
+        ));
+    }
+    let frames: Vec<Frame> = contact.trials.iter().flat_map(|t| t.frames.iter().copied()).collect();
+    let progress = Progress::new(Model::ALL.len() as u64, "fit", opts.quiet);
+    let fits: Vec<ModelFit> = Model::ALL
+        .iter()
+        .map(|&m| {
+            let f = fit_model(m, &frames, &config.fit);
+            progress.tick(m.label());
+            f
+        })
+        .collect();
+    progress.finish();
+    let trial_errors: Vec<Vec<f64>> = contact
+        .trials
+        .iter()
+        .map(|t| {
+            fits.iter()
+                .map(|f| sse_n2(f.model, &f.params, &t.frames) / t.frames.len() as f64)
+                .collect()
+        })
+        .collect();
+    let participant_errors = per_participant(&contact.trials, &trial_errors);
+    let groups: Vec<Vec<f64>> = (0..Model::ALL.len())
+        .map(|m| participant_errors.iter().map(|p| p.2[m]).collect())
+        .collect();
+    let alpha = config.choice.significance;
+    let kw = kruskal_wallis(&groups).map_err(|e| stats_error(&contact_path, e))?;
+    let pairwise = vec![
+        tukey_kramer(&kw, alpha).map_err(|e| stats_error(&contact_path, e))?,
+        dunn(&kw, Adjustment::Bonferroni, alpha).map_err(|e| stats_error(&contact_path, e))?,
+        dunn(&kw, Adjustment::Holm, alpha).map_err(|e| stats_error(&contact_path, e))?,
+    ];
+    let stretch_min = frames.iter().map(|f| f.stretch).fold(1.0, f64::min);
+    let mean_thickness_m = contact
+        .trials
+        .iter()
+        .map(|t| t.frames[0].undeformed_thickness_m)
+        .sum::<f64>()
+        / contact.trials.len() as f64;
+    let monotone: Vec<bool> = fits
+        .iter()
+        .map(|f| {
+            monotone_over(
+                &f.model.spring(&f.params),
+                stretch_min,
+                mean_thickness_m,
+                config.choice.monotone_grid_points,
+            )
+        })
+        .collect();
+    let n_participants = participant_errors.len().max(1) as f64;
+    let candidates: Vec<Candidate> = fits
+        .iter()
+        .enumerate()
+        .map(|(m, f)| Candidate {
+            model: f.model,
+            mean_error_n2: participant_errors.iter().map(|p| p.2[m]).sum::<f64>() / n_participants,
+            monotone: monotone[m],
+        })
+        .collect();
+    let choice = choose(&candidates, &pairwise[0], config.choice.error_ratio_max)
+        .ok_or_else(|| Error::Bug("no candidate model".into()))?;
+    let summary = FitSummary {
+        config,
+        fits,
+        trials: contact.trials,
+        rejected: contact.rejected,
+        trial_errors,
+        participant_errors,
+        kruskal_wallis: kw,
+        pairwise,
+        stretch_min,
+        mean_thickness_m,
+        monotone,
+        choice,
+    };
+    let mut sources = vec![contact_path];
+    sources.extend(opts.experiment.clone());
+    write_outputs(&opts.out, &summary, &sources)?;
+    Ok(summary)
+}
+
+fn per_participant(trials: &[ContactTrial], errors: &[Vec<f64>]) -> Vec<(String, usize, Vec<f64>)> {
+    let mut by: BTreeMap<&str, Vec<&Vec<f64>>> = BTreeMap::new();
+    for (t, e) in trials.iter().zip(errors) {
+        by.entry(&t.participant).or_default().push(e);
+    }
+    by.into_iter()
+        .map(|(p, es)| {
+            let n = es.len();
+            let mean = (0..Model::ALL.len())
+                .map(|m| es.iter().map(|e| e[m]).sum::<f64>() / n as f64)
+                .collect();
+            (p.to_string(), n, mean)
+        })
+        .collect()
+}
+
+/// A float as TOML (Debug keeps the decimal point; non-finite values as TOML's nan).
+fn t(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:?}")
+    } else {
+        "nan".into()
+    }
+}
+
+fn inline_params(model: Model, p: &[f64]) -> String {
+    model
+        .named(p)
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", t(*v)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn fits_toml(s: &FitSummary) -> Result<String> {
+    let thesis = table_4_1()?;
+    let mut out = format!(
+        "# Population-identified buttocks parameters (eq 4.11 summed over every frame of every accepted\n\
+         # trial); total seat force of both buttocks. Units: k N/m, mu* N, alpha dimensionless, c N s/m;\n\
+         # sse N², rmse_n N. `thesis` is Table 4.1. force_stretch.csv holds the springs alone (N, negative\n\
+         # in compression) over [stretch_min, 1], the linear one at mean_undeformed_thickness_m.\n\
+         trials = {}\nframes = {}\ndamping_min_ns_per_m = {}\nstretch_min = {}\nmean_undeformed_thickness_m = {}\n",
+        s.trials.len(),
+        s.fits.first().map_or(0, |f| f.frames),
+        t(s.config.fit.damping_min_ns_per_m),
+        t(s.stretch_min),
+        t(s.mean_thickness_m)
+    );
+    for f in &s.fits {
+        let best = &f.starts[f.best_start];
+        out += &format!("\n[{}]\n", f.model.key());
+        for (k, v) in f.model.named(&f.params) {
+            out += &format!("{k} = {}\n", t(v));
+        }
+        out += &format!(
+            "sse = {}\nrmse_n = {}\nconverged = {}\niterations = {}\ntermination = {:?}\nthesis = {{ {} }}\n",
+            t(f.sse_n2),
+            t(f.rmse_n),
+            best.converged,
+            best.iterations,
+            best.termination,
+            inline_params(f.model, &thesis.params(f.model))
+        );
+        if f.starts.len() > 1 {
+            for st in &f.starts {
+                out += &format!(
+                    "[[{}.starts]]\ninitial = {{ {} }}\nfinal = {{ {} }}\nsse = {}\niterations = {}\nconverged = {}\ntermination = {:?}\n",
+                    f.model.key(),
+                    inline_params(f.model, &st.initial),
+                    inline_params(f.model, &st.params),
+                    t(st.sse_n2),
+                    st.iterations,
+                    st.converged,
+                    st.termination
+                );
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn stats_toml(s: &FitSummary) -> String {
+    let kw = &s.kruskal_wallis;
+    let keys: Vec<String> = Model::ALL.iter().map(|m| format!("{:?}", m.key())).collect();
+    let list = |v: &[f64]| v.iter().map(|x| t(*x)).collect::<Vec<_>>().join(", ");
+    let mut out = format!(
+        "# Errors per participant-model pair (SSE per frame, N², averaged over the participant's trials)\n\
+         # compared across models: Kruskal-Wallis (tie-corrected H, chi-squared p) and multiple comparison\n\
+         # of mean ranks (Tukey-Kramer at df = inf as MATLAB multcompare; Dunn z with Bonferroni and Holm).\n\
+         groups = [{}]\nparticipants = {}\nsignificance = {}\n\n[kruskal_wallis]\nh = {}\ndf = {}\np = {}\nmean_ranks = [{}]\ntie_sum = {}\n",
+        keys.join(", "),
+        s.participant_errors.len(),
+        t(s.config.choice.significance),
+        t(kw.h),
+        t(kw.df),
+        t(kw.p),
+        list(&kw.mean_ranks),
+        t(kw.tie_sum)
+    );
+    for (method, pairs) in METHODS.iter().zip(&s.pairwise) {
+        for p in pairs {
+            out += &format!(
+                "\n[[pairwise]]\nmethod = \"{method}\"\na = {}\nb = {}\nmean_rank_diff = {}\nlower = {}\nupper = {}\np = {}\nsignificant = {}\n",
+                keys[p.a],
+                keys[p.b],
+                t(p.mean_rank_diff),
+                t(p.lower),
+                t(p.upper),
+                t(p.p),
+                p.significant()
+            );
+        }
+    }
+    out
+}
+
+fn chosen_toml(s: &FitSummary) -> String {
+    let f = s.fit(s.choice.model);
+    let c = &s.config.choice;
+    let mut out = format!(
+        "# The buttocks model the prediction engine uses (DESIGN §5 rule). Units: k N/m, mu* N, alpha -, c N s/m.\n\
+         model = \"{}\"\nwhy = [\n{}\n]\n\n[parameters]\n",
+        f.model.key(),
+        s.choice
+            .why
+            .iter()
+            .map(|w| format!("  {w:?},"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    for (k, v) in f.model.named(&f.params) {
+        out += &format!("{k} = {}\n", t(v));
+    }
+    out += &format!(
+        "\n[rule]\nsignificance = {}\nerror_ratio_max = {}\nstretch_range = [{}, 1.0]\n",
+        t(c.significance),
+        t(c.error_ratio_max),
+        t(s.stretch_min)
+    );
+    for (m, reason) in &s.choice.dropped {
+        out += &format!("\n[[dropped]]\nmodel = \"{}\"\nreason = {reason:?}\n", m.key());
+    }
+    out
+}
+
+fn errors_csv(s: &FitSummary) -> String {
+    let mut table = CsvTable::new(&["participant", "trial", "model", "sse_per_frame"]);
+    for (tr, errs) in s.trials.iter().zip(&s.trial_errors) {
+        for (m, e) in Model::ALL.iter().zip(errs) {
+            table.push(vec![
+                tr.participant.clone(),
+                tr.trial.clone(),
+                m.key().into(),
+                num(*e, 4),
+            ]);
+        }
+    }
+    table.to_csv()
+}
+
+fn participant_errors_csv(s: &FitSummary) -> String {
+    let mut table = CsvTable::new(&["participant", "model", "trials", "sse_per_frame"]);
+    for (p, n, errs) in &s.participant_errors {
+        for (m, e) in Model::ALL.iter().zip(errs) {
+            table.push(vec![p.clone(), m.key().into(), n.to_string(), num(*e, 4)]);
+        }
+    }
+    table.to_csv()
+}
+
+fn simulated_force_csv(s: &FitSummary) -> String {
+    let mut header: Vec<String> = [
+        "participant",
+        "trial",
+        "t_s",
+        "t_rel_contact_loss_s",
+        "stretch",
+        "deformation_rate_m_per_s",
+        "measured_force_n",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(Model::ALL.iter().map(|m| format!("{}_force_n", m.key())));
+    let mut table = CsvTable::new(&header);
+    for tr in &s.trials {
+        let sims: Vec<Vec<f64>> = s.fits.iter().map(|f| predict(f.model, &f.params, &tr.frames)).collect();
+        for (i, fr) in tr.frames.iter().enumerate() {
+            let mut row = vec![
+                tr.participant.clone(),
+                tr.trial.clone(),
+                num(tr.t_s[i], 3),
+                num(tr.t_rel_contact_loss_s[i], 5),
+                num(fr.stretch, 6),
+                num(fr.rate_m_s, 6),
+                num(fr.force_n, 3),
+            ];
+            row.extend(sims.iter().map(|sim| num(sim[i], 3)));
+            table.push(row);
+        }
+    }
+    table.to_csv()
+}
+
+/// Points of the force-stretch curves over the measured range.
+const CURVE_POINTS: usize = 201;
+
+fn force_stretch_csv(s: &FitSummary) -> String {
+    let mut header = vec!["stretch".to_string()];
+    header.extend(Model::ALL.iter().map(|m| format!("{}_spring_n", m.key())));
+    let mut table = CsvTable::new(&header);
+    let springs: Vec<_> = s.fits.iter().map(|f| f.model.spring(&f.params)).collect();
+    for i in 0..CURVE_POINTS {
+        let lambda = s.stretch_min + (1.0 - s.stretch_min) * i as f64 / (CURVE_POINTS - 1) as f64;
+        let mut row = vec![num(lambda, 6)];
+        row.extend(springs.iter().map(|sp| num(sp.force_n(lambda, s.mean_thickness_m), 3)));
+        table.push(row);
+    }
+    table.to_csv()
+}
+
+fn write_outputs(out: &Path, s: &FitSummary, sources: &[PathBuf]) -> Result<()> {
+    let config = toml::to_string(&s.config).map_err(|e| Error::Bug(e.to_string()))?;
+    let prov = provenance("fit-buttocks", &config, sources);
+    let files: [(&str, String); 8] = [
+        ("fits.toml", fits_toml(s)?),
+        ("stats.toml", stats_toml(s)),
+        ("chosen.toml", chosen_toml(s)),
+        ("errors.csv", errors_csv(s)),
+        ("participant_errors.csv", participant_errors_csv(s)),
+        ("simulated_force.csv", simulated_force_csv(s)),
+        ("force_stretch.csv", force_stretch_csv(s)),
+        ("rejected.csv", rejected_csv(&s.rejected)),
+    ];
+    for (name, text) in files {
+        write_with_provenance(&out.join(name), text.as_bytes(), &prov)?;
+    }
+    Ok(())
+}
+
+fn rejected_csv(rejected: &[RejectedTrial]) -> String {
+    let mut table = CsvTable::new(&["participant", "trial", "reason"]);
+    for r in rejected {
+        table.push(vec![r.participant.clone(), r.trial.clone(), r.reason.clone()]);
+    }
+    table.to_csv()
+}
+
+/// The printed summary: a Table 4.1-form table beside the thesis' values, the Kruskal-Wallis result,
+/// the pairwise table and the choice.
+pub fn report(s: &FitSummary) -> Result<String> {
+    let thesis = table_4_1()?;
+    let participants = s.participant_errors.len();
+    let mut out = format!(
+        "fit-buttocks: {} trials of {participants} participants, {} frames; {} trials rejected\n",
+        s.trials.len(),
+        s.fits.first().map_or(0, |f| f.frames),
+        s.rejected.len()
+    );
+    for r in &s.rejected {
+        out += &format!("  rejected {} {}: {}\n", r.participant, r.trial, r.reason);
+    }
+    out += &format!(
+        "{:<14}{:<10}{:>14}{:>14}  {:<6}{:>10}  {}\n",
+        "model", "parameter", "identified", "Table 4.1", "unit", "RMSE (N)", "convergence"
+    );
+    for f in &s.fits {
+        let best = &f.starts[f.best_start];
+        let th = thesis.params(f.model);
+        for (i, (name, v)) in f.model.named(&f.params).into_iter().enumerate() {
+            let (label, rmse, conv) = if i == 0 {
+                (
+                    f.model.label().to_string(),
+                    format!("{:.2}", f.rmse_n),
+                    format!(
+                        "{} ({}, {} it, {}/{} starts converged)",
+                        if best.converged { "yes" } else { "no" },
+                        best.termination,
+                        best.iterations,
+                        f.starts.iter().filter(|x| x.converged).count(),
+                        f.starts.len()
+                    ),
+                )
+            } else {
+                (String::new(), String::new(), String::new())
+            };
+            out += &format!(
+                "{label:<14}{name:<10}{v:>14.2}{:>14.2}  {:<6}{rmse:>10}  {conv}\n",
+                th[i],
+                f.model.parameter_units()[i]
+            );
+        }
+    }
+    let kw = &s.kruskal_wallis;
+    out += &format!(
+        "Kruskal-Wallis over {participants} participants x {} models: H = {:.3}, df = {}, p = {:.3e}\n",
+        Model::ALL.len(),
+        kw.h,
+        kw.df,
+        kw.p
+    );
+    let means = s.mean_errors();
+    for (m, (mr, e)) in Model::ALL.iter().zip(kw.mean_ranks.iter().zip(&means)) {
+        out += &format!(
+            "  {:<14} mean rank {mr:>6.2}   mean error {e:>10.1} N² per frame\n",
+            m.label()
+        );
+    }
+    out += &format!(
+        "{:<30}{:>10}{:>22}{:>10}{:>12}{:>12}\n",
+        "pair", "diff", "Tukey-Kramer interval", "p(TK)", "p(Bonf.)", "p(Holm)"
+    );
+    for (k, tk) in s.pairwise[0].iter().enumerate() {
+        let pair = format!("{} - {}", Model::ALL[tk.a].label(), Model::ALL[tk.b].label());
+        out += &format!(
+            "{pair:<30}{:>10.2}{:>22}{:>10.4}{:>12.4}{:>12.4}\n",
+            tk.mean_rank_diff,
+            format!("[{:.2}, {:.2}]", tk.lower, tk.upper),
+            tk.p,
+            s.pairwise[1][k].p,
+            s.pairwise[2][k].p
+        );
+    }
+    out += &format!("chosen: {}\n", s.choice.model.label());
+    for w in &s.choice.why {
+        out += &format!("  {w}\n");
+    }
+    for (m, r) in &s.choice.dropped {
+        out += &format!("  dropped {}: {r}\n", m.label());
+    }
+    Ok(out)
+}

@@ -1,0 +1,205 @@
+//! End-to-end: `fit-buttocks` on the ingested committed sample (planted Mooney-Rivlin, Table 4.1):
+//! the outputs of DESIGN §5, the damping bound, optimality against the planted model, the choice,
+//! determinism, and a bad cell rejecting only its trial.
+
+mod common;
+use common::{f, rows};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sts_lab_fit_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn sts(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sts-lab"))
+        .args(args)
+        .output()
+        .expect("sts-lab runs")
+}
+
+/// Ingest the committed sample into `dir`/ingest.
+fn ingested(dir: &Path) -> PathBuf {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let out = dir.join("ingest");
+    let o = sts(&[
+        "ingest",
+        sample.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn fit(ingest: &Path, out: &Path) -> std::process::Output {
+    sts(&[
+        "fit-buttocks",
+        "--ingest",
+        ingest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+}
+
+fn toml_file(path: &Path) -> toml::Table {
+    std::fs::read_to_string(path).unwrap().parse().unwrap()
+}
+
+/// The planted population Mooney-Rivlin with elastogap, written out here independently of the
+/// crate (eqs 4.5, 4.7-4.10): force on the body, N.
+fn planted_force(mu1: f64, mu2: f64, c: f64, stretch: f64, rate: f64) -> f64 {
+    if stretch >= 1.0 {
+        return 0.0;
+    }
+    let fs = mu1 * (stretch - stretch.powi(-2)) + mu2 * (stretch.powi(-3) - 1.0);
+    let fd = c * rate;
+    let f = if fd < fs {
+        2.0 * fs
+    } else if fd > -fs {
+        0.0
+    } else {
+        fs + fd
+    };
+    -f
+}
+
+#[test]
+fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
+    let dir = tmp("sample");
+    let ingest = ingested(&dir);
+    let out = dir.join("buttocks");
+    let o = fit(&ingest, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let fits = toml_file(&out.join("fits.toml"));
+    let keys = ["linear", "neo_hookean", "mooney_rivlin", "ogden"];
+    for k in keys {
+        let m = fits[k].as_table().unwrap();
+        let c = m["c"].as_float().unwrap();
+        assert!(c >= 371.0, "{k}: c = {c} below the bound of section 4.2.2");
+        assert!(m["rmse_n"].as_float().unwrap() > 0.0);
+    }
+    assert!(fits["ogden"]["starts"].as_array().unwrap().len() > 1);
+
+    // optimality: the fitted Mooney-Rivlin is no worse than the planted population model (Table
+    // 4.1: 213 N, 34 N, 371 N s/m) on the same measured kinematics (acceptance: within 5 %).
+    let contact = rows(&ingest.join("seat_contact.csv"));
+    let planted_sse: f64 = contact
+        .iter()
+        .map(|r| {
+            let l = f(r, "it_height_m");
+            let stretch = l / (l - f(r, "deformation_m"));
+            let pred = planted_force(213.0, 34.0, 371.0, stretch, f(r, "deformation_rate_m_per_s"));
+            (f(r, "seat_force_n") - pred).powi(2)
+        })
+        .sum();
+    let planted_rmse = (planted_sse / contact.len() as f64).sqrt();
+    let mr_rmse = fits["mooney_rivlin"]["rmse_n"].as_float().unwrap();
+    assert!(
+        mr_rmse <= 1.05 * planted_rmse,
+        "fitted {mr_rmse} N vs planted {planted_rmse} N"
+    );
+
+    // errors: one row per trial and model; participant means of those rows
+    let errors = rows(&out.join("errors.csv"));
+    let trials: std::collections::BTreeSet<(String, String)> = contact
+        .iter()
+        .map(|r| (r["participant"].clone(), r["trial"].clone()))
+        .collect();
+    assert_eq!(errors.len(), 4 * trials.len());
+    let per_participant = rows(&out.join("participant_errors.csv"));
+    for p in &per_participant {
+        let mine: Vec<f64> = errors
+            .iter()
+            .filter(|e| e["participant"] == p["participant"] && e["model"] == p["model"])
+            .map(|e| f(e, "sse_per_frame"))
+            .collect();
+        let mean = mine.iter().sum::<f64>() / mine.len() as f64;
+        assert!((mean - f(p, "sse_per_frame")).abs() < 1e-3 * mean.max(1.0) + 1e-3);
+    }
+
+    // the planted model is chosen, with its parameters
+    let chosen = toml_file(&out.join("chosen.toml"));
+    assert_eq!(chosen["model"].as_str(), Some("mooney_rivlin"));
+    assert!(chosen["parameters"]["mu1"].as_float().is_some());
+    assert!(!chosen["why"].as_array().unwrap().is_empty());
+
+    let stats = toml_file(&out.join("stats.toml"));
+    assert_eq!(stats["kruskal_wallis"]["df"].as_float(), Some(3.0));
+    assert_eq!(stats["pairwise"].as_array().unwrap().len(), 3 * 6);
+
+    // figure inputs: simulated force per frame, spring curves over [stretch_min, 1]
+    assert_eq!(rows(&out.join("simulated_force.csv")).len(), contact.len());
+    let curve = rows(&out.join("force_stretch.csv"));
+    assert_eq!(f(curve.last().unwrap(), "stretch"), 1.0);
+    assert!(f(&curve[0], "mooney_rivlin_spring_n") < 0.0);
+    assert!(out.join("chosen.toml.provenance.toml").exists());
+
+    // determinism: a second run writes the same bytes
+    let again = dir.join("again");
+    assert!(fit(&ingest, &again).status.success());
+    for name in [
+        "fits.toml",
+        "stats.toml",
+        "chosen.toml",
+        "errors.csv",
+        "simulated_force.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(out.join(name)).unwrap(),
+            std::fs::read(again.join(name)).unwrap(),
+            "{name} differs between runs"
+        );
+    }
+}
+
+#[test]
+fn bad_cell_rejects_only_its_trial() {
+    let dir = tmp("bad");
+    let ingest = ingested(&dir);
+    let path = ingest.join("seat_contact.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // the first P13 row: its seat force (5th column) made unreadable
+    let k = lines.iter().position(|l| l.starts_with("P13,")).unwrap();
+    let mut cells: Vec<String> = lines[k].split(',').map(String::from).collect();
+    let trial = cells[1].clone();
+    cells[4] = "n/a".into();
+    let mut edited: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    edited[k] = cells.join(",");
+    std::fs::write(&path, edited.join("\n") + "\n").unwrap();
+
+    let out = dir.join("buttocks");
+    let o = fit(&ingest, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rejected = rows(&out.join("rejected.csv"));
+    assert_eq!(rejected.len(), 1);
+    assert_eq!(
+        (rejected[0]["participant"].as_str(), rejected[0]["trial"].as_str()),
+        ("P13", trial.as_str())
+    );
+    let reason = &rejected[0]["reason"];
+    assert!(
+        reason.contains(&format!("seat_contact.csv:{}:5", k + 1)) && reason.contains("seat_force_n"),
+        "{reason}"
+    );
+    let errors = rows(&out.join("errors.csv"));
+    assert!(errors
+        .iter()
+        .all(|e| !(e["participant"] == "P13" && e["trial"] == trial)));
+    assert!(errors.iter().any(|e| e["participant"] == "P05"));
+}
+
+#[test]
+fn missing_ingest_is_a_user_error_naming_the_file() {
+    let dir = tmp("missing");
+    let o = fit(&dir.join("nowhere"), &dir.join("out"));
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("seat_contact.csv") && err.lines().count() == 1, "{err}");
+}
