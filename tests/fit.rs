@@ -4,6 +4,7 @@
 
 mod common;
 use common::{f, rows};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -202,4 +203,74 @@ fn missing_ingest_is_a_user_error_naming_the_file() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("seat_contact.csv") && err.lines().count() == 1, "{err}");
+}
+
+/// Acceptance point 3 on a synthetic cohort of all 15 participants (one trial each, no defects):
+/// the planted population Mooney-Rivlin (`_truth/population.toml`) is recovered within 10 %, and the
+/// fitted force RMSE is within 5 % of the planted model's own RMSE against the measured force
+/// (planted parameters, each participant's planted undeformed thickness, measured l and dl/dt).
+#[test]
+fn cohort_recovers_the_planted_mooney_rivlin() {
+    let dir = tmp("cohort");
+    let raw = dir.join("raw");
+    let run = |args: &[&str]| {
+        let o = sts(args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&[
+        "synth",
+        raw.to_str().unwrap(),
+        "--trials",
+        "1",
+        "--defects",
+        "0",
+        "--quiet",
+    ]);
+    let ingest = dir.join("ingest");
+    run(&[
+        "ingest",
+        raw.to_str().unwrap(),
+        "--out",
+        ingest.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let out = dir.join("buttocks");
+    assert!(fit(&ingest, &out).status.success());
+
+    let truth = toml_file(&raw.join("_truth/population.toml"));
+    let planted = |k: &str| {
+        truth[k]
+            .as_float()
+            .or_else(|| truth[k].as_integer().map(|i| i as f64))
+            .unwrap()
+    };
+    let (mu1, mu2, c) = (planted("mu1_n"), planted("mu2_n"), planted("c_ns_per_m"));
+    let fits = toml_file(&out.join("fits.toml"));
+    let mr = fits["mooney_rivlin"].as_table().unwrap();
+    for (key, want) in [("mu1", mu1), ("mu2", mu2), ("c", c)] {
+        let got = mr[key].as_float().unwrap();
+        assert!((got - want).abs() <= 0.10 * want, "{key}: fitted {got}, planted {want}");
+    }
+
+    let thickness: BTreeMap<String, f64> = rows(&raw.join("_truth/participants.csv"))
+        .iter()
+        .map(|r| (r["participant"].clone(), f(r, "undeformed_thickness_m")))
+        .collect();
+    let contact = rows(&ingest.join("seat_contact.csv"));
+    let sse: f64 = contact
+        .iter()
+        .map(|r| {
+            let stretch = f(r, "it_height_m") / thickness[&r["participant"]];
+            let pred = planted_force(mu1, mu2, c, stretch, f(r, "deformation_rate_m_per_s"));
+            (f(r, "seat_force_n") - pred).powi(2)
+        })
+        .sum();
+    let planted_rmse = (sse / contact.len() as f64).sqrt();
+    let fitted = mr["rmse_n"].as_float().unwrap();
+    assert!(
+        fitted <= 1.05 * planted_rmse,
+        "fitted {fitted} N, planted {planted_rmse} N"
+    );
+    let chosen = toml_file(&out.join("chosen.toml"));
+    assert_eq!(chosen["model"].as_str(), Some("mooney_rivlin"));
 }

@@ -145,35 +145,38 @@ pub struct Frame {
 
 impl Frame {
     /// The prediction of [`Frame::force_n`] by the element `kv` (N, positive up: minus the element
-    /// force, which is negative in compression), with the frame's L put into `kv`; with `gradient`,
-    /// its partials in the contact's order.
-    fn predicted_n(&self, kv: &mut KelvinVoigt, gradient: Option<&mut [f64]>) -> f64 {
+    /// force, which is negative in compression), the element's undeformed thickness being
+    /// `kappa` (dimensionless) times the frame's measured L; with `gradient`, its partials in the
+    /// contact's order.
+    fn predicted_n(&self, kv: &mut KelvinVoigt, kappa: f64, gradient: Option<&mut [f64]>) -> f64 {
         let l0 = self.undeformed_thickness_m;
-        kv.undeformed_thickness_m = l0;
+        kv.undeformed_thickness_m = kappa * l0;
         // + 0.0 - x turns the −0.0 of an open gap into 0.0 for the outputs
         0.0 - kv.force_and_gradient(self.stretch * l0, self.rate_m_s, gradient)
     }
 }
 
-/// Model force on the body (N, positive up) for every frame, with the parameters `p`.
+/// Model force on the body (N, positive up) for every frame, with the parameters `p` and the
+/// thickness factor `kappa` (1: L as measured).
 ///
 /// ```
 /// use sts_lab::contact::fit::{predict, Frame, Model};
 /// let f = Frame { stretch: 0.55, rate_m_s: 0.0, undeformed_thickness_m: 0.086, force_n: 0.0 };
-/// let out = predict(Model::MooneyRivlin, &[213.0, 34.0, 371.0], &[f]);
+/// let out = predict(Model::MooneyRivlin, &[213.0, 34.0, 371.0], 1.0, &[f]);
 /// assert!((out[0] - 416.62).abs() < 0.01); // Table 4.1 at λ = 0.55
 /// ```
-pub fn predict(model: Model, p: &[f64], frames: &[Frame]) -> Vec<f64> {
+pub fn predict(model: Model, p: &[f64], kappa: f64, frames: &[Frame]) -> Vec<f64> {
     let mut kv = model.contact(p, 1.0);
-    frames.iter().map(|f| f.predicted_n(&mut kv, None)).collect()
+    frames.iter().map(|f| f.predicted_n(&mut kv, kappa, None)).collect()
 }
 
-/// Sum of squared force errors (N², eq 4.11) of parameters `p` over `frames`.
-pub fn sse_n2(model: Model, p: &[f64], frames: &[Frame]) -> f64 {
+/// Sum of squared force errors (N², eq 4.11) of parameters `p` and thickness factor `kappa` over
+/// `frames`.
+pub fn sse_n2(model: Model, p: &[f64], kappa: f64, frames: &[Frame]) -> f64 {
     let mut kv = model.contact(p, 1.0);
     frames
         .iter()
-        .map(|f| (f.force_n - f.predicted_n(&mut kv, None)).powi(2))
+        .map(|f| (f.force_n - f.predicted_n(&mut kv, kappa, None)).powi(2))
         .sum()
 }
 
@@ -193,11 +196,21 @@ pub struct PopulationProblem<'a> {
     pub scale: Vec<f64>,
     /// Σ F² of the measured force, N²: the cost is SSE / Σ F² (dimensionless, order 1e-2).
     pub norm_n2: f64,
+    /// Whether θ ends with the thickness factor κ (element L = κ × measured L), and its upper
+    /// bound: κ = 1 + (κ_max − 1) θ²/(1 + θ²) stays in [1, κ_max).
+    pub fit_thickness_factor: bool,
+    pub thickness_factor_max: f64,
 }
 
 impl<'a> PopulationProblem<'a> {
     /// The problem for `model` on `frames`, scaled around the parameters `p0`.
-    pub fn new(model: Model, frames: &'a [Frame], c_min_ns_per_m: f64, p0: &[f64]) -> Self {
+    pub fn new(
+        model: Model,
+        frames: &'a [Frame],
+        c_min_ns_per_m: f64,
+        p0: &[f64],
+        thickness_factor_max: Option<f64>,
+    ) -> Self {
         let n = model.parameter_count();
         let scale = (0..n)
             .map(|i| {
@@ -217,13 +230,25 @@ impl<'a> PopulationProblem<'a> {
             c_min_ns_per_m,
             scale,
             norm_n2,
+            fit_thickness_factor: thickness_factor_max.is_some(),
+            thickness_factor_max: thickness_factor_max.unwrap_or(1.0),
+        }
+    }
+
+    /// The thickness factor κ of θ (1 when it is not fitted).
+    pub fn kappa(&self, theta: &[f64]) -> f64 {
+        if self.fit_thickness_factor {
+            let t2 = theta[self.scale.len()].powi(2);
+            1.0 + (self.thickness_factor_max - 1.0) * t2 / (1.0 + t2)
+        } else {
+            1.0
         }
     }
 
     /// Physical parameters of θ.
     pub fn params(&self, theta: &[f64]) -> Vec<f64> {
-        let n = theta.len();
-        theta
+        let n = self.scale.len();
+        theta[..n]
             .iter()
             .zip(&self.scale)
             .enumerate()
@@ -237,10 +262,11 @@ impl<'a> PopulationProblem<'a> {
             .collect()
     }
 
-    /// θ of physical parameters (c below the bound is put on it).
-    pub fn theta(&self, p: &[f64]) -> Vec<f64> {
+    /// θ of physical parameters and κ (c below the bound is put on it).
+    pub fn theta(&self, p: &[f64], kappa: f64) -> Vec<f64> {
         let n = p.len();
-        p.iter()
+        let mut theta: Vec<f64> = p
+            .iter()
             .zip(&self.scale)
             .enumerate()
             .map(|(i, (v, s))| {
@@ -250,13 +276,21 @@ impl<'a> PopulationProblem<'a> {
                     v / s
                 }
             })
-            .collect()
+            .collect();
+        if self.fit_thickness_factor {
+            // inverse of κ(θ), κ clamped inside [1, κ_max)
+            let u = ((kappa - 1.0) / (self.thickness_factor_max - 1.0)).clamp(0.0, 0.999);
+            theta.push((u / (1.0 - u)).sqrt());
+        }
+        theta
     }
 
     /// (cost, ∂cost/∂θ) at θ.
     fn evaluate(&self, theta: &[f64], with_gradient: bool) -> (f64, Vec<f64>) {
         let p = self.params(theta);
+        let kappa = self.kappa(theta);
         let n = p.len();
+        let with_kappa = with_gradient && self.fit_thickness_factor;
         let map = self.model.gradient_map();
         let width = self.model.spring(&p).parameter_count() + 1;
         let partials: Vec<(f64, Vec<f64>)> = self
@@ -266,9 +300,9 @@ impl<'a> PopulationProblem<'a> {
                 let mut g_contact = vec![0.0; width];
                 let mut kv = self.model.contact(&p, 1.0);
                 let mut sum = 0.0;
-                let mut grad = vec![0.0; n];
+                let mut grad = vec![0.0; n + 1];
                 for f in chunk {
-                    let pred = f.predicted_n(&mut kv, with_gradient.then_some(&mut g_contact[..]));
+                    let pred = f.predicted_n(&mut kv, kappa, with_gradient.then_some(&mut g_contact[..]));
                     let r = f.force_n - pred;
                     sum += r * r;
                     if with_gradient {
@@ -277,18 +311,23 @@ impl<'a> PopulationProblem<'a> {
                             *gi += 2.0 * r * g_contact[m];
                         }
                     }
+                    if with_kappa {
+                        // ∂r/∂κ = +∂F_element/∂κ = ∂F/∂L · L_measured (kv holds L = κ L_measured)
+                        let d_l = kv.thickness_derivative(f.stretch * f.undeformed_thickness_m, f.rate_m_s);
+                        grad[n] += 2.0 * r * d_l * f.undeformed_thickness_m;
+                    }
                 }
                 (sum, grad)
             })
             .collect();
         let mut cost = 0.0;
-        let mut grad_p = vec![0.0; n];
+        let mut grad_p = vec![0.0; n + 1];
         for (s, g) in partials {
             cost += s;
             grad_p.iter_mut().zip(g).for_each(|(a, b)| *a += b);
         }
         // chain rule to θ
-        let grad_theta = (0..n)
+        let mut grad_theta: Vec<f64> = (0..n)
             .map(|i| {
                 let dp = if i == n - 1 {
                     2.0 * self.scale[i] * theta[i]
@@ -298,6 +337,11 @@ impl<'a> PopulationProblem<'a> {
                 grad_p[i] * dp / self.norm_n2
             })
             .collect();
+        if self.fit_thickness_factor {
+            let t = theta[n];
+            let dk = (self.thickness_factor_max - 1.0) * 2.0 * t / (1.0 + t * t).powi(2);
+            grad_theta.push(grad_p[n] * dk / self.norm_n2);
+        }
         (cost / self.norm_n2, grad_theta)
     }
 }
@@ -333,6 +377,18 @@ pub struct FitSettings {
     pub gradient_tolerance: f64,
     /// L-BFGS memory (pairs kept).
     pub memory: usize,
+    /// Fit one population factor κ on the measured L as well (element L = κ × L at contact loss).
+    /// `false` is the thesis exactly (eq 4.2 L); see the README for why `true` is the default.
+    pub fit_thickness_factor: bool,
+    /// Upper bound of κ (dimensionless; the lower bound is 1: the contact cannot outlast the
+    /// element's undeformed thickness).
+    pub thickness_factor_max: f64,
+}
+
+impl FitSettings {
+    fn thickness_factor_max(&self) -> Option<f64> {
+        self.fit_thickness_factor.then_some(self.thickness_factor_max)
+    }
 }
 
 /// One L-BFGS run.
@@ -349,6 +405,8 @@ pub struct StartReport {
     pub termination: String,
     /// Whether the solver met its tolerance (not the iteration cap or a failed line search).
     pub converged: bool,
+    /// The thickness factor κ at the end (1 when not fitted), dimensionless.
+    pub thickness_factor: f64,
 }
 
 /// A fitted model.
@@ -366,6 +424,8 @@ pub struct ModelFit {
     pub starts: Vec<StartReport>,
     /// Index of the kept start in `starts`.
     pub best_start: usize,
+    /// Thickness factor κ of the best start (element L = κ × measured L; 1 when not fitted).
+    pub thickness_factor: f64,
 }
 
 /// Linear least squares of the parameters that enter the unclamped element linearly (all but α,
@@ -416,19 +476,28 @@ fn linear_start(model: Model, frames: &[Frame], alpha: f64, c_min: f64) -> Vec<f
 }
 
 fn run_start(model: Model, frames: &[Frame], initial: Vec<f64>, s: &FitSettings) -> StartReport {
-    let problem = PopulationProblem::new(model, frames, s.damping_min_ns_per_m, &initial);
-    let mut theta0 = problem.theta(&initial);
+    let problem = PopulationProblem::new(
+        model,
+        frames,
+        s.damping_min_ns_per_m,
+        &initial,
+        s.thickness_factor_max(),
+    );
+    // κ = 1 (θ_κ = 0) is a stationary point as well: start inside
+    let mut theta0 = problem.theta(&initial, 1.0 + 0.25 * (s.thickness_factor_max - 1.0));
     // θ_c = 0 is a stationary point of the reparameterisation: start just inside the bound
-    let last = theta0.len() - 1;
-    theta0[last] = theta0[last].max(0.1);
+    let c_index = initial.len() - 1;
+    theta0[c_index] = theta0[c_index].max(0.1);
     let start_params = problem.params(&theta0);
+    let start_kappa = problem.kappa(&theta0);
     let failed = |why: String| StartReport {
         initial: start_params.clone(),
         params: start_params.clone(),
-        sse_n2: sse_n2(model, &start_params, frames),
+        sse_n2: sse_n2(model, &start_params, start_kappa, frames),
         iterations: 0,
         termination: why,
         converged: false,
+        thickness_factor: start_kappa,
     };
     let solver = match MoreThuenteLineSearch::new()
         .with_c(1e-4, 0.9)
@@ -446,10 +515,12 @@ fn run_start(model: Model, frames: &[Frame], initial: Vec<f64>, s: &FitSettings)
             let st = res.state();
             let theta = st.get_best_param().cloned().unwrap_or(theta0);
             let params = problem.params(&theta);
+            let kappa = problem.kappa(&theta);
             let reason = st.get_termination_reason();
             StartReport {
                 initial: start_params,
-                sse_n2: sse_n2(model, &params, frames),
+                sse_n2: sse_n2(model, &params, kappa, frames),
+                thickness_factor: kappa,
                 params,
                 iterations: st.get_iter(),
                 termination: reason.map_or_else(|| "not terminated".into(), |r| r.text().to_string()),
@@ -473,10 +544,11 @@ fn run_start(model: Model, frames: &[Frame], initial: Vec<f64>, s: &FitSettings)
 ///     Frame { stretch, rate_m_s, undeformed_thickness_m: 0.08, force_n: 0.0 }
 /// }).collect();
 /// let truth = [60.0, 500.0];
-/// let forces = predict(Model::NeoHookean, &truth, &frames);
+/// let forces = predict(Model::NeoHookean, &truth, 1.0, &frames);
 /// let frames: Vec<Frame> = frames.iter().zip(forces).map(|(f, force_n)| Frame { force_n, ..*f }).collect();
 /// let s = FitSettings { damping_min_ns_per_m: 371.0, ogden_alpha_starts: vec![], max_iterations: 200,
-///     cost_tolerance: 1e-16, gradient_tolerance: 1e-12, memory: 7 };
+///     cost_tolerance: 1e-16, gradient_tolerance: 1e-12, memory: 7, fit_thickness_factor: false,
+///     thickness_factor_max: 1.25 };
 /// let fit = fit_model(Model::NeoHookean, &frames, &s);
 /// assert!((fit.params[0] - 60.0).abs() < 1e-4 && (fit.params[1] - 500.0).abs() < 1e-2);
 /// ```
@@ -493,9 +565,9 @@ pub fn fit_model(model: Model, frames: &[Frame], settings: &FitSettings) -> Mode
     let best_start = (0..starts.len())
         .min_by(|&i, &j| starts[i].sse_n2.total_cmp(&starts[j].sse_n2))
         .unwrap_or(0);
-    let (params, sse) = starts
-        .get(best_start)
-        .map_or((vec![], f64::NAN), |s| (s.params.clone(), s.sse_n2));
+    let (params, sse, kappa) = starts.get(best_start).map_or((vec![], f64::NAN, 1.0), |s| {
+        (s.params.clone(), s.sse_n2, s.thickness_factor)
+    });
     ModelFit {
         model,
         params,
@@ -504,6 +576,7 @@ pub fn fit_model(model: Model, frames: &[Frame], settings: &FitSettings) -> Mode
         frames: frames.len(),
         starts,
         best_start,
+        thickness_factor: kappa,
     }
 }
 
@@ -519,6 +592,8 @@ mod tests {
             cost_tolerance: 1e-16,
             gradient_tolerance: 1e-12,
             memory: 7,
+            fit_thickness_factor: false,
+            thickness_factor_max: 1.25,
         }
     }
 
@@ -538,7 +613,7 @@ mod tests {
                 }
             })
             .collect();
-        let f = predict(model, p, &frames);
+        let f = predict(model, p, 1.0, &frames);
         frames
             .iter()
             .zip(f)
@@ -569,6 +644,34 @@ mod tests {
         }
     }
 
+    /// L measured 8 % short of the element's (as at contact loss with the elastogap): the fitted κ
+    /// puts it back and the planted parameters come out.
+    #[test]
+    fn thickness_factor_recovers_a_short_measured_l() {
+        let truth = [213.0, 34.0, 500.0];
+        let frames: Vec<Frame> = history(Model::MooneyRivlin, &truth)
+            .into_iter()
+            .map(|f| Frame {
+                stretch: f.stretch / 0.92,                               // l over the short L
+                undeformed_thickness_m: 0.92 * f.undeformed_thickness_m, // measured L
+                ..f
+            })
+            .collect();
+        let s = FitSettings {
+            fit_thickness_factor: true,
+            ..settings()
+        };
+        let fit = fit_model(Model::MooneyRivlin, &frames, &s);
+        assert!(
+            (fit.thickness_factor - 1.0 / 0.92).abs() < 1e-4,
+            "κ {}",
+            fit.thickness_factor
+        );
+        for (got, want) in fit.params.iter().zip(truth) {
+            assert!((got - want).abs() < 1e-3 * want, "{:?}", fit.params);
+        }
+    }
+
     #[test]
     fn ogden_starts_keep_the_best() {
         let truth = [2090.0, 94.0, 7650.0, -0.7, 815.0]; // Table 4.1
@@ -585,8 +688,8 @@ mod tests {
     fn problem_gradient_matches_finite_differences() {
         let p = [2090.0, 94.0, 7650.0, -0.7, 815.0];
         let frames = history(Model::Ogden, &[2000.0, 100.0, 7000.0, -0.8, 700.0]);
-        let prob = PopulationProblem::new(Model::Ogden, &frames, 371.0, &p);
-        let theta = prob.theta(&p);
+        let prob = PopulationProblem::new(Model::Ogden, &frames, 371.0, &p, Some(1.25));
+        let theta = prob.theta(&p, 1.05);
         let (_, g) = prob.evaluate(&theta, true);
         for i in 0..theta.len() {
             let h = 1e-6;

@@ -27,6 +27,19 @@ impl KelvinVoigt {
         self.force_and_gradient(l_m, dl_dt_m_s, None)
     }
 
+    /// ∂F/∂L (N/m): how the contact force at thickness `l_m` (m) and rate `dl_dt_m_s` (m/s) changes
+    /// with the undeformed thickness L (0 when the gap is open or the damper has released it).
+    pub fn thickness_derivative(&self, l_m: f64, dl_dt_m_s: f64) -> f64 {
+        let big_l = self.undeformed_thickness_m;
+        let lambda = l_m / big_l;
+        if lambda >= 1.0 {
+            return 0.0;
+        }
+        let f_spring = self.spring.force_n(lambda, big_l);
+        let (_, spring_factor, _) = elastogap(f_spring, self.c_ns_per_m * dl_dt_m_s);
+        spring_factor * self.spring.thickness_derivative(lambda, big_l)
+    }
+
     /// [`KelvinVoigt::force_n`], and when `gradient` is given, its partial derivatives with respect
     /// to the spring parameters (order of [`Spring::force_gradient`]) followed by ∂F/∂c, written into
     /// it (length `spring.parameter_count() + 1`). A spring that does not push in compression
@@ -52,13 +65,7 @@ impl KelvinVoigt {
         };
         let f_d = self.c_ns_per_m * dl_dt_m_s; // eq 4.8, x = ΔL = l - L so dx/dt = dl/dt
                                                // eq 4.9 for F_spring < 0; eq 4.10: (force, factor on ∂F_spring, factor on ∂F_d)
-        let (force, spring_factor, damper_factor) = if f_spring >= 0.0 || f_d > -f_spring {
-            (0.0, 0.0, 0.0) // open, or released faster than the spring: the damper cancels it
-        } else if f_d < f_spring {
-            (2.0 * f_spring, 2.0, 0.0) // compressed faster: the damper saturates at F_spring
-        } else {
-            (f_spring + f_d, 1.0, 1.0)
-        };
+        let (force, spring_factor, damper_factor) = elastogap(f_spring, f_d);
         if let Some(g) = gradient {
             if spring_factor == 0.0 {
                 g[..n].fill(0.0);
@@ -68,6 +75,18 @@ impl KelvinVoigt {
             g[n] = damper_factor * dl_dt_m_s;
         }
         force
+    }
+}
+
+/// eqs 4.9-4.10 for spring force `f_spring` and damper force `f_d` (N): (contact force, factor on
+/// the spring force, factor on the damper force).
+fn elastogap(f_spring: f64, f_d: f64) -> (f64, f64, f64) {
+    if f_spring >= 0.0 || f_d > -f_spring {
+        (0.0, 0.0, 0.0) // open, or released faster than the spring: the damper cancels it
+    } else if f_d < f_spring {
+        (2.0 * f_spring, 2.0, 0.0) // compressed faster: the damper saturates at F_spring
+    } else {
+        (f_spring + f_d, 1.0, 1.0)
     }
 }
 

@@ -31,6 +31,29 @@ impl Spring {
         self.force_and_gradient(lambda, l0_m, None)
     }
 
+    /// ∂F/∂L (N/m) at a fixed tissue thickness l = λ L: how the force changes when the undeformed
+    /// thickness `l0_m` (m) changes, at stretch `lambda`.
+    ///
+    /// ```
+    /// use sts_lab::contact::Spring;
+    /// // linear: F = k (l − L), so ∂F/∂L = −k
+    /// assert!((Spring::Linear { k_n_per_m: 12700.0 }.thickness_derivative(0.5, 0.08) + 12700.0).abs() < 1e-9);
+    /// ```
+    pub fn thickness_derivative(&self, lambda: f64, l0_m: f64) -> f64 {
+        // dF/dλ at fixed L, times ∂λ/∂L = −λ/L, plus the explicit L of the linear law
+        let ln = lambda.ln();
+        let dl = |mu: f64, a: f64| {
+            mu * ((a - 1.0) * ((a - 2.0) * ln).exp() + (a / 2.0 + 1.0) * ((-a / 2.0 - 2.0) * ln).exp())
+        };
+        let (d_dlambda, explicit) = match self {
+            Spring::Linear { k_n_per_m } => (k_n_per_m * l0_m, k_n_per_m * (lambda - 1.0)),
+            Spring::NeoHookean { mu_n } => (dl(*mu_n, 2.0), 0.0),
+            Spring::MooneyRivlin { mu1_n, mu2_n } => (dl(*mu1_n, 2.0) + dl(*mu2_n, -2.0), 0.0),
+            Spring::Ogden { terms } => (terms.iter().map(|&(mu, a)| dl(mu, a)).sum(), 0.0),
+        };
+        -d_dlambda * lambda / l0_m + explicit
+    }
+
     /// Number of parameters of the law: 1 (linear, neo-Hookean), 2 (Mooney-Rivlin), 2 per Ogden term.
     pub fn parameter_count(&self) -> usize {
         match self {
@@ -199,6 +222,29 @@ mod tests {
         let mut g1 = [0.0];
         Spring::Linear { k_n_per_m: 12700.0 }.force_gradient(0.5, 0.08, &mut g1);
         assert_eq!(g1, [-0.04]);
+    }
+
+    /// ∂F/∂L against a central difference in L at fixed l, for every law.
+    #[test]
+    fn thickness_derivative_matches_finite_differences() {
+        let springs = [
+            Spring::Linear { k_n_per_m: 12700.0 },
+            Spring::NeoHookean { mu_n: 53.0 },
+            Spring::MooneyRivlin {
+                mu1_n: 213.0,
+                mu2_n: 34.0,
+            },
+            Spring::Ogden {
+                terms: vec![(2090.0, 2.0), (94.0, -2.0), (7650.0, -0.7)],
+            },
+        ];
+        let (l, big_l, h) = (0.04, 0.08, 1e-7);
+        for s in springs {
+            let f = |big: f64| s.force_n(l / big, big);
+            let fd = (f(big_l + h) - f(big_l - h)) / (2.0 * h);
+            let an = s.thickness_derivative(l / big_l, big_l);
+            assert!((fd - an).abs() < 1e-5 * fd.abs().max(1.0), "{s:?}: {fd} vs {an}");
+        }
     }
 
     #[test]

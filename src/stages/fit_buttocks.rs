@@ -103,7 +103,7 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
         .iter()
         .map(|t| {
             fits.iter()
-                .map(|f| sse_n2(f.model, &f.params, &t.frames) / t.frames.len() as f64)
+                .map(|f| sse_n2(f.model, &f.params, f.thickness_factor, &t.frames) / t.frames.len() as f64)
                 .collect()
         })
         .collect();
@@ -207,7 +207,7 @@ fn fits_toml(s: &FitSummary) -> Result<String> {
     let mut out = format!(
         "# Population-identified buttocks parameters (eq 4.11 summed over every frame of every accepted\n\
          # trial); total seat force of both buttocks. Units: k N/m, mu* N, alpha dimensionless, c N s/m;\n\
-         # sse N², rmse_n N. `thesis` is Table 4.1. force_stretch.csv holds the springs alone (N, negative\n\
+         # sse N², rmse_n N; thickness_factor: element L / measured L. `thesis` is Table 4.1. force_stretch.csv holds the springs alone (N, negative\n\
          # in compression) over [stretch_min, 1], the linear one at mean_undeformed_thickness_m.\n\
          trials = {}\nframes = {}\ndamping_min_ns_per_m = {}\nstretch_min = {}\nmean_undeformed_thickness_m = {}\n",
         s.trials.len(),
@@ -222,6 +222,7 @@ fn fits_toml(s: &FitSummary) -> Result<String> {
         for (k, v) in f.model.named(&f.params) {
             out += &format!("{k} = {}\n", t(v));
         }
+        out += &format!("thickness_factor = {}\n", t(f.thickness_factor));
         out += &format!(
             "sse = {}\nrmse_n = {}\nconverged = {}\niterations = {}\ntermination = {:?}\nthesis = {{ {} }}\n",
             t(f.sse_n2),
@@ -302,6 +303,10 @@ fn chosen_toml(s: &FitSummary) -> String {
         out += &format!("{k} = {}\n", t(v));
     }
     out += &format!(
+        "# the element's undeformed thickness is thickness_factor x the L measured at contact loss\nthickness_factor = {}\n",
+        t(f.thickness_factor)
+    );
+    out += &format!(
         "\n[rule]\nsignificance = {}\nerror_ratio_max = {}\nstretch_range = [{}, 1.0]\n",
         t(c.significance),
         t(c.error_ratio_max),
@@ -353,7 +358,11 @@ fn simulated_force_csv(s: &FitSummary) -> String {
     header.extend(Model::ALL.iter().map(|m| format!("{}_force_n", m.key())));
     let mut table = CsvTable::new(&header);
     for tr in &s.trials {
-        let sims: Vec<Vec<f64>> = s.fits.iter().map(|f| predict(f.model, &f.params, &tr.frames)).collect();
+        let sims: Vec<Vec<f64>> = s
+            .fits
+            .iter()
+            .map(|f| predict(f.model, &f.params, f.thickness_factor, &tr.frames))
+            .collect();
         for (i, fr) in tr.frames.iter().enumerate() {
             let mut row = vec![
                 tr.participant.clone(),
@@ -460,6 +469,14 @@ pub fn report(s: &FitSummary) -> Result<String> {
             );
         }
     }
+    out += &format!(
+        "thickness factor κ (element L / L measured at contact loss): {}\n",
+        s.fits
+            .iter()
+            .map(|f| format!("{} {:.4}", f.model.label(), f.thickness_factor))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let kw = &s.kruskal_wallis;
     out += &format!(
         "Kruskal-Wallis over {participants} participants x {} models: H = {:.3}, df = {}, p = {:.3e}\n",
