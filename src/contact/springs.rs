@@ -145,9 +145,9 @@ impl Spring {
 mod tests {
     use super::*;
 
-    #[test]
-    fn zero_at_unit_stretch() {
-        let springs = [
+    /// The four springs with the Table 4.1 parameters (Ogden as eq B.14 with α = (2, −2, −0.7)).
+    fn table_4_1() -> [Spring; 4] {
+        [
             Spring::Linear { k_n_per_m: 12700.0 },
             Spring::NeoHookean { mu_n: 53.0 },
             Spring::MooneyRivlin {
@@ -157,7 +157,12 @@ mod tests {
             Spring::Ogden {
                 terms: vec![(2090.0, 2.0), (94.0, -2.0), (7650.0, -0.7)],
             },
-        ];
+        ]
+    }
+
+    #[test]
+    fn zero_at_unit_stretch() {
+        let springs = table_4_1();
         for s in springs {
             assert!(s.force_n(1.0, 0.08).abs() < 1e-12);
         }
@@ -227,17 +232,7 @@ mod tests {
     /// ∂F/∂L against a central difference in L at fixed l, for every law.
     #[test]
     fn thickness_derivative_matches_finite_differences() {
-        let springs = [
-            Spring::Linear { k_n_per_m: 12700.0 },
-            Spring::NeoHookean { mu_n: 53.0 },
-            Spring::MooneyRivlin {
-                mu1_n: 213.0,
-                mu2_n: 34.0,
-            },
-            Spring::Ogden {
-                terms: vec![(2090.0, 2.0), (94.0, -2.0), (7650.0, -0.7)],
-            },
-        ];
+        let springs = table_4_1();
         let (l, big_l, h) = (0.04, 0.08, 1e-7);
         for s in springs {
             let f = |big: f64| s.force_n(l / big, big);
