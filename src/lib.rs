@@ -11,6 +11,7 @@ pub mod data;
 pub mod error;
 pub mod events;
 pub mod io;
+pub mod motion;
 pub mod processing;
 pub mod signal;
 pub mod stages;

@@ -6,6 +6,7 @@
 //! rotation about +Z (ω_z = -dφ/dt).
 
 pub mod dynamics;
+pub mod feasibility;
 pub mod kinematics;
 
 pub use dynamics::{cross, ground_reaction, MassPoint, Reaction};

@@ -1,0 +1,160 @@
+//! The fixed foot's feasibility (section 3.1.2, Figure 3.2) and the workspace of the hip: would the
+//! foot, were it free, tip (eq 3.1), lift (eq 3.2) or slip (eq 3.3); is the commanded hip beyond
+//! reach (eq 3.4).
+//!
+//! Foot free body, sagittal frame (X anterior, Y up, moments about +Z, positive from X toward Y),
+//! origin at the ankle joint: the leg loads the foot at the ankle with (A_X, A_Y) and A_M; the foot's
+//! weight W acts at `com_x_m`; the ground acts at the sole, `ankle_height_m` below the ankle, with the
+//! normal force N at r_N and the friction F_f. Static equilibrium:
+//! F_f = −A_X, N = W − A_Y, and about the ankle A_M + r_N N − com_x W + h F_f = 0.
+
+/// The foot and its contact with the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Foot {
+    /// Weight of the foot (both feet when the loads are totals), N.
+    pub weight_n: f64,
+    /// Foot CoM anterior of the ankle, m.
+    pub com_x_m: f64,
+    /// Sole below the ankle joint, m.
+    pub ankle_height_m: f64,
+    /// Toe tip anterior of the ankle, m (d_toe).
+    pub toe_m: f64,
+    /// Heel posterior of the ankle, m (d_heel, positive).
+    pub heel_m: f64,
+    /// Coefficient of static friction foot-ground (dimensionless).
+    pub friction: f64,
+}
+
+/// The ground reaction that holds the foot still, and the three errors of eqs 3.1-3.3.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootCheck {
+    /// Normal force, N (negative: the ground would have to pull).
+    pub normal_n: f64,
+    /// Friction force, N (anterior positive).
+    pub friction_n: f64,
+    /// Centre of pressure anterior of the ankle, m (NaN when N = 0).
+    pub r_n_m: f64,
+    /// eq 3.1, m.
+    pub error_t: f64,
+    /// eq 3.2, N.
+    pub error_l: f64,
+    /// eq 3.3, N.
+    pub error_s: f64,
+}
+
+impl Foot {
+    /// Check the foot under ankle loads `a_x_n`, `a_y_n` (N) and `a_m_nm` (N m) exerted by the leg.
+    ///
+    /// ```
+    /// use sts_lab::body::feasibility::Foot;
+    /// let foot = Foot { weight_n: 20.0, com_x_m: 0.05, ankle_height_m: 0.07, toe_m: 0.18, heel_m: 0.06, friction: 0.6 };
+    /// // standing still, 500 N straight down through the ankle: COP between foot CoM and ankle
+    /// let c = foot.check(0.0, -500.0, 0.0);
+    /// assert!((c.normal_n - 520.0).abs() < 1e-12 && c.error_t == 0.0 && c.error_l == 0.0 && c.error_s == 0.0);
+    /// ```
+    pub fn check(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> FootCheck {
+        let friction_n = -a_x_n;
+        let normal_n = self.weight_n - a_y_n;
+        let r_n_m = if normal_n != 0.0 {
+            (self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n) / normal_n
+        } else {
+            f64::NAN
+        };
+        let error_t = if normal_n <= 0.0 {
+            0.0 // no contact to tip about: the lift error covers it
+        } else if r_n_m > self.toe_m {
+            r_n_m - self.toe_m // eq 3.1, tipping over the toe
+        } else if r_n_m < -self.heel_m {
+            r_n_m + self.heel_m // eq 3.1, tipping over the heel
+        } else {
+            0.0
+        };
+        let error_l = if normal_n < 0.0 { normal_n.abs() } else { 0.0 }; // eq 3.2
+        let limit = self.friction * normal_n.max(0.0);
+        let error_s = if friction_n.abs() > limit {
+            friction_n.abs() - limit // eq 3.3
+        } else {
+            0.0
+        };
+        FootCheck {
+            normal_n,
+            friction_n,
+            r_n_m,
+            error_t,
+            error_l,
+            error_s,
+        }
+    }
+}
+
+/// eq 3.4: how far (m) the hip at (`x_m`, `y_m`) from the ankle lies beyond the reach of the leg and
+/// thigh (`leg_m` + `thigh_m`); 0 inside the workspace.
+///
+/// ```
+/// use sts_lab::body::feasibility::error_h;
+/// assert_eq!(error_h(0.3, 0.4, 0.3, 0.3), 0.0);
+/// assert!((error_h(0.6, 0.8, 0.4, 0.4) - 0.2).abs() < 1e-12);
+/// ```
+pub fn error_h(x_m: f64, y_m: f64, leg_m: f64, thigh_m: f64) -> f64 {
+    (x_m.hypot(y_m) - (leg_m + thigh_m)).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn foot() -> Foot {
+        Foot {
+            weight_n: 20.0,
+            com_x_m: 0.05,
+            ankle_height_m: 0.07,
+            toe_m: 0.18,
+            heel_m: 0.06,
+            friction: 0.6,
+        }
+    }
+
+    /// The leg pushes down 500 N with a 200 N m moment rotating the foot toe-down (negative about
+    /// +Z): N = 520 N, r_N = (0.05·20 + 200)/520 = 0.386538 m > 0.18 m, error_t = 0.206538 m.
+    #[test]
+    fn tip_at_toe() {
+        let c = foot().check(0.0, -500.0, -200.0);
+        assert!((c.r_n_m - 201.0 / 520.0).abs() < 1e-12);
+        assert!((c.error_t - (201.0 / 520.0 - 0.18)).abs() < 1e-12);
+        assert_eq!((c.error_l, c.error_s), (0.0, 0.0));
+    }
+
+    /// +60 N m (toe up): r_N = (1 − 60)/520 = −0.113462 m < −0.06 m, error_t = −0.053462 m.
+    #[test]
+    fn tip_at_heel() {
+        let c = foot().check(0.0, -500.0, 60.0);
+        assert!((c.error_t - (-59.0 / 520.0 + 0.06)).abs() < 1e-12);
+    }
+
+    /// The leg pulls up 50 N: N = 20 − 50 = −30 N, error_l = 30 N; friction limit 0 so any A_X slips.
+    #[test]
+    fn lift() {
+        let c = foot().check(5.0, 50.0, 0.0);
+        assert_eq!(c.normal_n, -30.0);
+        assert_eq!(c.error_l, 30.0);
+        assert_eq!(c.error_t, 0.0);
+        assert_eq!(c.error_s, 5.0);
+    }
+
+    /// 400 N forward shear with 520 N normal: limit 0.6·520 = 312 N, error_s = 88 N; its moment
+    /// h F_f = 0.07·(−400) moves the COP: r_N = (1 + 28)/520 = 0.055769 m, inside the foot.
+    #[test]
+    fn slip() {
+        let c = foot().check(400.0, -500.0, 0.0);
+        assert_eq!(c.friction_n, -400.0);
+        assert!((c.error_s - 88.0).abs() < 1e-12);
+        assert!((c.r_n_m - 29.0 / 520.0).abs() < 1e-12);
+        assert_eq!((c.error_t, c.error_l), (0.0, 0.0));
+    }
+
+    #[test]
+    fn none() {
+        let c = foot().check(100.0, -500.0, -20.0);
+        assert_eq!((c.error_t, c.error_l, c.error_s), (0.0, 0.0, 0.0));
+    }
+}

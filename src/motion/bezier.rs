@@ -1,0 +1,232 @@
+//! Bézier curves of 2-D control points (time s, value) in the time domain (section 3.2.1, eq 3.5):
+//! evaluation by de Casteljau, derivatives in u, degree elevation (eq 3.13), the inverse t -> u, and
+//! the value's first and second time derivatives.
+
+/// A Bézier curve p(u) = Σ p_i C(n, i) u^i (1 − u)^(n−i), u ∈ [0, 1] (eq 3.5), with control points
+/// (time in s, value in the coordinate's unit: m or rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bezier {
+    pub points: Vec<[f64; 2]>,
+}
+
+/// The inverse t -> u stops when t(u) is this close to the target, relative to the end time ...
+const TIME_TOL: f64 = 1e-15;
+/// ... or when the bracket on u is this narrow.
+const INVERSE_TOL: f64 = 1e-16;
+
+impl Bezier {
+    /// A curve through `points` (at least one).
+    pub fn new(points: Vec<[f64; 2]>) -> Self {
+        Bezier { points }
+    }
+
+    /// Degree n (number of points − 1).
+    pub fn degree(&self) -> usize {
+        self.points.len().saturating_sub(1)
+    }
+
+    /// p(u) by de Casteljau's algorithm (numerically stable for any degree).
+    ///
+    /// ```
+    /// use sts_lab::motion::Bezier;
+    /// let b = Bezier::new(vec![[0.0, 1.0], [0.5, 1.0]]); // eq 3.8: quiet sitting at X = 1
+    /// assert_eq!(b.eval(0.5), [0.25, 1.0]);              // eq 3.9
+    /// ```
+    pub fn eval(&self, u: f64) -> [f64; 2] {
+        let mut p = self.points.clone();
+        let n = p.len();
+        for r in 1..n {
+            for i in 0..n - r {
+                p[i] = [
+                    (1.0 - u) * p[i][0] + u * p[i + 1][0],
+                    (1.0 - u) * p[i][1] + u * p[i + 1][1],
+                ];
+            }
+        }
+        p.first().copied().unwrap_or([0.0, 0.0])
+    }
+
+    /// The hodograph dp/du, a curve of degree n − 1 with points n (p_{i+1} − p_i).
+    pub fn derivative(&self) -> Bezier {
+        let n = self.degree() as f64;
+        Bezier::new(
+            self.points
+                .windows(2)
+                .map(|w| [n * (w[1][0] - w[0][0]), n * (w[1][1] - w[0][1])])
+                .collect(),
+        )
+    }
+
+    /// The same curve with one more control point (eq 3.13):
+    /// p'_i = i/(n+1) p_{i−1} + (1 − i/(n+1)) p_i, i = 0..n+1.
+    ///
+    /// ```
+    /// use sts_lab::motion::Bezier;
+    /// let b = Bezier::new(vec![[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]]);
+    /// let e = b.elevate();
+    /// assert_eq!(e.points.len(), 4);
+    /// assert!((e.eval(0.3)[1] - b.eval(0.3)[1]).abs() < 1e-15);
+    /// ```
+    pub fn elevate(&self) -> Bezier {
+        let n = self.degree();
+        let np1 = (n + 1) as f64;
+        let p = &self.points;
+        let points = (0..=n + 1)
+            .map(|i| {
+                let a = i as f64 / np1;
+                let prev = if i == 0 { p[0] } else { p[i - 1] };
+                let this = if i == n + 1 { p[n] } else { p[i] };
+                [a * prev[0] + (1.0 - a) * this[0], a * prev[1] + (1.0 - a) * this[1]]
+            })
+            .collect();
+        Bezier { points }
+    }
+
+    /// Whether the time coordinates increase strictly (eq 3.10); then t(u) is strictly increasing
+    /// and [`Bezier::u_at`] is well defined.
+    pub fn times_increase(&self) -> bool {
+        self.points.windows(2).all(|w| w[1][0] > w[0][0])
+    }
+
+    /// The u with t(u) = `t_s` (s), clamped to [0, 1], by Newton steps safeguarded with bisection.
+    /// Needs strictly increasing time coordinates.
+    ///
+    /// ```
+    /// use sts_lab::motion::Bezier;
+    /// let b = Bezier::new(vec![[0.5, 0.0], [1.0, 0.0], [3.0, 1.0], [4.5, 1.0]]);
+    /// let u = b.u_at(2.0);
+    /// assert!((b.eval(u)[0] - 2.0).abs() < 1e-12);
+    /// ```
+    pub fn u_at(&self, t_s: f64) -> f64 {
+        let (t0, t1) = (self.points[0][0], self.points[self.degree()][0]);
+        if t_s <= t0 {
+            return 0.0;
+        }
+        if t_s >= t1 {
+            return 1.0;
+        }
+        let d = self.derivative();
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut u = (t_s - t0) / (t1 - t0);
+        let tol_t = TIME_TOL * t1.abs().max(1.0);
+        for _ in 0..100 {
+            let f = self.eval(u)[0] - t_s;
+            if f.abs() <= tol_t {
+                break;
+            }
+            if f > 0.0 {
+                hi = u;
+            } else {
+                lo = u;
+            }
+            if hi - lo < INVERSE_TOL {
+                break;
+            }
+            let slope = d.eval(u)[0];
+            let newton = u - f / slope;
+            u = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        u
+    }
+
+    /// The value and its first and second time derivatives at time `t_s` (s): with ' = d/du,
+    /// dv/dt = v'/t', d²v/dt² = (v'' t' − v' t'') / t'³.
+    ///
+    /// ```
+    /// use sts_lab::motion::Bezier;
+    /// // straight line in (t, v): v = 2 t, so dv/dt = 2 and d²v/dt² = 0
+    /// let b = Bezier::new(vec![[0.0, 0.0], [1.0, 2.0], [2.0, 4.0]]);
+    /// let (v, dv, ddv) = b.value_at(1.5);
+    /// assert!((v - 3.0).abs() < 1e-12 && (dv - 2.0).abs() < 1e-12 && ddv.abs() < 1e-9);
+    /// ```
+    pub fn value_at(&self, t_s: f64) -> (f64, f64, f64) {
+        let u = self.u_at(t_s);
+        let d1 = self.derivative();
+        let p = self.eval(u);
+        let p1 = d1.eval(u);
+        let p2 = if self.degree() >= 2 {
+            d1.derivative().eval(u)
+        } else {
+            [0.0, 0.0]
+        };
+        let (t1, v1, t2, v2) = (p1[0], p1[1], p2[0], p2[1]);
+        (p[1], v1 / t1, (v2 * t1 - v1 * t2) / t1.powi(3))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A curve with uneven, strictly increasing times and a wiggly value.
+    fn sample() -> Bezier {
+        Bezier::new(vec![
+            [0.5, 0.10],
+            [0.7, 0.10],
+            [1.6, 0.35],
+            [2.1, -0.20],
+            [3.9, 0.55],
+            [4.5, 0.55],
+        ])
+    }
+
+    /// Bernstein form (eq 3.5) written out, against de Casteljau.
+    #[test]
+    fn de_casteljau_equals_bernstein_sum() {
+        let b = sample();
+        let n = b.degree();
+        let binom = |n: usize, k: usize| (0..k).fold(1.0, |acc, j| acc * (n - j) as f64 / (j + 1) as f64);
+        for i in 0..=100 {
+            let u = i as f64 / 100.0;
+            let direct: f64 = (0..=n)
+                .map(|k| b.points[k][1] * binom(n, k) * u.powi(k as i32) * (1.0 - u).powi((n - k) as i32))
+                .sum();
+            assert!((direct - b.eval(u)[1]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn elevation_keeps_the_curve_at_1000_points() {
+        let b = sample();
+        let mut e = b.clone();
+        for _ in 0..5 {
+            e = e.elevate();
+        }
+        assert_eq!(e.points.len(), b.points.len() + 5);
+        assert!(e.times_increase());
+        for i in 0..1000 {
+            let u = i as f64 / 999.0;
+            let (p, q) = (b.eval(u), e.eval(u));
+            assert!((p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12, "u {u}");
+        }
+    }
+
+    #[test]
+    fn inverse_time_is_exact() {
+        let b = sample();
+        for i in 0..=1000 {
+            let t = 0.5 + 4.0 * i as f64 / 1000.0;
+            let u = b.u_at(t);
+            assert!((b.eval(u)[0] - t).abs() < 1e-12, "t {t}");
+        }
+    }
+
+    #[test]
+    fn time_derivatives_match_finite_differences() {
+        let b = sample();
+        let h = 1e-5;
+        for i in 1..40 {
+            let t = 0.5 + 4.0 * i as f64 / 40.0;
+            let (_, dv, ddv) = b.value_at(t);
+            let v = |t: f64| b.value_at(t).0;
+            let fd1 = (v(t + h) - v(t - h)) / (2.0 * h);
+            let fd2 = (v(t + h) - 2.0 * v(t) + v(t - h)) / (h * h);
+            assert!((fd1 - dv).abs() < 1e-7, "t {t}: {fd1} vs {dv}");
+            assert!((fd2 - ddv).abs() < 1e-3 * ddv.abs().max(1.0), "t {t}: {fd2} vs {ddv}");
+        }
+    }
+}

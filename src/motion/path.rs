@@ -1,0 +1,195 @@
+//! Composite paths (section 3.2.1, Figure 3.3): quiet sitting, motion, quiet standing on a fixed
+//! window. The motion component is a Bézier curve whose first two control points hold the sitting
+//! value and last two the standing value, so the path is C1 at both joins (dv/dt = 0 there). Its time
+//! coordinates come from positive interval weights (t_i = t_start + span · Σ_{j<i} e^θj / Σ e^θj), so
+//! they increase strictly for every θ: eq 3.10 holds by construction, never by penalty.
+
+use super::Bezier;
+
+/// Largest spread of the interval logits that is honoured (e^−30 ≈ 1e-13).
+const LOGIT_RANGE: f64 = 30.0;
+
+/// The time window of a prediction, s: `window_s` in all (5 s), of which the first and last
+/// `rest_s` (0.5 s each) are quiet sitting and quiet standing (section 3.2.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    pub window_s: f64,
+    pub rest_s: f64,
+}
+
+impl Window {
+    /// Start and end of the motion component, s.
+    pub fn motion_span(&self) -> (f64, f64) {
+        (self.rest_s, self.window_s - self.rest_s)
+    }
+}
+
+/// One coordinate's path (hip X or Y in m, or HAT inclination in rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    pub window: Window,
+    /// Quiet-sitting value (eq 3.9: the value during the whole sitting component).
+    pub sit: f64,
+    /// Quiet-standing value.
+    pub stand: f64,
+    /// θ_j of the motion component's intervals (one per interval, degree many); any real numbers.
+    pub time_logits: Vec<f64>,
+    /// Values of the motion control points between the two sitting and the two standing ones
+    /// (degree − 3 of them; none for the initial cubic).
+    pub interior_values: Vec<f64>,
+}
+
+impl Path {
+    /// The initial path of Figure 3.3: a cubic motion component from `sit` to `stand` whose two
+    /// intermediate points sit at times `t1_s` < `t2_s` inside the motion span (s).
+    ///
+    /// ```
+    /// use sts_lab::motion::{Path, Window};
+    /// let w = Window { window_s: 5.0, rest_s: 0.5 };
+    /// let p = Path::initial(w, 0.10, 0.25, 1.5, 2.5);
+    /// assert_eq!(p.value_at(0.2), (0.10, 0.0, 0.0));      // sitting
+    /// assert_eq!(p.value_at(4.8), (0.25, 0.0, 0.0));      // standing
+    /// assert!((p.motion().points[1][0] - 1.5).abs() < 1e-12);
+    /// ```
+    pub fn initial(window: Window, sit: f64, stand: f64, t1_s: f64, t2_s: f64) -> Path {
+        let (a, b) = window.motion_span();
+        Path {
+            window,
+            sit,
+            stand,
+            time_logits: [t1_s - a, t2_s - t1_s, b - t2_s].iter().map(|d| d.ln()).collect(),
+            interior_values: Vec::new(),
+        }
+    }
+
+    /// Degree of the motion component.
+    pub fn degree(&self) -> usize {
+        self.time_logits.len()
+    }
+
+    /// Time coordinates of the motion component, s (strictly increasing for any θ).
+    pub fn times(&self) -> Vec<f64> {
+        let (a, b) = self.window.motion_span();
+        // weights relative to the largest θ (no overflow), floored at e^−LOGIT_RANGE of it (no
+        // interval underflows to zero in f64: the shortest is about 1e-13 of the span)
+        let top = self.time_logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w: Vec<f64> = self
+            .time_logits
+            .iter()
+            .map(|t| (t - top).max(-LOGIT_RANGE).exp())
+            .collect();
+        let total: f64 = w.iter().sum();
+        let mut acc = 0.0;
+        let mut out = vec![a];
+        for wj in &w[..w.len() - 1] {
+            acc += wj;
+            out.push(a + (b - a) * acc / total);
+        }
+        out.push(b);
+        out
+    }
+
+    /// The motion component as a Bézier curve of (time s, value).
+    pub fn motion(&self) -> Bezier {
+        let t = self.times();
+        let n = self.degree();
+        let value = |i: usize| match i {
+            0 | 1 => self.sit,
+            i if i + 1 >= n => self.stand,
+            i => self.interior_values[i - 2],
+        };
+        Bezier::new((0..=n).map(|i| [t[i], value(i)]).collect())
+    }
+
+    /// Value, dv/dt and d²v/dt² at `t_s` (s); constant before and after the motion component.
+    pub fn value_at(&self, t_s: f64) -> (f64, f64, f64) {
+        let (a, b) = self.window.motion_span();
+        if t_s <= a {
+            (self.sit, 0.0, 0.0)
+        } else if t_s >= b {
+            (self.stand, 0.0, 0.0)
+        } else {
+            self.motion().value_at(t_s)
+        }
+    }
+
+    /// The same path with the motion component one degree higher (eq 3.13); the curve is unchanged.
+    ///
+    /// ```
+    /// use sts_lab::motion::{Path, Window};
+    /// let p = Path::initial(Window { window_s: 5.0, rest_s: 0.5 }, 0.1, 0.3, 1.2, 2.0);
+    /// let e = p.elevate();
+    /// assert_eq!((e.degree(), e.interior_values.len()), (4, 1));
+    /// assert!((e.value_at(1.7).0 - p.value_at(1.7).0).abs() < 1e-12);
+    /// ```
+    pub fn elevate(&self) -> Path {
+        let up = self.motion().elevate();
+        let n = up.degree();
+        Path {
+            window: self.window,
+            sit: self.sit,
+            stand: self.stand,
+            time_logits: up.points.windows(2).map(|w| (w[1][0] - w[0][0]).ln()).collect(),
+            interior_values: (2..n - 1).map(|i| up.points[i][1]).collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window() -> Window {
+        Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        }
+    }
+
+    #[test]
+    fn times_increase_strictly_for_any_logits() {
+        let mut p = Path::initial(window(), 0.0, 1.0, 1.0, 2.0);
+        for logits in [
+            vec![-30.0, 0.0, 30.0],
+            vec![5.0, 5.0, 5.0],
+            vec![700.0, -700.0, 0.0],
+            vec![-1e300, 1e300, -1e300],
+        ] {
+            p.time_logits = logits;
+            let t = p.times();
+            assert!(p.motion().times_increase(), "{t:?}");
+            assert_eq!((t[0], t[3]), (0.5, 4.5));
+        }
+    }
+
+    #[test]
+    fn elevation_leaves_the_whole_path_unchanged() {
+        let mut p = Path::initial(window(), 0.12, 0.31, 1.1, 2.4);
+        for _ in 0..4 {
+            p = p.elevate();
+        }
+        p.interior_values
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v += 0.05 * (i as f64).sin());
+        let e = p.elevate().elevate();
+        for i in 0..1000 {
+            let t = 5.0 * i as f64 / 999.0;
+            let (a, b) = (p.value_at(t), e.value_at(t));
+            assert!((a.0 - b.0).abs() < 1e-12, "t {t}");
+        }
+    }
+
+    /// C1 at the joins: the value and dv/dt of the motion component tend to the rest values at 0.5 s
+    /// and 4.5 s.
+    #[test]
+    fn c1_at_the_joins() {
+        let mut p = Path::initial(window(), 0.12, 0.31, 1.1, 2.4).elevate().elevate();
+        p.interior_values = vec![0.5, -0.2];
+        for (t, v) in [(0.5 + 1e-7, 0.12), (4.5 - 1e-7, 0.31)] {
+            let (value, dv, _) = p.value_at(t);
+            assert!((value - v).abs() < 1e-6, "value {value} at {t}");
+            assert!(dv.abs() < 1e-3, "dv/dt {dv} at {t}");
+        }
+    }
+}
