@@ -10,6 +10,8 @@ pub const DELEVA_TOML: &str = include_str!("data/deleva.toml");
 pub const PELVIS_TOML: &str = include_str!("data/pelvis_reference.toml");
 /// Numbers transcribed from the thesis (Tables A.1, 4.1, 4.2 and others).
 pub const THESIS_TOML: &str = include_str!("data/thesis_tables.toml");
+/// Riener & Edrich (1999) passive joint moments and the assumed joint damping.
+pub const PASSIVE_MOMENTS_TOML: &str = include_str!("data/passive_moments.toml");
 /// Body dimensions de Leva does not give (assumed, Winter 2009 proportions).
 pub const BODY_ASSUMED_TOML: &str = include_str!("data/body_assumed.toml");
 

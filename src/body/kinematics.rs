@@ -1,6 +1,9 @@
-//! Segment geometry in the sagittal plane.
+//! Segment geometry in the sagittal plane, and the inverse kinematics of the prediction (hip path
+//! and HAT angle to segment angles with their time derivatives).
 
 /// A sagittal-plane vector (X anterior, Y up), m.
+use super::inverse_dynamics::ChainState;
+
 pub type Vec2 = [f64; 2];
 
 /// Unit vector along a segment at angle `phi_rad` from vertical (forward +).
@@ -87,6 +90,64 @@ pub fn leg_ik(hip: Vec2, leg_m: f64, thigh_m: f64) -> Option<(f64, f64)> {
     Some((leg, thigh))
 }
 
+/// Knee angles below this (rad) count as straight: the two-link Jacobian is singular there.
+const STRAIGHT_KNEE_RAD: f64 = 1e-6;
+
+/// Segment angles with their first and second time derivatives for the hip at `hip` = [position m,
+/// velocity m/s, acceleration m/s²] relative to the ankle and the HAT inclination `hat` = [rad,
+/// rad/s, rad/s²]; knee anterior (no hyperextension). Beyond reach (or with the knee straight) leg
+/// and thigh point straight at the hip; the excess distance (m, eq 3.4) is returned with the state.
+///
+/// ```
+/// use sts_lab::body::chain_ik;
+/// let (s, err) = chain_ik([[0.0, 1.0], [0.0; 2], [0.0; 2]], [0.0; 3], 0.4, 0.4);
+/// assert!((err - 0.2).abs() < 1e-12 && s.phi[0] == 0.0 && s.phi[1] == 0.0);
+/// ```
+pub fn chain_ik(hip: [Vec2; 3], hat: [f64; 3], leg_m: f64, thigh_m: f64) -> (ChainState, f64) {
+    let [p, v, a] = hip;
+    let error_h = super::feasibility::error_h(p[0], p[1], leg_m, thigh_m);
+    let bent = leg_ik(p, leg_m, thigh_m).filter(|(l, t)| l - t > STRAIGHT_KNEE_RAD);
+    let (phi, dphi, ddphi) = match bent {
+        Some((leg, thigh)) => {
+            // J φ' = H', J φ'' = H'' + L_l u(φ_l) φ_l'² + L_t u(φ_t) φ_t'² with J = [L_l u'(φ_l), L_t u'(φ_t)]
+            let c1 = [leg_m * leg.cos(), -leg_m * leg.sin()];
+            let c2 = [thigh_m * thigh.cos(), -thigh_m * thigh.sin()];
+            let solve = |b: Vec2| {
+                let det = c1[0] * c2[1] - c2[0] * c1[1];
+                [(b[0] * c2[1] - c2[0] * b[1]) / det, (c1[0] * b[1] - b[0] * c1[1]) / det]
+            };
+            let w = solve(v);
+            let ul = along(leg);
+            let ut = along(thigh);
+            let rhs = [
+                a[0] + leg_m * ul[0] * w[0] * w[0] + thigh_m * ut[0] * w[1] * w[1],
+                a[1] + leg_m * ul[1] * w[0] * w[0] + thigh_m * ut[1] * w[1] * w[1],
+            ];
+            let al = solve(rhs);
+            ([leg, thigh], w, al)
+        }
+        None => {
+            // straight toward the hip: ψ = atan2(X, Y), ψ' = (Y X' − X Y')/r², ψ'' by the quotient rule
+            let r2 = p[0] * p[0] + p[1] * p[1];
+            let psi = p[0].atan2(p[1]);
+            let num = p[1] * v[0] - p[0] * v[1];
+            let dnum = p[1] * a[0] - p[0] * a[1];
+            let dr2 = 2.0 * (p[0] * v[0] + p[1] * v[1]);
+            let dpsi = num / r2;
+            let ddpsi = (dnum * r2 - num * dr2) / (r2 * r2);
+            ([psi, psi], [dpsi, dpsi], [ddpsi, ddpsi])
+        }
+    };
+    (
+        ChainState {
+            phi: [phi[0], phi[1], hat[0]],
+            dphi: [dphi[0], dphi[1], hat[1]],
+            ddphi: [ddphi[0], ddphi[1], hat[2]],
+        },
+        error_h,
+    )
+}
+
 fn leg_along(phi: f64, len: f64) -> Vec2 {
     let u = along(phi);
     [len * u[0], len * u[1]]
@@ -96,7 +157,53 @@ fn leg_along(phi: f64, len: f64) -> Vec2 {
 mod tests {
     use super::*;
 
+    /// A smooth hip path inside the workspace: the IK's angle derivatives against central
+    /// differences of its angles, and the chain rebuilt from the angles puts the hip where asked.
+    #[test]
+    fn chain_ik_derivatives_match_finite_differences() {
+        let hip = |t: f64| -> [Vec2; 3] {
+            [
+                [0.05 + 0.1 * t.sin(), 0.55 + 0.15 * (0.8 * t).cos()],
+                [0.1 * t.cos(), -0.12 * (0.8 * t).sin()],
+                [-0.1 * t.sin(), -0.096 * (0.8 * t).cos()],
+            ]
+        };
+        let (leg, thigh) = (0.43, 0.37);
+        let phi = |t: f64| chain_ik(hip(t), [0.0; 3], leg, thigh).0.phi;
+        let h = 1e-5;
+        for t in [0.2, 1.0, 2.5] {
+            let (s, err) = chain_ik(hip(t), [0.1, 0.2, 0.3], leg, thigh);
+            assert_eq!(err, 0.0);
+            let knee = along(s.phi[0]).map(|c| c * leg);
+            let ut = along(s.phi[1]);
+            let rebuilt = [knee[0] + thigh * ut[0], knee[1] + thigh * ut[1]];
+            assert!((rebuilt[0] - hip(t)[0][0]).abs() < 1e-12 && (rebuilt[1] - hip(t)[0][1]).abs() < 1e-12);
+            for i in 0..2 {
+                let fd1 = (phi(t + h)[i] - phi(t - h)[i]) / (2.0 * h);
+                let fd2 = (phi(t + h)[i] - 2.0 * phi(t)[i] + phi(t - h)[i]) / (h * h);
+                assert!((fd1 - s.dphi[i]).abs() < 1e-7, "t {t} φ{i}': {fd1} vs {}", s.dphi[i]);
+                assert!((fd2 - s.ddphi[i]).abs() < 1e-3, "t {t} φ{i}'': {fd2} vs {}", s.ddphi[i]);
+            }
+            assert_eq!((s.phi[2], s.dphi[2], s.ddphi[2]), (0.1, 0.2, 0.3));
+        }
+    }
+
     /// Hand-built right angle: leg 0.4 m vertical, thigh 0.3 m horizontal backwards -> hip at (-0.3, 0.4).
+    /// Beyond reach: leg and thigh straight toward the hip; ψ' and ψ'' against central differences.
+    #[test]
+    fn chain_ik_beyond_reach_is_straight() {
+        let hip = |t: f64| -> [Vec2; 3] { [[0.3 + 0.2 * t, 0.9 - 0.05 * t * t], [0.2, -0.1 * t], [0.0, -0.1]] };
+        let psi = |t: f64| chain_ik(hip(t), [0.0; 3], 0.43, 0.37).0.phi[0];
+        let (h, t) = (1e-5, 0.7);
+        let (s, err) = chain_ik(hip(t), [0.0; 3], 0.43, 0.37);
+        let p = hip(t)[0];
+        assert!((err - (p[0].hypot(p[1]) - 0.8)).abs() < 1e-12);
+        assert_eq!(s.phi[0], s.phi[1]);
+        let fd1 = (psi(t + h) - psi(t - h)) / (2.0 * h);
+        let fd2 = (psi(t + h) - 2.0 * psi(t) + psi(t - h)) / (h * h);
+        assert!((fd1 - s.dphi[0]).abs() < 1e-7 && (fd2 - s.ddphi[0]).abs() < 1e-3);
+    }
+
     #[test]
     fn ik_right_angle_knee() {
         let (leg, thigh) = leg_ik([-0.3, 0.4], 0.4, 0.3).unwrap();

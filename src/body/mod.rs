@@ -7,9 +7,11 @@
 
 pub mod dynamics;
 pub mod feasibility;
+pub mod inverse_dynamics;
 pub mod kinematics;
+pub mod passive;
 
 pub use dynamics::{cross, ground_reaction, MassPoint, Reaction};
 pub use kinematics::{
-    along, knee_from_landmarks, leg_ik, rotate_forward, segment_angle, JointAngles, SegmentAngles, Vec2,
+    along, chain_ik, knee_from_landmarks, leg_ik, rotate_forward, segment_angle, JointAngles, SegmentAngles, Vec2,
 };
