@@ -70,6 +70,8 @@ fn point_acc(r: f64, phi: f64, dphi: f64, ddphi: f64) -> Vec2 {
 pub struct ChainKinematics {
     pub knee: Vec2,
     pub hip: Vec2,
+    /// Hip velocity, m/s.
+    pub hip_vel: Vec2,
     pub com: [Vec2; 3],
     pub com_acc: [Vec2; 3],
     pub com_vel: [Vec2; 3],
@@ -109,6 +111,7 @@ impl Chain {
         ChainKinematics {
             knee,
             hip,
+            hip_vel: base_vel[2],
             com,
             com_acc,
             com_vel,

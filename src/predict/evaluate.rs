@@ -1,0 +1,218 @@
+//! One candidate motion through the model (section 3.2.2): paths -> inverse kinematics -> buttocks
+//! and friction forces at the ITs -> inverse dynamics -> passive and active joint moments -> foot
+//! feasibility -> the cost terms of eqs 3.14-3.16, integrated by the trapezoidal rule.
+
+use super::PredictModel;
+use crate::body::feasibility::FootCheck;
+use crate::body::inverse_dynamics::{ChainState, HatForce};
+use crate::body::{chain_ik, rotate_forward, SegmentAngles, Vec2};
+use crate::motion::Path;
+
+/// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
+/// hip flexion positive: the joint-angle convention of DESIGN §6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    pub t_s: f64,
+    /// Commanded hip (X, Y) relative to the ankle, m, and HAT inclination, rad.
+    pub hip_cmd_m: Vec2,
+    pub hat_cmd_rad: f64,
+    /// Segment angles and derivatives (leg, thigh, HAT).
+    pub state: ChainState,
+    /// Hip reached (equals the command inside the workspace), m from the ankle.
+    pub hip_m: Vec2,
+    pub net_nm: [f64; 3],
+    pub passive_nm: [f64; 3],
+    pub active_nm: [f64; 3],
+    /// Buttocks-chair force on the body (friction X, normal Y), N, at the mean IT point `it_m`.
+    pub seat_force_n: Vec2,
+    pub it_m: Vec2,
+    /// The leg's loads on both feet at the ankles (A_X, A_Y N; A_M N m).
+    pub ankle_force_n: Vec2,
+    pub ankle_moment_nm: f64,
+    pub feet: FootCheck,
+    /// error_h (m), error_t (m), error_l (N), error_s (N): eqs 3.4, 3.1, 3.2, 3.3.
+    pub errors: [f64; 4],
+}
+
+/// A candidate motion evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    pub samples: Vec<Sample>,
+    /// eq 3.15 on the active moments of one leg, N² m² s.
+    pub cost_torque: f64,
+    /// eq 3.14.
+    pub cost_error: f64,
+    /// eq 3.16.
+    pub cost: f64,
+}
+
+/// Trapezoidal ∫ f dt over samples `dt_s` apart.
+fn trapezoid(values: impl Iterator<Item = f64>, dt_s: f64) -> f64 {
+    let v: Vec<f64> = values.collect();
+    match v.len() {
+        0 | 1 => 0.0,
+        n => dt_s * (v.iter().sum::<f64>() - 0.5 * (v[0] + v[n - 1])),
+    }
+}
+
+/// The model at time `t_s` for the paths (hip X, hip Y, HAT inclination).
+pub fn sample(model: &PredictModel, paths: &[Path; 3], t_s: f64) -> Sample {
+    let (x, dx, ddx) = paths[0].value_at(t_s);
+    let (y, dy, ddy) = paths[1].value_at(t_s);
+    let hat = paths[2].value_at(t_s);
+    let c = &model.chain;
+    let (state, error_h) = chain_ik(
+        [[x, y], [dx, dy], [ddx, ddy]],
+        [hat.0, hat.1, hat.2],
+        c.leg.length_m,
+        c.thigh.length_m,
+    );
+    let kin = c.kinematics(&state);
+    // the ITs ride on the HAT: position and velocity
+    let r = rotate_forward(model.it_in_hat_m, state.phi[2]);
+    let it = [kin.hip[0] + r[0], kin.hip[1] + r[1]];
+    let w = state.dphi[2]; // d/dt of rotate_forward(r0, φ) = φ' (r_y, −r_x)
+    let it_vel = [kin.hip_vel[0] + w * r[1], kin.hip_vel[1] - w * r[0]];
+    // tissue thickness above the seat (the ankle is foot.ankle_height_m above the floor)
+    let l = it[1] + model.foot.ankle_height_m - model.chair_height_m;
+    let normal = -model.buttocks.force_n(l, it_vel[1]);
+    let friction = -model.seat_friction * normal * (it_vel[0] / model.seat_friction_velocity_m_s).tanh();
+    let seat = [friction, normal];
+    let loads = c.inverse_dynamics(
+        &state,
+        &[HatForce {
+            force_n: seat,
+            point_m: it,
+        }],
+    );
+    let angles = SegmentAngles {
+        leg: state.phi[0],
+        thigh: state.phi[1],
+        hat: state.phi[2],
+    }
+    .joints();
+    let rates = [
+        state.dphi[0],
+        state.dphi[0] - state.dphi[1],
+        state.dphi[2] - state.dphi[1],
+    ];
+    let elastic = model.passive.elastic_nm(angles);
+    let damping = model.passive.damping_nm(rates);
+    let net = [loads.ankle_nm / 2.0, loads.knee_nm / 2.0, loads.hip_nm / 2.0];
+    let passive: [f64; 3] = std::array::from_fn(|i| elastic[i] + damping[i]);
+    let active = std::array::from_fn(|i| net[i] - passive[i]);
+    let feet = model
+        .foot
+        .check(loads.ankle_force_n[0], loads.ankle_force_n[1], loads.ankle_moment_nm);
+    Sample {
+        t_s,
+        hip_cmd_m: [x, y],
+        hat_cmd_rad: hat.0,
+        state,
+        hip_m: kin.hip,
+        net_nm: net,
+        passive_nm: passive,
+        active_nm: active,
+        seat_force_n: seat,
+        it_m: it,
+        ankle_force_n: loads.ankle_force_n,
+        ankle_moment_nm: loads.ankle_moment_nm,
+        errors: [error_h, feet.error_t, feet.error_l, feet.error_s],
+        feet,
+    }
+}
+
+/// Evaluate the paths over their window at the model's time step.
+pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
+    let window = paths[0].window.window_s;
+    let n = (window / model.dt_s).round() as usize;
+    let samples: Vec<Sample> = (0..=n)
+        .map(|k| sample(model, paths, window * k as f64 / n as f64))
+        .collect();
+    let dt = window / n as f64;
+    let cost_torque = trapezoid(samples.iter().map(|s| s.active_nm.iter().map(|m| m * m).sum()), dt);
+    let w = model.weights;
+    let weights = [w.hip, w.tip, w.lift, w.slip];
+    let cost_error = (0..4)
+        .map(|e| weights[e] * trapezoid(samples.iter().map(|s| s.errors[e] * s.errors[e]), dt))
+        .sum::<f64>();
+    Evaluation {
+        samples,
+        cost_torque,
+        cost_error,
+        cost: cost_torque + cost_error, // eq 3.16
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::Spring;
+    use crate::motion::Window;
+
+    fn model() -> PredictModel {
+        PredictModel::thesis(
+            0.46,
+            Spring::MooneyRivlin {
+                mu1_n: 213.0,
+                mu2_n: 34.0,
+            },
+            371.0,
+            1.0,
+            1.3e3,
+        )
+        .unwrap()
+    }
+
+    fn constant(window: Window, v: f64) -> Path {
+        Path::initial(window, v, v, 1.5, 2.5)
+    }
+
+    /// Standing still, straight and upright (the hip exactly at reach above the ankle, HAT vertical):
+    /// every CoM is above the ankle, so the net moments vanish and the active moments cancel the
+    /// passive ones at zero joint angles, Riener & Edrich's neutral values (reference spot values):
+    /// ankle −6.387 (plantarflexion 6.387 in the source's sense), knee 10.418, hip 8.582 N m. No seat
+    /// contact, no errors; cost_torque = 5 s · (6.387² + 10.418² + 8.582²) = 1114.9 N² m² s.
+    #[test]
+    fn standing_still_costs_the_passive_moments() {
+        let m = model();
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let reach = m.chain.leg.length_m + m.chain.thigh.length_m;
+        let paths = [constant(w, 0.0), constant(w, reach), constant(w, 0.0)];
+        let e = evaluate(&m, &paths);
+        assert_eq!(e.samples.len(), 501);
+        let s = &e.samples[250];
+        assert!(s.net_nm.iter().all(|v| v.abs() < 1e-9), "{:?}", s.net_nm);
+        assert_eq!(s.seat_force_n, [0.0, 0.0]);
+        assert!((s.active_nm[0] - 6.387).abs() < 2e-3 && (s.active_nm[1] + 10.418).abs() < 2e-3);
+        assert!(e.cost_error < 1e-20, "{}", e.cost_error); // error_h of rounding only
+        let want = 5.0 * (6.387f64.powi(2) + 10.418f64.powi(2) + 8.582f64.powi(2));
+        assert!((e.cost_torque - want).abs() < 0.05 * 5.0, "{} vs {want}", e.cost_torque);
+    }
+
+    /// A hip commanded beyond reach costs w_h ∫ error_h² dt: 0.1 m too high for 5 s with w_h = 1 N²
+    /// gives 0.05 N² m² s from the workspace term.
+    #[test]
+    fn beyond_reach_costs_the_workspace_error() {
+        let m = model();
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let reach = m.chain.leg.length_m + m.chain.thigh.length_m;
+        let paths = [constant(w, 0.0), constant(w, reach + 0.1), constant(w, 0.0)];
+        let e = evaluate(&m, &paths);
+        assert!((e.samples[10].errors[0] - 0.1).abs() < 1e-12);
+        assert!((e.cost_error - 0.05).abs() < 1e-9, "{}", e.cost_error);
+    }
+
+    #[test]
+    fn trapezoid_is_exact_for_lines() {
+        // ∫0^1 (2t + 1) dt = 2 on 11 samples
+        let v = (0..=10).map(|k| 2.0 * k as f64 / 10.0 + 1.0);
+        assert!((trapezoid(v, 0.1) - 2.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,162 @@
+//! The torque-driven prediction model (sections 3.1, 4.3) assembled from data: de Leva's female
+//! body, the fixed feet, the passive joints, the chair and the buttocks contact at the ITs.
+
+use crate::anatomy::{scale_body, Body, Sex};
+use crate::body::feasibility::Foot;
+use crate::body::inverse_dynamics::Chain;
+use crate::body::passive::PassiveJoints;
+use crate::body::Vec2;
+use crate::contact::{KelvinVoigt, Spring};
+use crate::data;
+use crate::error::Result;
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+struct Subject {
+    stature_m: f64,
+    mass_kg: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct Buttocks {
+    reference_thickness_m: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct It {
+    in_hat_m: Vec2,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct Friction {
+    coefficient: f64,
+    #[serde(default)]
+    velocity_scale_m_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct Quadrature {
+    dt_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct Table {
+    gravity_m_s2: f64,
+    subject: Subject,
+    buttocks: Buttocks,
+    it: It,
+    seat_friction: Friction,
+    foot_friction: Friction,
+    quadrature: Quadrature,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct CostWeights {
+    w_h_n2: f64,
+    w_l_m2: f64,
+    w_s_m2: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct Thesis {
+    cost_weights: CostWeights,
+}
+
+/// Weights of cost_error (eq 3.14).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorWeights {
+    /// w_h (N²) on error_h (m).
+    pub hip: f64,
+    /// w_t (N²) on error_t (m): 1e3 with the Chapter 3 buttocks, 1.3e3 with the Chapter 4 one.
+    pub tip: f64,
+    /// w_l (m²) on error_l (N).
+    pub lift: f64,
+    /// w_s (m²) on error_s (N).
+    pub slip: f64,
+}
+
+/// Everything a candidate motion is evaluated with.
+#[derive(Debug, Clone)]
+pub struct PredictModel {
+    pub body: Body,
+    pub chain: Chain,
+    /// Both feet together (the loads of the chain are totals).
+    pub foot: Foot,
+    pub passive: PassiveJoints,
+    /// Seat surface above the floor, m.
+    pub chair_height_m: f64,
+    /// IT relative to the hip joint centre in the HAT frame (forward normal, along the HAT), m.
+    pub it_in_hat_m: Vec2,
+    /// Both buttocks: the element of the chosen model with its L.
+    pub buttocks: KelvinVoigt,
+    pub seat_friction: f64,
+    pub seat_friction_velocity_m_s: f64,
+    pub weights: ErrorWeights,
+    /// Time step of the cost quadrature and the outputs, s.
+    pub dt_s: f64,
+}
+
+/// Embedded prediction-model table (src/data/predict_model.toml).
+const PREDICT_MODEL_TOML: &str = include_str!("../data/predict_model.toml");
+
+impl PredictModel {
+    /// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `spring` and damping
+    /// `c_ns_per_m` (N s/m), whose undeformed thickness is `thickness_factor` × the 8.6 cm female
+    /// reference (κ of fit-buttocks; 1 for the thesis' own L), and tipping weight `w_t` (N²).
+    ///
+    /// ```
+    /// use sts_lab::contact::Spring;
+    /// use sts_lab::predict::PredictModel;
+    /// let m = PredictModel::thesis(0.46, Spring::MooneyRivlin { mu1_n: 213.0, mu2_n: 34.0 }, 371.0, 1.0, 1.3e3).unwrap();
+    /// assert!((m.buttocks.undeformed_thickness_m - 0.086).abs() < 1e-12);
+    /// assert!((m.body.stature_m - 1.735).abs() < 1e-12);
+    /// ```
+    pub fn thesis(
+        chair_height_m: f64,
+        spring: Spring,
+        c_ns_per_m: f64,
+        thickness_factor: f64,
+        w_t: f64,
+    ) -> Result<PredictModel> {
+        let t: Table = data::parse("predict_model.toml", PREDICT_MODEL_TOML)?;
+        let th: Thesis = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
+        let body = scale_body(Sex::Female, t.subject.stature_m, t.subject.mass_kg)?;
+        let gravity_m_s2 = t.gravity_m_s2;
+        let chain = Chain {
+            leg: body.leg,
+            thigh: body.thigh,
+            hat: body.hat,
+            gravity_m_s2,
+        };
+        let foot = Foot {
+            weight_n: 2.0 * body.foot.mass_kg * gravity_m_s2,
+            com_x_m: body.foot.com_m[0],
+            ankle_height_m: body.foot.ankle_height_m,
+            toe_m: body.foot.toe_m,
+            heel_m: body.foot.heel_m,
+            friction: t.foot_friction.coefficient,
+        };
+        Ok(PredictModel {
+            chain,
+            foot,
+            passive: PassiveJoints::riener_edrich()?,
+            chair_height_m,
+            it_in_hat_m: t.it.in_hat_m,
+            buttocks: KelvinVoigt {
+                spring,
+                c_ns_per_m,
+                undeformed_thickness_m: thickness_factor * t.buttocks.reference_thickness_m,
+            },
+            seat_friction: t.seat_friction.coefficient,
+            seat_friction_velocity_m_s: t.seat_friction.velocity_scale_m_s,
+            weights: ErrorWeights {
+                hip: th.cost_weights.w_h_n2,
+                tip: w_t,
+                lift: th.cost_weights.w_l_m2,
+                slip: th.cost_weights.w_s_m2,
+            },
+            dt_s: t.quadrature.dt_s,
+            body,
+        })
+    }
+}
