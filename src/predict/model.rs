@@ -100,6 +100,14 @@ pub struct PredictModel {
 const PREDICT_MODEL_TOML: &str = include_str!("../data/predict_model.toml");
 
 impl PredictModel {
+    /// Sitting hip heights (m above the ankle) for HAT inclination `hat_rad` between which the ITs
+    /// are on the seat: (tissue fully compressed, tissue just touching at its undeformed thickness).
+    pub fn sitting_hip_range_m(&self, hat_rad: f64) -> (f64, f64) {
+        let r = crate::body::rotate_forward(self.it_in_hat_m, hat_rad);
+        let touch = self.chair_height_m + self.buttocks.undeformed_thickness_m - self.foot.ankle_height_m - r[1];
+        (touch - self.buttocks.undeformed_thickness_m, touch)
+    }
+
     /// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `spring` and damping
     /// `c_ns_per_m` (N s/m), whose undeformed thickness is `thickness_factor` × the 8.6 cm female
     /// reference (κ of fit-buttocks; 1 for the thesis' own L), and tipping weight `w_t` (N²).
