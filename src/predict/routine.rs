@@ -8,9 +8,11 @@
 //! component's time coordinates and its interior values, plus the sitting hip height and the
 //! standing hip AP position (section 3.2.1).
 //!
-//! Status: the routine runs, but it is not yet validated end to end: from the trial initial paths
-//! tried so far the feasibility stage stalls (sitting needs the normative initial postures of
-//! Figure 3.3 so that the seated centre of pressure lies under the foot).
+//! Status: the routine runs, but it is not yet validated end to end. From the best trial initial
+//! paths so far the feasibility stage stalls at cost_error 0.156: it squeezes the first interval of
+//! the motion component so the hip leaves the seat within 0.04 s (feet normal force twice body
+//! weight at t = 0.51 s), where the interval logits saturate and the gradient vanishes. Bounded or
+//! better-scaled time parameters and normative initial postures are the next step.
 
 use super::{evaluate, Evaluation, PredictModel};
 use crate::motion::Path;
@@ -138,6 +140,8 @@ pub struct RoutineSettings {
     pub relative_cost_tolerance: f64,
     /// L-BFGS memory.
     pub memory: usize,
+    /// Restarts of a stage with a fresh L-BFGS memory while its cost still falls.
+    pub restarts: usize,
 }
 
 /// One stage run.
@@ -161,7 +165,7 @@ pub struct Prediction {
     pub feasible: bool,
 }
 
-fn run_stage(model: &PredictModel, controls: &Controls, stage: Stage, s: &RoutineSettings) -> (Controls, StageReport) {
+fn run_once(model: &PredictModel, controls: &Controls, stage: Stage, s: &RoutineSettings) -> (Controls, StageReport) {
     let problem = StsProblem {
         model,
         base: controls.clone(),
@@ -211,6 +215,33 @@ fn run_stage(model: &PredictModel, controls: &Controls, stage: Stage, s: &Routin
             cost_error: e.cost_error,
         },
     )
+}
+
+/// One stage: L-BFGS, restarted with a fresh memory from where it stopped while that still lowers
+/// the stage's cost (up to `s.restarts` times; a failed line search often only means a stale
+/// curvature pair at a kink of the error terms).
+fn run_stage(model: &PredictModel, controls: &Controls, stage: Stage, s: &RoutineSettings) -> (Controls, StageReport) {
+    let value = |r: &StageReport| match stage {
+        Stage::Feasibility => r.cost_error,
+        Stage::Full => r.cost_torque + r.cost_error,
+    };
+    let (mut out, mut rep) = run_once(model, controls, stage, s);
+    for _ in 0..s.restarts {
+        if stage == Stage::Feasibility && rep.cost_error == 0.0 {
+            break;
+        }
+        let (next, next_rep) = run_once(model, &out, stage, s);
+        let improved = value(&next_rep) < value(&rep);
+        if improved {
+            let iterations = rep.iterations + next_rep.iterations;
+            out = next;
+            rep = StageReport { iterations, ..next_rep };
+        }
+        if !improved {
+            break;
+        }
+    }
+    (out, rep)
 }
 
 /// Predict: feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4). A degree
