@@ -164,8 +164,15 @@ mod tests {
         .unwrap()
     }
 
-    fn constant(window: Window, v: f64) -> Path {
-        Path::initial(window, v, v, 1.5, 2.5)
+    /// Evaluate a motionless upright body with the hip `above_reach_m` above full reach.
+    fn upright(m: &PredictModel, above_reach_m: f64) -> Evaluation {
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let constant = |v: f64| Path::initial(w, v, v, 1.5, 2.5);
+        let reach = m.chain.leg.length_m + m.chain.thigh.length_m;
+        evaluate(m, &[constant(0.0), constant(reach + above_reach_m), constant(0.0)])
     }
 
     /// Standing still, straight and upright (the hip exactly at reach above the ankle, HAT vertical):
@@ -175,14 +182,7 @@ mod tests {
     /// contact, no errors; cost_torque = 5 s · (6.387² + 10.418² + 8.582²) = 1114.9 N² m² s.
     #[test]
     fn standing_still_costs_the_passive_moments() {
-        let m = model();
-        let w = Window {
-            window_s: 5.0,
-            rest_s: 0.5,
-        };
-        let reach = m.chain.leg.length_m + m.chain.thigh.length_m;
-        let paths = [constant(w, 0.0), constant(w, reach), constant(w, 0.0)];
-        let e = evaluate(&m, &paths);
+        let e = upright(&model(), 0.0);
         assert_eq!(e.samples.len(), 501);
         let s = &e.samples[250];
         assert!(s.net_nm.iter().all(|v| v.abs() < 1e-9), "{:?}", s.net_nm);
@@ -197,14 +197,7 @@ mod tests {
     /// gives 0.05 N² m² s from the workspace term.
     #[test]
     fn beyond_reach_costs_the_workspace_error() {
-        let m = model();
-        let w = Window {
-            window_s: 5.0,
-            rest_s: 0.5,
-        };
-        let reach = m.chain.leg.length_m + m.chain.thigh.length_m;
-        let paths = [constant(w, 0.0), constant(w, reach + 0.1), constant(w, 0.0)];
-        let e = evaluate(&m, &paths);
+        let e = upright(&model(), 0.1);
         assert!((e.samples[10].errors[0] - 0.1).abs() < 1e-12);
         assert!((e.cost_error - 0.05).abs() < 1e-9, "{}", e.cost_error);
     }
