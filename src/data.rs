@@ -111,3 +111,37 @@ struct ThesisButtocks {
 pub fn table_4_1() -> Result<ButtocksTable> {
     Ok(parse::<ThesisButtocks>("thesis_tables.toml", THESIS_TOML)?.table_4_1_buttocks_parameters)
 }
+
+#[derive(serde::Deserialize)]
+struct Chairs {
+    heights_m: Vec<f64>,
+    window_s: f64,
+    sitting_s: f64,
+    standing_s: f64,
+}
+
+#[derive(serde::Deserialize)]
+struct ThesisChairs {
+    chairs: Chairs,
+}
+
+/// The chair heights of section 3.4 (m): 42, 46, 51 cm.
+pub fn chair_heights_m() -> Result<Vec<f64>> {
+    Ok(parse::<ThesisChairs>("thesis_tables.toml", THESIS_TOML)?
+        .chairs
+        .heights_m)
+}
+
+/// The prediction window of section 3.2.1: 5 s with 0.5 s of sitting and of standing.
+pub fn prediction_window() -> Result<crate::motion::Window> {
+    let c = parse::<ThesisChairs>("thesis_tables.toml", THESIS_TOML)?.chairs;
+    if (c.sitting_s - c.standing_s).abs() > 0.0 {
+        return Err(Error::Bug(
+            "thesis_tables.toml: sitting and standing rests differ".into(),
+        ));
+    }
+    Ok(crate::motion::Window {
+        window_s: c.window_s,
+        rest_s: c.sitting_s,
+    })
+}

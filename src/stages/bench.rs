@@ -84,5 +84,47 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         bytes: std::fs::metadata(&contact).map_or(0, |m| m.len()),
     };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    Ok(vec![synth_result, ingest_result, fit_result])
+    Ok(vec![synth_result, ingest_result, fit_result, predict_evaluation()?])
+}
+
+/// Evaluations timed for the predict figure.
+const EVALUATIONS: usize = 200;
+
+/// One candidate motion (a plain rise from the 46 cm chair with the Table 4.1 Mooney-Rivlin
+/// buttocks) through the prediction model, timed over [`EVALUATIONS`] evaluations; items are the
+/// time samples evaluated.
+fn predict_evaluation() -> Result<BenchResult> {
+    use crate::motion::Path;
+    use crate::predict::{evaluate, PredictModel};
+    let t41 = crate::data::table_4_1()?;
+    let mr = &t41.mooney_rivlin;
+    let spring = crate::contact::Spring::MooneyRivlin {
+        mu1_n: mr.mu1_n,
+        mu2_n: mr.mu2_n,
+    };
+    let chair = *crate::data::chair_heights_m()?
+        .get(1)
+        .ok_or_else(|| Error::Bug("thesis_tables.toml: expected three chair heights".into()))?;
+    let model = PredictModel::thesis(chair, spring, mr.c_ns_per_m, 1.0, 1.3e3)?;
+    let w = crate::data::prediction_window()?;
+    let (low, touch) = model.sitting_hip_range_m(0.0);
+    let reach = model.chain.leg.length_m + model.chain.thigh.length_m;
+    let (a, b) = w.motion_span();
+    let at = |f: f64| a + f * (b - a);
+    let paths = [
+        Path::initial(w, -reach / 2.0, 0.0, at(0.1), at(0.2)),
+        Path::initial(w, 0.5 * (low + touch), reach, at(0.4), at(0.6)),
+        Path::initial(w, 0.0, 0.0, at(0.25), at(0.5)),
+    ];
+    let t = Instant::now();
+    let mut samples = 0;
+    for _ in 0..EVALUATIONS {
+        samples += evaluate(&model, &paths).samples.len();
+    }
+    Ok(BenchResult {
+        name: "predict: evaluate a motion".into(),
+        seconds: t.elapsed().as_secs_f64(),
+        items: samples,
+        bytes: 0,
+    })
 }
