@@ -274,3 +274,53 @@ fn cohort_recovers_the_planted_mooney_rivlin() {
     let chosen = toml_file(&out.join("chosen.toml"));
     assert_eq!(chosen["model"].as_str(), Some("mooney_rivlin"));
 }
+
+/// A bad `[fit_buttocks]` setting in a user's experiment is a one-line user error naming the file
+/// and the key, before any fitting.
+#[test]
+fn bad_settings_are_a_user_error() {
+    let dir = tmp("settings");
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let exp = dir.join("experiments");
+    for rel in [
+        "default.toml",
+        "participants.csv",
+        "lab/lab.toml",
+        "lab/calibration/OR6-7-4521.toml",
+        "lab/calibration/OR6-7-4522.toml",
+    ] {
+        std::fs::create_dir_all(exp.join(rel).parent().unwrap()).unwrap();
+        std::fs::copy(src.join(rel), exp.join(rel)).unwrap();
+    }
+    let file = exp.join("default.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let edited: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("ogden_alpha_starts") {
+                "ogden_alpha_starts = []"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&file, edited).unwrap();
+    let ingest = ingested(&dir);
+    let o = sts(&[
+        "fit-buttocks",
+        "--ingest",
+        ingest.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--experiment",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("default.toml") && err.contains("ogden_alpha_starts"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

@@ -194,6 +194,19 @@ impl Experiment {
         if s.defect_kinds.is_empty() && s.defective_total > 0 {
             return bad("[synth] defect_kinds: expected at least one kind when defective_total > 0");
         }
+        let (f, c) = (&e.fit_buttocks.fit, &e.fit_buttocks.choice);
+        if f.ogden_alpha_starts.is_empty() {
+            return bad("[fit_buttocks] ogden_alpha_starts: expected at least one starting exponent");
+        }
+        if f.damping_min_ns_per_m.is_nan() || f.damping_min_ns_per_m < 0.0 {
+            return bad("[fit_buttocks] damping_min_ns_per_m: expected a non-negative number (N s/m)");
+        }
+        if f.thickness_factor_max.is_nan() || f.thickness_factor_max <= 1.0 {
+            return bad("[fit_buttocks] thickness_factor_max: expected a number above 1");
+        }
+        if !(c.significance > 0.0 && c.significance < 1.0) || c.monotone_grid_points < 2 || f.memory == 0 {
+            return bad("[fit_buttocks] significance in (0, 1), monotone_grid_points >= 2 and memory >= 1 expected");
+        }
         Ok(e)
     }
 }
