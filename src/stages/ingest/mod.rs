@@ -212,34 +212,58 @@ fn flatten<'a, R: 'a>(
     (p, t, r)
 }
 
-fn contact_columns(s: &IngestSummary) -> Vec<(&'static str, ParquetColumn)> {
-    let (p, t, r) = flatten(s, |a| &a.contact);
-    let col = |f: fn(&trial::ContactRow) -> f64| ParquetColumn::F64(r.iter().map(|x| f(x)).collect());
-    vec![
-        ("participant", ParquetColumn::Str(p)),
-        ("trial", ParquetColumn::Str(t)),
-        ("t_s", col(|x| x.t_s)),
-        ("t_rel_contact_loss_s", col(|x| x.t_rel_contact_loss_s)),
-        ("seat_force_n", col(|x| x.seat_force_n)),
-        ("it_height_m", col(|x| x.it_height_m)),
-        ("deformation_m", col(|x| x.deformation_m)),
-        ("deformation_rate_m_per_s", col(|x| x.deformation_rate_m_per_s)),
-        ("stretch", col(|x| x.stretch)),
-    ]
+/// A value column of a per-frame series: name, decimals in the CSV, accessor.
+type Field<R> = (&'static str, usize, fn(&R) -> f64);
+
+/// seat_contact.* after participant and trial, named as `seat_contact::COLUMNS` (the reader's list).
+const CONTACT_FIELDS: [Field<trial::ContactRow>; 7] = [
+    (SC[2], 3, |x| x.t_s),
+    (SC[3], 5, |x| x.t_rel_contact_loss_s),
+    (SC[4], 3, |x| x.seat_force_n),
+    (SC[5], 6, |x| x.it_height_m),
+    (SC[6], 6, |x| x.deformation_m),
+    (SC[7], 6, |x| x.deformation_rate_m_per_s),
+    (SC[8], 6, |x| x.stretch),
+];
+const SC: [&str; 9] = crate::io::seat_contact::COLUMNS;
+
+/// kinematics.* after participant and trial.
+const KINEMATICS_FIELDS: [Field<trial::KinematicsRow>; 5] = [
+    ("t_s", 3, |x| x.t_s),
+    ("pct_sts", 3, |x| x.pct_sts),
+    ("ankle_deg", 4, |x| x.ankle_deg),
+    ("knee_deg", 4, |x| x.knee_deg),
+    ("hip_deg", 4, |x| x.hip_deg),
+];
+
+/// One series of the accepted trials as Parquet columns.
+fn parquet_columns<'a, R: 'a>(
+    s: &'a IngestSummary,
+    rows: impl Fn(&'a Accepted) -> &'a [R],
+    fields: &[Field<R>],
+) -> Vec<(&'static str, ParquetColumn)> {
+    let (p, t, r) = flatten(s, rows);
+    let mut out = vec![("participant", ParquetColumn::Str(p)), ("trial", ParquetColumn::Str(t))];
+    out.extend(
+        fields
+            .iter()
+            .map(|&(name, _, f)| (name, ParquetColumn::F64(r.iter().map(|x| f(x)).collect()))),
+    );
+    out
 }
 
-fn kinematics_columns(s: &IngestSummary) -> Vec<(&'static str, ParquetColumn)> {
-    let (p, t, r) = flatten(s, |a| &a.kinematics);
-    let col = |f: fn(&trial::KinematicsRow) -> f64| ParquetColumn::F64(r.iter().map(|x| f(x)).collect());
-    vec![
-        ("participant", ParquetColumn::Str(p)),
-        ("trial", ParquetColumn::Str(t)),
-        ("t_s", col(|x| x.t_s)),
-        ("pct_sts", col(|x| x.pct_sts)),
-        ("ankle_deg", col(|x| x.ankle_deg)),
-        ("knee_deg", col(|x| x.knee_deg)),
-        ("hip_deg", col(|x| x.hip_deg)),
-    ]
+/// The same series as CSV text.
+fn series_csv<'a, R: 'a>(s: &'a IngestSummary, rows: impl Fn(&'a Accepted) -> &'a [R], fields: &[Field<R>]) -> String {
+    let mut header = vec!["participant", "trial"];
+    header.extend(fields.iter().map(|f| f.0));
+    let mut table = CsvTable::new(&header);
+    let (p, t, r) = flatten(s, rows);
+    for ((p, t), x) in p.into_iter().zip(t).zip(r) {
+        let mut row = vec![p, t];
+        row.extend(fields.iter().map(|&(_, d, f)| num(f(x), d)));
+        table.push(row);
+    }
+    table.to_csv()
 }
 
 fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &IngestConfig) -> Result<()> {
@@ -255,16 +279,6 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     header.extend((0..6).map(|k| format!("e{k}_orig_s")));
     header.extend(["contact_loss_s", "undeformed_thickness_m", "max_deformation_m"].map(String::from));
     let mut trials = CsvTable::new(&header);
-    let mut contact = CsvTable::new(&crate::io::seat_contact::COLUMNS);
-    let mut kin = CsvTable::new(&[
-        "participant",
-        "trial",
-        "t_s",
-        "pct_sts",
-        "ankle_deg",
-        "knee_deg",
-        "hip_deg",
-    ]);
     for o in &s.outcomes {
         let (p, t) = (o.input.participant_id.clone(), o.input.trial.clone());
         let mut row = vec![p.clone(), t.clone()];
@@ -278,30 +292,6 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
                     num(a.undeformed_thickness_m, 6),
                     num(a.max_deformation_m, 6),
                 ]);
-                for r in &a.contact {
-                    contact.push(vec![
-                        p.clone(),
-                        t.clone(),
-                        num(r.t_s, 3),
-                        num(r.t_rel_contact_loss_s, 5),
-                        num(r.seat_force_n, 3),
-                        num(r.it_height_m, 6),
-                        num(r.deformation_m, 6),
-                        num(r.deformation_rate_m_per_s, 6),
-                        num(r.stretch, 6),
-                    ]);
-                }
-                for r in &a.kinematics {
-                    kin.push(vec![
-                        p.clone(),
-                        t.clone(),
-                        num(r.t_s, 3),
-                        num(r.pct_sts, 3),
-                        num(r.ankle_deg, 4),
-                        num(r.knee_deg, 4),
-                        num(r.hip_deg, 4),
-                    ]);
-                }
             }
             Err(reason) => {
                 row.extend([String::from("false"), reason.clone(), String::new()]);
@@ -311,10 +301,32 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         trials.push(row);
     }
     write_text(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
-    write_text(&out.join("seat_contact.csv"), &contact.to_csv(), &provenance)?;
-    write_text(&out.join("kinematics.csv"), &kin.to_csv(), &provenance)?;
-    write_parquet(&out.join("seat_contact.parquet"), contact_columns(s), &provenance)?;
-    write_parquet(&out.join("kinematics.parquet"), kinematics_columns(s), &provenance)?;
+    fn contact(a: &Accepted) -> &[trial::ContactRow] {
+        &a.contact
+    }
+    fn kinematics(a: &Accepted) -> &[trial::KinematicsRow] {
+        &a.kinematics
+    }
+    write_text(
+        &out.join("seat_contact.csv"),
+        &series_csv(s, contact, &CONTACT_FIELDS),
+        &provenance,
+    )?;
+    write_text(
+        &out.join("kinematics.csv"),
+        &series_csv(s, kinematics, &KINEMATICS_FIELDS),
+        &provenance,
+    )?;
+    write_parquet(
+        &out.join("seat_contact.parquet"),
+        parquet_columns(s, contact, &CONTACT_FIELDS),
+        &provenance,
+    )?;
+    write_parquet(
+        &out.join("kinematics.parquet"),
+        parquet_columns(s, kinematics, &KINEMATICS_FIELDS),
+        &provenance,
+    )?;
     let stats = timing_stats(s);
     write_text(
         &out.join("events_summary.csv"),
