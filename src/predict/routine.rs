@@ -231,15 +231,12 @@ fn run_stage(model: &PredictModel, controls: &Controls, stage: Stage, s: &Routin
             break;
         }
         let (next, next_rep) = run_once(model, &out, stage, s);
-        let improved = value(&next_rep) < value(&rep);
-        if improved {
-            let iterations = rep.iterations + next_rep.iterations;
-            out = next;
-            rep = StageReport { iterations, ..next_rep };
-        }
-        if !improved {
+        if value(&next_rep) >= value(&rep) {
             break;
         }
+        let iterations = rep.iterations + next_rep.iterations;
+        out = next;
+        rep = StageReport { iterations, ..next_rep };
     }
     (out, rep)
 }

@@ -64,11 +64,16 @@ impl FitSummary {
 
     /// Mean over participants of the participant errors, per model (N² per frame).
     pub fn mean_errors(&self) -> Vec<f64> {
-        let n = self.participant_errors.len().max(1) as f64;
-        (0..Model::ALL.len())
-            .map(|m| self.participant_errors.iter().map(|p| p.2[m]).sum::<f64>() / n)
-            .collect()
+        mean_errors(&self.participant_errors)
     }
+}
+
+/// Mean over participants of `(participant, trials, errors per model)`, per model (N² per frame).
+fn mean_errors(participant_errors: &[(String, usize, Vec<f64>)]) -> Vec<f64> {
+    let n = participant_errors.len().max(1) as f64;
+    (0..Model::ALL.len())
+        .map(|m| participant_errors.iter().map(|p| p.2[m]).sum::<f64>() / n)
+        .collect()
 }
 
 fn stats_error(path: &Path, e: crate::stats::StatsError) -> Error {
@@ -136,13 +141,13 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
             )
         })
         .collect();
-    let n_participants = participant_errors.len().max(1) as f64;
+    let means = mean_errors(&participant_errors);
     let candidates: Vec<Candidate> = fits
         .iter()
         .enumerate()
         .map(|(m, f)| Candidate {
             model: f.model,
-            mean_error_n2: participant_errors.iter().map(|p| p.2[m]).sum::<f64>() / n_participants,
+            mean_error_n2: means[m],
             monotone: monotone[m],
         })
         .collect();
