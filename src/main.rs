@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, fit_buttocks, ingest, synth};
+use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, synth};
 
 #[derive(Parser)]
 #[command(
@@ -78,6 +78,24 @@ enum Command {
         #[arg(long)]
         experiment: Option<PathBuf>,
     },
+    /// Predict sit-to-stand for every case of the studies (analysis/predict/<study>/<case>/).
+    Predict {
+        /// Study files (default: the embedded experiments/studies/chapter3.toml and chapter4.toml).
+        #[arg(long = "study")]
+        studies: Vec<PathBuf>,
+        /// The fit-buttocks outputs to read (chosen.toml).
+        #[arg(long, default_value = "analysis/buttocks")]
+        buttocks: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "analysis/predict")]
+        out: PathBuf,
+        /// Experiment whose [predict] settings to use; default: the embedded experiments/default.toml.
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+        /// Use the thesis' Table 4.1 buttocks when analysis/buttocks/chosen.toml is missing.
+        #[arg(long)]
+        table_4_1: bool,
+    },
     /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
@@ -95,6 +113,9 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Only the prediction figures (no cohort needed: seconds instead of minutes).
+        #[arg(long)]
+        predict_only: bool,
     },
 }
 
@@ -174,6 +195,25 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 print!("{}", fit_buttocks::report(&s)?);
             }
         }
+        Command::Predict {
+            studies,
+            buttocks,
+            out,
+            experiment,
+            table_4_1,
+        } => {
+            let r = predict::run(&predict::PredictOptions {
+                studies,
+                buttocks,
+                out,
+                experiment,
+                table_4_1,
+                quiet,
+            })?;
+            if !quiet {
+                print!("{}", predict::report(&r));
+            }
+        }
         Command::All { root, timings } => {
             let s = all::run(&all::AllOptions { root, quiet })?;
             if !quiet {
@@ -187,8 +227,16 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 }
             }
         }
-        Command::Bench { dir, json } => {
-            let results = bench::run(&dir, quiet)?;
+        Command::Bench {
+            dir,
+            json,
+            predict_only,
+        } => {
+            let results = if predict_only {
+                bench::predict()?
+            } else {
+                bench::run(&dir, quiet)?
+            };
             for r in results {
                 if json {
                     println!(

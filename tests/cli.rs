@@ -8,7 +8,7 @@ fn sts() -> Command {
 
 #[test]
 fn help_for_every_subcommand() {
-    for sub in ["synth", "ingest", "fit-buttocks", "all", "bench"] {
+    for sub in ["synth", "ingest", "fit-buttocks", "predict", "all", "bench"] {
         let out = sts().args([sub, "--help"]).output().unwrap();
         assert_eq!(out.status.code(), Some(0), "{sub}");
         assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"), "{sub}");

@@ -3,7 +3,7 @@
 //! determinism, and a bad cell rejecting only its trial.
 
 mod common;
-use common::{f, rows};
+use common::{experiment_copy, f, rows};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -280,32 +280,7 @@ fn cohort_recovers_the_planted_mooney_rivlin() {
 #[test]
 fn bad_settings_are_a_user_error() {
     let dir = tmp("settings");
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
-    let exp = dir.join("experiments");
-    for rel in [
-        "default.toml",
-        "participants.csv",
-        "lab/lab.toml",
-        "lab/calibration/OR6-7-4521.toml",
-        "lab/calibration/OR6-7-4522.toml",
-    ] {
-        std::fs::create_dir_all(exp.join(rel).parent().unwrap()).unwrap();
-        std::fs::copy(src.join(rel), exp.join(rel)).unwrap();
-    }
-    let file = exp.join("default.toml");
-    let text = std::fs::read_to_string(&file).unwrap();
-    let edited: String = text
-        .lines()
-        .map(|l| {
-            if l.starts_with("ogden_alpha_starts") {
-                "ogden_alpha_starts = []"
-            } else {
-                l
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    std::fs::write(&file, edited).unwrap();
+    let file = experiment_copy(&dir, &[("ogden_alpha_starts", "ogden_alpha_starts = []")]);
     let ingest = ingested(&dir);
     let o = sts(&[
         "fit-buttocks",

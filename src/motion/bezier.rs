@@ -33,17 +33,7 @@ impl Bezier {
     /// assert_eq!(b.eval(0.5), [0.25, 1.0]);              // eq 3.9
     /// ```
     pub fn eval(&self, u: f64) -> [f64; 2] {
-        let mut p = self.points.clone();
-        let n = p.len();
-        for r in 1..n {
-            for i in 0..n - r {
-                p[i] = [
-                    (1.0 - u) * p[i][0] + u * p[i + 1][0],
-                    (1.0 - u) * p[i][1] + u * p[i + 1][1],
-                ];
-            }
-        }
-        p.first().copied().unwrap_or([0.0, 0.0])
+        casteljau(&self.points, u)
     }
 
     /// The hodograph dp/du, a curve of degree n − 1 with points n (p_{i+1} − p_i).
@@ -98,39 +88,7 @@ impl Bezier {
     /// assert!((b.eval(u)[0] - 2.0).abs() < 1e-12);
     /// ```
     pub fn u_at(&self, t_s: f64) -> f64 {
-        let (t0, t1) = (self.points[0][0], self.points[self.degree()][0]);
-        if t_s <= t0 {
-            return 0.0;
-        }
-        if t_s >= t1 {
-            return 1.0;
-        }
-        let d = self.derivative();
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut u = (t_s - t0) / (t1 - t0);
-        let tol_t = TIME_TOL * t1.abs().max(1.0);
-        for _ in 0..100 {
-            let f = self.eval(u)[0] - t_s;
-            if f.abs() <= tol_t {
-                break;
-            }
-            if f > 0.0 {
-                hi = u;
-            } else {
-                lo = u;
-            }
-            if hi - lo < INVERSE_TOL {
-                break;
-            }
-            let slope = d.eval(u)[0];
-            let newton = u - f / slope;
-            u = if slope > 0.0 && newton > lo && newton < hi {
-                newton
-            } else {
-                0.5 * (lo + hi)
-            };
-        }
-        u
+        self.sampler().u_at(t_s)
     }
 
     /// The value and its first and second time derivatives at time `t_s` (s): with ' = d/du,
@@ -144,15 +102,106 @@ impl Bezier {
     /// assert!((v - 3.0).abs() < 1e-12 && (dv - 2.0).abs() < 1e-12 && ddv.abs() < 1e-9);
     /// ```
     pub fn value_at(&self, t_s: f64) -> (f64, f64, f64) {
-        let u = self.u_at(t_s);
+        self.sampler().value_at(t_s)
+    }
+
+    /// A sampler of the curve: the curve with its first and second hodographs, for many times.
+    pub fn sampler(&self) -> Sampler<'_> {
         let d1 = self.derivative();
-        let p = self.eval(u);
-        let p1 = d1.eval(u);
-        let p2 = if self.degree() >= 2 {
-            d1.derivative().eval(u)
+        let d2 = d1.derivative();
+        Sampler {
+            curve: self,
+            d1,
+            d2,
+            last_u: 0.0,
+        }
+    }
+}
+
+/// Control points evaluated without allocation up to this many (degree 15).
+const STACK_POINTS: usize = 16;
+
+/// de Casteljau's algorithm on `points` at `u` (on the stack for up to [`STACK_POINTS`] points).
+fn casteljau(points: &[[f64; 2]], u: f64) -> [f64; 2] {
+    fn reduce(p: &mut [[f64; 2]], u: f64) -> [f64; 2] {
+        let n = p.len();
+        for r in 1..n {
+            for i in 0..n - r {
+                p[i] = [
+                    (1.0 - u) * p[i][0] + u * p[i + 1][0],
+                    (1.0 - u) * p[i][1] + u * p[i + 1][1],
+                ];
+            }
+        }
+        p.first().copied().unwrap_or([0.0, 0.0])
+    }
+    if points.len() <= STACK_POINTS {
+        let mut buf = [[0.0; 2]; STACK_POINTS];
+        buf[..points.len()].copy_from_slice(points);
+        reduce(&mut buf[..points.len()], u)
+    } else {
+        reduce(&mut points.to_vec(), u)
+    }
+}
+
+/// A curve prepared for evaluation at many times: its hodographs are built once, and each inverse
+/// t -> u starts from the previous one (fast for increasing times, exact for any order).
+pub struct Sampler<'a> {
+    curve: &'a Bezier,
+    d1: Bezier,
+    d2: Bezier,
+    last_u: f64,
+}
+
+impl Sampler<'_> {
+    /// The u with t(u) = `t_s` (s), clamped to [0, 1], by Newton steps safeguarded with bisection.
+    pub fn u_at(&mut self, t_s: f64) -> f64 {
+        let points = &self.curve.points;
+        let (t0, t1) = (points[0][0], points[points.len() - 1][0]);
+        if t_s <= t0 {
+            return 0.0;
+        }
+        if t_s >= t1 {
+            return 1.0;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut u = if self.last_u > 0.0 {
+            self.last_u
         } else {
-            [0.0, 0.0]
+            (t_s - t0) / (t1 - t0)
         };
+        let tol_t = TIME_TOL * t1.abs().max(1.0);
+        for _ in 0..100 {
+            let f = casteljau(points, u)[0] - t_s;
+            if f.abs() <= tol_t {
+                break;
+            }
+            if f > 0.0 {
+                hi = u;
+            } else {
+                lo = u;
+            }
+            if hi - lo < INVERSE_TOL {
+                break;
+            }
+            let slope = casteljau(&self.d1.points, u)[0];
+            let newton = u - f / slope;
+            u = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        self.last_u = u;
+        u
+    }
+
+    /// The value and its first and second time derivatives at `t_s` (s), as [`Bezier::value_at`].
+    pub fn value_at(&mut self, t_s: f64) -> (f64, f64, f64) {
+        let u = self.u_at(t_s);
+        let p = casteljau(&self.curve.points, u);
+        let p1 = casteljau(&self.d1.points, u);
+        let p2 = casteljau(&self.d2.points, u);
         let (t1, v1, t2, v2) = (p1[0], p1[1], p2[0], p2[1]);
         (p[1], v1 / t1, (v2 * t1 - v1 * t2) / t1.powi(3))
     }

@@ -1,13 +1,22 @@
 //! Composite paths (section 3.2.1, Figure 3.3): quiet sitting, motion, quiet standing on a fixed
 //! window. The motion component is a Bézier curve whose first two control points hold the sitting
 //! value and last two the standing value, so the path is C1 at both joins (dv/dt = 0 there). Its time
-//! coordinates come from positive interval weights (t_i = t_start + span · Σ_{j<i} e^θj / Σ e^θj), so
-//! they increase strictly for every θ: eq 3.10 holds by construction, never by penalty.
+//! coordinates come from positive interval shares, each a floor plus a softmax part
+//! (d_j = span · (f/n + (1 − f) e^θj / Σ e^θk), f = [`FLOOR_SHARE`]), so they increase strictly for
+//! every θ: eq 3.10 holds by construction, never by penalty. The floor keeps an optimiser from
+//! collapsing an interval (where the curve's acceleration explodes and its gradient vanishes), and
+//! survives degree elevation: eq 3.13 turns intervals of at least f·span/n into intervals of at least
+//! f·span/(n + 1), so an elevated path is represented exactly.
 
 use super::Bezier;
 
 /// Largest spread of the interval logits that is honoured (e^−30 ≈ 1e-13).
 const LOGIT_RANGE: f64 = 30.0;
+
+/// Share of the motion span divided evenly among the intervals as their floor (a choice of this
+/// implementation, not of the thesis: with a tenth, the cubic's intervals last at least 0.13 s and a
+/// degree-10 curve's 0.04 s on the 4 s motion span).
+pub const FLOOR_SHARE: f64 = 0.1;
 
 /// The time window of a prediction, s: `window_s` in all (5 s), of which the first and last
 /// `rest_s` (0.5 s each) are quiet sitting and quiet standing (section 3.2.1).
@@ -57,7 +66,7 @@ impl Path {
             window,
             sit,
             stand,
-            time_logits: [t1_s - a, t2_s - t1_s, b - t2_s].iter().map(|d| d.ln()).collect(),
+            time_logits: logits(&[t1_s - a, t2_s - t1_s, b - t2_s], b - a),
             interior_values: Vec::new(),
         }
     }
@@ -79,11 +88,12 @@ impl Path {
             .map(|t| (t - top).max(-LOGIT_RANGE).exp())
             .collect();
         let total: f64 = w.iter().sum();
+        let floor = FLOOR_SHARE / w.len() as f64;
         let mut acc = 0.0;
         let mut out = vec![a];
         for wj in &w[..w.len() - 1] {
-            acc += wj;
-            out.push(a + (b - a) * acc / total);
+            acc += floor + (1.0 - FLOOR_SHARE) * wj / total;
+            out.push(a + (b - a) * acc);
         }
         out.push(b);
         out
@@ -103,14 +113,34 @@ impl Path {
 
     /// Value, dv/dt and d²v/dt² at `t_s` (s); constant before and after the motion component.
     pub fn value_at(&self, t_s: f64) -> (f64, f64, f64) {
+        self.values_at(&[t_s])[0]
+    }
+
+    /// [`Path::value_at`] at each of `times_s` (s); fastest when the times increase.
+    ///
+    /// ```
+    /// use sts_lab::motion::{Path, Window};
+    /// let p = Path::initial(Window { window_s: 5.0, rest_s: 0.5 }, 0.1, 0.3, 1.2, 2.0);
+    /// let v = p.values_at(&[0.0, 2.5, 5.0]);
+    /// assert_eq!((v[0].0, v[2].0), (0.1, 0.3));
+    /// assert_eq!(v[1], p.value_at(2.5));
+    /// ```
+    pub fn values_at(&self, times_s: &[f64]) -> Vec<(f64, f64, f64)> {
         let (a, b) = self.window.motion_span();
-        if t_s <= a {
-            (self.sit, 0.0, 0.0)
-        } else if t_s >= b {
-            (self.stand, 0.0, 0.0)
-        } else {
-            self.motion().value_at(t_s)
-        }
+        let motion = self.motion();
+        let mut sampler = motion.sampler();
+        times_s
+            .iter()
+            .map(|&t| {
+                if t <= a {
+                    (self.sit, 0.0, 0.0)
+                } else if t >= b {
+                    (self.stand, 0.0, 0.0)
+                } else {
+                    sampler.value_at(t)
+                }
+            })
+            .collect()
     }
 
     /// The same path with the motion component one degree higher (eq 3.13); the curve is unchanged.
@@ -129,10 +159,23 @@ impl Path {
             window: self.window,
             sit: self.sit,
             stand: self.stand,
-            time_logits: up.points.windows(2).map(|w| (w[1][0] - w[0][0]).ln()).collect(),
+            time_logits: logits(
+                &up.points.windows(2).map(|w| w[1][0] - w[0][0]).collect::<Vec<_>>(),
+                self.window.motion_span().1 - self.window.motion_span().0,
+            ),
             interior_values: (2..n - 1).map(|i| up.points[i][1]).collect(),
         }
     }
+}
+
+/// The logits θ_j of intervals `d_s` (s) that fill a motion span of `span_s` (s): the inverse of the
+/// shares of [`Path::times`] (up to a common constant); an interval at its floor gets the lowest
+/// logit honoured.
+fn logits(d_s: &[f64], span_s: f64) -> Vec<f64> {
+    let floor = FLOOR_SHARE / d_s.len() as f64;
+    d_s.iter()
+        .map(|d| (d / span_s - floor).max(0.0).ln().max(-LOGIT_RANGE))
+        .collect()
 }
 
 #[cfg(test)]
@@ -160,6 +203,20 @@ mod tests {
             assert!(p.motion().times_increase(), "{t:?}");
             assert_eq!((t[0], t[3]), (0.5, 4.5));
         }
+    }
+
+    /// Each interval keeps at least its floor, FLOOR_SHARE · span / n, whatever the logits.
+    #[test]
+    fn intervals_keep_their_floor() {
+        let mut p = Path::initial(window(), 0.0, 1.0, 1.0, 2.0).elevate();
+        p.time_logits = vec![-50.0, 20.0, -3.0, 40.0];
+        let floor = FLOOR_SHARE * 4.0 / 4.0;
+        let t = p.times();
+        assert!(t.windows(2).all(|w| w[1] - w[0] >= floor - 1e-12), "{t:?}");
+        assert!((t[1] - t[0] - floor).abs() < 1e-12 && (t[4] - t[3] - (floor + 0.9 * 4.0)).abs() < 1e-7);
+        // the initial cubic puts its intermediate points where asked
+        let q = Path::initial(window(), 0.0, 1.0, 1.7, 3.1);
+        assert!((q.times()[1] - 1.7).abs() < 1e-12 && (q.times()[2] - 3.1).abs() < 1e-12);
     }
 
     #[test]

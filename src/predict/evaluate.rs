@@ -44,29 +44,32 @@ pub struct Evaluation {
     pub cost_error: f64,
     /// eq 3.16.
     pub cost: f64,
+    /// Residuals whose squares sum to cost_torque: √w_k · active moment, per sample and joint.
+    pub torque_residuals: Vec<f64>,
+    /// Residuals whose squares sum to cost_error: √(W_e w_k) · error_e, per sample and error.
+    pub error_residuals: Vec<f64>,
 }
 
-/// Trapezoidal ∫ f dt over samples `dt_s` apart.
-fn trapezoid(values: impl Iterator<Item = f64>, dt_s: f64) -> f64 {
-    let v: Vec<f64> = values.collect();
-    match v.len() {
-        0 | 1 => 0.0,
-        n => dt_s * (v.iter().sum::<f64>() - 0.5 * (v[0] + v[n - 1])),
-    }
+/// Trapezoidal weights (s) of `n` + 1 samples `dt_s` apart: ∫ f dt ≈ Σ w_k f_k.
+fn trapezoid_weights(n: usize, dt_s: f64) -> impl Iterator<Item = f64> {
+    (0..=n).map(move |k| if k == 0 || k == n { 0.5 * dt_s } else { dt_s })
 }
 
-/// The model at time `t_s` for the paths (hip X, hip Y, HAT inclination).
-pub fn sample(model: &PredictModel, paths: &[Path; 3], t_s: f64) -> Sample {
-    let (x, dx, ddx) = paths[0].value_at(t_s);
-    let (y, dy, ddy) = paths[1].value_at(t_s);
-    let hat = paths[2].value_at(t_s);
+/// A path's value with its first and second time derivatives (unit, unit/s, unit/s²).
+pub type PathValue = (f64, f64, f64);
+
+/// The model at time `t_s` for the path values `v` (hip X and Y in m, HAT inclination in rad, each
+/// with its time derivatives).
+pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
+    let [(x, dx, ddx), (y, dy, ddy), hat] = v;
     let c = &model.chain;
-    let (state, error_h) = chain_ik(
+    let (state, _) = chain_ik(
         [[x, y], [dx, dy], [ddx, ddy]],
         [hat.0, hat.1, hat.2],
         c.leg.length_m,
         c.thigh.length_m,
     );
+    let error_h = crate::body::feasibility::error_h(x, y, c.leg.length_m, c.thigh.length_m - model.reach_margin_m);
     let kin = c.kinematics(&state);
     // the ITs ride on the HAT: position and velocity
     let r = rotate_forward(model.it_in_hat_m, state.phi[2]);
@@ -126,21 +129,33 @@ pub fn sample(model: &PredictModel, paths: &[Path; 3], t_s: f64) -> Sample {
 pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
     let window = paths[0].window.window_s;
     let n = (window / model.dt_s).round() as usize;
-    let samples: Vec<Sample> = (0..=n)
-        .map(|k| sample(model, paths, window * k as f64 / n as f64))
+    let times: Vec<f64> = (0..=n).map(|k| window * k as f64 / n as f64).collect();
+    let values = paths.each_ref().map(|p| p.values_at(&times));
+    let samples: Vec<Sample> = times
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| sample(model, values.each_ref().map(|v| v[k]), t))
         .collect();
     let dt = window / n as f64;
-    let cost_torque = trapezoid(samples.iter().map(|s| s.active_nm.iter().map(|m| m * m).sum()), dt);
     let w = model.weights;
     let weights = [w.hip, w.tip, w.lift, w.slip];
-    let cost_error = (0..4)
-        .map(|e| weights[e] * trapezoid(samples.iter().map(|s| s.errors[e] * s.errors[e]), dt))
-        .sum::<f64>();
+    let mut torque_residuals = Vec::with_capacity(3 * samples.len());
+    let mut error_residuals = Vec::with_capacity(4 * samples.len());
+    for (s, wk) in samples.iter().zip(trapezoid_weights(n, dt)) {
+        let root = wk.sqrt();
+        torque_residuals.extend(s.active_nm.iter().map(|m| root * m));
+        error_residuals.extend((0..4).map(|e| (weights[e] * wk).sqrt() * s.errors[e]));
+    }
+    let squares = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let cost_torque = squares(&torque_residuals); // eq 3.15, trapezoidal rule
+    let cost_error = squares(&error_residuals); // eq 3.14, trapezoidal rule
     Evaluation {
         samples,
         cost_torque,
         cost_error,
         cost: cost_torque + cost_error, // eq 3.16
+        torque_residuals,
+        error_residuals,
     }
 }
 
@@ -206,6 +221,7 @@ mod tests {
     fn trapezoid_is_exact_for_lines() {
         // ∫0^1 (2t + 1) dt = 2 on 11 samples
         let v = (0..=10).map(|k| 2.0 * k as f64 / 10.0 + 1.0);
-        assert!((trapezoid(v, 0.1) - 2.0).abs() < 1e-12);
+        let integral: f64 = trapezoid_weights(10, 0.1).zip(v).map(|(w, f)| w * f).sum();
+        assert!((integral - 2.0).abs() < 1e-12);
     }
 }

@@ -1,6 +1,7 @@
-//! The torque-driven prediction engine (Chapters 3-4). So far: the model assembled from data, the
-//! evaluation of one candidate motion into its cost terms (the problem), and the routine of Figure
-//! 3.4 (feasibility stage, degree-elevation loop; not yet validated end to end, see `routine`).
+//! The torque-driven prediction engine (Chapters 3-4): the model assembled from data, the
+//! evaluation of one candidate motion into its cost terms and residuals (the problem), and the
+//! routine of Figure 3.4 (feasibility stage, degree-elevation loop). Not yet a command: the
+//! `predict` stage (studies, outputs, plausibility checks) is the next step.
 
 pub mod evaluate;
 pub mod model;

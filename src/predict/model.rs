@@ -39,6 +39,25 @@ struct Quadrature {
     dt_s: f64,
 }
 
+/// The initial paths of Figure 3.3 (assumed postures; see src/data/predict_model.toml).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct InitialPaths {
+    /// Sitting hip AP position relative to the ankle, m.
+    pub sitting_hip_x_m: f64,
+    /// Sitting HAT inclination, rad.
+    pub sitting_hat_rad: f64,
+    /// Initial share (0-1) of the buttocks' undeformed thickness compressed when sitting.
+    pub sitting_compression: f64,
+    /// Initial standing hip AP position relative to the ankle, m.
+    pub standing_hip_x_m: f64,
+    /// Knee flexion when standing, deg (sets the standing hip height).
+    pub standing_knee_deg: f64,
+    /// Standing HAT inclination, rad.
+    pub standing_hat_rad: f64,
+    /// Times of the two intermediate control points as shares of the motion span.
+    pub intermediate_shares: [f64; 2],
+}
+
 #[derive(Debug, Clone, Deserialize)]
 struct Table {
     gravity_m_s2: f64,
@@ -48,6 +67,7 @@ struct Table {
     seat_friction: Friction,
     foot_friction: Friction,
     quadrature: Quadrature,
+    initial_paths: InitialPaths,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -94,6 +114,11 @@ pub struct PredictModel {
     pub weights: ErrorWeights,
     /// Time step of the cost quadrature and the outputs, s.
     pub dt_s: f64,
+    /// error_h (eq 3.4) counts from this much (m) inside the full reach (0 in the thesis' model; the
+    /// feasibility stage asks for a margin).
+    pub reach_margin_m: f64,
+    /// Postures of the initial paths.
+    pub initial_paths: InitialPaths,
 }
 
 /// Embedded prediction-model table (src/data/predict_model.toml).
@@ -164,6 +189,8 @@ impl PredictModel {
                 slip: th.cost_weights.w_s_m2,
             },
             dt_s: t.quadrature.dt_s,
+            reach_margin_m: 0.0,
+            initial_paths: t.initial_paths,
             body,
         })
     }

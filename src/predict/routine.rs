@@ -1,24 +1,27 @@
 //! The optimisation routine (section 3.2.3, Figure 3.4): a feasibility stage that drives cost_error
 //! to zero, then minimisation of the full cost, degree elevation of every path (the motion is
 //! unchanged), warm start, repeat until the cost settles. As in argmin, the problem ([`StsProblem`]:
-//! cost and gradient over the control-point parameters) is separate from the solver (L-BFGS).
+//! residuals and Jacobian over the control-point parameters) is separate from the solver.
 //!
-//! Gradients are central finite differences with a fixed step, evaluated in parallel in a fixed
-//! order (deterministic). The free parameters are, per path, the interval logits of the motion
-//! component's time coordinates and its interior values, plus the sitting hip height and the
-//! standing hip AP position (section 3.2.1).
+//! Solver: eqs 3.14-3.16 are integrals of squares, so with the trapezoidal weights each stage is a
+//! nonlinear least-squares problem, solved by Levenberg-Marquardt (levenberg-marquardt crate,
+//! MINPACK's algorithm). The Jacobian is central finite differences with a fixed step, columns
+//! evaluated in parallel in a fixed order (deterministic). The free parameters are, per path, the
+//! interval logits of the motion component's time coordinates and its interior values, plus the
+//! sitting hip height and the standing hip AP position (section 3.2.1).
 //!
-//! Status: the routine runs, but it is not yet validated end to end. From the best trial initial
-//! paths so far the feasibility stage stalls at cost_error 0.156: it squeezes the first interval of
-//! the motion component so the hip leaves the seat within 0.04 s (feet normal force twice body
-//! weight at t = 0.51 s), where the interval logits saturate and the gradient vanishes. Bounded or
-//! better-scaled time parameters and normative initial postures are the next step.
+//! Departures from the thesis, each because the plain scheme stalled (measured on the Chapter 4
+//! case): (1) when the cubic cannot reach zero cost_error, the feasibility stage elevates and tries
+//! again; (2) an optimum of eq 3.16 that still has errors is re-solved with the error weights grown
+//! tenfold per level (exterior penalty) and polished by the feasibility stage; (3) the feasibility
+//! stage asks for small margins inside the foot so that its solution's errors are exactly zero.
+//! Every motion the routine keeps has cost_error exactly 0 and its cost is the thesis' eq 3.16.
 
 use super::{evaluate, Evaluation, PredictModel};
-use crate::motion::Path;
-use argmin::core::{CostFunction, Executor, Gradient, State};
-use argmin::solver::linesearch::MoreThuenteLineSearch;
-use argmin::solver::quasinewton::LBFGS;
+use crate::motion::{Path, Window};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::storage::Owned;
+use nalgebra::{DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
 /// The three paths: hip X, hip Y (m, relative to the ankle) and HAT inclination (rad).
@@ -75,8 +78,42 @@ impl Controls {
     }
 }
 
+/// The initial paths of Figure 3.3 on `window`: cubic motion components from the model's sitting to
+/// its standing values, both intermediate points of every path at the same shares of the motion
+/// span; the sitting hip height compresses the buttocks by the initial share, and the standing hip
+/// height is that of the leg with the standing knee flexion.
+///
+/// ```
+/// use sts_lab::contact::Spring;
+/// use sts_lab::motion::Window;
+/// use sts_lab::predict::{routine::initial_controls, PredictModel};
+/// let m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
+/// let c = initial_controls(&m, Window { window_s: 5.0, rest_s: 0.5 });
+/// let (low, touch) = m.sitting_hip_range_m(c.paths[2].sit);
+/// assert!(c.paths[1].sit > low && c.paths[1].sit < touch);     // ITs on the seat
+/// assert!(c.paths[1].stand < m.chain.leg.length_m + m.chain.thigh.length_m);
+/// ```
+pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
+    let ip = &model.initial_paths;
+    let (a, b) = window.motion_span();
+    let [t1, t2] = ip.intermediate_shares.map(|f| a + f * (b - a));
+    let (low, touch) = model.sitting_hip_range_m(ip.sitting_hat_rad);
+    let (l, t) = (model.chain.leg.length_m, model.chain.thigh.length_m);
+    // law of cosines: hip-ankle distance with the knee flexed by k
+    let reach = (l * l + t * t + 2.0 * l * t * ip.standing_knee_deg.to_radians().cos()).sqrt();
+    let stand_y = (reach * reach - ip.standing_hip_x_m * ip.standing_hip_x_m).sqrt();
+    Controls {
+        paths: [
+            Path::initial(window, ip.sitting_hip_x_m, ip.standing_hip_x_m, t1, t2),
+            Path::initial(window, touch - ip.sitting_compression * (touch - low), stand_y, t1, t2),
+            Path::initial(window, ip.sitting_hat_rad, ip.standing_hat_rad, t1, t2),
+        ],
+    }
+}
+
 /// Which cost a stage minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
@@ -84,46 +121,87 @@ pub enum Stage {
     Full,
 }
 
-/// The prediction problem at one degree: the model, the controls whose layout the parameters
-/// follow, the stage, and the finite-difference step.
+/// The prediction problem at one degree as nonlinear least squares: eqs 3.14-3.16 are integrals of
+/// squares, so with the trapezoidal weights the stage's cost is exactly Σ r² over the residuals of
+/// [`Evaluation`] (errors alone, or torques and errors). Holds the model, the controls whose layout
+/// the parameters follow, the stage, the central-difference step and the current parameters.
 pub struct StsProblem<'a> {
     pub model: &'a PredictModel,
     pub base: Controls,
     pub stage: Stage,
+    /// Multiplier of the error residuals in the full cost (1: eq 3.16 itself).
+    pub penalty: f64,
     pub step: f64,
+    params: DVector<f64>,
 }
 
-impl StsProblem<'_> {
-    fn value(&self, p: &[f64]) -> f64 {
+impl<'a> StsProblem<'a> {
+    /// The problem of `stage` starting from `controls`.
+    pub fn new(model: &'a PredictModel, controls: &Controls, stage: Stage, penalty: f64, step: f64) -> Self {
+        StsProblem {
+            model,
+            base: controls.clone(),
+            stage,
+            penalty,
+            step,
+            params: DVector::from_vec(controls.params(model)),
+        }
+    }
+
+    /// The controls at the current parameters.
+    pub fn controls(&self) -> Controls {
+        self.base.with_params(self.params.as_slice(), self.model)
+    }
+
+    fn residuals_at(&self, p: &[f64]) -> Vec<f64> {
         let e = evaluate(self.model, &self.base.with_params(p, self.model).paths);
         match self.stage {
-            Stage::Feasibility => e.cost_error,
-            Stage::Full => e.cost,
+            Stage::Feasibility => e.error_residuals,
+            Stage::Full => {
+                let root = self.penalty.sqrt();
+                let errors = e.error_residuals.iter().map(|r| root * r);
+                e.torque_residuals.iter().copied().chain(errors).collect()
+            }
         }
     }
 }
 
-impl CostFunction for StsProblem<'_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
-        Ok(self.value(p))
-    }
-}
+impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
 
-impl Gradient for StsProblem<'_> {
-    type Param = Vec<f64>;
-    type Gradient = Vec<f64>;
-    fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
-        Ok((0..p.len())
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.params.clone_from(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.params.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        let r = self.residuals_at(self.params.as_slice());
+        r.iter().all(|v| v.is_finite()).then(|| DVector::from_vec(r))
+    }
+
+    /// Central differences, one column per parameter, evaluated in parallel in a fixed order.
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let p = self.params.as_slice();
+        let columns: Vec<Vec<f64>> = (0..p.len())
             .into_par_iter()
             .map(|i| {
-                let (mut a, mut b) = (p.clone(), p.clone());
+                let (mut a, mut b) = (p.to_vec(), p.to_vec());
                 a[i] += self.step;
                 b[i] -= self.step;
-                (self.value(&a) - self.value(&b)) / (2.0 * self.step)
+                let (ra, rb) = (self.residuals_at(&a), self.residuals_at(&b));
+                ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * self.step)).collect()
             })
-            .collect())
+            .collect();
+        let m = columns.first().map_or(0, Vec::len);
+        let data: Vec<f64> = columns.concat();
+        data.iter()
+            .all(|v| v.is_finite())
+            .then(|| DMatrix::from_vec(m, p.len(), data))
     }
 }
 
@@ -132,24 +210,63 @@ impl Gradient for StsProblem<'_> {
 pub struct RoutineSettings {
     /// Central-difference step on the parameters (logits and m / rad).
     pub fd_step: f64,
-    /// L-BFGS iteration cap per stage.
-    pub max_iterations: u64,
+    /// Residual evaluations allowed per stage (the Jacobian's columns not counted).
+    pub max_evaluations: usize,
     /// Highest motion-component degree (the initial cubic is 3).
     pub max_degree: usize,
-    /// The loop stops when successive degrees' costs differ by less than this fraction.
+    /// The loop stops when successive degrees' costs differ by less than this fraction ...
     pub relative_cost_tolerance: f64,
-    /// L-BFGS memory.
-    pub memory: usize,
-    /// Restarts of a stage with a fresh L-BFGS memory while its cost still falls.
-    pub restarts: usize,
+    /// ... this many degrees in a row.
+    pub settle_degrees: usize,
+    /// Levenberg-Marquardt's relative tolerance on the cost and the gradient (MINPACK's ftol = gtol).
+    pub tolerance: f64,
+    /// ... and on the step (MINPACK's xtol; small, because floored time logits make |x| large).
+    pub step_tolerance: f64,
+    /// The feasibility stage asks for the centre of pressure this far (m) inside toe and heel ...
+    pub feasibility_margin_m: f64,
+    /// ... and for friction within a coefficient this much lower than the true one.
+    pub feasibility_friction_margin: f64,
+    /// Growth of the error terms' weight when an optimum of the full cost has errors (> 1) ...
+    pub penalty_factor: f64,
+    /// ... up to this multiple of the thesis' weights.
+    pub max_penalty: f64,
+}
+
+impl RoutineSettings {
+    /// Every setting in its valid range, or the name of the first that is not.
+    pub fn check(&self) -> std::result::Result<(), &'static str> {
+        let ok = |c: bool, name| if c { Ok(()) } else { Err(name) };
+        ok(self.fd_step > 0.0 && self.fd_step.is_finite(), "fd_step")?;
+        ok(self.max_evaluations > 0, "max_evaluations")?;
+        ok(self.max_degree >= 3, "max_degree")?;
+        ok(self.relative_cost_tolerance >= 0.0, "relative_cost_tolerance")?;
+        ok(self.settle_degrees >= 1, "settle_degrees")?;
+        ok(self.tolerance > 0.0 && self.tolerance.is_finite(), "tolerance")?;
+        ok(
+            self.step_tolerance > 0.0 && self.step_tolerance.is_finite(),
+            "step_tolerance",
+        )?;
+        ok((0.0..0.05).contains(&self.feasibility_margin_m), "feasibility_margin_m")?;
+        ok(
+            (0.0..0.5).contains(&self.feasibility_friction_margin),
+            "feasibility_friction_margin",
+        )?;
+        ok(
+            self.penalty_factor > 1.0 && self.penalty_factor.is_finite(),
+            "penalty_factor",
+        )?;
+        ok(self.max_penalty >= 1.0 && self.max_penalty.is_finite(), "max_penalty")
+    }
 }
 
 /// One stage run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StageReport {
     pub degree: usize,
     pub stage: Stage,
-    pub iterations: u64,
+    /// Multiplier of the error terms in the full cost (1: the thesis' cost).
+    pub penalty: f64,
+    pub evaluations: usize,
     pub termination: String,
     pub cost_torque: f64,
     pub cost_error: f64,
@@ -165,129 +282,173 @@ pub struct Prediction {
     pub feasible: bool,
 }
 
-fn run_once(model: &PredictModel, controls: &Controls, stage: Stage, s: &RoutineSettings) -> (Controls, StageReport) {
-    let problem = StsProblem {
-        model,
-        base: controls.clone(),
-        stage,
-        step: s.fd_step,
-    };
-    let p0 = controls.params(model);
-    let solver = MoreThuenteLineSearch::new()
-        .with_c(1e-4, 0.9)
-        .and_then(|ls| LBFGS::new(ls, s.memory).with_tolerance_cost(1e-12));
-    let degree = controls.paths[0].degree();
-    let (params, iterations, termination) = match solver {
-        Ok(solver) => {
-            let target = if stage == Stage::Feasibility {
-                0.0
-            } else {
-                f64::NEG_INFINITY
-            };
-            match Executor::new(problem, solver)
-                .configure(|st| st.param(p0.clone()).max_iters(s.max_iterations).target_cost(target))
-                .run()
-            {
-                Ok(res) => {
-                    let st = res.state();
-                    (
-                        st.get_best_param().cloned().unwrap_or(p0),
-                        st.get_iter(),
-                        st.get_termination_reason()
-                            .map_or_else(|| "not terminated".into(), |r| r.text().to_string()),
-                    )
-                }
-                Err(e) => (p0, 0, format!("solver error: {e}")),
-            }
-        }
-        Err(e) => (p0, 0, format!("solver settings: {e}")),
-    };
-    let out = controls.with_params(&params, model);
+/// The model a stage's residuals use: the true one for the thesis' cost (penalty 1); otherwise a
+/// hip reach and a foot [`RoutineSettings::feasibility_margin_m`] shorter (at toe and heel) with a friction
+/// coefficient [`RoutineSettings::feasibility_friction_margin`] lower, so that Levenberg-Marquardt's
+/// converged point lies strictly inside the feasible set of the true model (its errors are exactly
+/// zero there, not merely small).
+fn stage_model(model: &PredictModel, stage: Stage, penalty: f64, s: &RoutineSettings) -> PredictModel {
+    let mut m = model.clone();
+    if stage == Stage::Feasibility || penalty > 1.0 {
+        m.foot.toe_m -= s.feasibility_margin_m;
+        m.foot.heel_m -= s.feasibility_margin_m;
+        m.reach_margin_m = s.feasibility_margin_m;
+        m.foot.friction -= s.feasibility_friction_margin;
+    }
+    m
+}
+
+/// One stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) from `controls`, the
+/// error terms multiplied by `penalty` in the full cost.
+fn run_stage(
+    model: &PredictModel,
+    controls: &Controls,
+    stage: Stage,
+    penalty: f64,
+    s: &RoutineSettings,
+) -> (Controls, StageReport) {
+    let tight = stage_model(model, stage, penalty, s);
+    let problem = StsProblem::new(&tight, controls, stage, penalty, s.fd_step);
+    let n = problem.params.len();
+    let (problem, report) = LevenbergMarquardt::new()
+        .with_ftol(s.tolerance)
+        .with_gtol(s.tolerance)
+        .with_xtol(s.step_tolerance)
+        .with_patience((s.max_evaluations / (n + 1)).max(1))
+        .minimize(problem);
+    let out = controls.with_params(problem.params.as_slice(), model);
     let e = evaluate(model, &out.paths);
     (
         out,
         StageReport {
-            degree,
+            degree: controls.paths[0].degree(),
             stage,
-            iterations,
-            termination,
+            penalty,
+            evaluations: report.number_of_evaluations,
+            termination: format!("{:?}", report.termination),
             cost_torque: e.cost_torque,
             cost_error: e.cost_error,
         },
     )
 }
 
-/// One stage: L-BFGS, restarted with a fresh memory from where it stopped while that still lowers
-/// the stage's cost (up to `s.restarts` times; a failed line search often only means a stale
-/// curvature pair at a kink of the error terms).
-fn run_stage(model: &PredictModel, controls: &Controls, stage: Stage, s: &RoutineSettings) -> (Controls, StageReport) {
-    let value = |r: &StageReport| match stage {
-        Stage::Feasibility => r.cost_error,
-        Stage::Full => r.cost_torque + r.cost_error,
-    };
-    let (mut out, mut rep) = run_once(model, controls, stage, s);
-    for _ in 0..s.restarts {
-        if stage == Stage::Feasibility && rep.cost_error == 0.0 {
-            break;
-        }
-        let (next, next_rep) = run_once(model, &out, stage, s);
-        if value(&next_rep) >= value(&rep) {
-            break;
-        }
-        let iterations = rep.iterations + next_rep.iterations;
-        out = next;
-        rep = StageReport { iterations, ..next_rep };
-    }
-    (out, rep)
+/// [`run_stage`] with its report appended to `history`: the controls found, whether their cost_error
+/// is exactly zero, and their cost_torque.
+fn run_logged(
+    model: &PredictModel,
+    controls: &Controls,
+    (stage, penalty): (Stage, f64),
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> (Controls, bool, f64) {
+    let (found, rep) = run_stage(model, controls, stage, penalty, s);
+    let out = (found, rep.cost_error == 0.0, rep.cost_torque);
+    history.push(rep);
+    out
 }
 
-/// Predict: feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4). A degree
-/// whose optimum has non-zero cost_error is made feasible again before it counts; the motion
-/// returned has zero cost_error whenever `feasible` is true.
+/// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot
+/// reach zero is elevated (the values of its new points become free) and tried again, up to the
+/// highest degree. The first motion with zero cost_error, if any.
+fn feasibility(
+    model: &PredictModel,
+    initial: &Controls,
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> Option<Controls> {
+    let mut controls = initial.clone();
+    loop {
+        let (found, feasible, _) = run_logged(model, &controls, (Stage::Feasibility, 1.0), s, history);
+        if feasible {
+            return Some(found);
+        }
+        if found.paths[0].degree() >= s.max_degree {
+            return None;
+        }
+        controls = found.elevate();
+    }
+}
+
+/// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`. The
+/// thesis' cost first; while its optimum has errors, the same again from `start` with the error
+/// terms weighted [`RoutineSettings::penalty_factor`] times more (an exterior penalty: the
+/// optimum's errors shrink as the weight grows), up to [`RoutineSettings::max_penalty`]. An
+/// optimum with errors is polished by the feasibility stage (the tightened foot's margins absorb
+/// what is left) and kept when that brings its errors to zero at a cost below `start`'s. `None` when
+/// no level gave such a motion.
+fn optimise_degree(
+    model: &PredictModel,
+    start: &Controls,
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> Option<Controls> {
+    let start_cost = evaluate(model, &start.paths).cost;
+    let mut penalty = 1.0;
+    loop {
+        let (found, feasible, _) = run_logged(model, start, (Stage::Full, penalty), s, history);
+        if feasible {
+            return Some(found);
+        }
+        let (polished, feasible, cost) = run_logged(model, &found, (Stage::Feasibility, 1.0), s, history);
+        if feasible && cost < start_cost {
+            return Some(polished);
+        }
+        if penalty >= s.max_penalty {
+            return None;
+        }
+        penalty = (penalty * s.penalty_factor).min(s.max_penalty);
+    }
+}
+
+/// Predict: the feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4)
+/// until successive degrees' costs differ by less than the tolerance. Every motion the loop keeps has
+/// zero cost_error; `feasible` is false (and the controls are the feasibility stage's best) when no
+/// such motion was found.
 pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Prediction {
     let mut history = Vec::new();
-    let (mut controls, rep) = run_stage(model, initial, Stage::Feasibility, s);
-    let mut best: Option<(Controls, f64)> = (rep.cost_error == 0.0).then(|| (controls.clone(), rep.cost_torque));
-    history.push(rep);
-    while best.is_some() {
-        let (full, rep) = run_stage(model, &controls, Stage::Full, s);
-        let mut candidate = full;
-        let mut err = rep.cost_error;
-        history.push(rep);
-        if err > 0.0 {
-            let (fixed, rep) = run_stage(model, &candidate, Stage::Feasibility, s);
-            err = rep.cost_error;
-            history.push(rep);
-            candidate = fixed;
+    let Some(mut controls) = feasibility(model, initial, s, &mut history) else {
+        return Prediction {
+            evaluation: evaluate(model, &initial.paths),
+            controls: initial.clone(),
+            history,
+            feasible: false,
+        };
+    };
+    let mut best = evaluate(model, &controls.paths);
+    let mut flat = 0;
+    loop {
+        let before = best.cost;
+        if let Some(found) = optimise_degree(model, &controls, s, &mut history) {
+            let e = evaluate(model, &found.paths);
+            if e.cost < best.cost {
+                best = e;
+                controls = found;
+            }
         }
-        if err > 0.0 {
-            break; // keep the last feasible degree
-        }
-        let cost = history.last().map_or(f64::INFINITY, |r| r.cost_torque + r.cost_error);
-        let previous = best.as_ref().map_or(f64::INFINITY, |b| b.1);
-        if cost <= previous {
-            best = Some((candidate.clone(), cost));
-        }
-        let settled = (previous - cost).abs() <= s.relative_cost_tolerance * cost.abs();
-        if settled || candidate.paths[0].degree() >= s.max_degree {
+        // converged when successive degrees gain less than the tolerance `settle_degrees` times in
+        // a row (one flat degree may be a stalled solve rather than convergence)
+        let gain = before - best.cost;
+        flat = if gain <= s.relative_cost_tolerance * best.cost.abs() {
+            flat + 1
+        } else {
+            0
+        };
+        if flat >= s.settle_degrees || controls.paths[0].degree() >= s.max_degree {
             break;
         }
-        controls = candidate.elevate();
+        controls = controls.elevate();
     }
-    let feasible = best.is_some();
-    let controls = best.map_or(controls, |b| b.0);
     Prediction {
-        evaluation: evaluate(model, &controls.paths),
+        evaluation: best,
         controls,
         history,
-        feasible,
+        feasible: true,
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::Window;
 
     #[test]
     fn params_round_trip_and_elevation_keep_the_motion() {
@@ -330,5 +491,92 @@ mod tests {
                 assert!((e.paths[i].value_at(t).0 - c.paths[i].value_at(t).0).abs() < 1e-12);
             }
         }
+    }
+
+    fn settings(max_degree: usize) -> RoutineSettings {
+        RoutineSettings {
+            fd_step: 1e-6,
+            max_evaluations: 3000,
+            max_degree,
+            relative_cost_tolerance: 1e-3,
+            settle_degrees: 2,
+            tolerance: 1e-4,
+            step_tolerance: 1e-10,
+            feasibility_margin_m: 0.002,
+            feasibility_friction_margin: 0.02,
+            penalty_factor: 100.0,
+            max_penalty: 1e6,
+        }
+    }
+
+    fn chapter_4_model() -> PredictModel {
+        let spring = crate::contact::Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 33.3,
+        };
+        PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap()
+    }
+
+    fn window() -> Window {
+        Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        }
+    }
+
+    /// The feasibility stage's foot is the true one shortened by the margin at both ends, with the
+    /// friction coefficient lowered by its margin; the full cost's (penalty 1) is the true one.
+    #[test]
+    fn the_feasibility_stage_asks_for_margins() {
+        let m = chapter_4_model();
+        let s = settings(5);
+        let tight = stage_model(&m, Stage::Feasibility, 1.0, &s);
+        assert!((m.foot.toe_m - tight.foot.toe_m - 0.002).abs() < 1e-15);
+        assert!((m.foot.heel_m - tight.foot.heel_m - 0.002).abs() < 1e-15);
+        assert!((m.foot.friction - tight.foot.friction - 0.02).abs() < 1e-15);
+        assert_eq!((m.reach_margin_m, tight.reach_margin_m), (0.0, 0.002));
+        assert_eq!(stage_model(&m, Stage::Full, 1.0, &s).foot, m.foot);
+        assert_eq!(stage_model(&m, Stage::Full, 10.0, &s).foot, tight.foot);
+    }
+
+    #[test]
+    fn settings_out_of_range_are_named() {
+        assert_eq!(settings(5).check(), Ok(()));
+        let bad = |f: fn(&mut RoutineSettings)| {
+            let mut s = settings(5);
+            f(&mut s);
+            s.check()
+        };
+        assert_eq!(bad(|s| s.fd_step = 0.0), Err("fd_step"));
+        assert_eq!(bad(|s| s.max_degree = 2), Err("max_degree"));
+        assert_eq!(bad(|s| s.tolerance = f64::NAN), Err("tolerance"));
+        assert_eq!(bad(|s| s.penalty_factor = 1.0), Err("penalty_factor"));
+        assert_eq!(bad(|s| s.feasibility_margin_m = 0.1), Err("feasibility_margin_m"));
+    }
+
+    /// From the initial paths of Figure 3.3 (which tip the foot: cost_error > 0), the routine finds
+    /// motions with cost_error exactly zero, each kept degree cheaper than the last; the prediction
+    /// leaves the seat (no seat force in quiet standing) and ends where its standing values say.
+    #[test]
+    fn the_routine_finds_a_feasible_cheaper_motion() {
+        let m = chapter_4_model();
+        let initial = initial_controls(&m, window());
+        assert!(evaluate(&m, &initial.paths).cost_error > 1.0);
+        let p = predict(&m, &initial, &settings(6));
+        assert!(p.feasible);
+        assert_eq!(p.evaluation.cost_error, 0.0);
+        let first = p.history.iter().find(|r| r.cost_error == 0.0).unwrap();
+        assert_eq!(first.stage, Stage::Feasibility);
+        assert!(
+            p.evaluation.cost < 0.8 * first.cost_torque,
+            "{} vs {}",
+            p.evaluation.cost,
+            first.cost_torque
+        );
+        let last = p.evaluation.samples.last().unwrap();
+        assert_eq!(last.seat_force_n, [0.0, 0.0]);
+        assert!((last.hip_m[1] - p.controls.paths[1].stand).abs() < 1e-12);
+        // the history reports the degrees in order
+        assert!(p.history.windows(2).all(|w| w[0].degree <= w[1].degree));
     }
 }

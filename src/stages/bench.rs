@@ -84,18 +84,26 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         bytes: std::fs::metadata(&contact).map_or(0, |m| m.len()),
     };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    Ok(vec![synth_result, ingest_result, fit_result, predict_evaluation()?])
+    Ok(vec![
+        synth_result,
+        ingest_result,
+        fit_result,
+        predict_evaluation()?,
+        predict_case()?,
+    ])
+}
+
+/// The prediction figures: one evaluation, one whole case.
+pub fn predict() -> Result<Vec<BenchResult>> {
+    Ok(vec![predict_evaluation()?, predict_case()?])
 }
 
 /// Evaluations timed for the predict figure.
 const EVALUATIONS: usize = 200;
 
-/// One candidate motion (a plain rise from the 46 cm chair with the Table 4.1 Mooney-Rivlin
-/// buttocks) through the prediction model, timed over [`EVALUATIONS`] evaluations; items are the
-/// time samples evaluated.
-fn predict_evaluation() -> Result<BenchResult> {
-    use crate::motion::Path;
-    use crate::predict::{evaluate, PredictModel};
+/// The Chapter 4 model on the 46 cm chair with the Table 4.1 Mooney-Rivlin buttocks (the thesis'
+/// own L, κ = 1) and its initial paths.
+fn chapter_4_case() -> Result<(crate::predict::PredictModel, crate::predict::routine::Controls)> {
     let t41 = crate::data::table_4_1()?;
     let mr = &t41.mooney_rivlin;
     let spring = crate::contact::Spring::MooneyRivlin {
@@ -105,26 +113,44 @@ fn predict_evaluation() -> Result<BenchResult> {
     let chair = *crate::data::chair_heights_m()?
         .get(1)
         .ok_or_else(|| Error::Bug("thesis_tables.toml: expected three chair heights".into()))?;
-    let model = PredictModel::thesis(chair, spring, mr.c_ns_per_m, 1.0, 1.3e3)?;
-    let w = crate::data::prediction_window()?;
-    let (low, touch) = model.sitting_hip_range_m(0.0);
-    let reach = model.chain.leg.length_m + model.chain.thigh.length_m;
-    let (a, b) = w.motion_span();
-    let at = |f: f64| a + f * (b - a);
-    let paths = [
-        Path::initial(w, -reach / 2.0, 0.0, at(0.1), at(0.2)),
-        Path::initial(w, 0.5 * (low + touch), reach, at(0.4), at(0.6)),
-        Path::initial(w, 0.0, 0.0, at(0.25), at(0.5)),
-    ];
+    let model = crate::predict::PredictModel::thesis(chair, spring, mr.c_ns_per_m, 1.0, 1.3e3)?;
+    let initial = crate::predict::routine::initial_controls(&model, crate::data::prediction_window()?);
+    Ok((model, initial))
+}
+
+/// The initial paths of the Chapter 4 case through the prediction model, timed over
+/// [`EVALUATIONS`] evaluations; items are the time samples evaluated.
+fn predict_evaluation() -> Result<BenchResult> {
+    let (model, initial) = chapter_4_case()?;
     let t = Instant::now();
     let mut samples = 0;
     for _ in 0..EVALUATIONS {
-        samples += evaluate(&model, &paths).samples.len();
+        samples += crate::predict::evaluate(&model, &initial.paths).samples.len();
     }
     Ok(BenchResult {
         name: "predict: evaluate a motion".into(),
         seconds: t.elapsed().as_secs_f64(),
         items: samples,
+        bytes: 0,
+    })
+}
+
+/// The whole routine (feasibility stage and degree-elevation loop, the default experiment's
+/// `[predict]` settings) on the Chapter 4 case; items are the residual evaluations of its stages.
+fn predict_case() -> Result<BenchResult> {
+    let (model, initial) = chapter_4_case()?;
+    let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    let t = Instant::now();
+    let p = crate::predict::routine::predict(&model, &initial, &settings);
+    let seconds = t.elapsed().as_secs_f64();
+    let degree = p.controls.paths[0].degree();
+    Ok(BenchResult {
+        name: format!(
+            "predict: Ch 4 case, degree {degree}, cost {:.0}, feasible {}",
+            p.evaluation.cost, p.feasible
+        ),
+        seconds,
+        items: p.history.iter().map(|r| r.evaluations).sum(),
         bytes: 0,
     })
 }

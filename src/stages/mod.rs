@@ -5,6 +5,7 @@ pub mod bench;
 pub mod experiment;
 pub mod fit_buttocks;
 pub mod ingest;
+pub mod predict;
 pub mod progress;
 mod provenance;
 pub mod synth;

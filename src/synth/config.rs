@@ -168,6 +168,14 @@ pub struct Experiment {
     pub lab: PathBuf,
     pub synth: SynthConfig,
     pub fit_buttocks: FitButtocksConfig,
+    pub predict: PredictConfig,
+}
+
+/// `[predict]`: the optimisation routine of the prediction (section 3.2.3).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+pub struct PredictConfig {
+    #[serde(flatten)]
+    pub routine: crate::predict::routine::RoutineSettings,
 }
 
 /// `[fit_buttocks]`: the population fit (section 4.2.2) and the choice rule (section 4.2.3).
@@ -206,6 +214,9 @@ impl Experiment {
         }
         if !(c.significance > 0.0 && c.significance < 1.0) || c.monotone_grid_points < 2 || f.memory == 0 {
             return bad("[fit_buttocks] significance in (0, 1), monotone_grid_points >= 2 and memory >= 1 expected");
+        }
+        if let Err(key) = e.predict.routine.check() {
+            return bad(&format!("[predict] {key}: out of range (see experiments/default.toml)"));
         }
         Ok(e)
     }

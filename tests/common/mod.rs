@@ -2,7 +2,7 @@
 #![allow(dead_code)] // each test binary uses its own subset
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Every row of a CSV file as column name -> cell.
 pub fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
@@ -16,4 +16,30 @@ pub fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
 /// A cell as a number (panics with the column and cell).
 pub fn f(r: &BTreeMap<String, String>, k: &str) -> f64 {
     r[k].parse().unwrap_or_else(|_| panic!("{k}: '{}'", r[k]))
+}
+
+/// A copy of the project's default experiment (with its participants, lab and calibrations) under
+/// `dir`/experiments, each line of default.toml starting with a key of `replace` swapped for the
+/// given line; the path of the copied default.toml.
+pub fn experiment_copy(dir: &Path, replace: &[(&str, &str)]) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let exp = dir.join("experiments");
+    for rel in [
+        "default.toml",
+        "participants.csv",
+        "lab/lab.toml",
+        "lab/calibration/OR6-7-4521.toml",
+        "lab/calibration/OR6-7-4522.toml",
+    ] {
+        std::fs::create_dir_all(exp.join(rel).parent().unwrap()).unwrap();
+        std::fs::copy(src.join(rel), exp.join(rel)).unwrap();
+    }
+    let file = exp.join("default.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let edited: Vec<&str> = text
+        .lines()
+        .map(|l| replace.iter().find(|(k, _)| l.starts_with(k)).map_or(l, |(_, v)| v))
+        .collect();
+    std::fs::write(&file, edited.join("\n")).unwrap();
+    file
 }

@@ -1,0 +1,589 @@
+//! `sts-lab predict`: the torque-driven STS prediction (Chapters 3-4) for every case of the studies
+//! in `experiments/studies/`, written to `analysis/predict/<study>/<case>/` (DESIGN §6) with the
+//! plausibility checks of the thesis printed beside its numbers.
+
+use super::progress::Progress;
+use super::provenance::{provenance, write_with_provenance};
+use crate::contact::fit::Model;
+use crate::error::{Error, Location, Result};
+use crate::events::{detect, Definition, KraljSignals, Rules};
+use crate::io::tables::{num, CsvTable};
+use crate::predict::routine::{initial_controls, predict, Prediction, RoutineSettings};
+use crate::predict::{Evaluation, PredictModel};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The embedded studies (path relative to `experiments/`, text).
+const STUDIES: [(&str, &str); 2] = [
+    (
+        "studies/chapter3.toml",
+        include_str!("../../experiments/studies/chapter3.toml"),
+    ),
+    (
+        "studies/chapter4.toml",
+        include_str!("../../experiments/studies/chapter4.toml"),
+    ),
+];
+
+/// Where a study's buttocks come from.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ButtocksSource {
+    /// The thesis' Table 4.1 parameters of `model` (κ = 1).
+    #[serde(rename = "table_4_1")]
+    Table41,
+    /// `analysis/buttocks/chosen.toml` of fit-buttocks.
+    Chosen,
+}
+
+/// A study's `[buttocks]`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct StudyButtocks {
+    pub source: ButtocksSource,
+    /// With `table_4_1`: the model; with `chosen`: the Table 4.1 fallback of `--table-4-1`.
+    pub model: Model,
+}
+
+/// One case of a study.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Case {
+    pub name: String,
+    /// Seat height above the floor, m.
+    pub chair_height_m: f64,
+}
+
+/// A study file.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Study {
+    pub name: String,
+    pub title: String,
+    /// Tipping weight of eq 3.14, N².
+    pub w_t_n2: f64,
+    /// The thesis' predicted STS duration for the study, s.
+    pub thesis_duration_s: f64,
+    pub buttocks: StudyButtocks,
+    #[serde(rename = "case", default)]
+    pub cases: Vec<Case>,
+}
+
+impl Study {
+    /// Parse a study file (errors name `path` and the line).
+    pub fn parse(text: &str, path: &Path) -> Result<Study> {
+        let s: Study = toml::from_str(text).map_err(|e| crate::io::lab::toml_error(path, text, &e))?;
+        let bad = |m: String| Err(Error::input(Location::file(path), m));
+        if s.cases.is_empty() {
+            return bad("expected at least one [[case]]".into());
+        }
+        if let Some(c) = s.cases.iter().find(|c| !(0.2..1.0).contains(&c.chair_height_m)) {
+            return bad(format!(
+                "case {}: chair_height_m expected between 0.2 and 1.0 m",
+                c.name
+            ));
+        }
+        if !(s.w_t_n2 > 0.0 && s.w_t_n2.is_finite()) {
+            return bad("w_t_n2: expected a positive number (N^2)".into());
+        }
+        Ok(s)
+    }
+
+    /// The embedded studies, in name order.
+    pub fn embedded() -> Result<Vec<Study>> {
+        STUDIES
+            .iter()
+            .map(|(p, t)| Study::parse(t, &Path::new("embedded:experiments").join(p)))
+            .collect()
+    }
+}
+
+/// Options of `sts-lab predict`.
+#[derive(Debug, Clone)]
+pub struct PredictOptions {
+    /// Study files; empty: the embedded studies.
+    pub studies: Vec<PathBuf>,
+    /// fit-buttocks outputs (reads `chosen.toml`).
+    pub buttocks: PathBuf,
+    /// Output folder (one folder per study and case).
+    pub out: PathBuf,
+    /// Experiment whose `[predict]` settings are used; `None`: the embedded default.
+    pub experiment: Option<PathBuf>,
+    /// Use Table 4.1 when `chosen.toml` is missing.
+    pub table_4_1: bool,
+    pub quiet: bool,
+}
+
+/// The buttocks a case uses: model, parameters (model order), thickness factor κ, and whence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Buttocks {
+    pub model: Model,
+    pub params: Vec<f64>,
+    pub thickness_factor: f64,
+    pub source: String,
+}
+
+#[derive(Deserialize)]
+struct ChosenFile {
+    model: Model,
+    parameters: std::collections::BTreeMap<String, f64>,
+    thickness_factor: f64,
+}
+
+/// The buttocks of `study`: Table 4.1's, or fit-buttocks' choice in `dir` (Table 4.1's of the
+/// study's model when `table_4_1` and the file is missing).
+pub fn buttocks(study: &Study, dir: &Path, table_4_1: bool) -> Result<Buttocks> {
+    let thesis = |model: Model| -> Result<Buttocks> {
+        Ok(Buttocks {
+            model,
+            params: crate::data::table_4_1()?.params(model),
+            thickness_factor: 1.0,
+            source: "thesis Table 4.1".into(),
+        })
+    };
+    let path = dir.join("chosen.toml");
+    match study.buttocks.source {
+        ButtocksSource::Table41 => thesis(study.buttocks.model),
+        ButtocksSource::Chosen if table_4_1 && !path.exists() => thesis(study.buttocks.model),
+        ButtocksSource::Chosen => {
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                Error::input(
+                    Location::file(&path),
+                    format!("cannot read ({e}): run `sts-lab fit-buttocks` first, or pass --table-4-1"),
+                )
+            })?;
+            let c: ChosenFile = toml::from_str(&text).map_err(|e| crate::io::lab::toml_error(&path, &text, &e))?;
+            let params = c
+                .model
+                .parameter_names()
+                .iter()
+                .map(|k| {
+                    c.parameters.get(*k).copied().ok_or_else(|| {
+                        Error::input(Location::file(&path), format!("[parameters] {k}: expected a number"))
+                    })
+                })
+                .collect::<Result<Vec<f64>>>()?;
+            Ok(Buttocks {
+                model: c.model,
+                params,
+                thickness_factor: c.thickness_factor,
+                source: path.display().to_string(),
+            })
+        }
+    }
+}
+
+/// What one case predicted.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub study: String,
+    pub case: String,
+    pub chair_height_m: f64,
+    pub prediction: Prediction,
+    /// Modified Kralj events (eqs 4.12-4.13) from the predicted feet reaction, s from the window start.
+    pub events: std::result::Result<[f64; 6], String>,
+    pub solve_time_s: f64,
+    pub checks: Vec<Check>,
+    /// The thesis' predicted duration for the study, s.
+    pub thesis_duration_s: f64,
+}
+
+impl CaseResult {
+    /// event0 to event5, s.
+    pub fn duration_s(&self) -> Option<f64> {
+        self.events.as_ref().ok().map(|e| e[5] - e[0])
+    }
+}
+
+/// One plausibility check (section 3.4 / acceptance 9).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    pub name: String,
+    pub pass: bool,
+    pub detail: String,
+}
+
+/// The feet reaction of a sample: ground on both feet (F_X, F_Y in N, M_Z about the ankle in N m,
+/// COP in m anterior of the ankle). Static foot: M_Z = r_N N + h F_f (Figure 3.2).
+fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
+    let f = &s.feet;
+    let mz = if f.r_n_m.is_finite() {
+        f.r_n_m * f.normal_n + m.foot.ankle_height_m * f.friction_n
+    } else {
+        m.foot.com_x_m * m.foot.weight_n - s.ankle_moment_nm
+    };
+    [f.friction_n, f.normal_n, mz, f.r_n_m]
+}
+
+/// The modified Kralj events of a prediction: the feet reaction and knee angle at the model's
+/// step, rules of DESIGN §4 with the edges and the standing window shortened to the 0.5 s quiet
+/// components of the prediction window.
+fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::result::Result<[f64; 6], String> {
+    let feet: Vec<[f64; 4]> = e.samples.iter().map(|s| feet_reaction(m, s)).collect();
+    let col = |i: usize| feet.iter().map(|r| r[i]).collect::<Vec<f64>>();
+    let knee: Vec<f64> = e.samples.iter().map(|s| s.state.phi[0] - s.state.phi[1]).collect();
+    let rate = 1.0 / m.dt_s;
+    let (fx, fy, mz) = (col(0), col(1), col(2));
+    let signals = KraljSignals {
+        analog_hz: rate,
+        fx_n: &fx,
+        fy_n: &fy,
+        mz_nm: &mz,
+        marker_hz: rate,
+        knee_rad: &knee,
+    };
+    let rules = Rules {
+        edge_s: rest_s / 2.0,
+        standing_window_s: rest_s,
+        ..Rules::default()
+    };
+    detect(&signals, &rules, Definition::Modified).map(|ev| ev.times_s)
+}
+
+/// The plausibility checks of acceptance 9 on one case.
+fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis_s: f64) -> Vec<Check> {
+    let e = &p.evaluation;
+    let last = e.samples.last();
+    let standing = last.is_some_and(|s| s.seat_force_n == [0.0, 0.0]);
+    let seat_off = e.samples.iter().position(|s| s.seat_force_n[1] == 0.0);
+    let check = |name: &str, pass: bool, detail: String| Check {
+        name: name.into(),
+        pass,
+        detail,
+    };
+    let duration = events.as_ref().ok().map(|ev| ev[5] - ev[0]);
+    vec![
+        check(
+            "ends standing with zero cost_error",
+            p.feasible && e.cost_error == 0.0 && standing,
+            format!(
+                "cost_error {:e}, seat force at 5 s {:?} N",
+                e.cost_error,
+                last.map(|s| s.seat_force_n)
+            ),
+        ),
+        check(
+            "seat-off happens",
+            seat_off.is_some(),
+            seat_off.map_or("the seat carries load throughout".into(), |k| {
+                format!("seat force zero from {:.2} s", e.samples[k].t_s)
+            }),
+        ),
+        check(
+            "duration event0-event5 within 0.8-3.5 s",
+            duration.is_some_and(|d| (0.8..=3.5).contains(&d)),
+            match (duration, events) {
+                (Some(d), _) => format!("{d:.2} s (thesis {thesis_s:.2} s)"),
+                (None, Err(r)) => format!("events not found: {r}"),
+                (None, Ok(_)) => "no duration".into(),
+            },
+        ),
+    ]
+}
+
+/// Run one case.
+fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
+    let spring = b.model.spring(&b.params);
+    let c = b.params[b.params.len() - 1];
+    let model = PredictModel::thesis(case.chair_height_m, spring, c, b.thickness_factor, study.w_t_n2)?;
+    let window = crate::data::prediction_window()?;
+    let initial = initial_controls(&model, window);
+    let t = Instant::now();
+    let prediction = predict(&model, &initial, settings);
+    let solve_time_s = t.elapsed().as_secs_f64();
+    let events = predicted_events(&model, &prediction.evaluation, window.rest_s);
+    let checks = checks(&prediction, &events, study.thesis_duration_s);
+    Ok(CaseResult {
+        study: study.name.clone(),
+        case: case.name.clone(),
+        chair_height_m: case.chair_height_m,
+        prediction,
+        events,
+        solve_time_s,
+        checks,
+        thesis_duration_s: study.thesis_duration_s,
+    })
+}
+
+/// Run `sts-lab predict`: every case of every study, in parallel, outputs per case.
+pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
+    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let settings = loaded.experiment.predict.routine.clone();
+    let studies = if opts.studies.is_empty() {
+        Study::embedded()?
+    } else {
+        opts.studies
+            .iter()
+            .map(|p| Study::parse(&std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?, p))
+            .collect::<Result<Vec<_>>>()?
+    };
+    let jobs: Vec<(&Study, &Case, Buttocks)> = studies
+        .iter()
+        .map(|s| buttocks(s, &opts.buttocks, opts.table_4_1).map(|b| s.cases.iter().map(move |c| (s, c, b.clone()))))
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .flatten()
+        .collect();
+    let progress = Progress::new(jobs.len() as u64, "predict", opts.quiet);
+    let results: Vec<CaseResult> = jobs
+        .par_iter()
+        .map(|(s, c, b)| {
+            let r = run_case(s, c, b, &settings)?;
+            write_case(&opts.out, s, b, &r, &settings, &loaded.source)?;
+            progress.tick(&format!("{}/{}", s.name, c.name));
+            Ok(r)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    progress.finish();
+    Ok(results)
+}
+
+/// paths.csv, torques.csv, reactions.csv and summary.toml of one case, each with provenance.
+fn write_case(
+    out: &Path,
+    study: &Study,
+    b: &Buttocks,
+    r: &CaseResult,
+    settings: &RoutineSettings,
+    experiment: &Path,
+) -> Result<()> {
+    let dir = out.join(&study.name).join(&r.case);
+    let model = PredictModel::thesis(
+        r.chair_height_m,
+        b.model.spring(&b.params),
+        b.params[b.params.len() - 1],
+        b.thickness_factor,
+        study.w_t_n2,
+    )?;
+    let config = format!(
+        "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",
+        study.name,
+        r.case,
+        b.source,
+        experiment.display().to_string()
+    );
+    let mut sources = vec![experiment.to_path_buf()];
+    if Path::new(&b.source).exists() {
+        sources.push(PathBuf::from(&b.source));
+    }
+    let prov = provenance("predict", &config, &sources);
+    let e = &r.prediction.evaluation;
+    write_with_provenance(&dir.join("paths.csv"), paths_table(e).to_csv().as_bytes(), &prov)?;
+    write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
+    write_with_provenance(
+        &dir.join("reactions.csv"),
+        reactions_table(&model, e).to_csv().as_bytes(),
+        &prov,
+    )?;
+    write_with_provenance(
+        &dir.join("summary.toml"),
+        summary_toml(&model, b, r, settings).as_bytes(),
+        &prov,
+    )
+}
+
+fn paths_table(e: &Evaluation) -> CsvTable {
+    let mut t = CsvTable::new(&[
+        "t_s",
+        "hip_x_m",
+        "hip_y_m",
+        "hip_cmd_x_m",
+        "hip_cmd_y_m",
+        "hat_cmd_rad",
+        "phi_leg_rad",
+        "phi_thigh_rad",
+        "phi_hat_rad",
+        "dphi_leg_rad_s",
+        "dphi_thigh_rad_s",
+        "dphi_hat_rad_s",
+        "ddphi_leg_rad_s2",
+        "ddphi_thigh_rad_s2",
+        "ddphi_hat_rad_s2",
+        "ankle_deg",
+        "knee_deg",
+        "hip_deg",
+    ]);
+    for s in &e.samples {
+        let st = &s.state;
+        let joints = [st.phi[0], st.phi[0] - st.phi[1], st.phi[2] - st.phi[1]];
+        let mut row = vec![num(s.t_s, 3)];
+        row.extend([s.hip_m[0], s.hip_m[1], s.hip_cmd_m[0], s.hip_cmd_m[1], s.hat_cmd_rad].map(|v| num(v, 6)));
+        row.extend(st.phi.iter().chain(&st.dphi).chain(&st.ddphi).map(|v| num(*v, 6)));
+        row.extend(joints.map(|v| num(v.to_degrees(), 4)));
+        t.push(row);
+    }
+    t
+}
+
+fn torques_table(e: &Evaluation) -> CsvTable {
+    let mut header = vec!["t_s".to_string()];
+    for j in ["ankle", "knee", "hip"] {
+        for k in ["net", "passive", "active"] {
+            header.push(format!("{j}_{k}_nm"));
+        }
+    }
+    let mut t = CsvTable::new(&header);
+    for s in &e.samples {
+        let mut row = vec![num(s.t_s, 3)];
+        for j in 0..3 {
+            row.extend([s.net_nm[j], s.passive_nm[j], s.active_nm[j]].map(|v| num(v, 4)));
+        }
+        t.push(row);
+    }
+    t
+}
+
+fn reactions_table(m: &PredictModel, e: &Evaluation) -> CsvTable {
+    let mut t = CsvTable::new(&[
+        "t_s",
+        "seat_fx_n",
+        "seat_fy_n",
+        "it_x_m",
+        "it_y_m",
+        "feet_fx_n",
+        "feet_fy_n",
+        "feet_mz_nm",
+        "cop_x_m",
+    ]);
+    for s in &e.samples {
+        let feet = feet_reaction(m, s);
+        let mut row = vec![num(s.t_s, 3)];
+        row.extend([s.seat_force_n[0], s.seat_force_n[1], s.it_m[0], s.it_m[1]].map(|v| num(v, 5)));
+        row.extend(feet[..3].iter().map(|v| num(*v, 4)));
+        row.push(if feet[3].is_finite() {
+            num(feet[3], 5)
+        } else {
+            String::new()
+        });
+        t.push(row);
+    }
+    t
+}
+
+fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &RoutineSettings) -> String {
+    let p = &r.prediction;
+    let e = &p.evaluation;
+    let mut out = format!(
+        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost = {:?}\nsolve_time_s = {:.3}\ndegree = {}\n",
+        r.study,
+        r.case,
+        p.feasible,
+        e.cost_torque,
+        e.cost_error,
+        e.cost,
+        r.solve_time_s,
+        p.controls.paths[0].degree()
+    );
+    match &r.events {
+        Ok(ev) => {
+            out += &format!(
+                "duration_s = {}\n\n[events]\n# modified Kralj events (eqs 4.12-4.13) from the predicted feet reaction, s from the window start\ntimes_s = [{}]\n",
+                ev[5] - ev[0],
+                ev.map(|t| num(t, 3)).join(", ")
+            );
+        }
+        Err(reason) => out += &format!("\n[events]\nnot_found = {reason:?}\n"),
+    }
+    for c in &r.checks {
+        out += &format!(
+            "\n[[check]]\nname = {:?}\npass = {}\ndetail = {:?}\n",
+            c.name, c.pass, c.detail
+        );
+    }
+    for h in &p.history {
+        out += &format!(
+            "\n[[history]]\ndegree = {}\nstage = \"{}\"\npenalty = {}\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\n",
+            h.degree,
+            if h.stage == crate::predict::routine::Stage::Full { "full" } else { "feasibility" },
+            h.penalty,
+            h.evaluations,
+            h.termination,
+            h.cost_torque,
+            h.cost_error
+        );
+    }
+    out += &model_toml(m, b);
+    out += &format!(
+        "\n[routine]\n{}",
+        toml::to_string(settings).unwrap_or_else(|e| format!("# unserialisable: {e}\n"))
+    );
+    out
+}
+
+/// `[model]`: every parameter the case used (DESIGN §6).
+fn model_toml(m: &PredictModel, b: &Buttocks) -> String {
+    let seg = |name: &str, s: &crate::anatomy::Segment| {
+        format!(
+            "\n[model.{name}]\nmass_kg = {}\nlength_m = {}\ncom_m = {}\ninertia_kgm2 = {}\n",
+            s.mass_kg, s.length_m, s.com_m, s.inertia_kgm2
+        )
+    };
+    let f = &m.foot;
+    let params: Vec<String> = b
+        .model
+        .named(&b.params)
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    format!(
+        "\n[model]\ngravity_m_s2 = {}\nchair_height_m = {}\nit_in_hat_m = [{}, {}]\nseat_friction = {}\nseat_friction_velocity_m_s = {}\nweights = {{ w_h_n2 = {}, w_t_n2 = {}, w_l_m2 = {}, w_s_m2 = {} }}\ndt_s = {}\n{}{}{}\n[model.foot]\nmass_kg = {}\nheel_m = {}\ntoe_m = {}\nankle_height_m = {}\nfriction = {}\n\n[model.contact]\nmodel = \"{}\"\nsource = {:?}\nthickness_factor = {}\nundeformed_thickness_m = {}\n{}\n",
+        m.chain.gravity_m_s2,
+        m.chair_height_m,
+        m.it_in_hat_m[0],
+        m.it_in_hat_m[1],
+        m.seat_friction,
+        m.seat_friction_velocity_m_s,
+        m.weights.hip,
+        m.weights.tip,
+        m.weights.lift,
+        m.weights.slip,
+        m.dt_s,
+        seg("leg", &m.chain.leg),
+        seg("thigh", &m.chain.thigh),
+        seg("hat", &m.chain.hat),
+        m.body.foot.mass_kg,
+        f.heel_m,
+        f.toe_m,
+        f.ankle_height_m,
+        f.friction,
+        b.model.key(),
+        b.source,
+        b.thickness_factor,
+        m.buttocks.undeformed_thickness_m,
+        params.join("\n")
+    )
+}
+
+/// The terminal summary: per case the cost terms, duration beside the thesis, peak active moments
+/// per leg, solve time, and every check.
+pub fn report(results: &[CaseResult]) -> String {
+    let mut out = String::from(
+        "predict: study/case            cost_torque  cost_error  degree  duration (thesis)  peak |active| ankle/knee/hip N m per leg  solve\n",
+    );
+    for r in results {
+        let e = &r.prediction.evaluation;
+        let peak = |j: usize| e.samples.iter().map(|s| s.active_nm[j].abs()).fold(0.0, f64::max);
+        let duration = r.duration_s().map_or("-".into(), |d| format!("{d:.2} s"));
+        out += &format!(
+            "  {:<28} {:>11.1} {:>11.2e} {:>7} {:>9} ({:.2} s) {:>12.0} {:>5.0} {:>5.0} {:>16.1} s\n",
+            format!("{}/{}", r.study, r.case),
+            e.cost_torque,
+            e.cost_error,
+            r.prediction.controls.paths[0].degree(),
+            duration,
+            r.thesis_duration_s,
+            peak(0),
+            peak(1),
+            peak(2),
+            r.solve_time_s
+        );
+        for c in &r.checks {
+            out += &format!(
+                "      [{}] {}: {}\n",
+                if c.pass { "PASS" } else { "FAIL" },
+                c.name,
+                c.detail
+            );
+        }
+    }
+    out
+}
