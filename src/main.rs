@@ -96,7 +96,7 @@ enum Command {
         #[arg(long)]
         table_4_1: bool,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks).
+    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]
@@ -220,6 +220,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 println!("all: synth {} trials ({} defective)", s.synth.trials, s.synth.defective);
                 print!("{}", ingest::report(&s.ingest)?);
                 print!("{}", fit_buttocks::report(&s.buttocks)?);
+                print!("{}", predict::report(&s.predictions));
             }
             if timings {
                 for st in s.timings {

@@ -112,13 +112,22 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
 }
 
 /// Which cost a stage minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
     /// cost (eq 3.16).
     Full,
+}
+
+impl Stage {
+    /// The stage's name in the output files.
+    pub fn key(self) -> &'static str {
+        match self {
+            Stage::Feasibility => "feasibility",
+            Stage::Full => "full",
+        }
+    }
 }
 
 /// The prediction problem at one degree as nonlinear least squares: eqs 3.14-3.16 are integrals of
@@ -146,11 +155,6 @@ impl<'a> StsProblem<'a> {
             step,
             params: DVector::from_vec(controls.params(model)),
         }
-    }
-
-    /// The controls at the current parameters.
-    pub fn controls(&self) -> Controls {
-        self.base.with_params(self.params.as_slice(), self.model)
     }
 
     fn residuals_at(&self, p: &[f64]) -> Vec<f64> {
@@ -260,7 +264,7 @@ impl RoutineSettings {
 }
 
 /// One stage run.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StageReport {
     pub degree: usize,
     pub stage: Stage,

@@ -1,8 +1,9 @@
 //! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest,
-//! fit-buttocks).
+//! fit-buttocks, predict).
 
 use super::fit_buttocks::{self, FitOptions, FitSummary};
 use super::ingest::{self, IngestOptions, IngestSummary};
+use super::predict::{self, CaseResult, PredictOptions};
 use super::synth::{self, SynthOptions, SynthSummary};
 use crate::error::Result;
 use std::path::PathBuf;
@@ -29,6 +30,7 @@ pub struct AllSummary {
     pub synth: SynthSummary,
     pub ingest: IngestSummary,
     pub buttocks: FitSummary,
+    pub predictions: Vec<CaseResult>,
     pub timings: Vec<StageTiming>,
 }
 
@@ -52,10 +54,21 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     })?;
     let t_ingest = t.elapsed().as_secs_f64();
     let t = Instant::now();
+    let buttocks = opts.root.join("analysis/buttocks");
     let b = fit_buttocks::run(&FitOptions {
         ingest: out,
-        out: opts.root.join("analysis/buttocks"),
+        out: buttocks.clone(),
         experiment: None,
+        quiet: opts.quiet,
+    })?;
+    let t_fit = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let predictions = predict::run(&PredictOptions {
+        studies: Vec::new(),
+        buttocks,
+        out: opts.root.join("analysis/predict"),
+        experiment: None,
+        table_4_1: false,
         quiet: opts.quiet,
     })?;
     let timings = vec![
@@ -69,6 +82,10 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         },
         StageTiming {
             stage: "fit-buttocks",
+            seconds: t_fit,
+        },
+        StageTiming {
+            stage: "predict",
             seconds: t.elapsed().as_secs_f64(),
         },
     ];
@@ -76,6 +93,7 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         synth: s,
         ingest: i,
         buttocks: b,
+        predictions,
         timings,
     })
 }

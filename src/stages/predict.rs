@@ -280,11 +280,21 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
     ]
 }
 
+/// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `b` and the study's w_t.
+fn case_model(study: &Study, chair_height_m: f64, b: &Buttocks) -> Result<PredictModel> {
+    let c = b.params[b.params.len() - 1]; // the damping is the last parameter of every model
+    PredictModel::thesis(
+        chair_height_m,
+        b.model.spring(&b.params),
+        c,
+        b.thickness_factor,
+        study.w_t_n2,
+    )
+}
+
 /// Run one case.
 fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let spring = b.model.spring(&b.params);
-    let c = b.params[b.params.len() - 1];
-    let model = PredictModel::thesis(case.chair_height_m, spring, c, b.thickness_factor, study.w_t_n2)?;
+    let model = case_model(study, case.chair_height_m, b)?;
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
@@ -347,13 +357,7 @@ fn write_case(
     experiment: &Path,
 ) -> Result<()> {
     let dir = out.join(&study.name).join(&r.case);
-    let model = PredictModel::thesis(
-        r.chair_height_m,
-        b.model.spring(&b.params),
-        b.params[b.params.len() - 1],
-        b.thickness_factor,
-        study.w_t_n2,
-    )?;
+    let model = case_model(study, r.chair_height_m, b)?;
     let config = format!(
         "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",
         study.name,
@@ -493,7 +497,7 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
         out += &format!(
             "\n[[history]]\ndegree = {}\nstage = \"{}\"\npenalty = {}\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\n",
             h.degree,
-            if h.stage == crate::predict::routine::Stage::Full { "full" } else { "feasibility" },
+            h.stage.key(),
             h.penalty,
             h.evaluations,
             h.termination,
