@@ -295,8 +295,10 @@ fn chosen_toml(s: &FitSummary) -> String {
     let c = &s.config.choice;
     let mut out = format!(
         "# The buttocks model the prediction engine uses (DESIGN §5 rule). Units: k N/m, mu* N, alpha -, c N s/m.\n\
-         model = \"{}\"\nwhy = [\n{}\n]\n\n[parameters]\n",
+         model = \"{}\"\n# the element's undeformed thickness is thickness_factor x the L measured at contact loss\n\
+         thickness_factor = {}\nwhy = [\n{}\n]\n\n[parameters]\n",
         f.model.key(),
+        t(f.thickness_factor),
         s.choice
             .why
             .iter()
@@ -307,10 +309,6 @@ fn chosen_toml(s: &FitSummary) -> String {
     for (k, v) in f.model.named(&f.params) {
         out += &format!("{k} = {}\n", t(v));
     }
-    out += &format!(
-        "# the element's undeformed thickness is thickness_factor x the L measured at contact loss\nthickness_factor = {}\n",
-        t(f.thickness_factor)
-    );
     out += &format!(
         "\n[rule]\nsignificance = {}\nerror_ratio_max = {}\nstretch_range = [{}, 1.0]\n",
         t(c.significance),
