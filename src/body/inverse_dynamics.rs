@@ -8,7 +8,7 @@
 //! the moment on the distal segment, positive in the direction of the joint angle, so that
 //! Σ moment × d(angle)/dt is the power the joints put in.
 
-use super::{along, cross, Vec2};
+use super::{along, cross, JointAngles, SegmentAngles, Vec2};
 use crate::anatomy::Segment;
 
 /// The chain: leg and thigh of ONE leg (doubled inside), the HAT, and gravity (m/s², downward).
@@ -26,6 +26,24 @@ pub struct ChainState {
     pub phi: [f64; 3],
     pub dphi: [f64; 3],
     pub ddphi: [f64; 3],
+}
+
+impl ChainState {
+    /// Joint angles (rad) of the segment angles (DESIGN §6, [`SegmentAngles::joints`]).
+    pub fn joints(&self) -> JointAngles {
+        SegmentAngles {
+            leg: self.phi[0],
+            thigh: self.phi[1],
+            hat: self.phi[2],
+        }
+        .joints()
+    }
+
+    /// Joint angular velocities (rad/s): ankle, knee, hip, same convention as [`ChainState::joints`].
+    pub fn joint_rates(&self) -> [f64; 3] {
+        let d = self.dphi;
+        [d[0], d[0] - d[1], d[2] - d[1]]
+    }
 }
 
 /// A force (N) on the HAT at a point given relative to the ankle (m).

@@ -5,7 +5,7 @@
 use super::PredictModel;
 use crate::body::feasibility::FootCheck;
 use crate::body::inverse_dynamics::{ChainState, HatForce};
-use crate::body::{chain_ik, rotate_forward, SegmentAngles, Vec2};
+use crate::body::{chain_ik, rotate_forward, Vec2};
 use crate::motion::Path;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
@@ -88,19 +88,8 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
             point_m: it,
         }],
     );
-    let angles = SegmentAngles {
-        leg: state.phi[0],
-        thigh: state.phi[1],
-        hat: state.phi[2],
-    }
-    .joints();
-    let rates = [
-        state.dphi[0],
-        state.dphi[0] - state.dphi[1],
-        state.dphi[2] - state.dphi[1],
-    ];
-    let elastic = model.passive.elastic_nm(angles);
-    let damping = model.passive.damping_nm(rates);
+    let elastic = model.passive.elastic_nm(state.joints());
+    let damping = model.passive.damping_nm(state.joint_rates());
     let net = [loads.ankle_nm / 2.0, loads.knee_nm / 2.0, loads.hip_nm / 2.0];
     let passive: [f64; 3] = std::array::from_fn(|i| elastic[i] + damping[i]);
     let active = std::array::from_fn(|i| net[i] - passive[i]);

@@ -133,6 +133,13 @@ impl PredictModel {
         (touch - self.buttocks.undeformed_thickness_m, touch)
     }
 
+    /// Sitting hip height (m above the ankle) for HAT inclination `hat_rad` with the share
+    /// `compression` (0-1) of the undeformed thickness compressed.
+    pub fn sitting_hip_m(&self, hat_rad: f64, compression: f64) -> f64 {
+        let (low, touch) = self.sitting_hip_range_m(hat_rad);
+        touch - compression * (touch - low)
+    }
+
     /// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `spring` and damping
     /// `c_ns_per_m` (N s/m), whose undeformed thickness is `thickness_factor` × the 8.6 cm female
     /// reference (κ of fit-buttocks; 1 for the thesis' own L), and tipping weight `w_t` (N²).

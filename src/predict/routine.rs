@@ -13,8 +13,9 @@
 //! Departures from the thesis, each because the plain scheme stalled (measured on the Chapter 4
 //! case): (1) when the cubic cannot reach zero cost_error, the feasibility stage elevates and tries
 //! again; (2) an optimum of eq 3.16 that still has errors is re-solved with the error weights grown
-//! tenfold per level (exterior penalty) and polished by the feasibility stage; (3) the feasibility
-//! stage asks for small margins inside the foot so that its solution's errors are exactly zero.
+//! by [`RoutineSettings::penalty_factor`] per level (exterior penalty) and polished by the
+//! feasibility stage; (3) the feasibility stage asks for small margins inside the foot and the
+//! reach so that its solution's errors are exactly zero.
 //! Every motion the routine keeps has cost_error exactly 0 and its cost is the thesis' eq 3.16.
 
 use super::{evaluate, Evaluation, PredictModel};
@@ -64,8 +65,7 @@ impl Controls {
                 k += 1;
             }
         }
-        let (low, touch) = model.sitting_hip_range_m(out.paths[2].sit);
-        out.paths[1].sit = touch - (touch - low) * sigmoid(p[k]);
+        out.paths[1].sit = model.sitting_hip_m(out.paths[2].sit, sigmoid(p[k]));
         out.paths[0].stand = p[k + 1];
         out
     }
@@ -97,7 +97,6 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
     let ip = &model.initial_paths;
     let (a, b) = window.motion_span();
     let [t1, t2] = ip.intermediate_shares.map(|f| a + f * (b - a));
-    let (low, touch) = model.sitting_hip_range_m(ip.sitting_hat_rad);
     let (l, t) = (model.chain.leg.length_m, model.chain.thigh.length_m);
     // law of cosines: hip-ankle distance with the knee flexed by k
     let reach = (l * l + t * t + 2.0 * l * t * ip.standing_knee_deg.to_radians().cos()).sqrt();
@@ -105,7 +104,13 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
     Controls {
         paths: [
             Path::initial(window, ip.sitting_hip_x_m, ip.standing_hip_x_m, t1, t2),
-            Path::initial(window, touch - ip.sitting_compression * (touch - low), stand_y, t1, t2),
+            Path::initial(
+                window,
+                model.sitting_hip_m(ip.sitting_hat_rad, ip.sitting_compression),
+                stand_y,
+                t1,
+                t2,
+            ),
             Path::initial(window, ip.sitting_hat_rad, ip.standing_hat_rad, t1, t2),
         ],
     }

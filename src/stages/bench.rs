@@ -101,19 +101,16 @@ pub fn predict() -> Result<Vec<BenchResult>> {
 /// Evaluations timed for the predict figure.
 const EVALUATIONS: usize = 200;
 
-/// The Chapter 4 model on the 46 cm chair with the Table 4.1 Mooney-Rivlin buttocks (the thesis'
-/// own L, κ = 1) and its initial paths.
+/// The case of the embedded Chapter 4 study with its buttocks model's Table 4.1 parameters (the
+/// thesis' own L, κ = 1), and its initial paths.
 fn chapter_4_case() -> Result<(crate::predict::PredictModel, crate::predict::routine::Controls)> {
-    let t41 = crate::data::table_4_1()?;
-    let mr = &t41.mooney_rivlin;
-    let spring = crate::contact::Spring::MooneyRivlin {
-        mu1_n: mr.mu1_n,
-        mu2_n: mr.mu2_n,
-    };
-    let chair = *crate::data::chair_heights_m()?
-        .get(1)
-        .ok_or_else(|| Error::Bug("thesis_tables.toml: expected three chair heights".into()))?;
-    let model = crate::predict::PredictModel::thesis(chair, spring, mr.c_ns_per_m, 1.0, 1.3e3)?;
+    use super::predict::{Buttocks, Study};
+    let study = Study::embedded()?
+        .into_iter()
+        .find(|s| s.name == "chapter4")
+        .ok_or_else(|| Error::Bug("embedded studies: expected chapter4".into()))?;
+    let chair = study.cases[0].chair_height_m; // Study::parse: at least one case
+    let model = Buttocks::table_4_1(study.buttocks.model)?.predict_model(chair, study.w_t_n2)?;
     let initial = crate::predict::routine::initial_controls(&model, crate::data::prediction_window()?);
     Ok((model, initial))
 }

@@ -122,6 +122,31 @@ pub struct Buttocks {
     pub source: String,
 }
 
+impl Buttocks {
+    /// The thesis' Table 4.1 parameters of `model`, with its own L (κ = 1).
+    pub fn table_4_1(model: Model) -> Result<Buttocks> {
+        Ok(Buttocks {
+            model,
+            params: crate::data::table_4_1()?.params(model),
+            thickness_factor: 1.0,
+            source: "thesis Table 4.1".into(),
+        })
+    }
+
+    /// The thesis' prediction model on a chair of `chair_height_m` (m) with these buttocks and the
+    /// tipping weight `w_t_n2` (N²).
+    pub fn predict_model(&self, chair_height_m: f64, w_t_n2: f64) -> Result<PredictModel> {
+        let c = self.params[self.params.len() - 1]; // the damping is the last parameter of every model
+        PredictModel::thesis(
+            chair_height_m,
+            self.model.spring(&self.params),
+            c,
+            self.thickness_factor,
+            w_t_n2,
+        )
+    }
+}
+
 #[derive(Deserialize)]
 struct ChosenFile {
     model: Model,
@@ -132,18 +157,10 @@ struct ChosenFile {
 /// The buttocks of `study`: Table 4.1's, or fit-buttocks' choice in `dir` (Table 4.1's of the
 /// study's model when `table_4_1` and the file is missing).
 pub fn buttocks(study: &Study, dir: &Path, table_4_1: bool) -> Result<Buttocks> {
-    let thesis = |model: Model| -> Result<Buttocks> {
-        Ok(Buttocks {
-            model,
-            params: crate::data::table_4_1()?.params(model),
-            thickness_factor: 1.0,
-            source: "thesis Table 4.1".into(),
-        })
-    };
     let path = dir.join("chosen.toml");
     match study.buttocks.source {
-        ButtocksSource::Table41 => thesis(study.buttocks.model),
-        ButtocksSource::Chosen if table_4_1 && !path.exists() => thesis(study.buttocks.model),
+        ButtocksSource::Table41 => Buttocks::table_4_1(study.buttocks.model),
+        ButtocksSource::Chosen if table_4_1 && !path.exists() => Buttocks::table_4_1(study.buttocks.model),
         ButtocksSource::Chosen => {
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 Error::input(
@@ -178,6 +195,8 @@ pub struct CaseResult {
     pub study: String,
     pub case: String,
     pub chair_height_m: f64,
+    /// The model the case was predicted with.
+    pub model: PredictModel,
     pub prediction: Prediction,
     /// Modified Kralj events (eqs 4.12-4.13) from the predicted feet reaction, s from the window start.
     pub events: std::result::Result<[f64; 6], String>,
@@ -220,7 +239,7 @@ fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
 fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::result::Result<[f64; 6], String> {
     let feet: Vec<[f64; 4]> = e.samples.iter().map(|s| feet_reaction(m, s)).collect();
     let col = |i: usize| feet.iter().map(|r| r[i]).collect::<Vec<f64>>();
-    let knee: Vec<f64> = e.samples.iter().map(|s| s.state.phi[0] - s.state.phi[1]).collect();
+    let knee: Vec<f64> = e.samples.iter().map(|s| s.state.joints().knee).collect();
     let rate = 1.0 / m.dt_s;
     let (fx, fy, mz) = (col(0), col(1), col(2));
     let signals = KraljSignals {
@@ -280,21 +299,9 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
     ]
 }
 
-/// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `b` and the study's w_t.
-fn case_model(study: &Study, chair_height_m: f64, b: &Buttocks) -> Result<PredictModel> {
-    let c = b.params[b.params.len() - 1]; // the damping is the last parameter of every model
-    PredictModel::thesis(
-        chair_height_m,
-        b.model.spring(&b.params),
-        c,
-        b.thickness_factor,
-        study.w_t_n2,
-    )
-}
-
 /// Run one case.
 fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let model = case_model(study, case.chair_height_m, b)?;
+    let model = b.predict_model(case.chair_height_m, study.w_t_n2)?;
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
@@ -306,6 +313,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
         study: study.name.clone(),
         case: case.name.clone(),
         chair_height_m: case.chair_height_m,
+        model,
         prediction,
         events,
         solve_time_s,
@@ -357,7 +365,7 @@ fn write_case(
     experiment: &Path,
 ) -> Result<()> {
     let dir = out.join(&study.name).join(&r.case);
-    let model = case_model(study, r.chair_height_m, b)?;
+    let model = &r.model;
     let config = format!(
         "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",
         study.name,
@@ -375,12 +383,12 @@ fn write_case(
     write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
     write_with_provenance(
         &dir.join("reactions.csv"),
-        reactions_table(&model, e).to_csv().as_bytes(),
+        reactions_table(model, e).to_csv().as_bytes(),
         &prov,
     )?;
     write_with_provenance(
         &dir.join("summary.toml"),
-        summary_toml(&model, b, r, settings).as_bytes(),
+        summary_toml(model, b, r, settings).as_bytes(),
         &prov,
     )
 }
@@ -408,7 +416,8 @@ fn paths_table(e: &Evaluation) -> CsvTable {
     ]);
     for s in &e.samples {
         let st = &s.state;
-        let joints = [st.phi[0], st.phi[0] - st.phi[1], st.phi[2] - st.phi[1]];
+        let j = st.joints();
+        let joints = [j.ankle, j.knee, j.hip];
         let mut row = vec![num(s.t_s, 3)];
         row.extend([s.hip_m[0], s.hip_m[1], s.hip_cmd_m[0], s.hip_cmd_m[1], s.hat_cmd_rad].map(|v| num(v, 6)));
         row.extend(st.phi.iter().chain(&st.dphi).chain(&st.ddphi).map(|v| num(*v, 6)));
@@ -590,4 +599,31 @@ pub fn report(results: &[CaseResult]) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The embedded studies carry the thesis' chairs (section 3.4, thesis_tables.toml) and read
+    /// their buttocks from Table 4.1 or the choice as the thesis did (Chapter 3 linear, Chapter 4
+    /// Mooney-Rivlin).
+    #[test]
+    fn embedded_studies_follow_the_thesis() {
+        let studies = Study::embedded().unwrap();
+        let ch3 = studies.iter().find(|s| s.name == "chapter3").unwrap();
+        let heights: Vec<f64> = ch3.cases.iter().map(|c| c.chair_height_m).collect();
+        assert_eq!(heights, crate::data::chair_heights_m().unwrap());
+        assert_eq!(
+            (ch3.buttocks.source.clone(), ch3.buttocks.model),
+            (ButtocksSource::Table41, Model::Linear)
+        );
+        let ch4 = studies.iter().find(|s| s.name == "chapter4").unwrap();
+        assert_eq!(
+            (ch4.buttocks.source.clone(), ch4.buttocks.model),
+            (ButtocksSource::Chosen, Model::MooneyRivlin)
+        );
+        let b = Buttocks::table_4_1(Model::Linear).unwrap();
+        assert_eq!((b.params.clone(), b.thickness_factor), (vec![12700.0, 371.0], 1.0));
+    }
 }
