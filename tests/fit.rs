@@ -3,22 +3,12 @@
 //! determinism, and a bad cell rejecting only its trial.
 
 mod common;
-use common::{experiment_copy, f, rows};
+use common::{experiment_copy, f, fresh_dir, rows, sts};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sts_lab_fit_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn sts(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sts-lab"))
-        .args(args)
-        .output()
-        .expect("sts-lab runs")
+    fresh_dir("fit", name)
 }
 
 /// Ingest the committed sample into `dir`/ingest.

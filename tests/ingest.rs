@@ -2,7 +2,7 @@
 //! and bad input rejecting only the trial it is in.
 
 mod common;
-use common::{f, rows};
+use common::{f, fresh_dir, rows};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use sts_lab::stages::ingest::{run, IngestConfig, IngestOptions};
@@ -12,9 +12,7 @@ fn sample() -> PathBuf {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sts_lab_ingest_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    fresh_dir("ingest", name)
 }
 
 #[test]

@@ -3,22 +3,13 @@
 //! phases against body weight, determinism, and bad input as one-line user errors.
 
 mod common;
-use common::{experiment_copy, f, rows};
+use common::{experiment_copy, f, fresh_dir, rows, sts};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sts_lab_predict_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = fresh_dir("predict", name);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn sts(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sts-lab"))
-        .args(args)
-        .output()
-        .expect("sts-lab runs")
 }
 
 const STUDY: &str = r#"

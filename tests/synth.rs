@@ -1,6 +1,8 @@
 //! End-to-end checks of the digital twin against independent numbers: Newton's laws on the generated
 //! loads, the exports parsing back, determinism, and the committed sample.
 
+mod common;
+use common::fresh_dir;
 use std::path::{Path, PathBuf};
 use sts_lab::io::{amti, lab::Lab, participants, NdiTable};
 use sts_lab::stages::synth::{run, SynthOptions};
@@ -12,9 +14,7 @@ fn sample() -> PathBuf {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sts_lab_test_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    fresh_dir("test", name)
 }
 
 /// Read a CSV with a header into columns by name.

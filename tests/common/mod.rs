@@ -4,6 +4,21 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// A fresh (removed, not created) scratch directory for test binary `binary`, case `name`.
+pub fn fresh_dir(binary: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sts_lab_{binary}_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Run the sts-lab binary with `args`.
+pub fn sts(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
+        .args(args)
+        .output()
+        .expect("sts-lab runs")
+}
+
 /// Every row of a CSV file as column name -> cell.
 pub fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
     let mut r = csv::Reader::from_path(path).unwrap();
