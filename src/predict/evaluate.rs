@@ -114,26 +114,53 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
     }
 }
 
-/// Evaluate the paths over their window at the model's time step.
-pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
-    let window = paths[0].window.window_s;
-    let n = (window / model.dt_s).round() as usize;
-    let times: Vec<f64> = (0..=n).map(|k| window * k as f64 / n as f64).collect();
-    let values = paths.each_ref().map(|p| p.values_at(&times));
-    let samples: Vec<Sample> = times
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| sample(model, values.each_ref().map(|v| v[k]), t))
-        .collect();
-    let dt = window / n as f64;
+/// The cost quadrature of a `window_s` (s) window at the model's time step: sample times (s) and
+/// their trapezoidal weights (s).
+pub fn grid(model: &PredictModel, window_s: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = (window_s / model.dt_s).round() as usize;
+    let times = (0..=n).map(|k| window_s * k as f64 / n as f64).collect();
+    (times, trapezoid_weights(n, window_s / n as f64).collect())
+}
+
+/// Number of cost quantities of a sample: the three active moments, then the four errors.
+pub const QUANTITIES: usize = 7;
+
+/// A sample's cost quantities: active moments (N m) then error_h, error_t, error_l, error_s.
+pub fn quantities(s: &Sample) -> [f64; QUANTITIES] {
+    let [a, k, h] = s.active_nm;
+    let [eh, et, el, es] = s.errors;
+    [a, k, h, eh, et, el, es]
+}
+
+/// √ of each quantity's weight in eq 3.16 (1 for the moments, eq 3.15; w_h, w_t, w_l, w_s for the
+/// errors, eq 3.14): a sample's residuals are √w_k · scale · quantity.
+pub fn quantity_scales(model: &PredictModel) -> [f64; QUANTITIES] {
     let w = model.weights;
-    let weights = [w.hip, w.tip, w.lift, w.slip];
+    [1.0, 1.0, 1.0, w.hip.sqrt(), w.tip.sqrt(), w.lift.sqrt(), w.slip.sqrt()]
+}
+
+/// Evaluate the paths over their window at the model's time step. Consecutive samples with the same
+/// path values (quiet sitting and standing) are computed once.
+pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
+    let (times, weights) = grid(model, paths[0].window.window_s);
+    let values = paths.each_ref().map(|p| p.values_at(&times));
+    let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
+    for (k, &t) in times.iter().enumerate() {
+        let v = values.each_ref().map(|v| v[k]);
+        let s = match samples.last() {
+            Some(prev) if k > 0 && values.iter().all(|p| p[k] == p[k - 1]) => Sample { t_s: t, ..prev.clone() },
+            _ => sample(model, v, t),
+        };
+        samples.push(s);
+    }
+    let scales = quantity_scales(model);
     let mut torque_residuals = Vec::with_capacity(3 * samples.len());
     let mut error_residuals = Vec::with_capacity(4 * samples.len());
-    for (s, wk) in samples.iter().zip(trapezoid_weights(n, dt)) {
+    for (s, wk) in samples.iter().zip(&weights) {
         let root = wk.sqrt();
-        torque_residuals.extend(s.active_nm.iter().map(|m| root * m));
-        error_residuals.extend((0..4).map(|e| (weights[e] * wk).sqrt() * s.errors[e]));
+        let q = quantities(s);
+        torque_residuals.extend((0..3).map(|r| root * q[r]));
+        error_residuals.extend((3..QUANTITIES).map(|r| root * scales[r] * q[r]));
     }
     let squares = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     let cost_torque = squares(&torque_residuals); // eq 3.15, trapezoidal rule

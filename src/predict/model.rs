@@ -140,6 +140,26 @@ impl PredictModel {
         touch - compression * (touch - low)
     }
 
+    /// Standing hip height (m above the ankle) with the hip `x_m` (m) anterior of the ankle and the
+    /// knee flexed by the initial paths' standing angle: the hip on the circle of that leg length
+    /// (law of cosines), so that the standing posture keeps its knee flexion whatever its AP position
+    /// (section 3.2.1: the standing hip AP position is free). 0 when `x_m` is beyond that length.
+    ///
+    /// ```
+    /// use sts_lab::contact::Spring;
+    /// use sts_lab::predict::PredictModel;
+    /// let m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
+    /// let full = m.chain.leg.length_m + m.chain.thigh.length_m;
+    /// let y = m.standing_hip_m(0.03);
+    /// assert!(y < full && (0.03f64.powi(2) + y * y).sqrt() < full); // within reach
+    /// ```
+    pub fn standing_hip_m(&self, x_m: f64) -> f64 {
+        let (l, t) = (self.chain.leg.length_m, self.chain.thigh.length_m);
+        let knee = self.initial_paths.standing_knee_deg.to_radians();
+        let reach_sq = l * l + t * t + 2.0 * l * t * knee.cos();
+        (reach_sq - x_m * x_m).max(0.0).sqrt()
+    }
+
     /// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `spring` and damping
     /// `c_ns_per_m` (N s/m), whose undeformed thickness is `thickness_factor` × the 8.6 cm female
     /// reference (κ of fit-buttocks; 1 for the thesis' own L), and tipping weight `w_t` (N²).

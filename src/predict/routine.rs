@@ -67,6 +67,7 @@ impl Controls {
         }
         out.paths[1].sit = model.sitting_hip_m(out.paths[2].sit, sigmoid(p[k]));
         out.paths[0].stand = p[k + 1];
+        out.paths[1].stand = model.standing_hip_m(p[k + 1]);
         out
     }
 
@@ -97,17 +98,13 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
     let ip = &model.initial_paths;
     let (a, b) = window.motion_span();
     let [t1, t2] = ip.intermediate_shares.map(|f| a + f * (b - a));
-    let (l, t) = (model.chain.leg.length_m, model.chain.thigh.length_m);
-    // law of cosines: hip-ankle distance with the knee flexed by k
-    let reach = (l * l + t * t + 2.0 * l * t * ip.standing_knee_deg.to_radians().cos()).sqrt();
-    let stand_y = (reach * reach - ip.standing_hip_x_m * ip.standing_hip_x_m).sqrt();
     Controls {
         paths: [
             Path::initial(window, ip.sitting_hip_x_m, ip.standing_hip_x_m, t1, t2),
             Path::initial(
                 window,
                 model.sitting_hip_m(ip.sitting_hat_rad, ip.sitting_compression),
-                stand_y,
+                model.standing_hip_m(ip.standing_hip_x_m),
                 t1,
                 t2,
             ),
@@ -188,9 +185,15 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
         self.params.clone()
     }
 
+    /// A motion the model cannot evaluate (a non-finite residual, e.g. the buttocks compressed to
+    /// nothing) gets residuals of [`UNEVALUABLE`] each, so that Levenberg-Marquardt rejects the step
+    /// and shrinks its trust region (with `None` it would stop and keep the failed trial point).
     fn residuals(&self) -> Option<DVector<f64>> {
-        let r = self.residuals_at(self.params.as_slice());
-        r.iter().all(|v| v.is_finite()).then(|| DVector::from_vec(r))
+        let mut r = self.residuals_at(self.params.as_slice());
+        if r.iter().any(|v| !v.is_finite()) {
+            r.iter_mut().for_each(|v| *v = UNEVALUABLE);
+        }
+        Some(DVector::from_vec(r))
     }
 
     /// Central differences, one column per parameter, evaluated in parallel in a fixed order.
@@ -233,8 +236,11 @@ pub struct RoutineSettings {
     pub step_tolerance: f64,
     /// The feasibility stage asks for the centre of pressure this far (m) inside toe and heel ...
     pub feasibility_margin_m: f64,
-    /// ... and for friction within a coefficient this much lower than the true one.
+    /// ... and for friction within a coefficient this much lower than the true one ...
     pub feasibility_friction_margin: f64,
+    /// ... and for the hip this far (m) inside full reach (less than the standing posture's own
+    /// distance from full reach, 0.5 mm with the knee flexed 4°, or standing could never be exact).
+    pub feasibility_reach_margin_m: f64,
     /// Growth of the error terms' weight when an optimum of the full cost has errors (> 1) ...
     pub penalty_factor: f64,
     /// ... up to this multiple of the thesis' weights.
@@ -256,6 +262,10 @@ impl RoutineSettings {
             "step_tolerance",
         )?;
         ok((0.0..0.05).contains(&self.feasibility_margin_m), "feasibility_margin_m")?;
+        ok(
+            (0.0..0.01).contains(&self.feasibility_reach_margin_m),
+            "feasibility_reach_margin_m",
+        )?;
         ok(
             (0.0..0.5).contains(&self.feasibility_friction_margin),
             "feasibility_friction_margin",
@@ -292,8 +302,9 @@ pub struct Prediction {
 }
 
 /// The model a stage's residuals use: the true one for the thesis' cost (penalty 1); otherwise a
-/// hip reach and a foot [`RoutineSettings::feasibility_margin_m`] shorter (at toe and heel) with a friction
-/// coefficient [`RoutineSettings::feasibility_friction_margin`] lower, so that Levenberg-Marquardt's
+/// foot [`RoutineSettings::feasibility_margin_m`] shorter (at toe and heel), a hip reach
+/// [`RoutineSettings::feasibility_reach_margin_m`] shorter and a friction coefficient
+/// [`RoutineSettings::feasibility_friction_margin`] lower, so that Levenberg-Marquardt's
 /// converged point lies strictly inside the feasible set of the true model (its errors are exactly
 /// zero there, not merely small).
 fn stage_model(model: &PredictModel, stage: Stage, penalty: f64, s: &RoutineSettings) -> PredictModel {
@@ -301,11 +312,15 @@ fn stage_model(model: &PredictModel, stage: Stage, penalty: f64, s: &RoutineSett
     if stage == Stage::Feasibility || penalty > 1.0 {
         m.foot.toe_m -= s.feasibility_margin_m;
         m.foot.heel_m -= s.feasibility_margin_m;
-        m.reach_margin_m = s.feasibility_margin_m;
+        m.reach_margin_m = s.feasibility_reach_margin_m;
         m.foot.friction -= s.feasibility_friction_margin;
     }
     m
 }
+
+/// Residual given to every entry of a motion that cannot be evaluated: far above any real residual,
+/// small enough that the squared norm of a few thousand stays finite.
+const UNEVALUABLE: f64 = 1e100;
 
 /// One stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) from `controls`, the
 /// error terms multiplied by `penalty` in the full cost.
@@ -513,6 +528,7 @@ mod tests {
             step_tolerance: 1e-10,
             feasibility_margin_m: 0.002,
             feasibility_friction_margin: 0.02,
+            feasibility_reach_margin_m: 1e-4,
             penalty_factor: 100.0,
             max_penalty: 1e6,
         }
@@ -543,9 +559,30 @@ mod tests {
         assert!((m.foot.toe_m - tight.foot.toe_m - 0.002).abs() < 1e-15);
         assert!((m.foot.heel_m - tight.foot.heel_m - 0.002).abs() < 1e-15);
         assert!((m.foot.friction - tight.foot.friction - 0.02).abs() < 1e-15);
-        assert_eq!((m.reach_margin_m, tight.reach_margin_m), (0.0, 0.002));
+        assert_eq!((m.reach_margin_m, tight.reach_margin_m), (0.0, 1e-4));
         assert_eq!(stage_model(&m, Stage::Full, 1.0, &s).foot, m.foot);
         assert_eq!(stage_model(&m, Stage::Full, 10.0, &s).foot, tight.foot);
+    }
+
+    /// Standing keeps the standing knee flexion (4°) wherever the optimiser puts the hip AP: the
+    /// hip-ankle distance is the law-of-cosines leg length, and that posture is inside the reach of
+    /// the feasibility stage's model (its reach margin is smaller than standing's own distance from
+    /// full reach), so that stage can bring error_h to exactly zero.
+    #[test]
+    fn standing_keeps_its_knee_and_is_reachable_with_margins() {
+        let m = chapter_4_model();
+        let c = initial_controls(&m, window());
+        let mut p = c.params(&m);
+        *p.last_mut().unwrap() = 0.05;
+        let moved = c.with_params(&p, &m);
+        let (x, y) = (moved.paths[0].stand, moved.paths[1].stand);
+        let (l, t) = (m.chain.leg.length_m, m.chain.thigh.length_m);
+        let want = l * l + t * t + 2.0 * l * t * 4f64.to_radians().cos();
+        assert_eq!(x, 0.05);
+        assert!((x * x + y * y - want).abs() < 1e-12);
+        let tight = stage_model(&m, Stage::Feasibility, 1.0, &settings(5));
+        let e = evaluate(&tight, &moved.paths);
+        assert_eq!(e.samples.last().unwrap().errors[0], 0.0);
     }
 
     #[test]
