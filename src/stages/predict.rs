@@ -63,6 +63,10 @@ pub struct Study {
     pub w_t_n2: f64,
     /// The thesis' predicted STS duration for the study, s.
     pub thesis_duration_s: f64,
+    /// `study/case` whose peak active moments the thesis found higher than this study's (section
+    /// 4.3.2, Figure 4.15: the Chapter 4 buttocks need lower peak torques than Chapter 3's).
+    #[serde(default)]
+    pub peaks_lower_than: Option<String>,
     pub buttocks: StudyButtocks,
     #[serde(rename = "case", default)]
     pub cases: Vec<Case>,
@@ -204,9 +208,22 @@ pub struct CaseResult {
     pub checks: Vec<Check>,
     /// The thesis' predicted duration for the study, s.
     pub thesis_duration_s: f64,
+    /// The study's [`Study::peaks_lower_than`].
+    pub peaks_lower_than: Option<String>,
 }
 
 impl CaseResult {
+    /// `study/case`.
+    pub fn key(&self) -> String {
+        format!("{}/{}", self.study, self.case)
+    }
+
+    /// Peak |active moment| over the window per joint (ankle, knee, hip), N m per leg.
+    pub fn peak_active_nm(&self) -> [f64; 3] {
+        let e = &self.prediction.evaluation;
+        std::array::from_fn(|j| e.samples.iter().map(|s| s.active_nm[j].abs()).fold(0.0, f64::max))
+    }
+
     /// event0 to event5, s.
     pub fn duration_s(&self) -> Option<f64> {
         self.events.as_ref().ok().map(|e| e[5] - e[0])
@@ -319,7 +336,39 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
         solve_time_s,
         checks,
         thesis_duration_s: study.thesis_duration_s,
+        peaks_lower_than: study.peaks_lower_than.clone(),
     })
+}
+
+/// The check of section 4.3.2: every peak active moment of `mine` (N m, ankle/knee/hip) below the
+/// corresponding one of `theirs`.
+fn peaks_check(key: &str, mine: [f64; 3], other: &str, theirs: [f64; 3]) -> Check {
+    Check {
+        name: format!("{key}: peak active moments below {other}'s (thesis section 4.3.2)"),
+        pass: mine.iter().zip(&theirs).all(|(a, b)| a < b),
+        detail: format!(
+            "ankle/knee/hip {:.0}/{:.0}/{:.0} vs {:.0}/{:.0}/{:.0} N m per leg",
+            mine[0], mine[1], mine[2], theirs[0], theirs[1], theirs[2]
+        ),
+    }
+}
+
+/// The checks that compare cases with each other ([`Study::peaks_lower_than`]); a comparison whose
+/// other case was not predicted in this run is left out.
+pub fn cross_checks(results: &[CaseResult]) -> Vec<Check> {
+    results
+        .iter()
+        .filter_map(|r| {
+            let other = r.peaks_lower_than.as_deref()?;
+            let theirs = results.iter().find(|o| o.key() == other)?;
+            Some(peaks_check(
+                &r.key(),
+                r.peak_active_nm(),
+                other,
+                theirs.peak_active_nm(),
+            ))
+        })
+        .collect()
 }
 
 /// Run `sts-lab predict`: every case of every study, in parallel, outputs per case.
@@ -572,31 +621,37 @@ pub fn report(results: &[CaseResult]) -> String {
     let mut out = String::from(
         "predict: study/case            cost_torque  cost_error  degree  duration (thesis)  peak |active| ankle/knee/hip N m per leg  solve\n",
     );
+    let line = |c: &Check| {
+        format!(
+            "      [{}] {}: {}\n",
+            if c.pass { "PASS" } else { "FAIL" },
+            c.name,
+            c.detail
+        )
+    };
     for r in results {
         let e = &r.prediction.evaluation;
-        let peak = |j: usize| e.samples.iter().map(|s| s.active_nm[j].abs()).fold(0.0, f64::max);
+        let peak = r.peak_active_nm();
         let duration = r.duration_s().map_or("-".into(), |d| format!("{d:.2} s"));
         out += &format!(
             "  {:<28} {:>11.1} {:>11.2e} {:>7} {:>9} ({:.2} s) {:>12.0} {:>5.0} {:>5.0} {:>16.1} s\n",
-            format!("{}/{}", r.study, r.case),
+            r.key(),
             e.cost_torque,
             e.cost_error,
             r.prediction.controls.paths[0].degree(),
             duration,
             r.thesis_duration_s,
-            peak(0),
-            peak(1),
-            peak(2),
+            peak[0],
+            peak[1],
+            peak[2],
             r.solve_time_s
         );
-        for c in &r.checks {
-            out += &format!(
-                "      [{}] {}: {}\n",
-                if c.pass { "PASS" } else { "FAIL" },
-                c.name,
-                c.detail
-            );
-        }
+        r.checks.iter().for_each(|c| out += &line(c));
+    }
+    let cross = cross_checks(results);
+    if !cross.is_empty() {
+        out += "  across cases:\n";
+        cross.iter().for_each(|c| out += &line(c));
     }
     out
 }
@@ -625,5 +680,15 @@ mod tests {
         );
         let b = Buttocks::table_4_1(Model::Linear).unwrap();
         assert_eq!((b.params.clone(), b.thickness_factor), (vec![12700.0, 371.0], 1.0));
+        assert_eq!(ch4.peaks_lower_than.as_deref(), Some("chapter3/chair_46cm"));
+    }
+
+    /// Lower means every joint lower: one higher peak fails the check.
+    #[test]
+    fn peaks_check_needs_every_joint_lower() {
+        let c = peaks_check("b", [10.0, 60.0, 40.0], "a", [12.0, 65.0, 45.0]);
+        assert!(c.pass, "{}", c.detail);
+        assert_eq!(c.detail, "ankle/knee/hip 10/60/40 vs 12/65/45 N m per leg");
+        assert!(!peaks_check("b", [10.0, 70.0, 40.0], "a", [12.0, 65.0, 45.0]).pass);
     }
 }
