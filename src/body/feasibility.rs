@@ -87,6 +87,36 @@ impl Foot {
     }
 }
 
+impl Foot {
+    /// The conditions of eqs 3.1-3.3 as signed constraint values, each ≤ 0 exactly when the foot
+    /// holds still under the ankle loads (`a_x_n`, `a_y_n` N, `a_m_nm` N m, as [`Foot::check`]):
+    /// toe and heel in moment form, (r_N − d_toe) N and (−d_heel − r_N) N (N m; with N ≥ 0 these
+    /// are eq 3.1 without its division by N, smooth where N → 0); lift −N (N); slip F_f − μN and
+    /// −F_f − μN (N).
+    ///
+    /// ```
+    /// use sts_lab::body::feasibility::Foot;
+    /// let foot = Foot { weight_n: 20.0, com_x_m: 0.05, ankle_height_m: 0.07, toe_m: 0.18, heel_m: 0.06, friction: 0.6 };
+    /// let c = foot.constraints(0.0, -500.0, 0.0); // N = 520 N, r_N N = 1 N m
+    /// assert!((c[0] - (1.0 - 0.18 * 520.0)).abs() < 1e-12);
+    /// assert!(c.iter().all(|v| *v <= 0.0));
+    /// ```
+    pub fn constraints(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> [f64; 5] {
+        let friction_n = -a_x_n;
+        let normal_n = self.weight_n - a_y_n;
+        // moment of N about the ankle, r_N N, from the foot's moment balance (module doc)
+        let moment = self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n;
+        let limit = self.friction * normal_n;
+        [
+            moment - self.toe_m * normal_n,
+            -self.heel_m * normal_n - moment,
+            -normal_n,
+            friction_n - limit,
+            -friction_n - limit,
+        ]
+    }
+}
+
 /// eq 3.4: how far (m) the hip at (`x_m`, `y_m`) from the ankle lies beyond the reach of the leg and
 /// thigh (`leg_m` + `thigh_m`); 0 inside the workspace.
 ///
@@ -150,6 +180,28 @@ mod tests {
         assert!((c.error_s - 88.0).abs() < 1e-12);
         assert!((c.r_n_m - 29.0 / 520.0).abs() < 1e-12);
         assert_eq!((c.error_t, c.error_l), (0.0, 0.0));
+    }
+
+    /// The signed constraints agree with the errors of eqs 3.1-3.3 case by case: all ≤ 0 exactly
+    /// when no error; tip at toe by hand: r_N N = 201 N m, 201 − 0.18·520 = 107.4 N m.
+    #[test]
+    fn constraints_agree_with_the_errors() {
+        let f = foot();
+        let c = f.constraints(0.0, -500.0, -200.0);
+        assert!((c[0] - 107.4).abs() < 1e-9 && (c[1] + 0.06 * 520.0 + 201.0).abs() < 1e-9);
+        for (ax, ay, am) in [
+            (0.0, -500.0, -200.0),
+            (0.0, -500.0, 60.0),
+            (5.0, 50.0, 0.0),
+            (400.0, -500.0, 0.0),
+            (100.0, -500.0, -20.0),
+            (-250.0, -500.0, 10.0),
+        ] {
+            let e = f.check(ax, ay, am);
+            let none = e.error_t == 0.0 && e.error_l == 0.0 && e.error_s == 0.0;
+            let inside = f.constraints(ax, ay, am).iter().all(|v| *v <= 0.0);
+            assert_eq!(none, inside, "loads {ax} {ay} {am}");
+        }
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! routine of Figure 3.4 (feasibility stage, degree-elevation loop). Not yet a command: the
 //! `predict` stage (studies, outputs, plausibility checks) is the next step.
 
+pub mod constrained;
 pub mod evaluate;
 pub mod model;
 pub mod routine;

@@ -1,22 +1,29 @@
 //! The optimisation routine (section 3.2.3, Figure 3.4): a feasibility stage that drives cost_error
-//! to zero, then minimisation of the full cost, degree elevation of every path (the motion is
-//! unchanged), warm start, repeat until the cost settles. As in argmin, the problem ([`StsProblem`]:
-//! residuals and Jacobian over the control-point parameters) is separate from the solver.
+//! to zero, then minimisation of the full cost among motions with zero cost_error, degree elevation
+//! of every path (the motion is unchanged), warm start, repeat until the cost settles. As in argmin,
+//! each problem (residuals or constraints, and their Jacobians, over the control-point parameters)
+//! is separate from its solver.
 //!
-//! Solver: eqs 3.14-3.16 are integrals of squares, so with the trapezoidal weights each stage is a
-//! nonlinear least-squares problem, solved by Levenberg-Marquardt (levenberg-marquardt crate,
-//! MINPACK's algorithm). The Jacobian is central finite differences with a fixed step, columns
-//! evaluated in parallel in a fixed order (deterministic). The free parameters are, per path, the
-//! interval logits of the motion component's time coordinates and its interior values, plus the
-//! sitting hip height and the standing hip AP position (section 3.2.1).
+//! The free parameters are, per path, the interval logits of the motion component's time
+//! coordinates and its interior values, plus the sitting hip height and the standing hip AP
+//! position (section 3.2.1).
 //!
-//! Departures from the thesis, each because the plain scheme stalled (measured on the Chapter 4
-//! case): (1) when the cubic cannot reach zero cost_error, the feasibility stage elevates and tries
-//! again; (2) an optimum of eq 3.16 that still has errors is re-solved with the error weights grown
-//! by [`RoutineSettings::penalty_factor`] per level (exterior penalty) and polished by the
-//! feasibility stage; (3) the feasibility stage asks for small margins inside the foot and the
-//! reach so that its solution's errors are exactly zero.
-//! Every motion the routine keeps has cost_error exactly 0 and its cost is the thesis' eq 3.16.
+//! Feasibility stage: eq 3.14 is an integral of squares, so with the trapezoidal weights it is a
+//! nonlinear least-squares problem ([`StsProblem`]), solved by Levenberg-Marquardt
+//! (levenberg-marquardt crate, MINPACK's algorithm), Jacobian by central differences in parallel.
+//!
+//! Full stage ([`super::constrained`]): at a motion with zero cost_error, eq 3.16 equals
+//! cost_torque, so the stage minimises cost_torque subject to eqs 3.1-3.4 as signed constraints
+//! (damped Gauss-Newton steps, each a QP). This replaces the thesis' weighted errors inside one
+//! cost: with the thesis' weights every optimum of eq 3.16 traded torque for errors (cost_error
+//! 20-30 on the Chapter 4 case), and an exterior-penalty ramp with polishing wasted most of the
+//! time and landed higher.
+//!
+//! Other departures, each because the plain scheme stalled: when the cubic cannot reach zero
+//! cost_error, the feasibility stage elevates and tries again; both stages work on a model with
+//! small margins inside the foot, the reach and the friction, so that their solutions' errors are
+//! exactly zero in the true model. Every motion the routine keeps has cost_error exactly 0 and its
+//! cost is the thesis' eq 3.16.
 
 use super::{evaluate, Evaluation, PredictModel};
 use crate::motion::{Path, Window};
@@ -71,6 +78,18 @@ impl Controls {
         out
     }
 
+    /// The path (0 hip X, 1 hip Y, 2 HAT) each parameter of [`Controls::params`] moves.
+    pub fn param_owners(&self) -> Vec<usize> {
+        let mut owners: Vec<usize> = (0..3)
+            .flat_map(|i| {
+                let q = &self.paths[i];
+                std::iter::repeat_n(i, q.time_logits.len() + q.interior_values.len())
+            })
+            .collect();
+        owners.extend([1, 0]); // sitting hip height, standing hip AP position
+        owners
+    }
+
     /// Every path one degree higher (eq 3.13); the motion is unchanged.
     pub fn elevate(&self) -> Controls {
         Controls {
@@ -118,7 +137,7 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
-    /// cost (eq 3.16).
+    /// cost (eq 3.16) among motions with zero cost_error.
     Full,
 }
 
@@ -132,43 +151,30 @@ impl Stage {
     }
 }
 
-/// The prediction problem at one degree as nonlinear least squares: eqs 3.14-3.16 are integrals of
-/// squares, so with the trapezoidal weights the stage's cost is exactly Σ r² over the residuals of
-/// [`Evaluation`] (errors alone, or torques and errors). Holds the model, the controls whose layout
-/// the parameters follow, the stage, the central-difference step and the current parameters.
+/// The feasibility stage at one degree as nonlinear least squares: with the trapezoidal weights
+/// cost_error (eq 3.14) is exactly Σ r² over the error residuals of [`Evaluation`]. Holds the
+/// model, the controls whose layout the parameters follow, the central-difference step and the
+/// current parameters.
 pub struct StsProblem<'a> {
     pub model: &'a PredictModel,
     pub base: Controls,
-    pub stage: Stage,
-    /// Multiplier of the error residuals in the full cost (1: eq 3.16 itself).
-    pub penalty: f64,
     pub step: f64,
     params: DVector<f64>,
 }
 
 impl<'a> StsProblem<'a> {
-    /// The problem of `stage` starting from `controls`.
-    pub fn new(model: &'a PredictModel, controls: &Controls, stage: Stage, penalty: f64, step: f64) -> Self {
+    /// The problem starting from `controls`.
+    pub fn new(model: &'a PredictModel, controls: &Controls, step: f64) -> Self {
         StsProblem {
             model,
             base: controls.clone(),
-            stage,
-            penalty,
             step,
             params: DVector::from_vec(controls.params(model)),
         }
     }
 
     fn residuals_at(&self, p: &[f64]) -> Vec<f64> {
-        let e = evaluate(self.model, &self.base.with_params(p, self.model).paths);
-        match self.stage {
-            Stage::Feasibility => e.error_residuals,
-            Stage::Full => {
-                let root = self.penalty.sqrt();
-                let errors = e.error_residuals.iter().map(|r| root * r);
-                e.torque_residuals.iter().copied().chain(errors).collect()
-            }
-        }
+        evaluate(self.model, &self.base.with_params(p, self.model).paths).error_residuals
     }
 }
 
@@ -222,7 +228,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
 pub struct RoutineSettings {
     /// Central-difference step on the parameters (logits and m / rad).
     pub fd_step: f64,
-    /// Residual evaluations allowed per stage (the Jacobian's columns not counted).
+    /// Whole-motion evaluations allowed per stage (Jacobians not counted).
     pub max_evaluations: usize,
     /// Highest motion-component degree (the initial cubic is 3).
     pub max_degree: usize,
@@ -230,7 +236,8 @@ pub struct RoutineSettings {
     pub relative_cost_tolerance: f64,
     /// ... this many degrees in a row.
     pub settle_degrees: usize,
-    /// Levenberg-Marquardt's relative tolerance on the cost and the gradient (MINPACK's ftol = gtol).
+    /// Levenberg-Marquardt's relative tolerance on the cost and the gradient (MINPACK's ftol = gtol);
+    /// the full stage stops when three accepted steps in a row each gain less than this (relative).
     pub tolerance: f64,
     /// ... and on the step (MINPACK's xtol; small, because floored time logits make |x| large).
     pub step_tolerance: f64,
@@ -241,10 +248,6 @@ pub struct RoutineSettings {
     /// ... and for the hip this far (m) inside full reach (less than the standing posture's own
     /// distance from full reach, 0.5 mm with the knee flexed 4°, or standing could never be exact).
     pub feasibility_reach_margin_m: f64,
-    /// Growth of the error terms' weight when an optimum of the full cost has errors (> 1) ...
-    pub penalty_factor: f64,
-    /// ... up to this multiple of the thesis' weights.
-    pub max_penalty: f64,
 }
 
 impl RoutineSettings {
@@ -269,12 +272,7 @@ impl RoutineSettings {
         ok(
             (0.0..0.5).contains(&self.feasibility_friction_margin),
             "feasibility_friction_margin",
-        )?;
-        ok(
-            self.penalty_factor > 1.0 && self.penalty_factor.is_finite(),
-            "penalty_factor",
-        )?;
-        ok(self.max_penalty >= 1.0 && self.max_penalty.is_finite(), "max_penalty")
+        )
     }
 }
 
@@ -283,8 +281,8 @@ impl RoutineSettings {
 pub struct StageReport {
     pub degree: usize,
     pub stage: Stage,
-    /// Multiplier of the error terms in the full cost (1: the thesis' cost).
-    pub penalty: f64,
+    /// Whole-motion evaluations (the feasibility stage's Jacobian columns and the full stage's
+    /// chain-rule Jacobians not counted).
     pub evaluations: usize,
     pub termination: String,
     pub cost_torque: f64,
@@ -301,20 +299,17 @@ pub struct Prediction {
     pub feasible: bool,
 }
 
-/// The model a stage's residuals use: the true one for the thesis' cost (penalty 1); otherwise a
-/// foot [`RoutineSettings::feasibility_margin_m`] shorter (at toe and heel), a hip reach
-/// [`RoutineSettings::feasibility_reach_margin_m`] shorter and a friction coefficient
-/// [`RoutineSettings::feasibility_friction_margin`] lower, so that Levenberg-Marquardt's
+/// The model both stages work on: the true one with a foot [`RoutineSettings::feasibility_margin_m`]
+/// shorter (at toe and heel), a hip reach [`RoutineSettings::feasibility_reach_margin_m`] shorter
+/// and a friction coefficient [`RoutineSettings::feasibility_friction_margin`] lower, so that a
 /// converged point lies strictly inside the feasible set of the true model (its errors are exactly
 /// zero there, not merely small).
-fn stage_model(model: &PredictModel, stage: Stage, penalty: f64, s: &RoutineSettings) -> PredictModel {
+fn tight_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
     let mut m = model.clone();
-    if stage == Stage::Feasibility || penalty > 1.0 {
-        m.foot.toe_m -= s.feasibility_margin_m;
-        m.foot.heel_m -= s.feasibility_margin_m;
-        m.reach_margin_m = s.feasibility_reach_margin_m;
-        m.foot.friction -= s.feasibility_friction_margin;
-    }
+    m.foot.toe_m -= s.feasibility_margin_m;
+    m.foot.heel_m -= s.feasibility_margin_m;
+    m.reach_margin_m = s.feasibility_reach_margin_m;
+    m.foot.friction -= s.feasibility_friction_margin;
     m
 }
 
@@ -322,17 +317,36 @@ fn stage_model(model: &PredictModel, stage: Stage, penalty: f64, s: &RoutineSett
 /// small enough that the squared norm of a few thousand stays finite.
 const UNEVALUABLE: f64 = 1e100;
 
-/// One stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) from `controls`, the
-/// error terms multiplied by `penalty` in the full cost.
-fn run_stage(
+/// A stage's outcome evaluated in the true `model` and appended to `history`: the controls, whether
+/// their cost_error is exactly zero, and their cost_torque.
+fn logged(
+    model: &PredictModel,
+    (stage, found): (Stage, Controls),
+    (evaluations, termination): (usize, String),
+    history: &mut Vec<StageReport>,
+) -> (Controls, bool, f64) {
+    let e = evaluate(model, &found.paths);
+    history.push(StageReport {
+        degree: found.paths[0].degree(),
+        stage,
+        evaluations,
+        termination,
+        cost_torque: e.cost_torque,
+        cost_error: e.cost_error,
+    });
+    (found, e.cost_error == 0.0, e.cost_torque)
+}
+
+/// One feasibility stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) on
+/// cost_error from `controls`, logged.
+fn run_feasibility(
     model: &PredictModel,
     controls: &Controls,
-    stage: Stage,
-    penalty: f64,
     s: &RoutineSettings,
-) -> (Controls, StageReport) {
-    let tight = stage_model(model, stage, penalty, s);
-    let problem = StsProblem::new(&tight, controls, stage, penalty, s.fd_step);
+    history: &mut Vec<StageReport>,
+) -> (Controls, bool, f64) {
+    let tight = tight_model(model, s);
+    let problem = StsProblem::new(&tight, controls, s.fd_step);
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()
         .with_ftol(s.tolerance)
@@ -340,35 +354,9 @@ fn run_stage(
         .with_xtol(s.step_tolerance)
         .with_patience((s.max_evaluations / (n + 1)).max(1))
         .minimize(problem);
-    let out = controls.with_params(problem.params.as_slice(), model);
-    let e = evaluate(model, &out.paths);
-    (
-        out,
-        StageReport {
-            degree: controls.paths[0].degree(),
-            stage,
-            penalty,
-            evaluations: report.number_of_evaluations,
-            termination: format!("{:?}", report.termination),
-            cost_torque: e.cost_torque,
-            cost_error: e.cost_error,
-        },
-    )
-}
-
-/// [`run_stage`] with its report appended to `history`: the controls found, whether their cost_error
-/// is exactly zero, and their cost_torque.
-fn run_logged(
-    model: &PredictModel,
-    controls: &Controls,
-    (stage, penalty): (Stage, f64),
-    s: &RoutineSettings,
-    history: &mut Vec<StageReport>,
-) -> (Controls, bool, f64) {
-    let (found, rep) = run_stage(model, controls, stage, penalty, s);
-    let out = (found, rep.cost_error == 0.0, rep.cost_torque);
-    history.push(rep);
-    out
+    let found = controls.with_params(problem.params.as_slice(), model);
+    let run = (report.number_of_evaluations, format!("{:?}", report.termination));
+    logged(model, (Stage::Feasibility, found), run, history)
 }
 
 /// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot
@@ -382,7 +370,7 @@ fn feasibility(
 ) -> Option<Controls> {
     let mut controls = initial.clone();
     loop {
-        let (found, feasible, _) = run_logged(model, &controls, (Stage::Feasibility, 1.0), s, history);
+        let (found, feasible, _) = run_feasibility(model, &controls, s, history);
         if feasible {
             return Some(found);
         }
@@ -393,35 +381,27 @@ fn feasibility(
     }
 }
 
-/// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`. The
-/// thesis' cost first; while its optimum has errors, the same again from `start` with the error
-/// terms weighted [`RoutineSettings::penalty_factor`] times more (an exterior penalty: the
-/// optimum's errors shrink as the weight grows), up to [`RoutineSettings::max_penalty`]. An
-/// optimum with errors is polished by the feasibility stage (the tightened foot's margins absorb
-/// what is left) and kept when that brings its errors to zero at a cost below `start`'s. `None` when
-/// no level gave such a motion.
+/// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`: the
+/// constrained full stage on the tightened model. Its accepted motions violate the tightened
+/// constraints by far less than the margins, so they have zero cost_error in the true model; one
+/// that has not is polished by the feasibility stage and kept only if that makes it feasible at a
+/// cost below `start`'s. `None` when neither gave such a motion.
 fn optimise_degree(
     model: &PredictModel,
     start: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> Option<Controls> {
-    let start_cost = evaluate(model, &start.paths).cost;
-    let mut penalty = 1.0;
-    loop {
-        let (found, feasible, _) = run_logged(model, start, (Stage::Full, penalty), s, history);
-        if feasible {
-            return Some(found);
-        }
-        let (polished, feasible, cost) = run_logged(model, &found, (Stage::Feasibility, 1.0), s, history);
-        if feasible && cost < start_cost {
-            return Some(polished);
-        }
-        if penalty >= s.max_penalty {
-            return None;
-        }
-        penalty = (penalty * s.penalty_factor).min(s.max_penalty);
+    let tight = tight_model(model, s);
+    let (found, rep) = super::constrained::minimise(&tight, start, s.fd_step, s.tolerance, s.max_evaluations);
+    let run = (rep.evaluations, rep.termination.to_string());
+    let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
+    if feasible {
+        return Some(found);
     }
+    let start_cost = evaluate(model, &start.paths).cost;
+    let (polished, feasible, cost) = run_feasibility(model, &found, s, history);
+    (feasible && cost < start_cost).then_some(polished)
 }
 
 /// Predict: the feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4)
@@ -529,8 +509,6 @@ mod tests {
             feasibility_margin_m: 0.002,
             feasibility_friction_margin: 0.02,
             feasibility_reach_margin_m: 1e-4,
-            penalty_factor: 100.0,
-            max_penalty: 1e6,
         }
     }
 
@@ -549,19 +527,17 @@ mod tests {
         }
     }
 
-    /// The feasibility stage's foot is the true one shortened by the margin at both ends, with the
-    /// friction coefficient lowered by its margin; the full cost's (penalty 1) is the true one.
+    /// The stages' foot is the true one shortened by the margin at both ends, with the friction
+    /// coefficient lowered by its margin and the reach shortened by its own.
     #[test]
-    fn the_feasibility_stage_asks_for_margins() {
+    fn the_stages_ask_for_margins() {
         let m = chapter_4_model();
         let s = settings(5);
-        let tight = stage_model(&m, Stage::Feasibility, 1.0, &s);
+        let tight = tight_model(&m, &s);
         assert!((m.foot.toe_m - tight.foot.toe_m - 0.002).abs() < 1e-15);
         assert!((m.foot.heel_m - tight.foot.heel_m - 0.002).abs() < 1e-15);
         assert!((m.foot.friction - tight.foot.friction - 0.02).abs() < 1e-15);
         assert_eq!((m.reach_margin_m, tight.reach_margin_m), (0.0, 1e-4));
-        assert_eq!(stage_model(&m, Stage::Full, 1.0, &s).foot, m.foot);
-        assert_eq!(stage_model(&m, Stage::Full, 10.0, &s).foot, tight.foot);
     }
 
     /// Standing keeps the standing knee flexion (4°) wherever the optimiser puts the hip AP: the
@@ -580,7 +556,7 @@ mod tests {
         let want = l * l + t * t + 2.0 * l * t * 4f64.to_radians().cos();
         assert_eq!(x, 0.05);
         assert!((x * x + y * y - want).abs() < 1e-12);
-        let tight = stage_model(&m, Stage::Feasibility, 1.0, &settings(5));
+        let tight = tight_model(&m, &settings(5));
         let e = evaluate(&tight, &moved.paths);
         assert_eq!(e.samples.last().unwrap().errors[0], 0.0);
     }
@@ -596,7 +572,6 @@ mod tests {
         assert_eq!(bad(|s| s.fd_step = 0.0), Err("fd_step"));
         assert_eq!(bad(|s| s.max_degree = 2), Err("max_degree"));
         assert_eq!(bad(|s| s.tolerance = f64::NAN), Err("tolerance"));
-        assert_eq!(bad(|s| s.penalty_factor = 1.0), Err("penalty_factor"));
         assert_eq!(bad(|s| s.feasibility_margin_m = 0.1), Err("feasibility_margin_m"));
     }
 

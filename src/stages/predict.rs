@@ -553,10 +553,9 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
     }
     for h in &p.history {
         out += &format!(
-            "\n[[history]]\ndegree = {}\nstage = \"{}\"\npenalty = {}\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\n",
+            "\n[[history]]\ndegree = {}\nstage = \"{}\"\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\n",
             h.degree,
             h.stage.key(),
-            h.penalty,
             h.evaluations,
             h.termination,
             h.cost_torque,

@@ -1,0 +1,348 @@
+//! The full-cost stage of the routine as a constrained problem: minimise cost_torque (eq 3.15)
+//! subject to zero errors (eqs 3.1-3.4 as signed constraints at every sample), which is eq 3.16's
+//! optimum among the motions with zero cost_error (section 3.2.3: "the optimal control points are
+//! those that minimize cost with zero associated error").
+//!
+//! Solver: Gauss-Newton steps with Levenberg-Marquardt damping, each the solution of a quadratic
+//! programme (clarabel) with the constraints linearised at the current motion: minimise
+//! ½‖r + J δ‖² + ½ λ δᵀ diag(JᵀJ) δ subject to c + G δ ≤ 0. A trial motion is accepted when it
+//! lowers cost_torque and violates no constraint by more than [`VIOLATION_TOLERANCE`]; otherwise λ
+//! grows. The constraints are those of the routine's tightened model (its margins), so an accepted
+//! motion is strictly feasible for the true one. J and G by the chain rule through the path values
+//! ([`jacobians`]), in parallel (deterministic).
+
+use super::evaluate::{evaluate, grid, sample, PathValue, Sample};
+use super::routine::Controls;
+use super::PredictModel;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use rayon::prelude::*;
+
+/// Signed constraints per sample: reach, toe, heel, lift, slip forward, slip back.
+const CONSTRAINTS: usize = 6;
+
+/// Largest accepted violation of a scaled constraint (reach / foot length, moments / (body weight ·
+/// foot length), forces / body weight): far inside the routine's margins (0.1 mm of reach is
+/// 4e-4 foot lengths; 2 mm of foot is 8e-3 of it; a friction coefficient 0.02 is 0.02 body weights
+/// in quiet standing), so an accepted motion has cost_error exactly 0 in the true model.
+pub const VIOLATION_TOLERANCE: f64 = 1e-5;
+
+/// Constraints further inside than this (scaled) are left out of a step's QP: a damped step cannot
+/// cross them, and a trial that does is rejected by the violation check.
+const ACTIVE_BAND: f64 = 0.25;
+
+/// Damping bounds and factors (MINPACK-like trust-region control through λ).
+const LAMBDA_START: f64 = 1e-3;
+const LAMBDA_MAX: f64 = 1e10;
+const LAMBDA_MIN: f64 = 1e-12;
+
+fn add(p: &[f64], d: &[f64]) -> Vec<f64> {
+    p.iter().zip(d).map(|(x, y)| x + y).collect()
+}
+
+/// A sample's signed constraints, scaled (≤ 0 feasible): eq 3.4 reach over the foot length; the
+/// foot's [`crate::body::feasibility::Foot::constraints`] with moments over body weight × foot
+/// length and forces over body weight.
+fn sample_constraints(model: &PredictModel, s: &Sample) -> [f64; CONSTRAINTS] {
+    let f = &model.foot;
+    let length = f.toe_m + f.heel_m;
+    let weight = model.body.mass_kg * model.chain.gravity_m_s2;
+    let reach = model.chain.leg.length_m + model.chain.thigh.length_m - model.reach_margin_m;
+    let [toe, heel, lift, forward, back] = f.constraints(s.ankle_force_n[0], s.ankle_force_n[1], s.ankle_moment_nm);
+    [
+        (s.hip_cmd_m[0].hypot(s.hip_cmd_m[1]) - reach) / length,
+        toe / (weight * length),
+        heel / (weight * length),
+        lift / weight,
+        forward / weight,
+        back / weight,
+    ]
+}
+
+/// Torque residuals (√w_k · active moment, whose squares sum to cost_torque) and the scaled
+/// constraints of every sample, for the parameters `p` of `base`.
+fn residuals_and_constraints(model: &PredictModel, base: &Controls, p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let e = evaluate(model, &base.with_params(p, model).paths);
+    let c = e.samples.iter().flat_map(|s| sample_constraints(model, s)).collect();
+    (e.torque_residuals, c)
+}
+
+/// A sample's quantities: its three active moments (N m) and its scaled constraints.
+const QUANTITIES: usize = 3 + CONSTRAINTS;
+
+fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
+    let c = sample_constraints(model, s);
+    std::array::from_fn(|q| if q < 3 { s.active_nm[q] } else { c[q - 3] })
+}
+
+/// The Jacobians of the torque residuals and the constraints, one column per parameter
+/// (`columns[i]` = (∂r/∂p_i, ∂c/∂p_i)), by the chain rule through the path values: a sample's
+/// quantities depend on the parameters only through the nine path values at its time (value,
+/// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
+/// is central differences of the model at each distinct sample (18 samples whatever the degree),
+/// the second central differences of the owning path alone (no dynamics). Parallel, fixed order.
+fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let (times, weights) = grid(model, base.paths[0].window.window_s);
+    let values = base.with_params(p, model).paths.map(|q| q.values_at(&times));
+    let owners = base.param_owners();
+    let partials = quantity_partials(model, &values, &times, h);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let at = |d: f64| {
+                let mut q = p.to_vec();
+                q[i] += d;
+                base.with_params(&q, model).paths[owners[i]].values_at(&times)
+            };
+            let (a, b) = (at(h), at(-h));
+            let c0 = 3 * owners[i];
+            let mut dr = Vec::with_capacity(3 * times.len());
+            let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
+            for k in 0..times.len() {
+                let rate = [a[k].0 - b[k].0, a[k].1 - b[k].1, a[k].2 - b[k].2].map(|d| d / (2.0 * h));
+                let d = &partials[k];
+                let chain = |q: usize| (0..3).map(|c| d[c0 + c][q] * rate[c]).sum::<f64>();
+                let root = weights[k].sqrt();
+                dr.extend((0..3).map(|q| root * chain(q)));
+                dc.extend((3..QUANTITIES).map(chain));
+            }
+            (dr, dc)
+        })
+        .collect()
+}
+
+/// ∂(sample quantities)/∂(path values) at every sample by central differences of step `h`: nine
+/// columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²). A sample whose path values equal its
+/// predecessor's (quiet sitting and standing) reuses its partials.
+fn quantity_partials(
+    model: &PredictModel,
+    values: &[Vec<PathValue>; 3],
+    times: &[f64],
+    h: f64,
+) -> Vec<[[f64; QUANTITIES]; 9]> {
+    let at = |k: usize| values.each_ref().map(|v| v[k]);
+    let distinct: Vec<usize> = (0..times.len()).filter(|&k| k == 0 || at(k) != at(k - 1)).collect();
+    let computed: Vec<[[f64; QUANTITIES]; 9]> = distinct
+        .par_iter()
+        .map(|&k| {
+            std::array::from_fn(|column| {
+                let shifted = |d: f64| {
+                    let mut v = at(k);
+                    let value = &mut v[column / 3];
+                    match column % 3 {
+                        0 => value.0 += d,
+                        1 => value.1 += d,
+                        _ => value.2 += d,
+                    }
+                    sample_quantities(model, &sample(model, v, times[k]))
+                };
+                let (a, b) = (shifted(h), shifted(-h));
+                std::array::from_fn(|q| (a[q] - b[q]) / (2.0 * h))
+            })
+        })
+        .collect();
+    let mut out = Vec::with_capacity(times.len());
+    let mut next = 0;
+    for k in 0..times.len() {
+        if distinct.get(next) == Some(&k) {
+            next += 1;
+        }
+        out.push(computed[next - 1]);
+    }
+    out
+}
+
+/// JᵀJ of the torque residuals with damping λ on its diagonal (relative to each column's own
+/// curvature, floored so that a flat column stays bounded).
+fn damped_hessian(columns: &[(Vec<f64>, Vec<f64>)], lambda: f64) -> Vec<Vec<f64>> {
+    let n = columns.len();
+    let mut hessian = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let v = dot(&columns[i].0, &columns[j].0);
+            hessian[i][j] = v;
+            hessian[j][i] = v;
+        }
+    }
+    let scale = (0..n).map(|i| hessian[i][i]).fold(0.0f64, f64::max).max(1.0);
+    for (i, row) in hessian.iter_mut().enumerate() {
+        row[i] += lambda * row[i].max(1e-9 * scale);
+    }
+    hessian
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of active),
+/// by clarabel; `None` unless it reports the QP solved.
+fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, Vec<f64>)]) -> Option<Vec<f64>> {
+    let n = columns.len();
+    let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
+    let a: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|&k| columns.iter().map(|col| col.1[k]).collect())
+        .collect();
+    let b: Vec<f64> = rows.iter().map(|&k| -c[k]).collect();
+    let a_matrix = if a.is_empty() {
+        CscMatrix::zeros((0, n))
+    } else {
+        CscMatrix::from(&a)
+    };
+    let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
+    let cones = [NonnegativeConeT(b.len())];
+    let mut solver = DefaultSolver::new(&CscMatrix::from(hessian), gradient, &a_matrix, &b, &cones, settings).ok()?;
+    solver.solve();
+    matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    )
+    .then(|| solver.solution.x.clone())
+}
+
+/// Accepted steps in a row that must each gain less than the tolerance before the stage stops (one
+/// small gain is often a step cut short by a large λ, not convergence).
+const SETTLE_STEPS: usize = 3;
+
+/// What the constrained stage did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstrainedReport {
+    /// Whole-motion evaluations of trial steps (the Jacobians, by the chain rule, not counted).
+    pub evaluations: usize,
+    pub iterations: usize,
+    /// Why it stopped.
+    pub termination: &'static str,
+}
+
+/// Minimise cost_torque from `start` (whose constraints in `model` should hold) subject to the
+/// constraints, until [`SETTLE_STEPS`] accepted steps in a row gain less than `tolerance`
+/// (relative), λ exceeds its bound, or `max_evaluations` trials are spent. `model` is the tightened model; `h` the difference step.
+pub fn minimise(
+    model: &PredictModel,
+    start: &Controls,
+    h: f64,
+    tolerance: f64,
+    max_evaluations: usize,
+) -> (Controls, ConstrainedReport) {
+    let mut p = start.params(model);
+    let (mut r, mut c) = residuals_and_constraints(model, start, &p);
+    let mut cost: f64 = r.iter().map(|v| v * v).sum();
+    let mut lambda = LAMBDA_START;
+    let mut report = ConstrainedReport {
+        evaluations: 1,
+        iterations: 0,
+        termination: "evaluations",
+    };
+    let mut columns = jacobians(model, start, &p, h);
+    let mut small_gains = 0;
+    let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let worst = |c: &[f64]| c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v));
+    while report.evaluations < max_evaluations {
+        report.iterations += 1;
+        let hessian = damped_hessian(&columns, lambda);
+        let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &r)).collect();
+        let mut trial = qp(&hessian, &gradient, &c, &columns).map(|d| add(&p, &d));
+        let mut values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
+        report.evaluations += 1;
+        // second-order correction: a step that gains but leaves the constraints' curvature violated
+        // is projected back with the same linearisation (one more QP and evaluation, no Jacobian)
+        if let (Some(q), Some((tr, tc))) = (&trial, &values) {
+            if cost_of(tr) < cost && worst(tc) > VIOLATION_TOLERANCE {
+                let zero = vec![0.0; p.len()];
+                trial = qp(&hessian, &zero, tc, &columns).map(|d| add(q, &d));
+                values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
+                report.evaluations += 1;
+            }
+        }
+        let accepted = match (trial, values) {
+            (Some(q), Some((tr, tc))) if cost_of(&tr) < cost && worst(&tc) <= VIOLATION_TOLERANCE => {
+                let trial_cost = cost_of(&tr);
+                let gain = (cost - trial_cost) / cost;
+                (p, r, c, cost) = (q, tr, tc, trial_cost);
+                Some(gain)
+            }
+            _ => None,
+        };
+        match accepted {
+            Some(gain) => {
+                lambda = (lambda / 3.0).max(LAMBDA_MIN);
+                small_gains = if gain < tolerance { small_gains + 1 } else { 0 };
+                if small_gains >= SETTLE_STEPS {
+                    report.termination = "converged";
+                    break;
+                }
+                columns = jacobians(model, start, &p, h);
+            }
+            None => {
+                lambda *= 4.0;
+                if lambda > LAMBDA_MAX {
+                    report.termination = "stalled";
+                    break;
+                }
+            }
+        }
+    }
+    (start.with_params(&p, model), report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::Window;
+    use crate::predict::routine::initial_controls;
+
+    /// min ½|δ|² − (1, 1)·δ subject to c + δ1 + δ2 ≤ 0, by hand (KKT): unconstrained optimum (1, 1);
+    /// with c = −0.2 the constraint binds, δ = (0.1, 0.1); with c = −1 it lies outside the active
+    /// band and is left out, so the step (1, 1) crosses it (the trial's violation check is what
+    /// catches such a step).
+    #[test]
+    fn qp_step_by_hand() {
+        let columns = vec![(vec![1.0, 0.0], vec![1.0]), (vec![0.0, 1.0], vec![1.0])];
+        let hessian = damped_hessian(&columns, 0.0);
+        assert_eq!(hessian, vec![vec![1.0, 0.0], vec![0.0, 1.0]]);
+        let gradient = [-1.0, -1.0];
+        let binding = qp(&hessian, &gradient, &[-0.2], &columns).unwrap();
+        assert!(binding.iter().all(|d| (d - 0.1).abs() < 1e-6), "{binding:?}");
+        let free = qp(&hessian, &gradient, &[-1.0], &columns).unwrap();
+        assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
+    }
+
+    /// The chain-rule Jacobians against central differences of the whole evaluation (every sample
+    /// through the model again) on a degree-5 motion with seat contact, rise and standing.
+    #[test]
+    fn chain_rule_jacobians_match_whole_differences() {
+        let spring = crate::contact::Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 33.3,
+        };
+        let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let mut c = initial_controls(&m, w).elevate().elevate();
+        for (i, q) in c.paths.iter_mut().enumerate() {
+            q.interior_values = vec![q.sit + 0.02 * (i as f64 + 1.0), q.stand - 0.01 * i as f64];
+            q.time_logits[1] += 0.3;
+        }
+        let p = c.params(&m);
+        let h = 1e-6;
+        let chain = jacobians(&m, &c, &p, h);
+        for (i, (dr, dc)) in chain.iter().enumerate() {
+            let at = |d: f64| {
+                let mut q = p.clone();
+                q[i] += d;
+                residuals_and_constraints(&m, &c, &q)
+            };
+            let ((ra, ca), (rb, cb)) = (at(h), at(-h));
+            for (got, a, b) in [(dr, &ra, &rb), (dc, &ca, &cb)] {
+                let want: Vec<f64> = a.iter().zip(b.iter()).map(|(x, y)| (x - y) / (2.0 * h)).collect();
+                let size = want.iter().fold(1e-3f64, |acc, v| acc.max(v.abs()));
+                for (row, (g, w)) in got.iter().zip(&want).enumerate() {
+                    assert!((g - w).abs() < 1e-4 * size, "param {i} row {row}: {g} vs {w}");
+                }
+            }
+        }
+    }
+}
