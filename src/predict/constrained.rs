@@ -3,13 +3,15 @@
 //! optimum among the motions with zero cost_error (section 3.2.3: "the optimal control points are
 //! those that minimize cost with zero associated error").
 //!
-//! Solver: Gauss-Newton steps with Levenberg-Marquardt damping, each the solution of a quadratic
-//! programme (clarabel) with the constraints linearised at the current motion: minimise
-//! ½‖r + J δ‖² + ½ λ δᵀ diag(JᵀJ) δ subject to c + G δ ≤ 0. A trial motion is accepted when it
-//! lowers cost_torque and violates no constraint by more than [`VIOLATION_TOLERANCE`]; otherwise λ
-//! grows. The constraints are those of the routine's tightened model (its margins), so an accepted
-//! motion is strictly feasible for the true one. J and G by the chain rule through the path values
-//! ([`jacobians`]), in parallel (deterministic).
+//! Solver: sequential quadratic programming with a Gauss-Newton Hessian and Levenberg-Marquardt
+//! damping. Each step solves a QP (clarabel) with the constraints linearised at the current motion:
+//! minimise ½‖r + J δ‖² + ½ λ δᵀ diag(JᵀJ) δ subject to c + G δ ≤ 0. A trial is accepted when it
+//! lowers the ℓ1 merit ½‖r‖² + ρ Σ max(0, c) (ρ above the QP's multipliers, so the merit's minima
+//! are feasible); otherwise λ grows. Iterates may cross infeasible motions, as the thesis' weighted
+//! errors let fmincon do; the stage returns the cheapest iterate whose constraints hold to
+//! [`VIOLATION_TOLERANCE`]. The constraints are those of the routine's tightened model (its
+//! margins), so that motion is strictly feasible for the true one. J and G by the chain rule
+//! through the path values ([`jacobians`]), in parallel (deterministic).
 
 use super::evaluate::{evaluate, grid, sample, PathValue, Sample};
 use super::routine::Controls;
@@ -24,12 +26,12 @@ const CONSTRAINTS: usize = 6;
 /// Largest accepted violation of a scaled constraint (reach / foot length, moments / (body weight ·
 /// foot length), forces / body weight): far inside the routine's margins (0.1 mm of reach is
 /// 4e-4 foot lengths; 2 mm of foot is 8e-3 of it; a friction coefficient 0.02 is 0.02 body weights
-/// in quiet standing), so an accepted motion has cost_error exactly 0 in the true model.
+/// in quiet standing), so a motion within it has cost_error exactly 0 in the true model.
 pub const VIOLATION_TOLERANCE: f64 = 1e-5;
 
 /// Constraints further inside than this (scaled) are left out of a step's QP: a damped step cannot
 /// cross them, and a trial that does is rejected by the violation check.
-const ACTIVE_BAND: f64 = 0.25;
+const ACTIVE_BAND: f64 = 0.1;
 
 /// Damping bounds and factors (MINPACK-like trust-region control through λ).
 const LAMBDA_START: f64 = 1e-3;
@@ -176,8 +178,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of active),
-/// by clarabel; `None` unless it reports the QP solved.
-fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, Vec<f64>)]) -> Option<Vec<f64>> {
+/// by clarabel: the step and its largest multiplier; `None` unless it reports the QP solved.
+fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, Vec<f64>)]) -> Option<(Vec<f64>, f64)> {
     let n = columns.len();
     let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
     let a: Vec<Vec<f64>> = rows
@@ -194,16 +196,21 @@ fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, V
     let cones = [NonnegativeConeT(b.len())];
     let mut solver = DefaultSolver::new(&CscMatrix::from(hessian), gradient, &a_matrix, &b, &cones, settings).ok()?;
     solver.solve();
+    let dual = solver.solution.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
     matches!(
         solver.solution.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved
     )
-    .then(|| solver.solution.x.clone())
+    .then(|| (solver.solution.x.clone(), dual))
 }
 
 /// Accepted steps in a row that must each gain less than the tolerance before the stage stops (one
 /// small gain is often a step cut short by a large λ, not convergence).
 const SETTLE_STEPS: usize = 3;
+
+/// The merit's ρ is kept at least this multiple of the QP's largest multiplier (exactness needs
+/// ρ > multipliers; the margin keeps it there as they change between steps).
+const MERIT_MARGIN: f64 = 2.0;
 
 /// What the constrained stage did.
 #[derive(Debug, Clone, PartialEq)]
@@ -227,7 +234,6 @@ pub fn minimise(
 ) -> (Controls, ConstrainedReport) {
     let mut p = start.params(model);
     let (mut r, mut c) = residuals_and_constraints(model, start, &p);
-    let mut cost: f64 = r.iter().map(|v| v * v).sum();
     let mut lambda = LAMBDA_START;
     let mut report = ConstrainedReport {
         evaluations: 1,
@@ -238,28 +244,41 @@ pub fn minimise(
     let mut small_gains = 0;
     let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     let worst = |c: &[f64]| c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v));
+    // ℓ1 merit ½‖r‖² + ρ Σ max(0, c): exact for ρ above the multipliers, so its minima are
+    // feasible, while the iterates may cross infeasible motions (as the thesis' weighted errors let
+    // fmincon do); the result is the cheapest feasible iterate
+    let mut rho = 0.0f64;
+    let merit = |r: &[f64], c: &[f64], rho: f64| 0.5 * cost_of(r) + rho * c.iter().map(|v| v.max(0.0)).sum::<f64>();
+    let mut best = (p.clone(), cost_of(&r));
     while report.evaluations < max_evaluations {
         report.iterations += 1;
         let hessian = damped_hessian(&columns, lambda);
         let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &r)).collect();
-        let mut trial = qp(&hessian, &gradient, &c, &columns).map(|d| add(&p, &d));
+        let solved = qp(&hessian, &gradient, &c, &columns);
+        if let Some((_, dual)) = &solved {
+            rho = rho.max(MERIT_MARGIN * dual);
+        }
+        let current = merit(&r, &c, rho);
+        let mut trial = solved.map(|(d, _)| add(&p, &d));
         let mut values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
         report.evaluations += 1;
-        // second-order correction: a step that gains but leaves the constraints' curvature violated
-        // is projected back with the same linearisation (one more QP and evaluation, no Jacobian)
+        // second-order correction: a step that does not lower the merit because of the constraints'
+        // curvature is projected back with the same linearisation (one more QP and evaluation)
         if let (Some(q), Some((tr, tc))) = (&trial, &values) {
-            if cost_of(tr) < cost && worst(tc) > VIOLATION_TOLERANCE {
+            if merit(tr, tc, rho) >= current && worst(tc) > VIOLATION_TOLERANCE {
                 let zero = vec![0.0; p.len()];
-                trial = qp(&hessian, &zero, tc, &columns).map(|d| add(q, &d));
+                trial = qp(&hessian, &zero, tc, &columns).map(|(d, _)| add(q, &d));
                 values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
                 report.evaluations += 1;
             }
         }
         let accepted = match (trial, values) {
-            (Some(q), Some((tr, tc))) if cost_of(&tr) < cost && worst(&tc) <= VIOLATION_TOLERANCE => {
-                let trial_cost = cost_of(&tr);
-                let gain = (cost - trial_cost) / cost;
-                (p, r, c, cost) = (q, tr, tc, trial_cost);
+            (Some(q), Some((tr, tc))) if merit(&tr, &tc, rho) < current => {
+                let gain = (current - merit(&tr, &tc, rho)) / current;
+                (p, r, c) = (q, tr, tc);
+                if worst(&c) <= VIOLATION_TOLERANCE && cost_of(&r) < best.1 {
+                    best = (p.clone(), cost_of(&r));
+                }
                 Some(gain)
             }
             _ => None,
@@ -283,6 +302,7 @@ pub fn minimise(
             }
         }
     }
+    let p = best.0;
     (start.with_params(&p, model), report)
 }
 
@@ -293,7 +313,8 @@ mod tests {
     use crate::predict::routine::initial_controls;
 
     /// min ½|δ|² − (1, 1)·δ subject to c + δ1 + δ2 ≤ 0, by hand (KKT): unconstrained optimum (1, 1);
-    /// with c = −0.2 the constraint binds, δ = (0.1, 0.1); with c = −1 it lies outside the active
+    /// with c = −0.05 the constraint binds, δ = (0.025, 0.025) with multiplier z = 1 − δ_i = 0.975;
+    /// with c = −1 it lies outside the active
     /// band and is left out, so the step (1, 1) crosses it (the trial's violation check is what
     /// catches such a step).
     #[test]
@@ -302,9 +323,10 @@ mod tests {
         let hessian = damped_hessian(&columns, 0.0);
         assert_eq!(hessian, vec![vec![1.0, 0.0], vec![0.0, 1.0]]);
         let gradient = [-1.0, -1.0];
-        let binding = qp(&hessian, &gradient, &[-0.2], &columns).unwrap();
-        assert!(binding.iter().all(|d| (d - 0.1).abs() < 1e-6), "{binding:?}");
-        let free = qp(&hessian, &gradient, &[-1.0], &columns).unwrap();
+        let (binding, dual) = qp(&hessian, &gradient, &[-0.05], &columns).unwrap();
+        assert!(binding.iter().all(|d| (d - 0.025).abs() < 1e-6), "{binding:?}");
+        assert!((dual - 0.975).abs() < 1e-6, "{dual}"); // stationarity: δ_i − 1 + z = 0
+        let (free, _) = qp(&hessian, &gradient, &[-1.0], &columns).unwrap();
         assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
     }
 

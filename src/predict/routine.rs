@@ -382,8 +382,8 @@ fn feasibility(
 }
 
 /// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`: the
-/// constrained full stage on the tightened model. Its accepted motions violate the tightened
-/// constraints by far less than the margins, so they have zero cost_error in the true model; one
+/// constrained full stage on the tightened model. The motion it returns violates the tightened
+/// constraints by far less than the margins, so it has zero cost_error in the true model; one
 /// that has not is polished by the feasibility stage and kept only if that makes it feasible at a
 /// cost below `start`'s. `None` when neither gave such a motion.
 fn optimise_degree(
