@@ -85,25 +85,41 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 /// the second central differences of the owning path alone (no dynamics). Parallel, fixed order.
 fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
     let (times, weights) = grid(model, base.paths[0].window.window_s);
-    let values = base.with_params(p, model).paths.map(|q| q.values_at(&times));
-    let owners = base.param_owners();
+    let current = base.with_params(p, model);
+    let values = current.paths.each_ref().map(|q| q.values_at(&times));
     let partials = quantity_partials(model, &values, &times, h);
     (0..p.len())
         .into_par_iter()
         .map(|i| {
-            let at = |d: f64| {
+            let shifted = |d: f64| {
                 let mut q = p.to_vec();
                 q[i] += d;
-                base.with_params(&q, model).paths[owners[i]].values_at(&times)
+                base.with_params(&q, model)
             };
-            let (a, b) = (at(h), at(-h));
-            let c0 = 3 * owners[i];
+            let (a, b) = (shifted(h), shifted(-h));
+            // ∂(values)/∂p_i of every path the parameter moves (a standing AP position moves the
+            // standing hip height too); unmoved paths contribute nothing
+            let rates: Vec<(usize, Vec<[f64; 3]>)> = (0..3)
+                .filter(|&j| a.paths[j] != current.paths[j] || b.paths[j] != current.paths[j])
+                .map(|j| {
+                    let (va, vb) = (a.paths[j].values_at(&times), b.paths[j].values_at(&times));
+                    let rate = va
+                        .iter()
+                        .zip(&vb)
+                        .map(|(x, y)| [x.0 - y.0, x.1 - y.1, x.2 - y.2].map(|d| d / (2.0 * h)));
+                    (j, rate.collect())
+                })
+                .collect();
             let mut dr = Vec::with_capacity(3 * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
             for k in 0..times.len() {
-                let rate = [a[k].0 - b[k].0, a[k].1 - b[k].1, a[k].2 - b[k].2].map(|d| d / (2.0 * h));
                 let d = &partials[k];
-                let chain = |q: usize| (0..3).map(|c| d[c0 + c][q] * rate[c]).sum::<f64>();
+                let chain = |q: usize| {
+                    rates
+                        .iter()
+                        .map(|(j, rate)| (0..3).map(|c| d[3 * j + c][q] * rate[k][c]).sum::<f64>())
+                        .sum::<f64>()
+                };
                 let root = weights[k].sqrt();
                 dr.extend((0..3).map(|q| root * chain(q)));
                 dc.extend((3..QUANTITIES).map(chain));
@@ -348,7 +364,8 @@ mod tests {
             q.interior_values = vec![q.sit + 0.02 * (i as f64 + 1.0), q.stand - 0.01 * i as f64];
             q.time_logits[1] += 0.3;
         }
-        let p = c.params(&m);
+        let mut p = c.params(&m);
+        *p.last_mut().unwrap() = 0.04; // standing hip AP off the ankle: it moves the hip height too
         let h = 1e-6;
         let chain = jacobians(&m, &c, &p, h);
         for (i, (dr, dc)) in chain.iter().enumerate() {

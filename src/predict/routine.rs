@@ -78,18 +78,6 @@ impl Controls {
         out
     }
 
-    /// The path (0 hip X, 1 hip Y, 2 HAT) each parameter of [`Controls::params`] moves.
-    pub fn param_owners(&self) -> Vec<usize> {
-        let mut owners: Vec<usize> = (0..3)
-            .flat_map(|i| {
-                let q = &self.paths[i];
-                std::iter::repeat_n(i, q.time_logits.len() + q.interior_values.len())
-            })
-            .collect();
-        owners.extend([1, 0]); // sitting hip height, standing hip AP position
-        owners
-    }
-
     /// Every path one degree higher (eq 3.13); the motion is unchanged.
     pub fn elevate(&self) -> Controls {
         Controls {
