@@ -33,6 +33,10 @@ pub const VIOLATION_TOLERANCE: f64 = 1e-5;
 /// cross them, and a trial that does is rejected by the violation check.
 const ACTIVE_BAND: f64 = 0.1;
 
+/// clarabel's gap and feasibility tolerances for a step's QP (its default 1e-8 is more than a damped
+/// step needs: the trial is checked on the model itself).
+const QP_TOLERANCE: f64 = 1e-6;
+
 /// Damping bounds and factors (MINPACK-like trust-region control through λ).
 const LAMBDA_START: f64 = 1e-3;
 const LAMBDA_MAX: f64 = 1e10;
@@ -208,7 +212,13 @@ fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, V
     } else {
         CscMatrix::from(&a)
     };
-    let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(QP_TOLERANCE)
+        .tol_gap_rel(QP_TOLERANCE)
+        .tol_feas(QP_TOLERANCE)
+        .build()
+        .ok()?;
     let cones = [NonnegativeConeT(b.len())];
     let mut solver = DefaultSolver::new(&CscMatrix::from(hessian), gradient, &a_matrix, &b, &cones, settings).ok()?;
     solver.solve();
