@@ -24,9 +24,11 @@ use rayon::prelude::*;
 const CONSTRAINTS: usize = 6;
 
 /// Largest accepted violation of a scaled constraint (reach / foot length, moments / (body weight ·
-/// foot length), forces / body weight): far inside the routine's margins (0.1 mm of reach is
-/// 4e-4 foot lengths; 2 mm of foot is 8e-3 of it; a friction coefficient 0.02 is 0.02 body weights
-/// in quiet standing), so a motion within it has cost_error exactly 0 in the true model.
+/// foot length), forces / body weight): inside the routine's margins (0.1 mm of reach is 4e-4 foot
+/// lengths; 2 mm of foot is 8e-3 of it times N / body weight; a friction coefficient 0.02 is 0.02
+/// times N / body weight), so such a motion normally has cost_error exactly 0 in the true model.
+/// Lift has no margin, and N can be small: the routine checks the true cost_error of what this
+/// stage returns and polishes a motion that is not exactly feasible.
 pub const VIOLATION_TOLERANCE: f64 = 1e-5;
 
 /// Constraints further inside than this (scaled) are left out of a step's QP: a damped step cannot
