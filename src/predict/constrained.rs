@@ -33,7 +33,7 @@ pub const VIOLATION_TOLERANCE: f64 = 1e-5;
 
 /// Constraints further inside than this (scaled) are left out of a step's QP: a damped step cannot
 /// cross them, and a trial that does is rejected by the violation check.
-const ACTIVE_BAND: f64 = 0.1;
+const ACTIVE_BAND: f64 = 0.05;
 
 /// clarabel's gap and feasibility tolerances for a step's QP (its default 1e-8 is more than a damped
 /// step needs: the trial is checked on the model itself).
@@ -341,7 +341,7 @@ mod tests {
     use crate::predict::routine::initial_controls;
 
     /// min ½|δ|² − (1, 1)·δ subject to c + δ1 + δ2 ≤ 0, by hand (KKT): unconstrained optimum (1, 1);
-    /// with c = −0.05 the constraint binds, δ = (0.025, 0.025) with multiplier z = 1 − δ_i = 0.975;
+    /// with c = −0.02 the constraint binds, δ = (0.01, 0.01) with multiplier z = 1 − δ_i = 0.99;
     /// with c = −1 it lies outside the active
     /// band and is left out, so the step (1, 1) crosses it (the trial's violation check is what
     /// catches such a step).
@@ -351,9 +351,9 @@ mod tests {
         let hessian = damped_hessian(&columns, 0.0);
         assert_eq!(hessian, vec![vec![1.0, 0.0], vec![0.0, 1.0]]);
         let gradient = [-1.0, -1.0];
-        let (binding, dual) = qp(&hessian, &gradient, &[-0.05], &columns).unwrap();
-        assert!(binding.iter().all(|d| (d - 0.025).abs() < 1e-6), "{binding:?}");
-        assert!((dual - 0.975).abs() < 1e-6, "{dual}"); // stationarity: δ_i − 1 + z = 0
+        let (binding, dual) = qp(&hessian, &gradient, &[-0.02], &columns).unwrap();
+        assert!(binding.iter().all(|d| (d - 0.01).abs() < 1e-6), "{binding:?}");
+        assert!((dual - 0.99).abs() < 1e-6, "{dual}"); // stationarity: δ_i − 1 + z = 0
         let (free, _) = qp(&hessian, &gradient, &[-1.0], &columns).unwrap();
         assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
     }

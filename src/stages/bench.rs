@@ -133,17 +133,22 @@ fn predict_evaluation() -> Result<BenchResult> {
 }
 
 /// The whole routine (feasibility stage and degree-elevation loop, the default experiment's
-/// `[predict]` settings) on the Chapter 4 case; items are the residual evaluations of its stages.
+/// `[predict]` settings) on the Chapter 4 case, on one core (a one-thread pool: the speed
+/// figure); items are the whole-motion evaluations of its stages.
 fn predict_case() -> Result<BenchResult> {
     let (model, initial) = chapter_4_case()?;
     let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::Bug(format!("one-thread pool: {e}")))?;
     let t = Instant::now();
-    let p = crate::predict::routine::predict(&model, &initial, &settings);
+    let p = pool.install(|| crate::predict::routine::predict(&model, &initial, &settings));
     let seconds = t.elapsed().as_secs_f64();
     let degree = p.controls.paths[0].degree();
     Ok(BenchResult {
         name: format!(
-            "predict: Ch 4 case, degree {degree}, cost {:.0}, feasible {}",
+            "predict: Ch 4 case on one core, degree {degree}, cost {:.0}, feasible {}",
             p.evaluation.cost, p.feasible
         ),
         seconds,
