@@ -3,7 +3,7 @@
 //! determinism, and a bad cell rejecting only its trial.
 
 mod common;
-use common::{experiment_copy, f, fresh_dir, rows, sts};
+use common::{assert_same_files, experiment_copy, f, fresh_dir, rows, sts};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -146,19 +146,17 @@ fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
     // determinism: a second run writes the same bytes
     let again = dir.join("again");
     assert!(fit(&ingest, &again).status.success());
-    for name in [
-        "fits.toml",
-        "stats.toml",
-        "chosen.toml",
-        "errors.csv",
-        "simulated_force.csv",
-    ] {
-        assert_eq!(
-            std::fs::read(out.join(name)).unwrap(),
-            std::fs::read(again.join(name)).unwrap(),
-            "{name} differs between runs"
-        );
-    }
+    assert_same_files(
+        &out,
+        &again,
+        &[
+            "fits.toml",
+            "stats.toml",
+            "chosen.toml",
+            "errors.csv",
+            "simulated_force.csv",
+        ],
+    );
 }
 
 #[test]

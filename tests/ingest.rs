@@ -2,7 +2,7 @@
 //! and bad input rejecting only the trial it is in.
 
 mod common;
-use common::{f, fresh_dir, rows};
+use common::{assert_same_files, f, fresh_dir, rows};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use sts_lab::stages::ingest::{run, IngestConfig, IngestOptions};
@@ -92,19 +92,17 @@ fn sample_against_truth() {
         quiet: true,
     })
     .unwrap();
-    for name in [
-        "trials.csv",
-        "seat_contact.csv",
-        "seat_contact.parquet",
-        "kinematics.parquet",
-        "normative.toml",
-    ] {
-        assert_eq!(
-            std::fs::read(out.join(name)).unwrap(),
-            std::fs::read(again.join(name)).unwrap(),
-            "{name}"
-        );
-    }
+    assert_same_files(
+        &out,
+        &again,
+        &[
+            "trials.csv",
+            "seat_contact.csv",
+            "seat_contact.parquet",
+            "kinematics.parquet",
+            "normative.toml",
+        ],
+    );
     let _ = std::fs::remove_dir_all(&again);
     for ((p, t), rs) in by_trial {
         let series = rows(&sample().join("_truth").join(&p).join(format!("{p}_{t}_truth.csv")));

@@ -3,7 +3,7 @@
 //! phases against body weight, determinism, and bad input as one-line user errors.
 
 mod common;
-use common::{experiment_copy, f, fresh_dir, rows, sts};
+use common::{assert_same_files, experiment_copy, f, fresh_dir, rows, sts};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -97,13 +97,14 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     assert!((summary["model"]["hat"]["mass_kg"].as_float().unwrap() - 0.0).abs() > 1.0);
     // determinism: a second run writes the same motion
     let again = predict(&tmp("again"));
-    for name in ["paths.csv", "torques.csv", "reactions.csv"] {
-        assert_eq!(
-            std::fs::read(case.join(name)).unwrap(),
-            std::fs::read(again.join(name)).unwrap(),
-            "{name}"
-        );
-    }
+    assert_same_files(&case, &again, &["paths.csv", "torques.csv", "reactions.csv"]);
+}
+
+/// Run `sts-lab predict` with `args`, expecting a user error (exit 1); its stderr.
+fn predict_fails(args: &[&str]) -> String {
+    let o = sts(&[&["predict"], args].concat());
+    assert_eq!(o.status.code(), Some(1));
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]
@@ -115,29 +116,20 @@ fn bad_studies_are_one_line_user_errors() {
         STUDY.replace("[[case]]\nname = \"chair_46cm\"\nchair_height_m = 0.46\n", ""),
     )
     .unwrap();
-    let o = sts(&[
-        "predict",
-        "--study",
-        study.to_str().unwrap(),
-        "--out",
-        dir.join("o").to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let out = dir.join("o");
+    let err = predict_fails(&["--study", study.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(err.contains("empty.toml") && err.contains("[[case]]"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     // the Chapter 4 study needs fit-buttocks' choice unless told to use Table 4.1
     let ch4 = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/studies/chapter4.toml");
-    let o = sts(&[
-        "predict",
+    let none = dir.join("none");
+    let err = predict_fails(&[
         "--study",
         ch4.to_str().unwrap(),
         "--buttocks",
-        dir.join("none").to_str().unwrap(),
+        none.to_str().unwrap(),
         "--out",
-        dir.join("o").to_str().unwrap(),
+        out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("chosen.toml") && err.contains("--table-4-1"), "{err}");
 }

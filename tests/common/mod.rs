@@ -19,6 +19,17 @@ pub fn sts(args: &[&str]) -> std::process::Output {
         .expect("sts-lab runs")
 }
 
+/// Files `names` are byte-identical under `a` and `b` (determinism: two runs of a stage).
+pub fn assert_same_files(a: &Path, b: &Path, names: &[&str]) {
+    for name in names {
+        assert_eq!(
+            std::fs::read(a.join(name)).unwrap(),
+            std::fs::read(b.join(name)).unwrap(),
+            "{name} differs between runs"
+        );
+    }
+}
+
 /// Every row of a CSV file as column name -> cell.
 pub fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
     let mut r = csv::Reader::from_path(path).unwrap();
