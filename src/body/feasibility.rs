@@ -43,6 +43,16 @@ pub struct FootCheck {
 }
 
 impl Foot {
+    /// The ground's reaction that holds the foot still under the ankle loads (as [`Foot::check`]):
+    /// friction F_f = −A_X (N), normal N = W − A_Y (N), and the moment of N about the ankle, r_N N
+    /// = com_x W − A_M − h F_f (N m), from the static equilibrium of the module doc.
+    fn ground(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> (f64, f64, f64) {
+        let friction_n = -a_x_n;
+        let normal_n = self.weight_n - a_y_n;
+        let moment = self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n;
+        (friction_n, normal_n, moment)
+    }
+
     /// Check the foot under ankle loads `a_x_n`, `a_y_n` (N) and `a_m_nm` (N m) exerted by the leg.
     ///
     /// ```
@@ -53,13 +63,8 @@ impl Foot {
     /// assert!((c.normal_n - 520.0).abs() < 1e-12 && c.error_t == 0.0 && c.error_l == 0.0 && c.error_s == 0.0);
     /// ```
     pub fn check(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> FootCheck {
-        let friction_n = -a_x_n;
-        let normal_n = self.weight_n - a_y_n;
-        let r_n_m = if normal_n != 0.0 {
-            (self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n) / normal_n
-        } else {
-            f64::NAN
-        };
+        let (friction_n, normal_n, moment) = self.ground(a_x_n, a_y_n, a_m_nm);
+        let r_n_m = if normal_n != 0.0 { moment / normal_n } else { f64::NAN };
         let error_t = if normal_n <= 0.0 {
             0.0 // no contact to tip about: the lift error covers it
         } else if r_n_m > self.toe_m {
@@ -102,10 +107,7 @@ impl Foot {
     /// assert!(c.iter().all(|v| *v <= 0.0));
     /// ```
     pub fn constraints(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> [f64; 5] {
-        let friction_n = -a_x_n;
-        let normal_n = self.weight_n - a_y_n;
-        // moment of N about the ankle, r_N N, from the foot's moment balance (module doc)
-        let moment = self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n;
+        let (friction_n, normal_n, moment) = self.ground(a_x_n, a_y_n, a_m_nm);
         let limit = self.friction * normal_n;
         [
             moment - self.toe_m * normal_n,

@@ -245,7 +245,6 @@ const MERIT_MARGIN: f64 = 2.0;
 pub struct ConstrainedReport {
     /// Whole-motion evaluations of trial steps (the Jacobians, by the chain rule, not counted).
     pub evaluations: usize,
-    pub iterations: usize,
     /// Why it stopped.
     pub termination: &'static str,
 }
@@ -265,7 +264,6 @@ pub fn minimise(
     let mut lambda = LAMBDA_START;
     let mut report = ConstrainedReport {
         evaluations: 1,
-        iterations: 0,
         termination: "evaluations",
     };
     let mut columns = jacobians(model, start, &p, h);
@@ -279,7 +277,6 @@ pub fn minimise(
     let merit = |r: &[f64], c: &[f64], rho: f64| 0.5 * cost_of(r) + rho * c.iter().map(|v| v.max(0.0)).sum::<f64>();
     let mut best = (p.clone(), cost_of(&r));
     while report.evaluations < max_evaluations {
-        report.iterations += 1;
         let hessian = damped_hessian(&columns, lambda);
         let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &r)).collect();
         let solved = qp(&hessian, &gradient, &c, &columns);

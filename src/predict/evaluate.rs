@@ -122,23 +122,6 @@ pub fn grid(model: &PredictModel, window_s: f64) -> (Vec<f64>, Vec<f64>) {
     (times, trapezoid_weights(n, window_s / n as f64).collect())
 }
 
-/// Number of cost quantities of a sample: the three active moments, then the four errors.
-pub const QUANTITIES: usize = 7;
-
-/// A sample's cost quantities: active moments (N m) then error_h, error_t, error_l, error_s.
-pub fn quantities(s: &Sample) -> [f64; QUANTITIES] {
-    let [a, k, h] = s.active_nm;
-    let [eh, et, el, es] = s.errors;
-    [a, k, h, eh, et, el, es]
-}
-
-/// √ of each quantity's weight in eq 3.16 (1 for the moments, eq 3.15; w_h, w_t, w_l, w_s for the
-/// errors, eq 3.14): a sample's residuals are √w_k · scale · quantity.
-pub fn quantity_scales(model: &PredictModel) -> [f64; QUANTITIES] {
-    let w = model.weights;
-    [1.0, 1.0, 1.0, w.hip.sqrt(), w.tip.sqrt(), w.lift.sqrt(), w.slip.sqrt()]
-}
-
 /// Evaluate the paths over their window at the model's time step. Consecutive samples with the same
 /// path values (quiet sitting and standing) are computed once.
 pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
@@ -146,21 +129,20 @@ pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
     let values = paths.each_ref().map(|p| p.values_at(&times));
     let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
     for (k, &t) in times.iter().enumerate() {
-        let v = values.each_ref().map(|v| v[k]);
         let s = match samples.last() {
             Some(prev) if k > 0 && values.iter().all(|p| p[k] == p[k - 1]) => Sample { t_s: t, ..prev.clone() },
-            _ => sample(model, v, t),
+            _ => sample(model, values.each_ref().map(|v| v[k]), t),
         };
         samples.push(s);
     }
-    let scales = quantity_scales(model);
+    let w = model.weights;
+    let scales = [w.hip, w.tip, w.lift, w.slip].map(f64::sqrt);
     let mut torque_residuals = Vec::with_capacity(3 * samples.len());
     let mut error_residuals = Vec::with_capacity(4 * samples.len());
     for (s, wk) in samples.iter().zip(&weights) {
         let root = wk.sqrt();
-        let q = quantities(s);
-        torque_residuals.extend((0..3).map(|r| root * q[r]));
-        error_residuals.extend((3..QUANTITIES).map(|r| root * scales[r] * q[r]));
+        torque_residuals.extend(s.active_nm.iter().map(|m| root * m));
+        error_residuals.extend(s.errors.iter().zip(&scales).map(|(e, w)| root * w * e));
     }
     let squares = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     let cost_torque = squares(&torque_residuals); // eq 3.15, trapezoidal rule

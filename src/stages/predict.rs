@@ -226,8 +226,13 @@ impl CaseResult {
 
     /// event0 to event5, s.
     pub fn duration_s(&self) -> Option<f64> {
-        self.events.as_ref().ok().map(|e| e[5] - e[0])
+        duration_s(&self.events)
     }
+}
+
+/// event0 to event5 of found events, s.
+fn duration_s(events: &std::result::Result<[f64; 6], String>) -> Option<f64> {
+    events.as_ref().ok().map(|e| e[5] - e[0])
 }
 
 /// One plausibility check (section 3.4 / acceptance 9).
@@ -286,7 +291,7 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
         pass,
         detail,
     };
-    let duration = events.as_ref().ok().map(|ev| ev[5] - ev[0]);
+    let duration = duration_s(events);
     vec![
         check(
             "ends standing with zero cost_error",
