@@ -12,6 +12,11 @@ pub const PELVIS_TOML: &str = include_str!("data/pelvis_reference.toml");
 pub const THESIS_TOML: &str = include_str!("data/thesis_tables.toml");
 /// Riener & Edrich (1999) passive joint moments and the assumed joint damping.
 pub const PASSIVE_MOMENTS_TOML: &str = include_str!("data/passive_moments.toml");
+/// Arnold et al. (2010) muscle architecture (PCSA, peak force), transcribed with its source.
+pub const ARNOLD_TOML: &str = include_str!("data/arnold2010_muscles.toml");
+/// The Chapter 5 muscle model beyond Table 5.1: equivalent-muscle groups, patellar pulley radius,
+/// reference postures, numerics.
+pub const MUSCLES_TOML: &str = include_str!("data/muscles.toml");
 /// Body dimensions de Leva does not give (assumed, Winter 2009 proportions).
 pub const BODY_ASSUMED_TOML: &str = include_str!("data/body_assumed.toml");
 

@@ -12,6 +12,7 @@ pub mod error;
 pub mod events;
 pub mod io;
 pub mod motion;
+pub mod muscles;
 pub mod predict;
 pub mod processing;
 pub mod signal;
