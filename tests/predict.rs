@@ -27,9 +27,16 @@ chair_height_m = 0.46
 
 /// Run the short study into `dir`/out; the case folder.
 fn predict(dir: &Path) -> PathBuf {
+    run_study(dir, STUDY, 5)
+}
+
+/// Run `study_text` (a study named "short" with a case "chair_46cm") with degrees up to
+/// `max_degree` into `dir`/out; the case folder.
+fn run_study(dir: &Path, study_text: &str, max_degree: usize) -> PathBuf {
     let study = dir.join("study.toml");
-    std::fs::write(&study, STUDY).unwrap();
-    let exp = experiment_copy(dir, &[("max_degree", "max_degree = 5")]);
+    std::fs::write(&study, study_text).unwrap();
+    let degree = format!("max_degree = {max_degree}");
+    let exp = experiment_copy(dir, &[("max_degree", degree.as_str())]);
     let out = dir.join("out");
     let o = sts(&[
         "--quiet",
@@ -98,6 +105,61 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     // determinism: a second run writes the same motion
     let again = predict(&tmp("again"));
     assert_same_files(&case, &again, &["paths.csv", "torques.csv", "reactions.csv"]);
+}
+
+/// The muscle-driven case (Chapter 5 model, degrees 3-4): muscles.csv within the force bounds,
+/// and where eq 5.9 was solved the forces reproduce the active joint moments of torques.csv through
+/// the moment arms of the muscle model at the joint angles of paths.csv (Jᵀ F = Q, per leg); the
+/// geometry tables of Figures 5.4 and 5.7 beside it.
+#[test]
+fn a_muscle_driven_case_shares_its_torques_among_the_muscles() {
+    use sts_lab::body::JointAngles;
+    use sts_lab::muscles::{Musculature, MUSCLE_ORDER};
+    let study = STUDY.replace("w_t_n2 = 1300.0", "w_t_n2 = 1300.0\nmuscles = true");
+    let case = run_study(&tmp("muscles"), &study, 4);
+    let muscles = rows(&case.join("muscles.csv"));
+    let (paths, torques) = (rows(&case.join("paths.csv")), rows(&case.join("torques.csv")));
+    assert_eq!(muscles.len(), 501);
+    // de Leva's reference female: leg 43.86 cm, thigh 36.85 cm (summary [model])
+    let summary: toml::Table = std::fs::read_to_string(case.join("summary.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let leg = summary["model"]["leg"]["length_m"].as_float().unwrap();
+    let thigh = summary["model"]["thigh"]["length_m"].as_float().unwrap();
+    assert!(summary["cost_muscles"].as_float().unwrap() > 0.0);
+    let m = Musculature::thesis(leg, thigh).unwrap();
+    let mut solved = 0;
+    for k in (0..501).step_by(25) {
+        let (mu, p, t) = (&muscles[k], &paths[k], &torques[k]);
+        let forces: Vec<f64> = MUSCLE_ORDER.iter().map(|n| f(mu, &format!("{n}_n"))).collect();
+        for (i, n) in MUSCLE_ORDER.iter().enumerate() {
+            let (lo, hi) = (m.strength.f_min_n[i], m.strength.f_max_n[i]);
+            assert!(forces[i] >= lo - 1e-2 && forces[i] <= hi + 1e-2, "{n} {}", forces[i]);
+            assert!((f(mu, &format!("{n}_f_over_f_max")) - forces[i] / hi).abs() < 1e-4);
+        }
+        if f(mu, "eq_5_9_solved") == 1.0 {
+            solved += 1;
+            let j = JointAngles {
+                ankle: f(p, "ankle_deg").to_radians(),
+                knee: f(p, "knee_deg").to_radians(),
+                hip: f(p, "hip_deg").to_radians(),
+            };
+            let moments = m.problem(j).moments_nm(&forces);
+            for (q, joint) in ["ankle", "knee", "hip"].iter().enumerate() {
+                let active = f(t, &format!("{joint}_active_nm"));
+                assert!(
+                    (moments[q] - active).abs() < 0.02,
+                    "t {k}: {joint} {} vs {active}",
+                    moments[q]
+                );
+            }
+        }
+    }
+    assert!(solved > 0);
+    let arms = rows(&case.join("geometry/moment_arms.csv"));
+    assert!(arms.iter().any(|r| r["muscle"] == "vasti" && r["joint"] == "knee"));
+    assert!(case.join("geometry/patella.csv").exists() && case.join("geometry/geometry.toml").exists());
 }
 
 /// Run `sts-lab predict` with `args`, expecting a user error (exit 1); its stderr.

@@ -11,3 +11,84 @@ pub mod wrapping;
 
 pub use geometry::{Frame, Muscle, MuscleModel, PathPoint, Pose, MUSCLE_ORDER, NEUTRAL};
 pub use patella::{Pulley, PulleyPoint};
+
+use crate::body::JointAngles;
+use crate::data;
+use crate::error::Result;
+
+/// The muscles as the prediction uses them (section 5.2): the model, the bounds and PCSAs of
+/// force sharing, and the weights of eq 5.12.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Musculature {
+    pub model: MuscleModel,
+    /// PCSA (cm²) and force bounds (N); its moment arms are replaced at each instant.
+    pub strength: sharing::SharingProblem,
+    /// ρ of eq 5.12, applied to stresses in N/cm² (1e-3: the thesis' "m²" reading in SI units would
+    /// let the stress term dominate, against its stated intent that the mismatch term dominates).
+    pub rho: f64,
+    /// w_m of eq 5.12.
+    pub w_m: f64,
+}
+
+/// The muscles at one instant: eq 5.12's forces (N) for the active joint moments, the moment
+/// mismatch Jᵀ F − Q (N m) and the stresses F / PCSA (N/cm²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MuscleState {
+    pub forces_n: [f64; 10],
+    pub mismatch_nm: [f64; 3],
+    pub stress_n_per_cm2: [f64; 10],
+}
+
+#[derive(serde::Deserialize)]
+struct Weights {
+    w_m: f64,
+    rho_m2: f64,
+}
+
+#[derive(serde::Deserialize)]
+struct Thesis {
+    cost_weights: Weights,
+}
+
+impl Musculature {
+    /// The thesis' muscles (Table 5.1, eqs 5.10, 5.12) on a leg of `leg_m` and a thigh of `thigh_m`
+    /// (m).
+    ///
+    /// ```
+    /// use sts_lab::muscles::Musculature;
+    /// let m = Musculature::thesis(0.4386, 0.3685).unwrap();
+    /// assert_eq!((m.rho, m.w_m), (1e-3, 1e-4));
+    /// ```
+    pub fn thesis(leg_m: f64, thigh_m: f64) -> Result<Musculature> {
+        let model = MuscleModel::thesis(leg_m, thigh_m)?;
+        let strength = ranges::sharing_problem(&model, Vec::new())?;
+        let w: Thesis = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
+        Ok(Musculature {
+            model,
+            strength,
+            rho: w.cost_weights.rho_m2,
+            w_m: w.cost_weights.w_m,
+        })
+    }
+
+    /// The force-sharing problem at joint angles `j` (rad).
+    pub fn problem(&self, j: JointAngles) -> sharing::SharingProblem {
+        sharing::SharingProblem {
+            moment_arms_m: self.model.moment_arms_m(j),
+            ..self.strength.clone()
+        }
+    }
+
+    /// Eq 5.12's muscle state at joint angles `j` (rad) for active joint moments `q_nm` (N m per
+    /// leg, ankle/knee/hip), from the lower bounds (a cold start keeps every sample independent).
+    pub fn state(&self, j: JointAngles, q_nm: [f64; 3]) -> MuscleState {
+        let p = self.problem(j);
+        let f = p.relaxed(&q_nm, self.rho, &p.f_min_n);
+        let m = p.moments_nm(&f);
+        MuscleState {
+            forces_n: std::array::from_fn(|i| f[i]),
+            mismatch_nm: std::array::from_fn(|k| m[k] - q_nm[k]),
+            stress_n_per_cm2: std::array::from_fn(|i| f[i] / p.pcsa_cm2[i]),
+        }
+    }
+}

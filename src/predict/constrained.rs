@@ -13,7 +13,7 @@
 //! margins), so that motion is strictly feasible for the true one. J and G by the chain rule
 //! through the path values ([`jacobians`]), in parallel (deterministic).
 
-use super::evaluate::{evaluate, grid, sample, PathValue, Sample};
+use super::evaluate::{evaluate, grid, objective_terms, sample, PathValue, Sample, MAX_OBJECTIVE};
 use super::routine::Controls;
 use super::PredictModel;
 use clarabel::algebra::CscMatrix;
@@ -67,20 +67,22 @@ fn sample_constraints(model: &PredictModel, s: &Sample) -> [f64; CONSTRAINTS] {
     ]
 }
 
-/// Torque residuals (√w_k · active moment, whose squares sum to cost_torque) and the scaled
+/// Objective residuals (whose squares sum to cost_torque + cost_muscles) and the scaled
 /// constraints of every sample, for the parameters `p` of `base`.
 fn residuals_and_constraints(model: &PredictModel, base: &Controls, p: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let e = evaluate(model, &base.with_params(p, model).paths);
     let c = e.samples.iter().flat_map(|s| sample_constraints(model, s)).collect();
-    (e.torque_residuals, c)
+    (e.objective_residuals, c)
 }
 
-/// A sample's quantities: its three active moments (N m) and its scaled constraints.
-const QUANTITIES: usize = 3 + CONSTRAINTS;
+/// A sample's quantities: its objective terms (the active moments, with muscles also eq 5.12's;
+/// unused slots 0) and its scaled constraints.
+const QUANTITIES: usize = MAX_OBJECTIVE + CONSTRAINTS;
 
 fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
     let c = sample_constraints(model, s);
-    std::array::from_fn(|q| if q < 3 { s.active_nm[q] } else { c[q - 3] })
+    let (t, _) = objective_terms(model, s);
+    std::array::from_fn(|q| if q < MAX_OBJECTIVE { t[q] } else { c[q - MAX_OBJECTIVE] })
 }
 
 /// The Jacobians of the torque residuals and the constraints, one column per parameter
@@ -94,6 +96,7 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(V
     let current = base.with_params(p, model);
     let values = current.paths.each_ref().map(|q| q.values_at(&times));
     let partials = quantity_partials(model, &values, &times, h);
+    let objective = super::evaluate::objective_len(model);
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -116,7 +119,7 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(V
                     (j, rate.collect())
                 })
                 .collect();
-            let mut dr = Vec::with_capacity(3 * times.len());
+            let mut dr = Vec::with_capacity(objective * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
             for k in 0..times.len() {
                 let d = &partials[k];
@@ -127,8 +130,8 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(V
                         .sum::<f64>()
                 };
                 let root = weights[k].sqrt();
-                dr.extend((0..3).map(|q| root * chain(q)));
-                dc.extend((3..QUANTITIES).map(chain));
+                dr.extend((0..objective).map(|q| root * chain(q)));
+                dc.extend((MAX_OBJECTIVE..QUANTITIES).map(chain));
             }
             (dr, dc)
         })
@@ -364,24 +367,33 @@ mod tests {
             mu2_n: 33.3,
         };
         let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        chain_rule_matches(&m);
+        // with muscles the objective adds eq 5.12's mismatch and stress terms, through the same
+        // nine path values
+        let with_muscles = m.with_muscles().unwrap();
+        assert_eq!(super::super::evaluate::objective_len(&with_muscles), MAX_OBJECTIVE);
+        chain_rule_matches(&with_muscles);
+    }
+
+    fn chain_rule_matches(m: &PredictModel) {
         let w = Window {
             window_s: 5.0,
             rest_s: 0.5,
         };
-        let mut c = initial_controls(&m, w).elevate().elevate();
+        let mut c = initial_controls(m, w).elevate().elevate();
         for (i, q) in c.paths.iter_mut().enumerate() {
             q.interior_values = vec![q.sit + 0.02 * (i as f64 + 1.0), q.stand - 0.01 * i as f64];
             q.time_logits[1] += 0.3;
         }
-        let mut p = c.params(&m);
+        let mut p = c.params(m);
         *p.last_mut().unwrap() = 0.04; // standing hip AP off the ankle: it moves the hip height too
         let h = 1e-6;
-        let chain = jacobians(&m, &c, &p, h);
+        let chain = jacobians(m, &c, &p, h);
         for (i, (dr, dc)) in chain.iter().enumerate() {
             let at = |d: f64| {
                 let mut q = p.clone();
                 q[i] += d;
-                residuals_and_constraints(&m, &c, &q)
+                residuals_and_constraints(m, &c, &q)
             };
             let ((ra, ca), (rb, cb)) = (at(h), at(-h));
             for (got, a, b) in [(dr, &ra, &rb), (dc, &ca, &cb)] {

@@ -1,12 +1,14 @@
 //! One candidate motion through the model (section 3.2.2): paths -> inverse kinematics -> buttocks
 //! and friction forces at the ITs -> inverse dynamics -> passive and active joint moments -> foot
-//! feasibility -> the cost terms of eqs 3.14-3.16, integrated by the trapezoidal rule.
+//! feasibility -> the cost terms of eqs 3.14-3.16 (with muscles: eq 5.12's force sharing at every
+//! sample and the cost of eq 5.13), integrated by the trapezoidal rule.
 
 use super::PredictModel;
 use crate::body::feasibility::FootCheck;
 use crate::body::inverse_dynamics::{ChainState, HatForce};
 use crate::body::{chain_ik, rotate_forward, Vec2};
 use crate::motion::Path;
+use crate::muscles::MuscleState;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
 /// hip flexion positive: the joint-angle convention of DESIGN §6).
@@ -32,6 +34,8 @@ pub struct Sample {
     pub feet: FootCheck,
     /// error_h (m), error_t (m), error_l (N), error_s (N): eqs 3.4, 3.1, 3.2, 3.3.
     pub errors: [f64; 4],
+    /// With muscles: eq 5.12's forces for the active moments of one leg.
+    pub muscles: Option<MuscleState>,
 }
 
 /// A candidate motion evaluated.
@@ -42,10 +46,13 @@ pub struct Evaluation {
     pub cost_torque: f64,
     /// eq 3.14.
     pub cost_error: f64,
-    /// eq 3.16.
+    /// eq 5.12 (0 without muscles).
+    pub cost_muscles: f64,
+    /// eq 3.16 (eq 5.13 with muscles).
     pub cost: f64,
-    /// Residuals whose squares sum to cost_torque: √w_k · active moment, per sample and joint.
-    pub torque_residuals: Vec<f64>,
+    /// Residuals whose squares sum to cost_torque + cost_muscles: per sample, √w_k times its
+    /// [`objective_terms`].
+    pub objective_residuals: Vec<f64>,
     /// Residuals whose squares sum to cost_error: √(W_e w_k) · error_e, per sample and error.
     pub error_residuals: Vec<f64>,
 }
@@ -111,6 +118,39 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
         ankle_moment_nm: loads.ankle_moment_nm,
         errors: [error_h, feet.error_t, feet.error_l, feet.error_s],
         feet,
+        muscles: model.muscles.as_ref().map(|m| m.state(state.joints(), active)),
+    }
+}
+
+/// Most objective terms of one sample: three active moments, then with muscles three moment
+/// mismatches and ten stresses.
+pub const MAX_OBJECTIVE: usize = 16;
+
+/// A sample's objective terms before the quadrature weight, whose squares are the integrands of
+/// eq 3.15 (active moments, N m) and, with muscles, eq 5.12 (√w_m (Jᵀ F − Q), N m, and √w_m ρ F/PCSA),
+/// with how many there are (3 or 16).
+pub fn objective_terms(model: &PredictModel, s: &Sample) -> ([f64; MAX_OBJECTIVE], usize) {
+    let n = objective_len(model);
+    let mut t = [0.0; MAX_OBJECTIVE];
+    t[..3].copy_from_slice(&s.active_nm);
+    if let (Some(m), Some(state)) = (&model.muscles, &s.muscles) {
+        let root = m.w_m.sqrt();
+        for k in 0..3 {
+            t[3 + k] = root * state.mismatch_nm[k];
+        }
+        for i in 0..10 {
+            t[6 + i] = root * m.rho * state.stress_n_per_cm2[i];
+        }
+    }
+    (t, n)
+}
+
+/// How many objective terms a sample of `model` has: 3 torque-driven, 16 with muscles.
+pub fn objective_len(model: &PredictModel) -> usize {
+    if model.muscles.is_some() {
+        MAX_OBJECTIVE
+    } else {
+        3
     }
 }
 
@@ -137,22 +177,25 @@ pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
     }
     let w = model.weights;
     let scales = [w.hip, w.tip, w.lift, w.slip].map(f64::sqrt);
-    let mut torque_residuals = Vec::with_capacity(3 * samples.len());
+    let mut objective_residuals = Vec::with_capacity(MAX_OBJECTIVE * samples.len());
     let mut error_residuals = Vec::with_capacity(4 * samples.len());
+    let (mut cost_torque, mut cost_muscles) = (0.0, 0.0);
     for (s, wk) in samples.iter().zip(&weights) {
         let root = wk.sqrt();
-        torque_residuals.extend(s.active_nm.iter().map(|m| root * m));
+        let (terms, n) = objective_terms(model, s);
+        objective_residuals.extend(terms[..n].iter().map(|m| root * m));
+        cost_torque += wk * terms[..3].iter().map(|m| m * m).sum::<f64>(); // eq 3.15, trapezoidal rule
+        cost_muscles += wk * terms[3..n].iter().map(|m| m * m).sum::<f64>(); // eq 5.12
         error_residuals.extend(s.errors.iter().zip(&scales).map(|(e, w)| root * w * e));
     }
-    let squares = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
-    let cost_torque = squares(&torque_residuals); // eq 3.15, trapezoidal rule
-    let cost_error = squares(&error_residuals); // eq 3.14, trapezoidal rule
+    let cost_error = error_residuals.iter().map(|v| v * v).sum::<f64>(); // eq 3.14, trapezoidal rule
     Evaluation {
         samples,
         cost_torque,
         cost_error,
-        cost: cost_torque + cost_error, // eq 3.16
-        torque_residuals,
+        cost_muscles,
+        cost: cost_torque + cost_muscles + cost_error, // eq 3.16 / 5.13
+        objective_residuals,
         error_residuals,
     }
 }
@@ -204,6 +247,36 @@ mod tests {
         assert!(e.cost_error < 1e-20, "{}", e.cost_error); // error_h of rounding only
         let want = 5.0 * (6.387f64.powi(2) + 10.418f64.powi(2) + 8.582f64.powi(2));
         assert!((e.cost_torque - want).abs() < 0.05 * 5.0, "{} vs {want}", e.cost_torque);
+    }
+
+    /// Standing still with muscles: the muscles can hold the passive moments (eq 5.9 solvable, by
+    /// clarabel), eq 5.12's forces reproduce them to the ρ-sized mismatch, and cost_muscles is
+    /// w_m · 5 s · ρ² Σ (F/PCSA)² of eq 5.9's forces (the mismatch term vanishing); eq 5.13 adds it.
+    #[test]
+    fn standing_still_with_muscles_costs_their_stresses() {
+        let m = model().with_muscles().unwrap();
+        let e = upright(&m, 0.0);
+        let s = &e.samples[250];
+        let mus = m.muscles.as_ref().unwrap();
+        let exact = mus.problem(s.state.joints()).exact(&s.active_nm).expect("solvable");
+        let state = s.muscles.unwrap();
+        assert!(
+            state.mismatch_nm.iter().all(|v| v.abs() < 1e-3),
+            "{:?}",
+            state.mismatch_nm
+        );
+        let p = mus.problem(s.state.joints());
+        let want = mus.w_m * 5.0 * mus.rho.powi(2) * p.stress_sq(&exact);
+        assert!(
+            (e.cost_muscles - want).abs() < 0.01 * want,
+            "{} vs {want}",
+            e.cost_muscles
+        );
+        assert!((e.cost - (e.cost_torque + e.cost_muscles + e.cost_error)).abs() < 1e-12);
+        // every force within its bounds, the 5 % floor included
+        for (f, (lo, hi)) in state.forces_n.iter().zip(p.f_min_n.iter().zip(&p.f_max_n)) {
+            assert!(f >= lo && f <= hi);
+        }
     }
 
     /// A hip commanded beyond reach costs w_h ∫ error_h² dt: 0.1 m too high for 5 s with w_h = 1 N²

@@ -119,6 +119,8 @@ pub struct PredictModel {
     pub reach_margin_m: f64,
     /// Postures of the initial paths.
     pub initial_paths: InitialPaths,
+    /// The Chapter 5 muscles, when the prediction is muscle-driven.
+    pub muscles: Option<crate::muscles::Musculature>,
 }
 
 /// Embedded prediction-model table (src/data/predict_model.toml).
@@ -219,6 +221,14 @@ impl PredictModel {
             reach_margin_m: 0.0,
             initial_paths: t.initial_paths,
             body,
+            muscles: None,
         })
+    }
+
+    /// This model with the Chapter 5 muscles (Table 5.1 on its leg and thigh).
+    pub fn with_muscles(mut self) -> Result<PredictModel> {
+        let m = crate::muscles::Musculature::thesis(self.chain.leg.length_m, self.chain.thigh.length_m)?;
+        self.muscles = Some(m);
+        Ok(self)
     }
 }

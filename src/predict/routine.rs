@@ -125,7 +125,10 @@ pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
-    /// cost (eq 3.16) among motions with zero cost_error.
+    /// With muscles (section 5.2.3's second problem): cost_error and the muscles' moment mismatch,
+    /// until eq 5.9 has a solution at every sample.
+    Muscles,
+    /// cost (eq 3.16, eq 5.13 with muscles) among motions with zero cost_error.
     Full,
 }
 
@@ -134,6 +137,7 @@ impl Stage {
     pub fn key(self) -> &'static str {
         match self {
             Stage::Feasibility => "feasibility",
+            Stage::Muscles => "muscles",
             Stage::Full => "full",
         }
     }
@@ -147,6 +151,8 @@ pub struct StsProblem<'a> {
     pub model: &'a PredictModel,
     pub base: Controls,
     pub step: f64,
+    /// Also the muscles' moment mismatch √w_k (Jᵀ F − Q) (N m) of every sample ([`Stage::Muscles`]).
+    pub mismatch: bool,
     params: DVector<f64>,
 }
 
@@ -157,12 +163,22 @@ impl<'a> StsProblem<'a> {
             model,
             base: controls.clone(),
             step,
+            mismatch: false,
             params: DVector::from_vec(controls.params(model)),
         }
     }
 
     fn residuals_at(&self, p: &[f64]) -> Vec<f64> {
-        evaluate(self.model, &self.base.with_params(p, self.model).paths).error_residuals
+        let e = evaluate(self.model, &self.base.with_params(p, self.model).paths);
+        let mut r = e.error_residuals;
+        if self.mismatch {
+            let (_, weights) = super::evaluate::grid(self.model, self.base.paths[0].window.window_s);
+            for (s, w) in e.samples.iter().zip(weights) {
+                let m = s.muscles.map_or([0.0; 3], |m| m.mismatch_nm);
+                r.extend(m.map(|v| w.sqrt() * v));
+            }
+        }
+        r
     }
 }
 
@@ -275,6 +291,8 @@ pub struct StageReport {
     pub termination: String,
     pub cost_torque: f64,
     pub cost_error: f64,
+    /// eq 5.12 (0 without muscles).
+    pub cost_muscles: f64,
 }
 
 /// The routine's result: the optimal controls, their evaluation, and every stage run.
@@ -321,6 +339,7 @@ fn logged(
         termination,
         cost_torque: e.cost_torque,
         cost_error: e.cost_error,
+        cost_muscles: e.cost_muscles,
     });
     (found, e.cost_error == 0.0, e.cost_torque)
 }
@@ -329,12 +348,13 @@ fn logged(
 /// cost_error from `controls`, logged.
 fn run_feasibility(
     model: &PredictModel,
-    controls: &Controls,
+    (controls, stage): (&Controls, Stage),
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> (Controls, bool, f64) {
     let tight = tight_model(model, s);
-    let problem = StsProblem::new(&tight, controls, s.fd_step);
+    let mut problem = StsProblem::new(&tight, controls, s.fd_step);
+    problem.mismatch = stage == Stage::Muscles;
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()
         .with_ftol(s.tolerance)
@@ -344,7 +364,7 @@ fn run_feasibility(
         .minimize(problem);
     let found = controls.with_params(problem.params.as_slice(), model);
     let run = (report.number_of_evaluations, format!("{:?}", report.termination));
-    logged(model, (Stage::Feasibility, found), run, history)
+    logged(model, (stage, found), run, history)
 }
 
 /// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot
@@ -358,7 +378,7 @@ fn feasibility(
 ) -> Option<Controls> {
     let mut controls = initial.clone();
     loop {
-        let (found, feasible, _) = run_feasibility(model, &controls, s, history);
+        let (found, feasible, _) = run_feasibility(model, (&controls, Stage::Feasibility), s, history);
         if feasible {
             return Some(found);
         }
@@ -367,6 +387,40 @@ fn feasibility(
         }
         controls = found.elevate();
     }
+}
+
+/// Section 5.2.3's second problem, with muscles: from the feasible `start`, a motion that also has a
+/// solution of eq 5.9 at every sample (Levenberg-Marquardt on cost_error and the moment mismatch
+/// of eq 5.12's forces). `start` itself when it already has one, when there are no muscles, or when
+/// the stage finds none (the degree loop goes on from the feasible motion; the outputs say at which
+/// samples eq 5.9 has no solution).
+fn muscle_feasible(
+    model: &PredictModel,
+    start: Controls,
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> Controls {
+    if model.muscles.is_none() || muscles_solvable(model, &evaluate(model, &start.paths)) {
+        return start;
+    }
+    let (found, feasible, _) = run_feasibility(model, (&start, Stage::Muscles), s, history);
+    if feasible && muscles_solvable(model, &evaluate(model, &found.paths)) {
+        found
+    } else {
+        start
+    }
+}
+
+/// Whether eq 5.9 has a solution at every sample of `e` (true without muscles).
+pub fn muscles_solvable(model: &PredictModel, e: &Evaluation) -> bool {
+    let Some(m) = &model.muscles else {
+        return true;
+    };
+    e.samples
+        .par_iter()
+        .enumerate()
+        .filter(|(k, s)| *k == 0 || e.samples[k - 1].state != s.state)
+        .all(|(_, s)| m.problem(s.state.joints()).exact(&s.active_nm).is_some())
 }
 
 /// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`: the
@@ -388,7 +442,7 @@ fn optimise_degree(
         return Some(found);
     }
     let start_cost = evaluate(model, &start.paths).cost;
-    let (polished, feasible, cost) = run_feasibility(model, &found, s, history);
+    let (polished, feasible, cost) = run_feasibility(model, (&found, Stage::Feasibility), s, history);
     (feasible && cost < start_cost).then_some(polished)
 }
 
@@ -398,7 +452,9 @@ fn optimise_degree(
 /// such motion was found.
 pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Prediction {
     let mut history = Vec::new();
-    let Some(mut controls) = feasibility(model, initial, s, &mut history) else {
+    let Some(mut controls) =
+        feasibility(model, initial, s, &mut history).map(|c| muscle_feasible(model, c, s, &mut history))
+    else {
         return Prediction {
             evaluation: evaluate(model, &initial.paths),
             controls: initial.clone(),

@@ -89,28 +89,37 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         ingest_result,
         fit_result,
         predict_evaluation()?,
-        predict_case()?,
+        predict_case("chapter4", Some(1))?,
+        predict_case("chapter5", None)?,
     ])
 }
 
-/// The prediction figures: one evaluation, one whole case.
+/// The prediction figures: one evaluation, the Chapter 4 case on one core, the muscle-driven
+/// Chapter 5 case on the whole machine (the issues' figures).
 pub fn predict() -> Result<Vec<BenchResult>> {
-    Ok(vec![predict_evaluation()?, predict_case()?])
+    Ok(vec![
+        predict_evaluation()?,
+        predict_case("chapter4", Some(1))?,
+        predict_case("chapter5", None)?,
+    ])
 }
 
 /// Evaluations timed for the predict figure.
 const EVALUATIONS: usize = 200;
 
-/// The case of the embedded Chapter 4 study with its buttocks model's Table 4.1 parameters (the
-/// thesis' own L, κ = 1), and its initial paths.
-fn chapter_4_case() -> Result<(crate::predict::PredictModel, crate::predict::routine::Controls)> {
+/// The case of the embedded study `name` with its buttocks model's Table 4.1 parameters (the
+/// thesis' own L, κ = 1; muscles when the study has them), and its initial paths.
+fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predict::routine::Controls)> {
     use super::predict::{Buttocks, Study};
     let study = Study::embedded()?
         .into_iter()
-        .find(|s| s.name == "chapter4")
-        .ok_or_else(|| Error::Bug("embedded studies: expected chapter4".into()))?;
+        .find(|s| s.name == name)
+        .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
     let chair = study.cases[0].chair_height_m; // Study::parse: at least one case
-    let model = Buttocks::table_4_1(study.buttocks.model)?.predict_model(chair, study.w_t_n2)?;
+    let mut model = Buttocks::table_4_1(study.buttocks.model)?.predict_model(chair, study.w_t_n2)?;
+    if study.muscles {
+        model = model.with_muscles()?;
+    }
     let initial = crate::predict::routine::initial_controls(&model, crate::data::prediction_window()?);
     Ok((model, initial))
 }
@@ -118,7 +127,7 @@ fn chapter_4_case() -> Result<(crate::predict::PredictModel, crate::predict::rou
 /// The initial paths of the Chapter 4 case through the prediction model, timed over
 /// [`EVALUATIONS`] evaluations; items are the time samples evaluated.
 fn predict_evaluation() -> Result<BenchResult> {
-    let (model, initial) = chapter_4_case()?;
+    let (model, initial) = study_case("chapter4")?;
     let t = Instant::now();
     let mut samples = 0;
     for _ in 0..EVALUATIONS {
@@ -133,22 +142,26 @@ fn predict_evaluation() -> Result<BenchResult> {
 }
 
 /// The whole routine (feasibility stage and degree-elevation loop, the default experiment's
-/// `[predict]` settings) on the Chapter 4 case, on one core (a one-thread pool: the speed
-/// figure); items are the whole-motion evaluations of its stages.
-fn predict_case() -> Result<BenchResult> {
-    let (model, initial) = chapter_4_case()?;
+/// `[predict]` settings) on the case of study `name`, in a pool of `threads` (one: the torque-driven
+/// issue's one-core figure; `None`: every core, the muscle-driven issue's wall-time figure); items
+/// are the whole-motion evaluations of its stages.
+fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
+    let (model, initial) = study_case(name)?;
     let settings = super::experiment::load(None, None)?.experiment.predict.routine;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
+        .num_threads(threads.unwrap_or(0))
         .build()
-        .map_err(|e| Error::Bug(format!("one-thread pool: {e}")))?;
+        .map_err(|e| Error::Bug(format!("thread pool: {e}")))?;
     let t = Instant::now();
     let p = pool.install(|| crate::predict::routine::predict(&model, &initial, &settings));
     let seconds = t.elapsed().as_secs_f64();
     let degree = p.controls.paths[0].degree();
+    let cores = threads.map_or(format!("{} cores", pool.current_num_threads()), |n| {
+        format!("{n} core(s)")
+    });
     Ok(BenchResult {
         name: format!(
-            "predict: Ch 4 case on one core, degree {degree}, cost {:.0}, feasible {}",
+            "predict: {name} case on {cores}, degree {degree}, cost {:.0}, feasible {}",
             p.evaluation.cost, p.feasible
         ),
         seconds,

@@ -6,6 +6,7 @@ pub mod experiment;
 pub mod fit_buttocks;
 pub mod ingest;
 pub mod predict;
+pub mod predict_muscles;
 pub mod progress;
 mod provenance;
 pub mod synth;

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The embedded studies (path relative to `experiments/`, text).
-const STUDIES: [(&str, &str); 2] = [
+const STUDIES: [(&str, &str); 3] = [
     (
         "studies/chapter3.toml",
         include_str!("../../experiments/studies/chapter3.toml"),
@@ -24,6 +24,10 @@ const STUDIES: [(&str, &str); 2] = [
     (
         "studies/chapter4.toml",
         include_str!("../../experiments/studies/chapter4.toml"),
+    ),
+    (
+        "studies/chapter5.toml",
+        include_str!("../../experiments/studies/chapter5.toml"),
     ),
 ];
 
@@ -67,6 +71,13 @@ pub struct Study {
     /// 4.3.2, Figure 4.15: the Chapter 4 buttocks need lower peak torques than Chapter 3's).
     #[serde(default)]
     pub peaks_lower_than: Option<String>,
+    /// `study/case` whose cost_torque the thesis found higher than this study's (section 5.3.1:
+    /// the muscle-driven prediction needs less torque than Chapter 4's).
+    #[serde(default)]
+    pub torque_cost_lower_than: Option<String>,
+    /// Muscle-driven (Chapter 5): the ten muscles, force sharing and the cost of eq 5.13.
+    #[serde(default)]
+    pub muscles: bool,
     pub buttocks: StudyButtocks,
     #[serde(rename = "case", default)]
     pub cases: Vec<Case>,
@@ -208,8 +219,14 @@ pub struct CaseResult {
     pub checks: Vec<Check>,
     /// The thesis' predicted duration for the study, s.
     pub thesis_duration_s: f64,
-    /// The study's [`Study::peaks_lower_than`].
+    /// The study's [`Study::peaks_lower_than`] and [`Study::torque_cost_lower_than`].
     pub peaks_lower_than: Option<String>,
+    pub torque_cost_lower_than: Option<String>,
+    /// With muscles: the forces at every sample (eq 5.9's where solvable, flag) and the geometry.
+    pub muscles: Option<(
+        Vec<super::predict_muscles::SampleForces>,
+        super::predict_muscles::Geometry,
+    )>,
 }
 
 impl CaseResult {
@@ -323,14 +340,29 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
 
 /// Run one case.
 fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let model = b.predict_model(case.chair_height_m, study.w_t_n2)?;
+    let mut model = b.predict_model(case.chair_height_m, study.w_t_n2)?;
+    if study.muscles {
+        model = model.with_muscles()?;
+    }
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
     let prediction = predict(&model, &initial, settings);
     let solve_time_s = t.elapsed().as_secs_f64();
     let events = predicted_events(&model, &prediction.evaluation, window.rest_s);
-    let checks = checks(&prediction, &events, study.thesis_duration_s);
+    let mut checks = checks(&prediction, &events, study.thesis_duration_s);
+    let muscles = match &model.muscles {
+        Some(m) => {
+            let e = &prediction.evaluation;
+            let forces = super::predict_muscles::forces(m, e);
+            let span = events.as_ref().map_or((0.0, window.window_s), |ev| (ev[0], ev[5]));
+            checks.extend(super::predict_muscles::muscle_checks(m, e, &forces, span));
+            let geometry = super::predict_muscles::geometry(m)?;
+            checks.extend(geometry.checks.iter().cloned());
+            Some((forces, geometry))
+        }
+        None => None,
+    };
     Ok(CaseResult {
         study: study.name.clone(),
         case: case.name.clone(),
@@ -342,6 +374,8 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
         checks,
         thesis_duration_s: study.thesis_duration_s,
         peaks_lower_than: study.peaks_lower_than.clone(),
+        torque_cost_lower_than: study.torque_cost_lower_than.clone(),
+        muscles,
     })
 }
 
@@ -358,22 +392,34 @@ fn peaks_check(key: &str, mine: [f64; 3], other: &str, theirs: [f64; 3]) -> Chec
     }
 }
 
-/// The checks that compare cases with each other ([`Study::peaks_lower_than`]); a comparison whose
-/// other case was not predicted in this run is left out.
+/// The check of section 5.3.1: `mine` cost_torque (N² m² s) below `theirs`.
+fn torque_cost_check(key: &str, mine: f64, other: &str, theirs: f64) -> Check {
+    Check {
+        name: format!("{key}: cost_torque below {other}'s (thesis section 5.3.1)"),
+        pass: mine < theirs,
+        detail: format!("{mine:.1} vs {theirs:.1} N^2 m^2 s"),
+    }
+}
+
+/// The checks that compare cases with each other ([`Study::peaks_lower_than`],
+/// [`Study::torque_cost_lower_than`]); a comparison whose other case was not predicted in this run
+/// is left out.
 pub fn cross_checks(results: &[CaseResult]) -> Vec<Check> {
-    results
-        .iter()
-        .filter_map(|r| {
-            let other = r.peaks_lower_than.as_deref()?;
-            let theirs = results.iter().find(|o| o.key() == other)?;
-            Some(peaks_check(
-                &r.key(),
-                r.peak_active_nm(),
-                other,
-                theirs.peak_active_nm(),
-            ))
-        })
-        .collect()
+    fn find<'a>(results: &'a [CaseResult], other: &'a Option<String>) -> Option<(&'a str, &'a CaseResult)> {
+        let o = other.as_deref()?;
+        results.iter().find(|r| r.key() == o).map(|r| (o, r))
+    }
+    let mut out = Vec::new();
+    for r in results {
+        if let Some((o, theirs)) = find(results, &r.peaks_lower_than) {
+            out.push(peaks_check(&r.key(), r.peak_active_nm(), o, theirs.peak_active_nm()));
+        }
+        if let Some((o, theirs)) = find(results, &r.torque_cost_lower_than) {
+            let cost = |c: &CaseResult| c.prediction.evaluation.cost_torque;
+            out.push(torque_cost_check(&r.key(), cost(r), o, cost(theirs)));
+        }
+    }
+    out
 }
 
 /// Run `sts-lab predict`: every case of every study, in parallel, outputs per case.
@@ -440,6 +486,11 @@ fn write_case(
         reactions_table(model, e).to_csv().as_bytes(),
         &prov,
     )?;
+    if let (Some(m), Some((forces, geometry))) = (&model.muscles, &r.muscles) {
+        let table = super::predict_muscles::muscle_table(m, e, forces);
+        write_with_provenance(&dir.join("muscles.csv"), table.to_csv().as_bytes(), &prov)?;
+        super::predict_muscles::write_geometry(&dir.join("geometry"), geometry, &prov)?;
+    }
     write_with_provenance(
         &dir.join("summary.toml"),
         summary_toml(model, b, r, settings).as_bytes(),
@@ -530,12 +581,13 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
     let p = &r.prediction;
     let e = &p.evaluation;
     let mut out = format!(
-        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost = {:?}\nsolve_time_s = {:.3}\ndegree = {}\n",
+        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\nsolve_time_s = {:.3}\ndegree = {}\n",
         r.study,
         r.case,
         p.feasible,
         e.cost_torque,
         e.cost_error,
+        e.cost_muscles,
         e.cost,
         r.solve_time_s,
         p.controls.paths[0].degree()
@@ -558,13 +610,14 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
     }
     for h in &p.history {
         out += &format!(
-            "\n[[history]]\ndegree = {}\nstage = \"{}\"\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\n",
+            "\n[[history]]\ndegree = {}\nstage = \"{}\"\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\n",
             h.degree,
             h.stage.key(),
             h.evaluations,
             h.termination,
             h.cost_torque,
-            h.cost_error
+            h.cost_error,
+            h.cost_muscles
         );
     }
     out += &model_toml(m, b);
@@ -651,6 +704,9 @@ pub fn report(results: &[CaseResult]) -> String {
             r.solve_time_s
         );
         r.checks.iter().for_each(|c| out += &line(c));
+        if let Some((_, g)) = &r.muscles {
+            out += &format!("      {}\n", g.lengths_line);
+        }
     }
     let cross = cross_checks(results);
     if !cross.is_empty() {
@@ -685,6 +741,18 @@ mod tests {
         let b = Buttocks::table_4_1(Model::Linear).unwrap();
         assert_eq!((b.params.clone(), b.thickness_factor), (vec![12700.0, 371.0], 1.0));
         assert_eq!(ch4.peaks_lower_than.as_deref(), Some("chapter3/chair_46cm"));
+        // Chapter 5: the Chapter 4 model with muscles (section 5.3), compared with it (5.3.1)
+        let ch5 = studies.iter().find(|s| s.name == "chapter5").unwrap();
+        assert!(ch5.muscles && !ch4.muscles);
+        assert_eq!((ch5.w_t_n2, ch5.thesis_duration_s), (1300.0, 2.0));
+        assert_eq!(ch5.torque_cost_lower_than.as_deref(), Some("chapter4/chair_46cm"));
+    }
+
+    /// Lower cost_torque passes, equal or higher fails.
+    #[test]
+    fn torque_cost_check_needs_a_lower_cost() {
+        assert!(torque_cost_check("b", 10.0, "a", 11.0).pass);
+        assert!(!torque_cost_check("b", 11.0, "a", 11.0).pass);
     }
 
     /// Lower means every joint lower: one higher peak fails the check.
