@@ -67,12 +67,45 @@ fn sample_constraints(model: &PredictModel, s: &Sample) -> [f64; CONSTRAINTS] {
     ]
 }
 
-/// Objective residuals (whose squares sum to cost_torque + cost_muscles) and the scaled
+/// What a constrained stage minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// cost_torque + cost_muscles (eq 3.15; eq 5.13 without its zero cost_error).
+    Cost,
+    /// The muscles' moment mismatch alone, w_m ∫ ‖Jᵀ F − Q‖² dt (section 5.2.3's second problem).
+    Mismatch,
+}
+
+impl Objective {
+    /// Which of a sample's [`objective_terms`] the objective sums, and the factor on them: the
+    /// mismatch without w_m (∫ ‖Jᵀ F − Q‖² dt, N² m² s), whose tiny weight would leave the stage's
+    /// tolerances and damping floors nothing to work with.
+    fn terms(self, model: &PredictModel) -> (std::ops::Range<usize>, f64) {
+        match (self, &model.muscles) {
+            (Objective::Mismatch, Some(m)) => (3..6, 1.0 / m.w_m.sqrt()),
+            _ => (0..super::evaluate::objective_len(model), 1.0),
+        }
+    }
+}
+
+/// Objective residuals (√w_k times the sample's selected objective terms) and the scaled
 /// constraints of every sample, for the parameters `p` of `base`.
-fn residuals_and_constraints(model: &PredictModel, base: &Controls, p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+fn residuals_and_constraints(
+    model: &PredictModel,
+    base: &Controls,
+    p: &[f64],
+    objective: Objective,
+) -> (Vec<f64>, Vec<f64>) {
     let e = evaluate(model, &base.with_params(p, model).paths);
     let c = e.samples.iter().flat_map(|s| sample_constraints(model, s)).collect();
-    (e.objective_residuals, c)
+    let n = super::evaluate::objective_len(model);
+    let (terms, factor) = objective.terms(model);
+    let r = e
+        .objective_residuals
+        .chunks(n)
+        .flat_map(|sample| sample[terms.clone()].iter().map(|v| factor * v).collect::<Vec<_>>())
+        .collect();
+    (r, c)
 }
 
 /// A sample's quantities: its objective terms (the active moments, with muscles also eq 5.12's;
@@ -91,12 +124,18 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 /// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
 /// is central differences of the model at each distinct sample (18 samples whatever the degree),
 /// the second central differences of the owning path alone (no dynamics). Parallel, fixed order.
-fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
+fn jacobians(
+    model: &PredictModel,
+    base: &Controls,
+    p: &[f64],
+    h: f64,
+    objective: Objective,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
     let (times, weights) = grid(model, base.paths[0].window.window_s);
     let current = base.with_params(p, model);
     let values = current.paths.each_ref().map(|q| q.values_at(&times));
     let partials = quantity_partials(model, &values, &times, h);
-    let objective = super::evaluate::objective_len(model);
+    let (terms, factor) = objective.terms(model);
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -119,7 +158,7 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(V
                     (j, rate.collect())
                 })
                 .collect();
-            let mut dr = Vec::with_capacity(objective * times.len());
+            let mut dr = Vec::with_capacity(terms.len() * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
             for k in 0..times.len() {
                 let d = &partials[k];
@@ -130,7 +169,7 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<(V
                         .sum::<f64>()
                 };
                 let root = weights[k].sqrt();
-                dr.extend((0..objective).map(|q| root * chain(q)));
+                dr.extend(terms.clone().map(|q| factor * root * chain(q)));
                 dc.extend((MAX_OBJECTIVE..QUANTITIES).map(chain));
             }
             (dr, dc)
@@ -258,18 +297,17 @@ pub struct ConstrainedReport {
 pub fn minimise(
     model: &PredictModel,
     start: &Controls,
-    h: f64,
-    tolerance: f64,
-    max_evaluations: usize,
+    (h, tolerance, max_evaluations): (f64, f64, usize),
+    objective: Objective,
 ) -> (Controls, ConstrainedReport) {
     let mut p = start.params(model);
-    let (mut r, mut c) = residuals_and_constraints(model, start, &p);
+    let (mut r, mut c) = residuals_and_constraints(model, start, &p, objective);
     let mut lambda = LAMBDA_START;
     let mut report = ConstrainedReport {
         evaluations: 1,
         termination: "evaluations",
     };
-    let mut columns = jacobians(model, start, &p, h);
+    let mut columns = jacobians(model, start, &p, h, objective);
     let mut small_gains = 0;
     let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     let worst = |c: &[f64]| c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v));
@@ -288,7 +326,9 @@ pub fn minimise(
         }
         let current = merit(&r, &c, rho);
         let mut trial = solved.map(|(d, _)| add(&p, &d));
-        let mut values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
+        let mut values = trial
+            .as_ref()
+            .map(|q| residuals_and_constraints(model, start, q, objective));
         report.evaluations += 1;
         // second-order correction: a step that does not lower the merit because of the constraints'
         // curvature is projected back with the same linearisation (one more QP and evaluation)
@@ -296,7 +336,9 @@ pub fn minimise(
             if merit(tr, tc, rho) >= current && worst(tc) > VIOLATION_TOLERANCE {
                 let zero = vec![0.0; p.len()];
                 trial = qp(&hessian, &zero, tc, &columns).map(|(d, _)| add(q, &d));
-                values = trial.as_ref().map(|q| residuals_and_constraints(model, start, q));
+                values = trial
+                    .as_ref()
+                    .map(|q| residuals_and_constraints(model, start, q, objective));
                 report.evaluations += 1;
             }
         }
@@ -319,7 +361,7 @@ pub fn minimise(
                     report.termination = "converged";
                     break;
                 }
-                columns = jacobians(model, start, &p, h);
+                columns = jacobians(model, start, &p, h, objective);
             }
             None => {
                 lambda *= 4.0;
@@ -367,15 +409,16 @@ mod tests {
             mu2_n: 33.3,
         };
         let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
-        chain_rule_matches(&m);
+        chain_rule_matches(&m, Objective::Cost);
         // with muscles the objective adds eq 5.12's mismatch and stress terms, through the same
-        // nine path values
+        // nine path values; the second stage's objective is the mismatch alone
         let with_muscles = m.with_muscles().unwrap();
         assert_eq!(super::super::evaluate::objective_len(&with_muscles), MAX_OBJECTIVE);
-        chain_rule_matches(&with_muscles);
+        chain_rule_matches(&with_muscles, Objective::Cost);
+        chain_rule_matches(&with_muscles, Objective::Mismatch);
     }
 
-    fn chain_rule_matches(m: &PredictModel) {
+    fn chain_rule_matches(m: &PredictModel, objective: Objective) {
         let w = Window {
             window_s: 5.0,
             rest_s: 0.5,
@@ -388,19 +431,23 @@ mod tests {
         let mut p = c.params(m);
         *p.last_mut().unwrap() = 0.04; // standing hip AP off the ankle: it moves the hip height too
         let h = 1e-6;
-        let chain = jacobians(m, &c, &p, h);
+        let chain = jacobians(m, &c, &p, h, objective);
         for (i, (dr, dc)) in chain.iter().enumerate() {
             let at = |d: f64| {
                 let mut q = p.clone();
                 q[i] += d;
-                residuals_and_constraints(m, &c, &q)
+                residuals_and_constraints(m, &c, &q, objective)
             };
             let ((ra, ca), (rb, cb)) = (at(h), at(-h));
             for (got, a, b) in [(dr, &ra, &rb), (dc, &ca, &cb)] {
                 let want: Vec<f64> = a.iter().zip(b.iter()).map(|(x, y)| (x - y) / (2.0 * h)).collect();
                 let size = want.iter().fold(1e-3f64, |acc, v| acc.max(v.abs()));
+                // with muscles, eq 5.12's forces are piecewise smooth in the moments (the bounds'
+                // active set) and the moment arms are central differences themselves (rounding
+                // ~eps·l/(h_arm·h) in these differences): a missing or wrong chain term is O(1)
+                let tolerance = if m.muscles.is_some() { 1e-2 } else { 1e-4 };
                 for (row, (g, w)) in got.iter().zip(&want).enumerate() {
-                    assert!((g - w).abs() < 1e-4 * size, "param {i} row {row}: {g} vs {w}");
+                    assert!((g - w).abs() < tolerance * size, "param {i} row {row}: {g} vs {w}");
                 }
             }
         }

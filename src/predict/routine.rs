@@ -25,6 +25,7 @@
 //! exactly zero in the true model. Every motion the routine keeps has cost_error exactly 0 and its
 //! cost is the thesis' eq 3.16.
 
+use super::constrained::Objective;
 use super::{evaluate, Evaluation, PredictModel};
 use crate::motion::{Path, Window};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
@@ -151,8 +152,6 @@ pub struct StsProblem<'a> {
     pub model: &'a PredictModel,
     pub base: Controls,
     pub step: f64,
-    /// Also the muscles' moment mismatch √w_k (Jᵀ F − Q) (N m) of every sample ([`Stage::Muscles`]).
-    pub mismatch: bool,
     params: DVector<f64>,
 }
 
@@ -163,22 +162,12 @@ impl<'a> StsProblem<'a> {
             model,
             base: controls.clone(),
             step,
-            mismatch: false,
             params: DVector::from_vec(controls.params(model)),
         }
     }
 
     fn residuals_at(&self, p: &[f64]) -> Vec<f64> {
-        let e = evaluate(self.model, &self.base.with_params(p, self.model).paths);
-        let mut r = e.error_residuals;
-        if self.mismatch {
-            let (_, weights) = super::evaluate::grid(self.model, self.base.paths[0].window.window_s);
-            for (s, w) in e.samples.iter().zip(weights) {
-                let m = s.muscles.map_or([0.0; 3], |m| m.mismatch_nm);
-                r.extend(m.map(|v| w.sqrt() * v));
-            }
-        }
-        r
+        evaluate(self.model, &self.base.with_params(p, self.model).paths).error_residuals
     }
 }
 
@@ -250,8 +239,11 @@ pub struct RoutineSettings {
     /// ... and for friction within a coefficient this much lower than the true one ...
     pub feasibility_friction_margin: f64,
     /// ... and for the hip this far (m) inside full reach (less than the standing posture's own
-    /// distance from full reach, 0.5 mm with the knee flexed 4°, or standing could never be exact).
+    /// distance from full reach, 0.5 mm with the knee flexed 4°, or standing could never be exact) ...
     pub feasibility_reach_margin_m: f64,
+    /// ... and, with muscles, for forces this share of F_max inside their bounds, so that a motion
+    /// whose mismatch vanishes there has a solution of eq 5.9 in the true model.
+    pub feasibility_muscle_margin: f64,
 }
 
 impl RoutineSettings {
@@ -276,6 +268,10 @@ impl RoutineSettings {
         ok(
             (0.0..0.5).contains(&self.feasibility_friction_margin),
             "feasibility_friction_margin",
+        )?;
+        ok(
+            (0.0..0.02).contains(&self.feasibility_muscle_margin),
+            "feasibility_muscle_margin",
         )
     }
 }
@@ -307,7 +303,8 @@ pub struct Prediction {
 
 /// The model both stages work on: the true one with a foot [`RoutineSettings::feasibility_margin_m`]
 /// shorter (at toe and heel), a hip reach [`RoutineSettings::feasibility_reach_margin_m`] shorter
-/// and a friction coefficient [`RoutineSettings::feasibility_friction_margin`] lower, so that a
+/// and a friction coefficient [`RoutineSettings::feasibility_friction_margin`] lower (with muscles,
+/// force bounds [`RoutineSettings::feasibility_muscle_margin`] × F_max narrower), so that a
 /// converged point lies strictly inside the feasible set of the true model (its errors are exactly
 /// zero there, not merely small).
 fn tight_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
@@ -316,6 +313,13 @@ fn tight_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
     m.foot.heel_m -= s.feasibility_margin_m;
     m.reach_margin_m = s.feasibility_reach_margin_m;
     m.foot.friction -= s.feasibility_friction_margin;
+    if let Some(mus) = &mut m.muscles {
+        let st = &mut mus.strength;
+        for (lo, hi) in st.f_min_n.iter_mut().zip(st.f_max_n.iter_mut()) {
+            let band = s.feasibility_muscle_margin * *hi;
+            (*lo, *hi) = (*lo + band, *hi - band);
+        }
+    }
     m
 }
 
@@ -348,13 +352,12 @@ fn logged(
 /// cost_error from `controls`, logged.
 fn run_feasibility(
     model: &PredictModel,
-    (controls, stage): (&Controls, Stage),
+    controls: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> (Controls, bool, f64) {
     let tight = tight_model(model, s);
-    let mut problem = StsProblem::new(&tight, controls, s.fd_step);
-    problem.mismatch = stage == Stage::Muscles;
+    let problem = StsProblem::new(&tight, controls, s.fd_step);
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()
         .with_ftol(s.tolerance)
@@ -364,7 +367,7 @@ fn run_feasibility(
         .minimize(problem);
     let found = controls.with_params(problem.params.as_slice(), model);
     let run = (report.number_of_evaluations, format!("{:?}", report.termination));
-    logged(model, (stage, found), run, history)
+    logged(model, (Stage::Feasibility, found), run, history)
 }
 
 /// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot
@@ -378,7 +381,7 @@ fn feasibility(
 ) -> Option<Controls> {
     let mut controls = initial.clone();
     loop {
-        let (found, feasible, _) = run_feasibility(model, (&controls, Stage::Feasibility), s, history);
+        let (found, feasible, _) = run_feasibility(model, &controls, s, history);
         if feasible {
             return Some(found);
         }
@@ -390,10 +393,10 @@ fn feasibility(
 }
 
 /// Section 5.2.3's second problem, with muscles: from the feasible `start`, a motion that also has a
-/// solution of eq 5.9 at every sample (Levenberg-Marquardt on cost_error and the moment mismatch
-/// of eq 5.12's forces). `start` itself when it already has one, when there are no muscles, or when
-/// the stage finds none (the degree loop goes on from the feasible motion; the outputs say at which
-/// samples eq 5.9 has no solution).
+/// solution of eq 5.9 at every sample: the constrained stage minimising the muscles' moment
+/// mismatch of eq 5.12 (w_m ∫ ‖Jᵀ F − Q‖² dt) subject to zero errors. `start` itself when it
+/// already has one, when there are no muscles, or when the stage finds none (the degree loop goes on
+/// from the feasible motion; the outputs say at which samples eq 5.9 has no solution).
 fn muscle_feasible(
     model: &PredictModel,
     start: Controls,
@@ -403,7 +406,11 @@ fn muscle_feasible(
     if model.muscles.is_none() || muscles_solvable(model, &evaluate(model, &start.paths)) {
         return start;
     }
-    let (found, feasible, _) = run_feasibility(model, (&start, Stage::Muscles), s, history);
+    let tight = tight_model(model, s);
+    let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
+    let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch);
+    let run = (rep.evaluations, rep.termination.to_string());
+    let (found, feasible, _) = logged(model, (Stage::Muscles, found), run, history);
     if feasible && muscles_solvable(model, &evaluate(model, &found.paths)) {
         found
     } else {
@@ -435,14 +442,15 @@ fn optimise_degree(
     history: &mut Vec<StageReport>,
 ) -> Option<Controls> {
     let tight = tight_model(model, s);
-    let (found, rep) = super::constrained::minimise(&tight, start, s.fd_step, s.tolerance, s.max_evaluations);
+    let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
+    let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost);
     let run = (rep.evaluations, rep.termination.to_string());
     let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
     if feasible {
         return Some(found);
     }
     let start_cost = evaluate(model, &start.paths).cost;
-    let (polished, feasible, cost) = run_feasibility(model, (&found, Stage::Feasibility), s, history);
+    let (polished, feasible, cost) = run_feasibility(model, &found, s, history);
     (feasible && cost < start_cost).then_some(polished)
 }
 
@@ -553,6 +561,7 @@ mod tests {
             feasibility_margin_m: 0.002,
             feasibility_friction_margin: 0.02,
             feasibility_reach_margin_m: 1e-4,
+            feasibility_muscle_margin: 1e-3,
         }
     }
 
