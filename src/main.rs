@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, synth};
+use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, synth, validate};
 
 #[derive(Parser)]
 #[command(
@@ -95,8 +95,15 @@ enum Command {
         /// Use the thesis' Table 4.1 buttocks when analysis/buttocks/chosen.toml is missing.
         #[arg(long)]
         table_4_1: bool,
+        /// Also validate every case against normative STS (Table 4.2 and the ingested cohort) and
+        /// write validation.toml per study.
+        #[arg(long)]
+        validate: bool,
+        /// The ingest outputs the validation compares with (normative.toml, kinematics.parquet).
+        #[arg(long, default_value = "analysis/ingest")]
+        ingest: PathBuf,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict).
+    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict --validate).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]
@@ -201,17 +208,25 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             out,
             experiment,
             table_4_1,
+            validate,
+            ingest: ingest_dir,
         } => {
             let r = predict::run(&predict::PredictOptions {
                 studies,
                 buttocks,
-                out,
+                out: out.clone(),
                 experiment,
                 table_4_1,
                 quiet,
             })?;
+            let table = if validate {
+                Some(validate::run(&r, &ingest_dir, &out)?)
+            } else {
+                None
+            };
             if !quiet {
                 print!("{}", predict::report(&r));
+                table.iter().for_each(|t| print!("{t}"));
             }
         }
         Command::All { root, timings } => {
@@ -221,6 +236,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 print!("{}", ingest::report(&s.ingest)?);
                 print!("{}", fit_buttocks::report(&s.buttocks)?);
                 print!("{}", predict::report(&s.predictions));
+                print!("{}", s.validation);
             }
             if timings {
                 for st in s.timings {

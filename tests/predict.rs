@@ -162,6 +162,49 @@ fn a_muscle_driven_case_shares_its_torques_among_the_muscles() {
     assert!(case.join("geometry/patella.csv").exists() && case.join("geometry/geometry.toml").exists());
 }
 
+/// `predict --validate` without the cohort's outputs: still exit 0; validation.toml compares the
+/// events with Table 4.2's sources (when found), says why the joint angles were not compared, and
+/// checks the peak moments against the muscles' capacity; not marked synthetic.
+#[test]
+fn validate_reports_without_a_cohort() {
+    let dir = tmp("validate");
+    let study = dir.join("study.toml");
+    std::fs::write(&study, STUDY).unwrap();
+    let exp = experiment_copy(&dir, &[("max_degree", "max_degree = 4")]);
+    let out = dir.join("out");
+    let o = sts(&[
+        "predict",
+        "--study",
+        study.to_str().unwrap(),
+        "--experiment",
+        exp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--validate",
+        "--ingest",
+        dir.join("no_ingest").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("validate:") && stdout.contains("note:"), "{stdout}");
+    let v: toml::Table = std::fs::read_to_string(out.join("short/validation.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(v["synthetic_cohort"].as_bool(), Some(false));
+    let case = &v["case"].as_array().unwrap()[0];
+    assert!(case["rmse_not_computed"]
+        .as_str()
+        .unwrap()
+        .contains("kinematics.parquet"));
+    assert_eq!(case["check"].as_array().unwrap().len(), 3); // ankle, knee, hip capacity
+    if let Some(events) = case.get("events").and_then(|e| e.as_array()) {
+        assert_eq!(events.len(), 2); // Kralj et al. 1990 and the thesis experiment
+    } else {
+        assert!(case["events_not_found"].is_str());
+    }
+}
+
 /// Run `sts-lab predict` with `args`, expecting a user error (exit 1); its stderr.
 fn predict_fails(args: &[&str]) -> String {
     let o = sts(&[&["predict"], args].concat());

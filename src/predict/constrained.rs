@@ -77,6 +77,13 @@ pub enum Objective {
 }
 
 impl Objective {
+    /// Whether trial steps must not add violation (the mismatch stage starts feasible and its only
+    /// use is a feasible motion: an infeasible iterate whose merit looks lower at a small ρ would
+    /// strand it).
+    fn stays_feasible(self) -> bool {
+        self == Objective::Mismatch
+    }
+
     /// Which of a sample's [`objective_terms`] the objective sums, and the factor on them: the
     /// mismatch without w_m (∫ ‖Jᵀ F − Q‖² dt, N² m² s), whose tiny weight would leave the stage's
     /// tolerances and damping floors nothing to work with.
@@ -343,7 +350,10 @@ pub fn minimise(
             }
         }
         let accepted = match (trial, values) {
-            (Some(q), Some((tr, tc))) if merit(&tr, &tc, rho) < current => {
+            (Some(q), Some((tr, tc)))
+                if merit(&tr, &tc, rho) < current
+                    && (!objective.stays_feasible() || worst(&tc) <= worst(&c).max(VIOLATION_TOLERANCE)) =>
+            {
                 let gain = (current - merit(&tr, &tc, rho)) / current;
                 (p, r, c) = (q, tr, tc);
                 if worst(&c) <= VIOLATION_TOLERANCE && cost_of(&r) < best.1 {

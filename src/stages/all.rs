@@ -1,5 +1,5 @@
 //! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest,
-//! fit-buttocks, predict).
+//! fit-buttocks, predict --validate).
 
 use super::fit_buttocks::{self, FitOptions, FitSummary};
 use super::ingest::{self, IngestOptions, IngestSummary};
@@ -31,6 +31,8 @@ pub struct AllSummary {
     pub ingest: IngestSummary,
     pub buttocks: FitSummary,
     pub predictions: Vec<CaseResult>,
+    /// The printed validation table (`predict --validate`).
+    pub validation: String,
     pub timings: Vec<StageTiming>,
 }
 
@@ -56,21 +58,25 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     let t = Instant::now();
     let buttocks = opts.root.join("analysis/buttocks");
     let b = fit_buttocks::run(&FitOptions {
-        ingest: out,
+        ingest: out.clone(),
         out: buttocks.clone(),
         experiment: None,
         quiet: opts.quiet,
     })?;
     let t_fit = t.elapsed().as_secs_f64();
     let t = Instant::now();
+    let predict_out = opts.root.join("analysis/predict");
     let predictions = predict::run(&PredictOptions {
         studies: Vec::new(),
         buttocks,
-        out: opts.root.join("analysis/predict"),
+        out: predict_out.clone(),
         experiment: None,
         table_4_1: false,
         quiet: opts.quiet,
     })?;
+    let t_predict = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let validation = super::validate::run(&predictions, &out, &predict_out)?;
     let timings = vec![
         StageTiming {
             stage: "synth",
@@ -86,6 +92,10 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         },
         StageTiming {
             stage: "predict",
+            seconds: t_predict,
+        },
+        StageTiming {
+            stage: "validate",
             seconds: t.elapsed().as_secs_f64(),
         },
     ];
@@ -94,6 +104,7 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         ingest: i,
         buttocks: b,
         predictions,
+        validation,
         timings,
     })
 }

@@ -10,6 +10,7 @@ pub mod predict_muscles;
 pub mod progress;
 mod provenance;
 pub mod synth;
+pub mod validate;
 
 /// Six event-time cells (s, 5 decimals), empty when there are no events.
 pub(crate) fn event_cells(e: Option<&crate::events::TrialEvents>) -> Vec<String> {
