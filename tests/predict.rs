@@ -30,26 +30,34 @@ fn predict(dir: &Path) -> PathBuf {
     run_study(dir, STUDY, 5)
 }
 
-/// Run `study_text` (a study named "short" with a case "chair_46cm") with degrees up to
+/// Run `study_text` (a study named "short" with a case "chair_46cm") quietly with degrees up to
 /// `max_degree` into `dir`/out; the case folder.
 fn run_study(dir: &Path, study_text: &str, max_degree: usize) -> PathBuf {
+    let (out, _) = predict_with(dir, study_text, max_degree, &["--quiet"], &[]);
+    out.join("short/chair_46cm")
+}
+
+/// `sts-lab <leading> predict --study ... --experiment ... --out dir/out <trailing>` on
+/// `study_text` with degrees up to `max_degree`, expecting success: the output folder and stdout.
+fn predict_with(
+    dir: &Path,
+    study_text: &str,
+    max_degree: usize,
+    leading: &[&str],
+    trailing: &[&str],
+) -> (PathBuf, String) {
     let study = dir.join("study.toml");
     std::fs::write(&study, study_text).unwrap();
     let degree = format!("max_degree = {max_degree}");
     let exp = experiment_copy(dir, &[("max_degree", degree.as_str())]);
     let out = dir.join("out");
-    let o = sts(&[
-        "--quiet",
-        "predict",
-        "--study",
-        study.to_str().unwrap(),
-        "--experiment",
-        exp.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let mut args: Vec<&str> = leading.to_vec();
+    let (study, exp, out_s) = (study.to_str().unwrap(), exp.to_str().unwrap(), out.to_str().unwrap());
+    args.extend(["predict", "--study", study, "--experiment", exp, "--out", out_s]);
+    args.extend(trailing);
+    let o = sts(&args);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    out.join("short/chair_46cm")
+    (out.clone(), String::from_utf8_lossy(&o.stdout).to_string())
 }
 
 #[test]
@@ -168,24 +176,8 @@ fn a_muscle_driven_case_shares_its_torques_among_the_muscles() {
 #[test]
 fn validate_reports_without_a_cohort() {
     let dir = tmp("validate");
-    let study = dir.join("study.toml");
-    std::fs::write(&study, STUDY).unwrap();
-    let exp = experiment_copy(&dir, &[("max_degree", "max_degree = 4")]);
-    let out = dir.join("out");
-    let o = sts(&[
-        "predict",
-        "--study",
-        study.to_str().unwrap(),
-        "--experiment",
-        exp.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--validate",
-        "--ingest",
-        dir.join("no_ingest").to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let none = dir.join("no_ingest");
+    let (out, stdout) = predict_with(&dir, STUDY, 4, &[], &["--validate", "--ingest", none.to_str().unwrap()]);
     assert!(stdout.contains("validate:") && stdout.contains("note:"), "{stdout}");
     let v: toml::Table = std::fs::read_to_string(out.join("short/validation.toml"))
         .unwrap()

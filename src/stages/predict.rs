@@ -260,6 +260,18 @@ pub struct Check {
     pub detail: String,
 }
 
+impl Check {
+    /// The check as a line of the terminal summary.
+    pub fn line(&self) -> String {
+        format!(
+            "      [{}] {}: {}\n",
+            if self.pass { "PASS" } else { "FAIL" },
+            self.name,
+            self.detail
+        )
+    }
+}
+
 /// The feet reaction of a sample: ground on both feet (F_X, F_Y in N, M_Z about the ankle in N m,
 /// COP in m anterior of the ankle). Static foot: M_Z = r_N N + h F_f (Figure 3.2).
 fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
@@ -678,14 +690,6 @@ pub fn report(results: &[CaseResult]) -> String {
     let mut out = String::from(
         "predict: study/case            cost_torque  cost_error  degree  duration (thesis)  peak |active| ankle/knee/hip N m per leg  solve\n",
     );
-    let line = |c: &Check| {
-        format!(
-            "      [{}] {}: {}\n",
-            if c.pass { "PASS" } else { "FAIL" },
-            c.name,
-            c.detail
-        )
-    };
     for r in results {
         let e = &r.prediction.evaluation;
         let peak = r.peak_active_nm();
@@ -703,7 +707,7 @@ pub fn report(results: &[CaseResult]) -> String {
             peak[2],
             r.solve_time_s
         );
-        r.checks.iter().for_each(|c| out += &line(c));
+        r.checks.iter().for_each(|c| out += &c.line());
         if let Some((_, g)) = &r.muscles {
             out += &format!("      {}\n", g.lengths_line);
         }
@@ -711,7 +715,7 @@ pub fn report(results: &[CaseResult]) -> String {
     let cross = cross_checks(results);
     if !cross.is_empty() {
         out += "  across cases:\n";
-        cross.iter().for_each(|c| out += &line(c));
+        cross.iter().for_each(|c| out += &c.line());
     }
     out
 }

@@ -459,14 +459,6 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Stri
     {
         text += &format!("  note: {note}\n");
     }
-    let line = |c: &Check| {
-        format!(
-            "      [{}] {}: {}\n",
-            if c.pass { "PASS" } else { "FAIL" },
-            c.name,
-            c.detail
-        )
-    };
     for study in studies {
         let cases: Vec<&CaseResult> = results.iter().filter(|r| r.study == study).collect();
         let validations = cases
@@ -496,11 +488,11 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Stri
                 (Ok(x), None) => text += &format!("      joint-angle RMSE ankle/knee/hip {:.1}/{:.1}/{:.1} deg\n", x[0], x[1], x[2]),
                 (Err(e), _) => text += &format!("      joint angles not compared: {e}\n"),
             }
-            v.checks.iter().for_each(|c| text += &line(c));
+            v.checks.iter().for_each(|c| text += &c.line());
         }
         if !chairs.is_empty() {
             text += &format!("  {study}, across chairs:\n");
-            chairs.iter().for_each(|c| text += &line(c));
+            chairs.iter().for_each(|c| text += &c.line());
         }
         let sources: Vec<PathBuf> = ["normative.toml", "kinematics.parquet"]
             .iter()
