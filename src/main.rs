@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, synth, validate};
+use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, report, synth, validate};
 
 #[derive(Parser)]
 #[command(
@@ -103,7 +103,16 @@ enum Command {
         #[arg(long, default_value = "analysis/ingest")]
         ingest: PathBuf,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict --validate).
+    /// Regenerate the figures (SVG and PNG) and reports/index.html from analysis/ only.
+    Report {
+        /// The analysis folder (ingest/, buttocks/, predict/).
+        #[arg(long, default_value = "analysis")]
+        analysis: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "reports")]
+        out: PathBuf,
+    },
+    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict --validate, report).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]
@@ -229,6 +238,15 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 table.iter().for_each(|t| print!("{t}"));
             }
         }
+        Command::Report { analysis, out } => {
+            let r = report::run(&report::ReportOptions { analysis, out })?;
+            if !quiet {
+                for s in &r.skipped {
+                    println!("report: skipped {s}");
+                }
+                println!("report: {} figures, {}", r.figures.len(), r.index.display());
+            }
+        }
         Command::All { root, timings } => {
             let s = all::run(&all::AllOptions { root, quiet })?;
             if !quiet {
@@ -237,6 +255,12 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 print!("{}", fit_buttocks::report(&s.buttocks)?);
                 print!("{}", predict::report(&s.predictions));
                 print!("{}", s.validation);
+                println!(
+                    "all: report with {} figures ({} skipped): {}",
+                    s.report.figures.len(),
+                    s.report.skipped.len(),
+                    s.report.index.display()
+                );
             }
             if timings {
                 for st in s.timings {

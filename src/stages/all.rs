@@ -1,5 +1,5 @@
 //! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest,
-//! fit-buttocks, predict --validate).
+//! fit-buttocks, predict --validate, report).
 
 use super::fit_buttocks::{self, FitOptions, FitSummary};
 use super::ingest::{self, IngestOptions, IngestSummary};
@@ -33,6 +33,7 @@ pub struct AllSummary {
     pub predictions: Vec<CaseResult>,
     /// The printed validation table (`predict --validate`).
     pub validation: String,
+    pub report: super::report::ReportSummary,
     pub timings: Vec<StageTiming>,
 }
 
@@ -77,6 +78,12 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     let t_predict = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let validation = super::validate::run(&predictions, &out, &predict_out)?;
+    let t_validate = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let report = super::report::run(&super::report::ReportOptions {
+        analysis: opts.root.join("analysis"),
+        out: opts.root.join("reports"),
+    })?;
     let timings = vec![
         StageTiming {
             stage: "synth",
@@ -96,6 +103,10 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         },
         StageTiming {
             stage: "validate",
+            seconds: t_validate,
+        },
+        StageTiming {
+            stage: "report",
             seconds: t.elapsed().as_secs_f64(),
         },
     ];
@@ -105,6 +116,7 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
         buttocks: b,
         predictions,
         validation,
+        report,
         timings,
     })
 }

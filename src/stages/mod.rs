@@ -9,6 +9,7 @@ pub mod predict;
 pub mod predict_muscles;
 pub mod progress;
 mod provenance;
+pub mod report;
 pub mod synth;
 pub mod validate;
 

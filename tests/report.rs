@@ -1,0 +1,84 @@
+//! End-to-end: `sts-lab report` on the outputs of a short muscle-driven prediction: every link of
+//! reports/index.html resolves, every PNG has content, skipped figures are listed, and a missing
+//! analysis folder is a report of nothing, not a crash.
+
+mod common;
+use common::{experiment_copy, fresh_dir, sts};
+
+const STUDY: &str = r#"
+name = "short"
+title = "one case"
+w_t_n2 = 1300.0
+thesis_duration_s = 2.0
+muscles = true
+[buttocks]
+source = "table_4_1"
+model = "mooney_rivlin"
+[[case]]
+name = "chair_46cm"
+chair_height_m = 0.46
+"#;
+
+#[test]
+fn report_links_resolve_and_pngs_have_content() {
+    let dir = fresh_dir("report", "links");
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("study.toml");
+    std::fs::write(&study, STUDY).unwrap();
+    let exp = experiment_copy(&dir, &[("max_degree", "max_degree = 4")]);
+    let analysis = dir.join("analysis");
+    let predict = analysis.join("predict");
+    let o = sts(&[
+        "--quiet",
+        "predict",
+        "--study",
+        study.to_str().unwrap(),
+        "--experiment",
+        exp.to_str().unwrap(),
+        "--out",
+        predict.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let reports = dir.join("reports");
+    let o = sts(&[
+        "report",
+        "--analysis",
+        analysis.to_str().unwrap(),
+        "--out",
+        reports.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    // no ingest outputs: the joint-angle figure is skipped with its reason
+    assert!(stdout.contains("skipped angles_short_chair_46cm"), "{stdout}");
+    let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
+    let links: Vec<&str> = html
+        .split(['"'])
+        .filter(|s| s.ends_with(".png") || s.ends_with(".svg"))
+        .collect();
+    assert_eq!(links.len(), 3 * 6, "{html}"); // 6 figures (torques, forces, 3 moment arms, pulley), img + 2 links each
+    for l in &links {
+        assert!(reports.join(l).exists(), "{l}");
+        if l.ends_with(".png") {
+            assert!(
+                sts_lab::plot::png_has_content(&std::fs::read(reports.join(l)).unwrap()),
+                "{l} is blank"
+            );
+        }
+    }
+    assert!(html.contains("thesis Figure 5.7") && html.contains("thesis Figure 5.12"));
+    assert!(html.contains("Skipped"));
+    // nothing to report: still exit 0 with an index that says so
+    let empty = dir.join("empty_reports");
+    let o = sts(&[
+        "report",
+        "--analysis",
+        dir.join("none").to_str().unwrap(),
+        "--out",
+        empty.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(std::fs::read_to_string(empty.join("index.html"))
+        .unwrap()
+        .contains("no case under"));
+}
