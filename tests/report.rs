@@ -56,7 +56,14 @@ fn report_links_resolve_and_pngs_have_content() {
         .split(['"'])
         .filter(|s| s.ends_with(".png") || s.ends_with(".svg"))
         .collect();
-    assert_eq!(links.len(), 3 * 6, "{html}"); // 6 figures (torques, forces, 3 moment arms, pulley), img + 2 links each
+    // every figure: an img and two links; at least normative timing, paths, torques, forces, three
+    // moment arms and the pulley (the event-timing figure needs found events)
+    let figures = html.matches("<figure>").count();
+    assert!(
+        figures >= 8 && links.len() == 3 * figures,
+        "{figures} figures, {} links",
+        links.len()
+    );
     for l in &links {
         assert!(reports.join(l).exists(), "{l}");
         if l.ends_with(".png") {

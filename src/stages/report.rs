@@ -3,10 +3,12 @@
 //! inputs are missing is skipped with a one-line note. Figures from the cohort say when it is
 //! synthetic.
 //!
-//! Figures so far, per predicted case: active joint moments with the muscles' capacity (thesis
-//! Figures 3.5 / 4.15 / 5.12), joint angles against the cohort's band (3.8 / 4.16 / 5.14),
-//! normalised muscle forces (5.13); per muscle-driven case: moment arms (5.7) and the patellar pulley
-//! (5.4).
+//! Figures so far: the normative event timing (2.4 style); per study with several chairs, peak hip
+//! flexion velocity per chair (3.9); per predicted case, the optimal paths with the previous
+//! chapter's dashed (3.6 / 4.14 / 5.11), the events against normative STS (3.10 / 4.17 / 5.15),
+//! active joint moments with the muscles' capacity (3.5 / 4.15 / 5.12), joint angles against the
+//! cohort's band (3.8 / 4.16 / 5.14); per muscle-driven case, normalised muscle forces (5.13), moment
+//! arms (5.7) and the patellar pulley (5.4).
 
 use super::validate::{read_curves, Curves};
 use crate::error::{Error, Result};
@@ -277,6 +279,187 @@ fn patella(case: &Path) -> Result<Chart> {
     })
 }
 
+/// The case a Chapter's paths are compared with (dashed): Chapter 4 with Chapter 3 at 46 cm, Chapter
+/// 5 with Chapter 4 (Figures 4.14, 5.11).
+fn previous_chapter(study: &str) -> Option<&'static str> {
+    match study {
+        "chapter4" => Some("chapter3"),
+        "chapter5" => Some("chapter4"),
+        _ => None,
+    }
+}
+
+/// Figure 3.6 / 4.14 / 5.11: the optimal paths (hip X and Y relative to the ankle, m; HAT
+/// inclination, rad) over the window, with the previous chapter's case of the same name dashed.
+fn optimal_paths(case: &Path, study: &str, key: &str) -> Result<Chart> {
+    let names = ["t_s", "hip_cmd_x_m", "hip_cmd_y_m", "hat_cmd_rad"];
+    let labels = ["hip X (m)", "hip Y (m)", "HAT inclination (rad)"];
+    let mut series = Vec::new();
+    let mut add = |c: &[Vec<f64>], tag: &str, dashed: bool| {
+        for (k, l) in labels.iter().enumerate() {
+            series.push(Series {
+                label: format!("{l}{tag}"),
+                points: c[0].iter().copied().zip(c[k + 1].iter().copied()).collect(),
+                dashed,
+            });
+        }
+    };
+    add(&columns(&case.join("paths.csv"), &names)?, "", false);
+    let previous = previous_chapter(study).and_then(|p| {
+        let other = case.parent()?.parent()?.join(p).join(case.file_name()?);
+        columns(&other.join("paths.csv"), &names).ok().map(|c| (p, c))
+    });
+    if let Some((p, c)) = &previous {
+        add(c, &format!(", {p}"), true);
+    }
+    let fig = match study {
+        "chapter4" => "4.14",
+        "chapter5" => "5.11",
+        _ => "3.6",
+    };
+    Ok(Chart {
+        title: format!("{key}: optimal paths (thesis Figure {fig})"),
+        x_label: "time (s)".into(),
+        y_label: "hip position (m) / HAT inclination (rad)".into(),
+        series,
+        bands: Vec::new(),
+    })
+}
+
+/// Figure 3.10 / 4.17 / 5.15: the predicted events (s from event0) beside the normative sources'
+/// mean ± SD (Table 4.2 and the cohort).
+fn event_timing(case: &Path, study: &str, key: &str, n: &super::validate::Normative) -> Result<Chart> {
+    let summary = case.join("summary.toml");
+    let ev = events(&summary)
+        .ok_or_else(|| missing(&summary, "[events] times_s (the predicted Kralj events were not found)"))?;
+    let mut sources = vec![
+        ("Kralj et al. 1990", &n.kralj_1990),
+        ("thesis experiment", &n.thesis_experiment),
+    ];
+    if let Ok(c) = &n.cohort_events {
+        sources.push((
+            if n.synthetic {
+                "SYNTHETIC cohort"
+            } else {
+                "ingested cohort"
+            },
+            c,
+        ));
+    }
+    let x: Vec<f64> = (0..6).map(f64::from).collect();
+    let fig = match study {
+        "chapter4" => "4.17",
+        "chapter5" => "5.15",
+        _ => "3.10",
+    };
+    let mut series = vec![Series {
+        label: "predicted".into(),
+        points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
+        dashed: false,
+    }];
+    series.extend(sources.iter().map(|(name, s)| Series {
+        label: format!("{name} mean"),
+        points: (0..6).map(|k| (k as f64, s.mean[k])).collect(),
+        dashed: true,
+    }));
+    Ok(Chart {
+        title: format!("{key}: Kralj events vs normative STS (thesis Figure {fig})"),
+        x_label: "event (0-5)".into(),
+        y_label: "time from event0 (s)".into(),
+        series,
+        bands: sources
+            .iter()
+            .map(|(name, s)| Band {
+                label: format!("{name} ± SD"),
+                x: x.clone(),
+                lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
+                upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
+            })
+            .collect(),
+    })
+}
+
+/// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
+fn normative_timing(n: &super::validate::Normative) -> Chart {
+    let mut sources = vec![
+        ("Kralj et al. 1990", &n.kralj_1990),
+        ("thesis experiment", &n.thesis_experiment),
+    ];
+    if let Ok(c) = &n.cohort_events {
+        sources.push((
+            if n.synthetic {
+                "SYNTHETIC cohort (sts-lab synth)"
+            } else {
+                "ingested cohort"
+            },
+            c,
+        ));
+    }
+    let x: Vec<f64> = (0..6).map(f64::from).collect();
+    Chart {
+        title: "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2)".into(),
+        x_label: "event (0-5)".into(),
+        y_label: "time from event0 (s)".into(),
+        series: sources
+            .iter()
+            .map(|(name, s)| Series {
+                label: format!("{name} mean"),
+                points: x.iter().zip(&s.mean).map(|(a, b)| (*a, *b)).collect(),
+                dashed: false,
+            })
+            .collect(),
+        bands: sources
+            .iter()
+            .map(|(name, s)| Band {
+                label: format!("{name} ± SD"),
+                x: x.clone(),
+                lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
+                upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
+            })
+            .collect(),
+    }
+}
+
+/// Figure 3.9: peak hip flexion angular velocity (deg/s) per chair height (cm) of the cases of
+/// `study` (their summary's `[model] chair_height_m`).
+fn hip_velocity_per_chair(found: &[(String, String, PathBuf)], study: &str) -> Result<Chart> {
+    let mut points = Vec::new();
+    for (_, _, dir) in found.iter().filter(|(s, _, _)| s == study) {
+        let summary = dir.join("summary.toml");
+        let t: toml::Table = std::fs::read_to_string(&summary)
+            .ok()
+            .and_then(|x| x.parse().ok())
+            .ok_or_else(|| missing(&summary, "a readable summary"))?;
+        let chair = t
+            .get("model")
+            .and_then(|m| m.get("chair_height_m"))
+            .and_then(|v| v.as_float())
+            .ok_or_else(|| missing(&summary, "[model] chair_height_m"))?;
+        let c = columns(&dir.join("paths.csv"), &["dphi_thigh_rad_s", "dphi_hat_rad_s"])?;
+        let peak = c[0]
+            .iter()
+            .zip(&c[1])
+            .map(|(t, h)| (h - t).to_degrees())
+            .fold(f64::NEG_INFINITY, f64::max);
+        points.push((100.0 * chair, peak));
+    }
+    if points.len() < 2 {
+        return Err(missing(Path::new(study), "cases at two chair heights or more"));
+    }
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(Chart {
+        title: format!("{study}: peak hip flexion velocity per chair (thesis Figure 3.9)"),
+        x_label: "chair height (cm)".into(),
+        y_label: "peak hip flexion velocity (deg/s)".into(),
+        series: vec![Series {
+            label: "predicted".into(),
+            points,
+            dashed: false,
+        }],
+        bands: Vec::new(),
+    })
+}
+
 /// The case folders under `predict` (`<study>/<case>/` with a summary.toml), sorted.
 fn cases(predict: &Path) -> Vec<(String, String, PathBuf)> {
     let mut out = Vec::new();
@@ -316,10 +499,9 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     let mut figures = Vec::new();
     let mut skipped = Vec::new();
     let ingest = opts.analysis.join("ingest");
-    let synthetic = super::validate::normative(&ingest)
-        .map(|n| n.synthetic)
-        .unwrap_or(false);
     let curves = read_curves(&ingest.join("kinematics.parquet"));
+    let normative = super::validate::normative(&ingest)?;
+    let synthetic = normative.synthetic;
     let predict = opts.analysis.join("predict");
     let found = cases(&predict);
     if found.is_empty() {
@@ -336,9 +518,40 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
             }
             Ok(())
         };
+    add(
+        "normative_timing".into(),
+        Ok(normative_timing(&normative)),
+        &mut figures,
+        &mut skipped,
+    )?;
+    let mut studies: Vec<&str> = found.iter().map(|(s, _, _)| s.as_str()).collect();
+    studies.dedup();
+    for study in studies
+        .iter()
+        .filter(|s| found.iter().filter(|(x, _, _)| x == *s).count() > 1)
+    {
+        add(
+            format!("hip_velocity_{study}"),
+            hip_velocity_per_chair(&found, study),
+            &mut figures,
+            &mut skipped,
+        )?;
+    }
     for (study, case, dir) in &found {
         let key = format!("{study}/{case}");
         let stem = format!("{study}_{case}");
+        add(
+            format!("paths_{stem}"),
+            optimal_paths(dir, study, &key),
+            &mut figures,
+            &mut skipped,
+        )?;
+        add(
+            format!("events_{stem}"),
+            event_timing(dir, study, &key, &normative),
+            &mut figures,
+            &mut skipped,
+        )?;
         add(
             format!("torques_{stem}"),
             torques(dir, study, &key),
