@@ -3,7 +3,7 @@
 //! phases against body weight, determinism, and bad input as one-line user errors.
 
 mod common;
-use common::{assert_same_files, experiment_copy, f, fresh_dir, rows, sts};
+use common::{assert_same_files, f, fresh_dir, predict_with, rows, sts, STUDY};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -11,19 +11,6 @@ fn tmp(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
-
-const STUDY: &str = r#"
-name = "short"
-title = "one case"
-w_t_n2 = 1300.0
-thesis_duration_s = 1.55
-[buttocks]
-source = "table_4_1"
-model = "mooney_rivlin"
-[[case]]
-name = "chair_46cm"
-chair_height_m = 0.46
-"#;
 
 /// Run the short study into `dir`/out; the case folder.
 fn predict(dir: &Path) -> PathBuf {
@@ -35,29 +22,6 @@ fn predict(dir: &Path) -> PathBuf {
 fn run_study(dir: &Path, study_text: &str, max_degree: usize) -> PathBuf {
     let (out, _) = predict_with(dir, study_text, max_degree, &["--quiet"], &[]);
     out.join("short/chair_46cm")
-}
-
-/// `sts-lab <leading> predict --study ... --experiment ... --out dir/out <trailing>` on
-/// `study_text` with degrees up to `max_degree`, expecting success: the output folder and stdout.
-fn predict_with(
-    dir: &Path,
-    study_text: &str,
-    max_degree: usize,
-    leading: &[&str],
-    trailing: &[&str],
-) -> (PathBuf, String) {
-    let study = dir.join("study.toml");
-    std::fs::write(&study, study_text).unwrap();
-    let degree = format!("max_degree = {max_degree}");
-    let exp = experiment_copy(dir, &[("max_degree", degree.as_str())]);
-    let out = dir.join("out");
-    let mut args: Vec<&str> = leading.to_vec();
-    let (study, exp, out_s) = (study.to_str().unwrap(), exp.to_str().unwrap(), out.to_str().unwrap());
-    args.extend(["predict", "--study", study, "--experiment", exp, "--out", out_s]);
-    args.extend(trailing);
-    let o = sts(&args);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    (out.clone(), String::from_utf8_lossy(&o.stdout).to_string())
 }
 
 #[test]

@@ -3,42 +3,18 @@
 //! analysis folder is a report of nothing, not a crash.
 
 mod common;
-use common::{experiment_copy, fresh_dir, sts};
-
-const STUDY: &str = r#"
-name = "short"
-title = "one case"
-w_t_n2 = 1300.0
-thesis_duration_s = 2.0
-muscles = true
-[buttocks]
-source = "table_4_1"
-model = "mooney_rivlin"
-[[case]]
-name = "chair_46cm"
-chair_height_m = 0.46
-"#;
+use common::{fresh_dir, predict_with, sts, STUDY};
 
 #[test]
 fn report_links_resolve_and_pngs_have_content() {
     let dir = fresh_dir("report", "links");
     std::fs::create_dir_all(&dir).unwrap();
-    let study = dir.join("study.toml");
-    std::fs::write(&study, STUDY).unwrap();
-    let exp = experiment_copy(&dir, &[("max_degree", "max_degree = 4")]);
+    let muscles = STUDY.replace("w_t_n2 = 1300.0", "w_t_n2 = 1300.0\nmuscles = true");
+    let (predict, _) = predict_with(&dir, &muscles, 4, &["--quiet"], &[]);
+    // report reads <analysis>/predict: give it the folder predict wrote
     let analysis = dir.join("analysis");
-    let predict = analysis.join("predict");
-    let o = sts(&[
-        "--quiet",
-        "predict",
-        "--study",
-        study.to_str().unwrap(),
-        "--experiment",
-        exp.to_str().unwrap(),
-        "--out",
-        predict.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::create_dir_all(&analysis).unwrap();
+    std::fs::rename(&predict, analysis.join("predict")).unwrap();
     let reports = dir.join("reports");
     let o = sts(&[
         "report",

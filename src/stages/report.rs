@@ -326,61 +326,8 @@ fn optimal_paths(case: &Path, study: &str, key: &str) -> Result<Chart> {
     })
 }
 
-/// Figure 3.10 / 4.17 / 5.15: the predicted events (s from event0) beside the normative sources'
-/// mean ± SD (Table 4.2 and the cohort).
-fn event_timing(case: &Path, study: &str, key: &str, n: &super::validate::Normative) -> Result<Chart> {
-    let summary = case.join("summary.toml");
-    let ev = events(&summary)
-        .ok_or_else(|| missing(&summary, "[events] times_s (the predicted Kralj events were not found)"))?;
-    let mut sources = vec![
-        ("Kralj et al. 1990", &n.kralj_1990),
-        ("thesis experiment", &n.thesis_experiment),
-    ];
-    if let Ok(c) = &n.cohort_events {
-        sources.push((
-            if n.synthetic {
-                "SYNTHETIC cohort"
-            } else {
-                "ingested cohort"
-            },
-            c,
-        ));
-    }
-    let x: Vec<f64> = (0..6).map(f64::from).collect();
-    let fig = match study {
-        "chapter4" => "4.17",
-        "chapter5" => "5.15",
-        _ => "3.10",
-    };
-    let mut series = vec![Series {
-        label: "predicted".into(),
-        points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
-        dashed: false,
-    }];
-    series.extend(sources.iter().map(|(name, s)| Series {
-        label: format!("{name} mean"),
-        points: (0..6).map(|k| (k as f64, s.mean[k])).collect(),
-        dashed: true,
-    }));
-    Ok(Chart {
-        title: format!("{key}: Kralj events vs normative STS (thesis Figure {fig})"),
-        x_label: "event (0-5)".into(),
-        y_label: "time from event0 (s)".into(),
-        series,
-        bands: sources
-            .iter()
-            .map(|(name, s)| Band {
-                label: format!("{name} ± SD"),
-                x: x.clone(),
-                lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
-                upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
-            })
-            .collect(),
-    })
-}
-
-/// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
-fn normative_timing(n: &super::validate::Normative) -> Chart {
+/// The normative event sources (Table 4.2's two and the cohort when ingested), named.
+fn event_sources(n: &super::validate::Normative) -> Vec<(&'static str, &crate::data::EventStats)> {
     let mut sources = vec![
         ("Kralj et al. 1990", &n.kralj_1990),
         ("thesis experiment", &n.thesis_experiment),
@@ -395,28 +342,70 @@ fn normative_timing(n: &super::validate::Normative) -> Chart {
             c,
         ));
     }
-    let x: Vec<f64> = (0..6).map(f64::from).collect();
+    sources
+}
+
+/// Mean ± SD bands over event0..event5 of each source.
+fn sd_bands(sources: &[(&str, &crate::data::EventStats)]) -> Vec<Band> {
+    sources
+        .iter()
+        .map(|(name, s)| Band {
+            label: format!("{name} ± SD"),
+            x: (0..6).map(f64::from).collect(),
+            lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
+            upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
+        })
+        .collect()
+}
+
+/// Each source's mean over event0..event5 as a line.
+fn mean_lines(sources: &[(&str, &crate::data::EventStats)], dashed: bool) -> Vec<Series> {
+    sources
+        .iter()
+        .map(|(name, s)| Series {
+            label: format!("{name} mean"),
+            points: (0..6).map(|k| (k as f64, s.mean[k])).collect(),
+            dashed,
+        })
+        .collect()
+}
+
+/// Figure 3.10 / 4.17 / 5.15: the predicted events (s from event0) beside the normative sources'
+/// mean ± SD (Table 4.2 and the cohort).
+fn event_timing(case: &Path, study: &str, key: &str, n: &super::validate::Normative) -> Result<Chart> {
+    let summary = case.join("summary.toml");
+    let ev = events(&summary)
+        .ok_or_else(|| missing(&summary, "[events] times_s (the predicted Kralj events were not found)"))?;
+    let sources = event_sources(n);
+    let fig = match study {
+        "chapter4" => "4.17",
+        "chapter5" => "5.15",
+        _ => "3.10",
+    };
+    let mut series = vec![Series {
+        label: "predicted".into(),
+        points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
+        dashed: false,
+    }];
+    series.extend(mean_lines(&sources, true));
+    Ok(Chart {
+        title: format!("{key}: Kralj events vs normative STS (thesis Figure {fig})"),
+        x_label: "event (0-5)".into(),
+        y_label: "time from event0 (s)".into(),
+        series,
+        bands: sd_bands(&sources),
+    })
+}
+
+/// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
+fn normative_timing(n: &super::validate::Normative) -> Chart {
+    let sources = event_sources(n);
     Chart {
         title: "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2)".into(),
         x_label: "event (0-5)".into(),
         y_label: "time from event0 (s)".into(),
-        series: sources
-            .iter()
-            .map(|(name, s)| Series {
-                label: format!("{name} mean"),
-                points: x.iter().zip(&s.mean).map(|(a, b)| (*a, *b)).collect(),
-                dashed: false,
-            })
-            .collect(),
-        bands: sources
-            .iter()
-            .map(|(name, s)| Band {
-                label: format!("{name} ± SD"),
-                x: x.clone(),
-                lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
-                upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
-            })
-            .collect(),
+        series: mean_lines(&sources, false),
+        bands: sd_bands(&sources),
     }
 }
 

@@ -69,3 +69,40 @@ pub fn experiment_copy(dir: &Path, replace: &[(&str, &str)]) -> PathBuf {
     std::fs::write(&file, edited.join("\n")).unwrap();
     file
 }
+
+/// A one-case study (Table 4.1 Mooney-Rivlin buttocks, 46 cm chair) named "short".
+pub const STUDY: &str = r#"
+name = "short"
+title = "one case"
+w_t_n2 = 1300.0
+thesis_duration_s = 1.55
+[buttocks]
+source = "table_4_1"
+model = "mooney_rivlin"
+[[case]]
+name = "chair_46cm"
+chair_height_m = 0.46
+"#;
+
+/// `sts-lab <leading> predict --study ... --experiment ... --out dir/out <trailing>` on
+/// `study_text` with degrees up to `max_degree`, expecting success: the output folder and stdout.
+pub fn predict_with(
+    dir: &Path,
+    study_text: &str,
+    max_degree: usize,
+    leading: &[&str],
+    trailing: &[&str],
+) -> (PathBuf, String) {
+    let study = dir.join("study.toml");
+    std::fs::write(&study, study_text).unwrap();
+    let degree = format!("max_degree = {max_degree}");
+    let exp = experiment_copy(dir, &[("max_degree", degree.as_str())]);
+    let out = dir.join("out");
+    let mut args: Vec<&str> = leading.to_vec();
+    let (study, exp, out_s) = (study.to_str().unwrap(), exp.to_str().unwrap(), out.to_str().unwrap());
+    args.extend(["predict", "--study", study, "--experiment", exp, "--out", out_s]);
+    args.extend(trailing);
+    let o = sts(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    (out.clone(), String::from_utf8_lossy(&o.stdout).to_string())
+}
