@@ -79,6 +79,26 @@ impl Musculature {
         }
     }
 
+    /// The muscles' isometric capacity at joint angles `j` (rad): per joint (ankle, knee, hip) the
+    /// smallest and largest moment Jᵀ F (N m per leg) with every F within [F_min, F_max] (eq 5.10).
+    ///
+    /// ```
+    /// use sts_lab::muscles::{Musculature, NEUTRAL};
+    /// let m = Musculature::thesis(0.4386, 0.3685).unwrap();
+    /// let [_, knee, _] = m.capacity_nm(NEUTRAL);
+    /// assert!(knee[0] < 0.0 && knee[1] > 0.0);   // extensors and flexors both cross the knee
+    /// ```
+    pub fn capacity_nm(&self, j: JointAngles) -> [[f64; 2]; 3] {
+        let arms = self.model.moment_arms_m(j);
+        let s = &self.strength;
+        std::array::from_fn(|k| {
+            arms.iter().enumerate().fold([0.0, 0.0], |[lo, hi], (i, a)| {
+                let (x, y) = (a[k] * s.f_min_n[i], a[k] * s.f_max_n[i]);
+                [lo + x.min(y), hi + x.max(y)]
+            })
+        })
+    }
+
     /// Eq 5.12's muscle state at joint angles `j` (rad) for active joint moments `q_nm` (N m per
     /// leg, ankle/knee/hip), from the lower bounds (a cold start keeps every sample independent).
     pub fn state(&self, j: JointAngles, q_nm: [f64; 3]) -> MuscleState {

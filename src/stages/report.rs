@@ -103,6 +103,15 @@ fn torques(case: &Path, study: &str, key: &str) -> Result<Chart> {
     let (leg, thigh) =
         segment_lengths(&summary).ok_or_else(|| missing(&summary, "[model.leg] and [model.thigh] length_m"))?;
     let m = Musculature::thesis(leg, thigh)?;
+    let capacity: Vec<[[f64; 2]; 3]> = (0..c[0].len())
+        .map(|k| {
+            m.capacity_nm(crate::body::JointAngles {
+                ankle: p[0][k].to_radians(),
+                knee: p[1][k].to_radians(),
+                hip: p[2][k].to_radians(),
+            })
+        })
+        .collect();
     let mut series = Vec::new();
     for (j, joint) in ["ankle", "knee", "hip"].iter().enumerate() {
         let active = &c[j + 1];
@@ -115,31 +124,10 @@ fn torques(case: &Path, study: &str, key: &str) -> Result<Chart> {
             .iter()
             .copied()
             .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
-        let limit = (0..c[0].len()).map(|k| {
-            let joints = crate::body::JointAngles {
-                ankle: p[0][k].to_radians(),
-                knee: p[1][k].to_radians(),
-                hip: p[2][k].to_radians(),
-            };
-            let arms = m.model.moment_arms_m(joints);
-            let s = &m.strength;
-            let moment: f64 = arms
-                .iter()
-                .enumerate()
-                .map(|(i, a)| {
-                    let (x, y) = (a[j] * s.f_min_n[i], a[j] * s.f_max_n[i]);
-                    if peak >= 0.0 {
-                        x.max(y)
-                    } else {
-                        x.min(y)
-                    }
-                })
-                .sum();
-            (c[0][k], moment)
-        });
+        let side = usize::from(peak >= 0.0); // the capacity in the direction of the peak
         series.push(Series {
             label: format!("{joint} capacity"),
-            points: limit.collect(),
+            points: c[0].iter().zip(&capacity).map(|(t, cap)| (*t, cap[j][side])).collect(),
             dashed: true,
         });
     }

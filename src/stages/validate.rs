@@ -236,24 +236,8 @@ pub fn anchors(r: &CaseResult, rest_s: f64, window_s: f64) -> Option<[f64; 3]> {
 /// the Chapter 5 muscles (Arnold et al. 2010 PCSA × 61 N/cm², Table 5.1 moment arms) at the
 /// predicted posture, without force-length-velocity effects (section 5.2.1's second assumption).
 pub fn capacity_nm(m: &Musculature, r: &CaseResult) -> Vec<[[f64; 2]; 3]> {
-    let p = &m.strength;
-    r.prediction
-        .evaluation
-        .samples
-        .iter()
-        .map(|s| {
-            let arms = m.model.moment_arms_m(s.state.joints());
-            std::array::from_fn(|j| {
-                let (mut lo, mut hi) = (0.0, 0.0);
-                for (i, a) in arms.iter().enumerate() {
-                    let (x, y) = (a[j] * p.f_min_n[i], a[j] * p.f_max_n[i]);
-                    lo += x.min(y);
-                    hi += x.max(y);
-                }
-                [lo, hi]
-            })
-        })
-        .collect()
+    let samples = &r.prediction.evaluation.samples;
+    samples.iter().map(|s| m.capacity_nm(s.state.joints())).collect()
 }
 
 /// Validation of one case.
