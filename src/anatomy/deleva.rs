@@ -14,6 +14,16 @@ pub enum Sex {
     Male,
 }
 
+impl Sex {
+    /// The word participants.csv uses: `female` or `male`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Sex::Female => "female",
+            Sex::Male => "male",
+        }
+    }
+}
+
 impl std::str::FromStr for Sex {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {

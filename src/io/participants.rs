@@ -71,13 +71,15 @@ pub fn participants_csv(ps: &[Participant]) -> String {
     let mut s = COLUMNS.join(",");
     s.push('\n');
     for p in ps {
-        let sex = match p.sex {
-            Sex::Female => "female",
-            Sex::Male => "male",
-        };
         s.push_str(&format!(
             "{},{},{},{},{},{},{}\n",
-            p.id, sex, p.age_years, p.mass_kg, p.hip_to_floor_m, p.height_m, p.training_status
+            p.id,
+            p.sex.key(),
+            p.age_years,
+            p.mass_kg,
+            p.hip_to_floor_m,
+            p.height_m,
+            p.training_status
         ));
     }
     s

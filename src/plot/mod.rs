@@ -30,14 +30,119 @@ pub struct Band {
     pub upper: Vec<f64>,
 }
 
-/// A line chart: title, axis labels (with units), lines and bands.
-#[derive(Debug, Clone, PartialEq)]
+/// A line chart: title, axis labels (with units), lines, bands and dots. Lines with the same label
+/// share a colour and one legend entry (a stick figure's snapshots); a line or dot set with an empty
+/// label has none (the parts of a box plot).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Chart {
     pub title: String,
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
     pub bands: Vec<Band>,
+    /// Point sets drawn as small dots (measured data under model curves, outliers); `dashed` unused.
+    pub dots: Vec<Series>,
+    /// One metre is as long on the x axis as on the y axis (stick figures).
+    pub equal_aspect: bool,
+}
+
+/// Plot area of a figure, px (the figure less margins, axis-label areas and the caption).
+const PLOT_AREA: (f64, f64) = (
+    (SIZE.0 - 2 * MARGIN - Y_LABEL_AREA) as f64,
+    (SIZE.1 - 2 * MARGIN - X_LABEL_AREA - CAPTION_HEIGHT) as f64,
+);
+const MARGIN: u32 = 12;
+const X_LABEL_AREA: u32 = 45;
+const Y_LABEL_AREA: u32 = 60;
+/// Caption font size (px) and the height plotters gives the caption (about twice the size).
+const CAPTION_SIZE: u32 = 18;
+const CAPTION_HEIGHT: u32 = 2 * CAPTION_SIZE;
+
+/// Quartile summary of one group of a box plot (linear interpolation between order statistics, as
+/// R's type 7 and numpy's default): box Q1-Q3, median, whiskers to the furthest values within 1.5
+/// IQR of the box, the rest outliers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxStats {
+    pub q1: f64,
+    pub median: f64,
+    pub q3: f64,
+    pub whisker_low: f64,
+    pub whisker_high: f64,
+    pub outliers: Vec<f64>,
+}
+
+/// Whisker reach in interquartile ranges (Tukey's convention, MATLAB boxplot's default).
+const WHISKER_IQR: f64 = 1.5;
+
+impl BoxStats {
+    /// The summary of `values` (finite numbers; None when there are none).
+    ///
+    /// ```
+    /// use sts_lab::plot::BoxStats;
+    /// let b = BoxStats::of(&[1.0, 2.0, 3.0, 4.0, 100.0]).unwrap();
+    /// assert_eq!((b.q1, b.median, b.q3), (2.0, 3.0, 4.0));
+    /// assert_eq!((b.whisker_low, b.whisker_high, b.outliers.clone()), (1.0, 4.0, vec![100.0]));
+    /// ```
+    pub fn of(values: &[f64]) -> Option<BoxStats> {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            let h = p * (v.len() - 1) as f64;
+            let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+            v[lo] + (h - lo as f64) * (v[hi] - v[lo])
+        };
+        let (q1, median, q3) = (q(0.25), q(0.5), q(0.75));
+        let reach = WHISKER_IQR * (q3 - q1);
+        let inside = |x: &&f64| (q1 - reach..=q3 + reach).contains(*x);
+        Some(BoxStats {
+            q1,
+            median,
+            q3,
+            whisker_low: *v.iter().find(inside)?,
+            whisker_high: *v.iter().rev().find(inside)?,
+            outliers: v.iter().copied().filter(|x| !inside(&x)).collect(),
+        })
+    }
+
+    /// The box, median and whiskers as unlabelled lines centred at `x` with box width `width`, and
+    /// the outliers as dots at `x`.
+    pub fn draw(&self, x: f64, width: f64) -> (Vec<Series>, Series) {
+        let (l, r) = (x - width / 2.0, x + width / 2.0);
+        let line = |points: Vec<(f64, f64)>| Series {
+            label: String::new(),
+            points,
+            dashed: false,
+        };
+        let lines = vec![
+            line(vec![
+                (l, self.q1),
+                (r, self.q1),
+                (r, self.q3),
+                (l, self.q3),
+                (l, self.q1),
+            ]),
+            line(vec![(l, self.median), (r, self.median)]),
+            line(vec![(x, self.q3), (x, self.whisker_high)]),
+            line(vec![(x, self.q1), (x, self.whisker_low)]),
+            line(vec![
+                (x - width / 4.0, self.whisker_high),
+                (x + width / 4.0, self.whisker_high),
+            ]),
+            line(vec![
+                (x - width / 4.0, self.whisker_low),
+                (x + width / 4.0, self.whisker_low),
+            ]),
+        ];
+        let dots = Series {
+            label: String::new(),
+            points: self.outliers.iter().map(|y| (x, *y)).collect(),
+            dashed: false,
+        };
+        (lines, dots)
+    }
 }
 
 fn bug(e: impl std::fmt::Display) -> Error {
@@ -46,15 +151,12 @@ fn bug(e: impl std::fmt::Display) -> Error {
 
 /// The x and y ranges of everything in `c`, padded by 5 % (a flat range by ±1).
 fn ranges(c: &Chart) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let xs = c
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0))
+    let lines = || c.series.iter().chain(&c.dots).flat_map(|s| s.points.iter());
+    let xs = lines()
+        .map(|p| p.0)
         .chain(c.bands.iter().flat_map(|b| b.x.iter().copied()));
-    let ys = c
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
+    let ys = lines()
+        .map(|p| p.1)
         .chain(c.bands.iter().flat_map(|b| b.lower.iter().chain(&b.upper).copied()));
     let span = |v: Vec<f64>| {
         let (lo, hi) = v
@@ -67,15 +169,31 @@ fn ranges(c: &Chart) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
         let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
         (lo - pad)..(hi + pad)
     };
-    (span(xs.collect()), span(ys.collect()))
+    let (x, y) = (span(xs.collect()), span(ys.collect()));
+    if c.equal_aspect {
+        equal_scale(x, y)
+    } else {
+        (x, y)
+    }
+}
+
+/// Widen the x or the y range about its centre so that a unit spans as many pixels on both axes.
+fn equal_scale(x: std::ops::Range<f64>, y: std::ops::Range<f64>) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let per_px = ((x.end - x.start) / PLOT_AREA.0).max((y.end - y.start) / PLOT_AREA.1);
+    let about = |r: std::ops::Range<f64>, px: f64| {
+        let (c, h) = ((r.start + r.end) / 2.0, per_px * px / 2.0);
+        (c - h)..(c + h)
+    };
+    (about(x, PLOT_AREA.0), about(y, PLOT_AREA.1))
 }
 
 /// The chart as an SVG document.
 ///
 /// ```
 /// use sts_lab::plot::{svg, Chart, Series};
-/// let c = Chart { title: "t".into(), x_label: "x (s)".into(), y_label: "y (m)".into(), bands: vec![],
-///     series: vec![Series { label: "a".into(), points: vec![(0.0, 0.0), (1.0, 1.0)], dashed: false }] };
+/// let c = Chart { title: "t".into(), x_label: "x (s)".into(), y_label: "y (m)".into(),
+///     series: vec![Series { label: "a".into(), points: vec![(0.0, 0.0), (1.0, 1.0)], dashed: false }],
+///     ..Chart::default() };
 /// assert!(svg(&c).unwrap().contains("<svg"));
 /// ```
 pub fn svg(c: &Chart) -> Result<String> {
@@ -85,10 +203,10 @@ pub fn svg(c: &Chart) -> Result<String> {
         root.fill(&WHITE).map_err(bug)?;
         let (xr, yr) = ranges(c);
         let mut chart = ChartBuilder::on(&root)
-            .caption(&c.title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
+            .caption(&c.title, ("sans-serif", CAPTION_SIZE))
+            .margin(MARGIN)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
             .build_cartesian_2d(xr, yr)
             .map_err(bug)?;
         chart
@@ -108,21 +226,36 @@ pub fn svg(c: &Chart) -> Result<String> {
                 .label(b.label.as_str())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.filled()));
         }
-        for (i, s) in c.series.iter().enumerate() {
-            let colour = Palette99::pick(i).stroke_width(2);
+        for (i, s) in c.dots.iter().enumerate() {
+            let colour = Palette99::pick(i + 10).filled();
+            let drawn = chart
+                .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, colour)))
+                .map_err(bug)?;
+            if !s.label.is_empty() {
+                drawn
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour));
+            }
+        }
+        // one colour and one legend entry per label; unlabelled lines (parts of a box plot) black
+        let mut labels: Vec<&str> = Vec::new();
+        for s in &c.series {
+            let seen = labels.iter().position(|l| *l == s.label);
+            let colour = match seen {
+                _ if s.label.is_empty() => BLACK.stroke_width(1),
+                Some(k) => Palette99::pick(k).stroke_width(2),
+                None => Palette99::pick(labels.len()).stroke_width(2),
+            };
             let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], colour);
-            if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, colour))
-                    .map_err(bug)?
-                    .label(s.label.as_str())
-                    .legend(legend);
+            let drawn = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, colour))
             } else {
-                chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), colour))
-                    .map_err(bug)?
-                    .label(s.label.as_str())
-                    .legend(legend);
+                chart.draw_series(LineSeries::new(s.points.iter().copied(), colour))
+            }
+            .map_err(bug)?;
+            if !s.label.is_empty() && seen.is_none() {
+                drawn.label(s.label.as_str()).legend(legend);
+                labels.push(&s.label);
             }
         }
         chart
@@ -188,6 +321,12 @@ mod tests {
                 lower: vec![-0.2, -0.2],
                 upper: vec![0.2, 0.2],
             }],
+            dots: vec![Series {
+                label: "dots".into(),
+                points: vec![(10.0, 0.0), (20.0, 0.1)],
+                dashed: false,
+            }],
+            equal_aspect: false,
         };
         let s = svg(&c).unwrap();
         assert!(s.contains("Test figure") && s.contains("moment (N m)"));
@@ -201,5 +340,29 @@ mod tests {
         resvg::render(&bare, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
         assert!(!png_has_content(&pixmap.encode_png().unwrap()));
         assert!(!png_has_content(b"not a png"));
+    }
+
+    /// Equal aspect: a metre spans as many pixels on x as on y, and both original ranges stay inside.
+    #[test]
+    fn equal_scale_keeps_the_ranges_and_equalises_the_scale() {
+        let (x, y) = equal_scale(0.0..2.0, -0.5..0.5);
+        let (sx, sy) = ((x.end - x.start) / PLOT_AREA.0, (y.end - y.start) / PLOT_AREA.1);
+        assert!((sx - sy).abs() < 1e-15 * sx);
+        assert!(x.start <= 0.0 && x.end >= 2.0 && y.start <= -0.5 && y.end >= 0.5);
+        // the wider range is untouched
+        assert!((x.start - 0.0).abs() < 1e-12 && (x.end - 2.0).abs() < 1e-12);
+    }
+
+    /// Quartiles by linear interpolation worked by hand: [1, 2, 3, 4] has h = 0.75, 1.5, 2.25.
+    #[test]
+    fn box_stats_by_hand() {
+        let b = BoxStats::of(&[4.0, 1.0, 3.0, 2.0, f64::NAN]).unwrap();
+        assert_eq!((b.q1, b.median, b.q3), (1.75, 2.5, 3.25));
+        assert_eq!((b.whisker_low, b.whisker_high), (1.0, 4.0));
+        assert!(b.outliers.is_empty());
+        assert!(BoxStats::of(&[]).is_none());
+        let (lines, dots) = b.draw(1.0, 0.5);
+        assert_eq!(lines[0].points[0], (0.75, 1.75));
+        assert!(dots.points.is_empty());
     }
 }

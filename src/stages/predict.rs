@@ -8,7 +8,7 @@ use crate::contact::fit::Model;
 use crate::error::{Error, Location, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules};
 use crate::io::tables::{num, CsvTable};
-use crate::predict::routine::{initial_controls, predict, Prediction, RoutineSettings};
+use crate::predict::routine::{initial_controls, predict, Controls, Prediction, RoutineSettings};
 use crate::predict::{Evaluation, PredictModel};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -217,6 +217,8 @@ pub struct CaseResult {
     pub events: std::result::Result<[f64; 6], String>,
     pub solve_time_s: f64,
     pub checks: Vec<Check>,
+    /// The initial paths the routine started from (Figure 3.3).
+    pub initial: Controls,
     /// The thesis' predicted duration for the study, s.
     pub thesis_duration_s: f64,
     /// The study's [`Study::peaks_lower_than`] and [`Study::torque_cost_lower_than`].
@@ -384,6 +386,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
         events,
         solve_time_s,
         checks,
+        initial,
         thesis_duration_s: study.thesis_duration_s,
         peaks_lower_than: study.peaks_lower_than.clone(),
         torque_cost_lower_than: study.torque_cost_lower_than.clone(),
@@ -493,6 +496,10 @@ fn write_case(
     let e = &r.prediction.evaluation;
     write_with_provenance(&dir.join("paths.csv"), paths_table(e).to_csv().as_bytes(), &prov)?;
     write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
+    let times: Vec<f64> = e.samples.iter().map(|s| s.t_s).collect();
+    let (samples, controls) = initial_tables(&r.initial, &times);
+    write_with_provenance(&dir.join("initial_paths.csv"), samples.to_csv().as_bytes(), &prov)?;
+    write_with_provenance(&dir.join("initial_controls.csv"), controls.to_csv().as_bytes(), &prov)?;
     write_with_provenance(
         &dir.join("reactions.csv"),
         reactions_table(model, e).to_csv().as_bytes(),
@@ -508,6 +515,38 @@ fn write_case(
         summary_toml(model, b, r, settings).as_bytes(),
         &prov,
     )
+}
+
+/// The names of the three paths, in [`Controls::paths`] order, with their units.
+const PATH_NAMES: [&str; 3] = ["hip_x_m", "hip_y_m", "hat_rad"];
+
+/// The initial paths of Figure 3.3: sampled at `times` (s), and their control points per component
+/// (sitting: 2, motion: the cubic's 4, standing: 2; time s, value m or rad).
+fn initial_tables(c: &Controls, times: &[f64]) -> (CsvTable, CsvTable) {
+    let mut header = vec!["t_s"];
+    header.extend(PATH_NAMES);
+    let mut samples = CsvTable::new(&header);
+    let values: Vec<Vec<(f64, f64, f64)>> = c.paths.iter().map(|p| p.values_at(times)).collect();
+    for (k, t) in times.iter().enumerate() {
+        let mut row = vec![num(*t, 3)];
+        row.extend(values.iter().map(|v| num(v[k].0, 6)));
+        samples.push(row);
+    }
+    let mut controls = CsvTable::new(&["path", "component", "t_s", "value"]);
+    for (name, p) in PATH_NAMES.iter().zip(&c.paths) {
+        let (a, b) = p.window.motion_span();
+        let mut push = |component: &str, t: f64, v: f64| {
+            controls.push(vec![name.to_string(), component.into(), num(t, 6), num(v, 6)]);
+        };
+        push("sitting", 0.0, p.sit);
+        push("sitting", a, p.sit);
+        for [t, v] in p.motion().points {
+            push("motion", t, v);
+        }
+        push("standing", b, p.stand);
+        push("standing", p.window.window_s, p.stand);
+    }
+    (samples, controls)
 }
 
 fn paths_table(e: &Evaluation) -> CsvTable {
@@ -766,5 +805,44 @@ mod tests {
         assert!(c.pass, "{}", c.detail);
         assert_eq!(c.detail, "ankle/knee/hip 10/60/40 vs 12/65/45 N m per leg");
         assert!(!peaks_check("b", [10.0, 70.0, 40.0], "a", [12.0, 65.0, 45.0]).pass);
+    }
+
+    /// Figure 3.3's tables of Path::initial paths worked by hand: the sampled values hold the
+    /// sitting and standing values outside the motion span, and the control points are 2 sitting,
+    /// the cubic's 4 (times 0.5, t1, t2, 4.5 s) and 2 standing per path.
+    #[test]
+    fn initial_tables_hold_the_components_control_points() {
+        use crate::motion::{Path, Window};
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let path = |sit, stand| Path::initial(w, sit, stand, 1.5, 2.5);
+        let c = Controls {
+            paths: [path(-0.3, 0.0), path(0.5, 0.8), path(0.1, 0.03)],
+        };
+        let (samples, controls) = initial_tables(&c, &[0.0, 0.25, 4.75, 5.0]);
+        assert_eq!(samples.header, ["t_s", "hip_x_m", "hip_y_m", "hat_rad"]);
+        assert_eq!(samples.rows[1][1..], ["-0.300000", "0.500000", "0.100000"]);
+        assert_eq!(samples.rows[3][1..], ["0.000000", "0.800000", "0.030000"]);
+        assert_eq!(controls.rows.len(), 3 * 8);
+        let hat: Vec<(&str, &str, &str)> = controls
+            .rows
+            .iter()
+            .filter(|r| r[0] == "hat_rad")
+            .map(|r| (r[1].as_str(), r[2].as_str(), r[3].as_str()))
+            .collect();
+        assert_eq!(hat[0], ("sitting", "0.000000", "0.100000"));
+        assert_eq!(hat[1], ("sitting", "0.500000", "0.100000"));
+        let motion: Vec<f64> = hat[2..6].iter().map(|r| r.1.parse().unwrap()).collect();
+        assert!(
+            motion
+                .iter()
+                .zip([0.5, 1.5, 2.5, 4.5])
+                .all(|(a, b)| (a - b).abs() < 1e-6),
+            "{motion:?}"
+        );
+        assert_eq!((hat[3].2, hat[4].2), ("0.100000", "0.030000"));
+        assert_eq!(hat[7], ("standing", "5.000000", "0.030000"));
     }
 }

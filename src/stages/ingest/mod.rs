@@ -272,16 +272,29 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         &toml::to_string(config).map_err(|e| Error::Bug(e.to_string()))?,
         sources,
     );
-    let mut header: Vec<String> = ["participant", "trial", "accepted", "reject_reason", "bodyweight_n"]
-        .map(String::from)
-        .to_vec();
+    let mut header: Vec<String> = [
+        "participant",
+        "sex",
+        "trial",
+        "accepted",
+        "reject_reason",
+        "bodyweight_n",
+    ]
+    .map(String::from)
+    .to_vec();
     header.extend((0..6).map(|k| format!("e{k}_s")));
     header.extend((0..6).map(|k| format!("e{k}_orig_s")));
     header.extend(["contact_loss_s", "undeformed_thickness_m", "max_deformation_m"].map(String::from));
     let mut trials = CsvTable::new(&header);
     for o in &s.outcomes {
         let (p, t) = (o.input.participant_id.clone(), o.input.trial.clone());
-        let mut row = vec![p.clone(), t.clone()];
+        let sex = o
+            .input
+            .participant
+            .as_ref()
+            .map(|x| x.sex.key().to_string())
+            .unwrap_or_default();
+        let mut row = vec![p.clone(), sex, t.clone()];
         match &o.result {
             Ok(a) => {
                 row.extend([String::from("true"), String::new(), num(a.events.bodyweight_n, 3)]);

@@ -1,0 +1,672 @@
+//! Figures of the predicted cases: optimal paths (3.6 / 4.14 / 5.11), events against normative STS
+//! (3.10 / 4.17 / 5.15), active moments with the muscles' capacity (3.5 / 4.15 / 5.12), joint angles
+//! against the cohort (3.8 / 4.16 / 5.14), peak hip flexion velocity per chair (3.9), and with
+//! muscles the normalised forces (5.13), moment arms (5.7) and the patellar pulley (5.4).
+
+use super::{columns, missing};
+use crate::error::Result;
+use crate::io::tables::CsvInput;
+use crate::muscles::{Musculature, MUSCLE_ORDER};
+use crate::plot::{Band, Chart, Series};
+use crate::stages::validate::{Curves, Normative};
+use std::path::{Path, PathBuf};
+
+/// The kinds of per-case figure that each chapter of the thesis has.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Kind {
+    Torques,
+    Angles,
+    Paths,
+    Events,
+    Snapshots,
+}
+
+/// The thesis figure of `kind` for the chapter a case belongs to: Chapter 5 with muscles, Chapter
+/// 3 with the linear buttocks, Chapter 4 with a hyperelastic one.
+fn figure_number(case: &Case, kind: Kind) -> &'static str {
+    let muscles = case.dir.join("muscles.csv").exists();
+    let linear = case
+        .summary
+        .get("model")
+        .and_then(|m| m.get("contact"))
+        .and_then(|c| c.get("model"))
+        .and_then(|m| m.as_str())
+        == Some("linear");
+    let row = if muscles {
+        ["5.12", "5.14", "5.11", "5.15", "5.10"]
+    } else if linear {
+        ["3.5", "3.8", "3.6", "3.10", "3.7"]
+    } else {
+        ["4.15", "4.16", "4.14", "4.17", "4.13"]
+    };
+    row[kind as usize]
+}
+
+/// A predicted case: study, name, folder and its summary.toml, parsed once.
+#[derive(Debug, Clone)]
+pub(super) struct Case {
+    pub study: String,
+    pub name: String,
+    pub dir: PathBuf,
+    pub summary: toml::Table,
+}
+
+impl Case {
+    /// `study/case`, as the captions name it.
+    pub fn key(&self) -> String {
+        format!("{}/{}", self.study, self.name)
+    }
+
+    /// `study_case`, as the file names carry it.
+    pub fn stem(&self) -> String {
+        format!("{}_{}", self.study, self.name)
+    }
+
+    /// A number of the summary at `path` (e.g. `["model", "leg", "length_m"]`), or an error naming
+    /// the file and the key expected.
+    pub fn number(&self, path: &[&str]) -> Result<f64> {
+        let mut v = self.summary.get(path[0]);
+        for k in &path[1..] {
+            v = v.and_then(|x| x.get(k));
+        }
+        v.and_then(|x| x.as_float()).ok_or_else(|| {
+            let (table, key) = path.split_at(path.len() - 1);
+            missing(
+                &self.dir.join("summary.toml"),
+                &format!("[{}] {}, a number", table.join("."), key[0]),
+            )
+        })
+    }
+
+    /// The predicted events (event0..event5, s), or an error saying they were not found.
+    pub fn events(&self) -> Result<[f64; 6]> {
+        let times: Option<Vec<f64>> = self
+            .summary
+            .get("events")
+            .and_then(|e| e.get("times_s"))
+            .and_then(|v| v.as_array())
+            .map(|v| v.iter().filter_map(|x| x.as_float()).collect());
+        times.and_then(|t| t.try_into().ok()).ok_or_else(|| {
+            missing(
+                &self.dir.join("summary.toml"),
+                "[events] times_s (the predicted Kralj events were not found)",
+            )
+        })
+    }
+
+    /// A CSV of the case folder as columns of numbers.
+    pub fn columns(&self, file: &str, names: &[&str]) -> Result<Vec<Vec<f64>>> {
+        columns(&self.dir.join(file), names)
+    }
+}
+
+/// The case folders under `predict` (`<study>/<case>/` with a readable summary.toml), sorted; a case
+/// whose summary cannot be read is a note in `skipped`.
+pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
+    let dirs = |p: &Path| {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+            .map(|r| {
+                r.filter_map(|e| e.ok())
+                    .map(|e| e.path())
+                    .filter(|p| p.is_dir())
+                    .collect()
+            })
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    let name = |p: &Path| {
+        p.file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default()
+    };
+    let mut out = Vec::new();
+    for study in dirs(predict) {
+        for dir in dirs(&study) {
+            let path = dir.join("summary.toml");
+            if !path.exists() {
+                continue;
+            }
+            match std::fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
+            {
+                Ok(summary) => out.push(Case {
+                    study: name(&study),
+                    name: name(&dir),
+                    dir,
+                    summary,
+                }),
+                Err(e) => skipped.push(format!("{}: unreadable ({e})", path.display())),
+            }
+        }
+    }
+    out
+}
+
+/// Figure 3.5 / 4.15 / 5.12: active moments per leg over time with the muscles' isometric capacity
+/// in the direction of each joint's peak (dashed).
+pub(super) fn torques(case: &Case) -> Result<Chart> {
+    let c = case.columns(
+        "torques.csv",
+        &["t_s", "ankle_active_nm", "knee_active_nm", "hip_active_nm"],
+    )?;
+    let p = case.columns("paths.csv", &["ankle_deg", "knee_deg", "hip_deg"])?;
+    let leg = case.number(&["model", "leg", "length_m"])?;
+    let thigh = case.number(&["model", "thigh", "length_m"])?;
+    let m = Musculature::thesis(leg, thigh)?;
+    let capacity: Vec<[[f64; 2]; 3]> = (0..c[0].len())
+        .map(|k| {
+            m.capacity_nm(crate::body::JointAngles {
+                ankle: p[0][k].to_radians(),
+                knee: p[1][k].to_radians(),
+                hip: p[2][k].to_radians(),
+            })
+        })
+        .collect();
+    let mut series = Vec::new();
+    for (j, joint) in ["ankle", "knee", "hip"].iter().enumerate() {
+        let active = &c[j + 1];
+        series.push(Series {
+            label: format!("{joint} active"),
+            points: c[0].iter().copied().zip(active.iter().copied()).collect(),
+            dashed: false,
+        });
+        let peak = active
+            .iter()
+            .copied()
+            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
+        let side = usize::from(peak >= 0.0); // the capacity in the direction of the peak
+        series.push(Series {
+            label: format!("{joint} capacity"),
+            points: c[0].iter().zip(&capacity).map(|(t, cap)| (*t, cap[j][side])).collect(),
+            dashed: true,
+        });
+    }
+    Ok(Chart {
+        title: format!(
+            "{}: active joint moments (thesis Figure {})",
+            case.key(),
+            figure_number(case, Kind::Torques)
+        ),
+        x_label: "time (s)".into(),
+        y_label: "moment per leg (N m)".into(),
+        series,
+        ..Chart::default()
+    })
+}
+
+/// Figure 3.8 / 4.16 / 5.14: joint angles over % STS (event0 0 %, seat-off 47 %, event5 100 %)
+/// against the cohort's mean ± SD.
+pub(super) fn angles(case: &Case, curves: &Curves, synthetic: bool) -> Result<Chart> {
+    let ev = case.events()?;
+    let p = case.columns("paths.csv", &["t_s", "ankle_deg", "knee_deg", "hip_deg"])?;
+    let pct = |t: f64| {
+        if t <= ev[2] {
+            47.0 * (t - ev[0]) / (ev[2] - ev[0])
+        } else {
+            47.0 + 53.0 * (t - ev[2]) / (ev[5] - ev[2])
+        }
+    };
+    let mut series = Vec::new();
+    let mut bands = Vec::new();
+    let x: Vec<f64> = (0..=100).map(f64::from).collect();
+    for (j, joint) in ["ankle", "knee", "hip"].iter().enumerate() {
+        series.push(Series {
+            label: format!("{joint} predicted"),
+            points: p[0]
+                .iter()
+                .zip(&p[j + 1])
+                .filter(|(t, _)| (ev[0]..=ev[5]).contains(*t))
+                .map(|(t, a)| (pct(*t), *a))
+                .collect(),
+            dashed: false,
+        });
+        bands.push(Band {
+            label: format!("{joint} cohort mean ± SD"),
+            x: x.clone(),
+            lower: (0..=100).map(|k| curves.mean_deg[j][k] - curves.sd_deg[j][k]).collect(),
+            upper: (0..=100).map(|k| curves.mean_deg[j][k] + curves.sd_deg[j][k]).collect(),
+        });
+    }
+    let cohort = if synthetic {
+        "SYNTHETIC cohort (sts-lab synth)"
+    } else {
+        "ingested cohort"
+    };
+    Ok(Chart {
+        title: format!(
+            "{}: joint angles vs {cohort} (thesis Figure {})",
+            case.key(),
+            figure_number(case, Kind::Angles)
+        ),
+        x_label: "STS (%; seat-off at 47 %)".into(),
+        y_label: "angle (deg)".into(),
+        series,
+        bands,
+        ..Chart::default()
+    })
+}
+
+/// Figure 5.13: F / F_max of every muscle over time.
+pub(super) fn muscle_forces(case: &Case) -> Result<Chart> {
+    let names: Vec<String> = MUSCLE_ORDER.iter().map(|n| format!("{n}_f_over_f_max")).collect();
+    let mut wanted: Vec<&str> = vec!["t_s"];
+    wanted.extend(names.iter().map(String::as_str));
+    let c = case.columns("muscles.csv", &wanted)?;
+    Ok(Chart {
+        title: format!("{}: normalised muscle forces (thesis Figure 5.13)", case.key()),
+        x_label: "time (s)".into(),
+        y_label: "F / F_max".into(),
+        series: MUSCLE_ORDER
+            .iter()
+            .enumerate()
+            .map(|(i, n)| Series {
+                label: n.replace('_', " "),
+                points: c[0].iter().copied().zip(c[i + 1].iter().copied()).collect(),
+                dashed: i >= 7,
+            })
+            .collect(),
+        ..Chart::default()
+    })
+}
+
+/// Figure 5.7: moment arms (mm) over one joint's range, every muscle crossing it.
+pub(super) fn moment_arms(case: &Case, joint: &str) -> Result<Chart> {
+    let t = CsvInput::read(
+        &case.dir.join("geometry/moment_arms.csv"),
+        &["muscle", "joint", "angle_deg", "moment_arm_m"],
+    )?;
+    let mut series: Vec<Series> = Vec::new();
+    for r in 0..t.len() {
+        if t.text(r, 1) != joint {
+            continue;
+        }
+        let name = t.text(r, 0).replace('_', " ");
+        let point = (t.number(r, 2)?, 1000.0 * t.number(r, 3)?);
+        match series.iter_mut().find(|s| s.label == name) {
+            Some(s) => s.points.push(point),
+            None => series.push(Series {
+                label: name,
+                points: vec![point],
+                dashed: false,
+            }),
+        }
+    }
+    Ok(Chart {
+        title: format!("Moment arms about the {joint}, other joints at 0 (thesis Figure 5.7)"),
+        x_label: format!("{joint} angle (deg; flexion / dorsiflexion +)"),
+        y_label: "moment arm (mm; + flexion / dorsiflexion)".into(),
+        series,
+        ..Chart::default()
+    })
+}
+
+/// Figure 5.4: the patellar pulley over knee flexion.
+pub(super) fn patella(case: &Case) -> Result<Chart> {
+    let names = ["knee_deg", "x_b_m", "y_pre_m", "x_m", "y_m"];
+    let c = case.columns("geometry/patella.csv", &names)?;
+    let labels = ["X_B (eq 5.1)", "Y_pre (eq 5.5)", "X (eq 5.7)", "Y (eq 5.8)"];
+    Ok(Chart {
+        title: "Patellar pulley location vs knee angle (thesis Figure 5.4)".into(),
+        x_label: "knee flexion (deg)".into(),
+        y_label: "position from the knee centre (cm; X anterior, Y proximal)".into(),
+        series: labels
+            .iter()
+            .enumerate()
+            .map(|(i, l)| Series {
+                label: l.to_string(),
+                points: c[0].iter().copied().zip(c[i + 1].iter().map(|v| 100.0 * v)).collect(),
+                dashed: i < 2,
+            })
+            .collect(),
+        ..Chart::default()
+    })
+}
+
+/// The case a Chapter's paths are compared with (dashed): Chapter 4 with Chapter 3 at 46 cm, Chapter
+/// 5 with Chapter 4 (Figures 4.14, 5.11).
+fn previous_chapter(study: &str) -> Option<&'static str> {
+    match study {
+        "chapter4" => Some("chapter3"),
+        "chapter5" => Some("chapter4"),
+        _ => None,
+    }
+}
+
+/// Figure 3.6 / 4.14 / 5.11: the optimal paths (hip X and Y relative to the ankle, m; HAT
+/// inclination, rad) over the window, with the previous chapter's case of the same name dashed.
+pub(super) fn optimal_paths(case: &Case) -> Result<Chart> {
+    let names = ["t_s", "hip_cmd_x_m", "hip_cmd_y_m", "hat_cmd_rad"];
+    let labels = ["hip X (m)", "hip Y (m)", "HAT inclination (rad)"];
+    let mut series = Vec::new();
+    let mut add = |c: &[Vec<f64>], tag: &str, dashed: bool| {
+        for (k, l) in labels.iter().enumerate() {
+            series.push(Series {
+                label: format!("{l}{tag}"),
+                points: c[0].iter().copied().zip(c[k + 1].iter().copied()).collect(),
+                dashed,
+            });
+        }
+    };
+    add(&case.columns("paths.csv", &names)?, "", false);
+    let previous = previous_chapter(&case.study).and_then(|p| {
+        let other = case.dir.parent()?.parent()?.join(p).join(&case.name);
+        columns(&other.join("paths.csv"), &names).ok().map(|c| (p, c))
+    });
+    if let Some((p, c)) = &previous {
+        add(c, &format!(", {p}"), true);
+    }
+    Ok(Chart {
+        title: format!(
+            "{}: optimal paths (thesis Figure {})",
+            case.key(),
+            figure_number(case, Kind::Paths)
+        ),
+        x_label: "time (s)".into(),
+        y_label: "hip position (m) / HAT inclination (rad)".into(),
+        series,
+        ..Chart::default()
+    })
+}
+
+/// The normative event sources (Table 4.2's two and the cohort when ingested), named.
+fn event_sources(n: &Normative) -> Vec<(&'static str, &crate::data::EventStats)> {
+    let mut sources = vec![
+        ("Kralj et al. 1990", &n.kralj_1990),
+        ("thesis experiment", &n.thesis_experiment),
+    ];
+    if let Ok(c) = &n.cohort_events {
+        sources.push((
+            if n.synthetic {
+                "SYNTHETIC cohort (sts-lab synth)"
+            } else {
+                "ingested cohort"
+            },
+            c,
+        ));
+    }
+    sources
+}
+
+/// Mean ± SD bands over event0..event5 of each source.
+fn sd_bands(sources: &[(&str, &crate::data::EventStats)]) -> Vec<Band> {
+    sources
+        .iter()
+        .map(|(name, s)| Band {
+            label: format!("{name} ± SD"),
+            x: (0..6).map(f64::from).collect(),
+            lower: (0..6).map(|k| s.mean[k] - s.sd[k]).collect(),
+            upper: (0..6).map(|k| s.mean[k] + s.sd[k]).collect(),
+        })
+        .collect()
+}
+
+/// Each source's mean over event0..event5 as a line.
+fn mean_lines(sources: &[(&str, &crate::data::EventStats)], dashed: bool) -> Vec<Series> {
+    sources
+        .iter()
+        .map(|(name, s)| Series {
+            label: format!("{name} mean"),
+            points: (0..6).map(|k| (k as f64, s.mean[k])).collect(),
+            dashed,
+        })
+        .collect()
+}
+
+/// Figure 3.10 / 4.17 / 5.15: the predicted events (s from event0) beside the normative sources'
+/// mean ± SD (Table 4.2 and the cohort).
+pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
+    let ev = case.events()?;
+    let sources = event_sources(n);
+    let mut series = vec![Series {
+        label: "predicted".into(),
+        points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
+        dashed: false,
+    }];
+    series.extend(mean_lines(&sources, true));
+    Ok(Chart {
+        title: format!(
+            "{}: Kralj events vs normative STS (thesis Figure {})",
+            case.key(),
+            figure_number(case, Kind::Events)
+        ),
+        x_label: "event (0-5)".into(),
+        y_label: "time from event0 (s)".into(),
+        series,
+        bands: sd_bands(&sources),
+        ..Chart::default()
+    })
+}
+
+/// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
+pub(super) fn normative_timing(n: &Normative) -> Chart {
+    let sources = event_sources(n);
+    Chart {
+        title: "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2)".into(),
+        x_label: "event (0-5)".into(),
+        y_label: "time from event0 (s)".into(),
+        series: mean_lines(&sources, false),
+        bands: sd_bands(&sources),
+        ..Chart::default()
+    }
+}
+
+/// Figure 3.9: peak hip flexion angular velocity (deg/s) per chair height (cm) of the cases of
+/// `study` (their summary's `[model] chair_height_m`).
+pub(super) fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Chart> {
+    let mut points = Vec::new();
+    for case in found.iter().filter(|c| c.study == study) {
+        let chair = case.number(&["model", "chair_height_m"])?;
+        let c = case.columns("paths.csv", &["dphi_thigh_rad_s", "dphi_hat_rad_s"])?;
+        let peak = c[0]
+            .iter()
+            .zip(&c[1])
+            .map(|(t, h)| (h - t).to_degrees())
+            .fold(f64::NEG_INFINITY, f64::max);
+        points.push((100.0 * chair, peak));
+    }
+    if points.len() < 2 {
+        return Err(missing(Path::new(study), "cases at two chair heights or more"));
+    }
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(Chart {
+        title: format!("{study}: peak hip flexion velocity per chair (thesis Figure 3.9)"),
+        x_label: "chair height (cm)".into(),
+        y_label: "peak hip flexion velocity (deg/s)".into(),
+        series: vec![Series {
+            label: "predicted".into(),
+            points,
+            dashed: false,
+        }],
+        ..Chart::default()
+    })
+}
+
+/// Snapshots drawn per stick figure (Figures 3.7 / 4.13 / 5.10: "evenly spaced snapshots").
+const SNAPSHOTS: usize = 6;
+/// Drawing only: horizontal distance between consecutive snapshots, m.
+const SNAPSHOT_SPACING_M: f64 = 0.9;
+/// Drawing only: the seat drawn from this far behind to this far in front of the sitting IT, m
+/// (the model's chair is a horizontal surface without edges).
+const SEAT_DRAWN_M: (f64, f64) = (0.2, 0.25);
+/// Points on the drawn outline of the buttocks.
+const OUTLINE_POINTS: usize = 24;
+
+/// The body at one instant, relative to the ankle (x anterior, y up, m): ankle, knee, hip, HAT top,
+/// and the mean IT point.
+fn stick(lengths_m: [f64; 3], phi_rad: [f64; 3]) -> [(f64, f64); 4] {
+    let mut p = [(0.0, 0.0); 4];
+    for k in 0..3 {
+        // segment angles from vertical, the proximal end anterior positive
+        p[k + 1] = (
+            p[k].0 + lengths_m[k] * phi_rad[k].sin(),
+            p[k].1 + lengths_m[k] * phi_rad[k].cos(),
+        );
+    }
+    p
+}
+
+/// The buttocks around the IT (m): a circle of the undeformed thickness `l0_m`, its lower half
+/// flattened to the seat at `seat_y_m` when compressed.
+fn buttocks_outline(it: (f64, f64), l0_m: f64, seat_y_m: f64) -> Vec<(f64, f64)> {
+    let below = (it.1 - seat_y_m).clamp(0.0, l0_m);
+    (0..=OUTLINE_POINTS)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / OUTLINE_POINTS as f64;
+            let r_y = if a.sin() < 0.0 { below } else { l0_m };
+            (it.0 + l0_m * a.cos(), it.1 + r_y * a.sin())
+        })
+        .collect()
+}
+
+/// Figure 3.7 / 4.13 / 5.10: evenly spaced snapshots of the predicted motion from event0 to event5
+/// (the whole window when the events were not found), side by side: segments, buttocks, feet,
+/// chair and floor, to scale (m, relative to the first snapshot's ankle).
+pub(super) fn snapshots(case: &Case) -> Result<Chart> {
+    let p = case.columns("paths.csv", &["t_s", "phi_leg_rad", "phi_thigh_rad", "phi_hat_rad"])?;
+    let it = case.columns("reactions.csv", &["it_x_m", "it_y_m"])?;
+    let length = |s: &str| case.number(&["model", s, "length_m"]);
+    let lengths = [length("leg")?, length("thigh")?, length("hat")?];
+    let heel = case.number(&["model", "foot", "heel_m"])?;
+    let toe = case.number(&["model", "foot", "toe_m"])?;
+    let ankle_y = case.number(&["model", "foot", "ankle_height_m"])?;
+    let seat_y = case.number(&["model", "chair_height_m"])? - ankle_y;
+    let l0 = case.number(&["model", "contact", "undeformed_thickness_m"])?;
+    let (t0, t1) = case.events().map_or((p[0][0], p[0][p[0].len() - 1]), |e| (e[0], e[5]));
+    let times: Vec<f64> = (0..SNAPSHOTS)
+        .map(|k| t0 + (t1 - t0) * k as f64 / (SNAPSHOTS - 1) as f64)
+        .collect();
+    let line = |label: &str, points: Vec<(f64, f64)>| Series {
+        label: label.into(),
+        points,
+        dashed: false,
+    };
+    let floor_x = (it[0][0] - SEAT_DRAWN_M.0).min(-heel);
+    let mut series = vec![line(
+        "floor",
+        vec![
+            (floor_x, -ankle_y),
+            (toe + SNAPSHOT_SPACING_M * (SNAPSHOTS - 1) as f64, -ankle_y),
+        ],
+    )];
+    for (k, t) in times.iter().enumerate() {
+        // the sample nearest t
+        let r = (0..p[0].len())
+            .min_by(|a, b| (p[0][*a] - t).abs().total_cmp(&(p[0][*b] - t).abs()))
+            .unwrap_or(0);
+        let dx = SNAPSHOT_SPACING_M * k as f64;
+        let shift = |v: Vec<(f64, f64)>| v.into_iter().map(|(x, y)| (x + dx, y)).collect::<Vec<_>>();
+        let seat = (it[0][0] - SEAT_DRAWN_M.0, it[0][0] + SEAT_DRAWN_M.1);
+        series.push(line(
+            "chair",
+            shift(vec![
+                (seat.0, -ankle_y),
+                (seat.0, seat_y),
+                (seat.1, seat_y),
+                (seat.1, -ankle_y),
+            ]),
+        ));
+        series.push(line(
+            "buttocks",
+            shift(buttocks_outline((it[0][r], it[1][r]), l0, seat_y)),
+        ));
+        series.push(line(
+            "foot",
+            shift(vec![(-heel, -ankle_y), (toe, -ankle_y), (0.0, 0.0), (-heel, -ankle_y)]),
+        ));
+        let body = stick(lengths, [p[1][r], p[2][r], p[3][r]]);
+        series.push(line("leg, thigh, HAT", shift(body.to_vec())));
+    }
+    let at: Vec<String> = times.iter().map(|t| format!("{t:.2}")).collect();
+    Ok(Chart {
+        title: format!(
+            "{}: snapshots at {} s (thesis Figure {})",
+            case.key(),
+            at.join(", "),
+            figure_number(case, Kind::Snapshots)
+        ),
+        x_label: "anterior position (m; snapshots 0.9 m apart)".into(),
+        y_label: "height above the ankle (m)".into(),
+        series,
+        equal_aspect: true,
+        ..Chart::default()
+    })
+}
+
+/// Figure 3.3: the initial paths (hip X and Y relative to the ankle, m; HAT inclination, rad) the
+/// routine started from, with their sitting, motion and standing control points.
+pub(super) fn initial_paths(case: &Case) -> Result<Chart> {
+    let names = ["hip_x_m", "hip_y_m", "hat_rad"];
+    let labels = ["hip X (m)", "hip Y (m)", "HAT inclination (rad)"];
+    let mut wanted = vec!["t_s"];
+    wanted.extend(names);
+    let c = case.columns("initial_paths.csv", &wanted)?;
+    let controls = CsvInput::read(&case.dir.join("initial_controls.csv"), &["path", "t_s", "value"])?;
+    let mut dots = Vec::new();
+    for (name, label) in names.iter().zip(labels) {
+        let mut points = Vec::new();
+        for r in (0..controls.len()).filter(|r| controls.text(*r, 0) == *name) {
+            points.push((controls.number(r, 1)?, controls.number(r, 2)?));
+        }
+        dots.push(Series {
+            label: format!("{label}: control points"),
+            points,
+            dashed: false,
+        });
+    }
+    Ok(Chart {
+        title: format!(
+            "{}: initial paths with sitting, motion and standing components (thesis Figure 3.3)",
+            case.key()
+        ),
+        x_label: "time (s)".into(),
+        y_label: "hip position (m) / HAT inclination (rad)".into(),
+        series: labels
+            .iter()
+            .enumerate()
+            .map(|(k, l)| Series {
+                label: l.to_string(),
+                points: c[0].iter().copied().zip(c[k + 1].iter().copied()).collect(),
+                dashed: false,
+            })
+            .collect(),
+        dots,
+        ..Chart::default()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A posture worked by hand: leg vertical, thigh horizontal backwards (φ = −90°), HAT vertical,
+    /// unit lengths: knee (0, 1), hip (−1, 1), HAT top (−1, 2).
+    #[test]
+    fn stick_figure_by_hand() {
+        let p = stick([1.0, 1.0, 1.0], [0.0, -std::f64::consts::FRAC_PI_2, 0.0]);
+        let want = [(0.0, 0.0), (0.0, 1.0), (-1.0, 1.0), (-1.0, 2.0)];
+        for (a, b) in p.iter().zip(want) {
+            assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15, "{p:?}");
+        }
+    }
+
+    /// The buttocks outline: 10 cm tissue whose IT is 4 cm above the seat reaches down to the seat
+    /// exactly, up to 10 cm above the IT, and 10 cm to either side; off the seat it is a circle.
+    #[test]
+    fn buttocks_outline_is_flattened_on_the_seat() {
+        let o = buttocks_outline((0.2, 0.44), 0.10, 0.40);
+        let (lo, hi) = o
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        assert!((lo - 0.40).abs() < 1e-12 && (hi - 0.54).abs() < 1e-12, "{lo} {hi}");
+        let xs = o
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        assert!((xs.0 - 0.1).abs() < 1e-12 && (xs.1 - 0.3).abs() < 1e-12);
+        let free = buttocks_outline((0.0, 1.0), 0.10, 0.40);
+        assert!(free
+            .iter()
+            .all(|p| ((p.0.powi(2) + (p.1 - 1.0).powi(2)).sqrt() - 0.10).abs() < 1e-12));
+    }
+}

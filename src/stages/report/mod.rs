@@ -1,0 +1,160 @@
+//! `sts-lab report`: the figures regenerated from `analysis/` only (SVG and PNG, captions naming the
+//! thesis figure), and `reports/index.html` linking them with the validation tables. A figure whose
+//! inputs are missing is skipped with a one-line note. Figures from the cohort say when it is
+//! synthetic.
+//!
+//! Figures so far: the normative event timing (2.4 style); per study with several chairs, peak hip
+//! flexion velocity per chair (3.9); per predicted case, the optimal paths with the previous
+//! chapter's dashed (3.6 / 4.14 / 5.11), the events against normative STS (3.10 / 4.17 / 5.15),
+//! active joint moments with the muscles' capacity (3.5 / 4.15 / 5.12), joint angles against the
+//! cohort's band (3.8 / 4.16 / 5.14); per muscle-driven case, normalised muscle forces (5.13), moment
+//! arms (5.7) and the patellar pulley (5.4).
+
+mod cases;
+mod html;
+
+use super::validate::{read_curves, Curves, Normative};
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomic;
+use crate::io::tables::CsvInput;
+use crate::plot::{png, svg, Chart};
+use cases::Case;
+use std::path::{Path, PathBuf};
+
+/// Options of `sts-lab report`.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// The analysis folder (ingest/, buttocks/, predict/).
+    pub analysis: PathBuf,
+    /// Output folder (figures and index.html).
+    pub out: PathBuf,
+}
+
+/// One figure written: file stem, caption.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub stem: String,
+    pub caption: String,
+}
+
+/// What `report` did: the figures, the notes on what it skipped, the index path.
+#[derive(Debug, Clone)]
+pub struct ReportSummary {
+    pub figures: Vec<Figure>,
+    pub skipped: Vec<String>,
+    pub index: PathBuf,
+}
+
+/// A figure input that is not there: the file and what was expected.
+fn missing(path: &Path, what: &str) -> Error {
+    Error::input(crate::error::Location::file(path), format!("expected {what}"))
+}
+
+/// Columns of a CSV as numbers.
+fn columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
+    let t = CsvInput::read(path, names)?;
+    (0..names.len())
+        .map(|k| (0..t.len()).map(|r| t.number(r, k)).collect::<Result<Vec<f64>>>())
+        .collect()
+}
+
+fn write_figure(out: &Path, stem: &str, chart: &Chart) -> Result<()> {
+    let s = svg(chart)?;
+    write_atomic(&out.join(format!("{stem}.svg")), s.as_bytes())?;
+    write_atomic(&out.join(format!("{stem}.png")), &png(&s)?)
+}
+
+/// The figures written so far and the notes on those skipped.
+struct Collector<'a> {
+    out: &'a Path,
+    figures: Vec<Figure>,
+    skipped: Vec<String>,
+}
+
+impl Collector<'_> {
+    /// Write `chart` as `stem`.svg/png, or note why it was skipped.
+    fn add(&mut self, stem: String, chart: Result<Chart>) -> Result<()> {
+        match chart {
+            Ok(c) => {
+                write_figure(self.out, &stem, &c)?;
+                self.figures.push(Figure { stem, caption: c.title });
+            }
+            Err(e) => self.skipped.push(format!("{stem}: {e}")),
+        }
+        Ok(())
+    }
+}
+
+/// The per-case figures of every case, and Figure 3.9 per study with several chairs.
+fn case_figures(
+    c: &mut Collector,
+    found: &[Case],
+    curves: &Result<Curves>,
+    normative: &Normative,
+    ingest: &Path,
+) -> Result<()> {
+    let mut studies: Vec<&str> = found.iter().map(|c| c.study.as_str()).collect();
+    studies.dedup();
+    for study in studies {
+        if found.iter().filter(|x| x.study == study).count() > 1 {
+            c.add(
+                format!("hip_velocity_{study}"),
+                cases::hip_velocity_per_chair(found, study),
+            )?;
+        }
+    }
+    for case in found {
+        let stem = case.stem();
+        c.add(format!("initial_paths_{stem}"), cases::initial_paths(case))?;
+        c.add(format!("paths_{stem}"), cases::optimal_paths(case))?;
+        c.add(format!("events_{stem}"), cases::event_timing(case, normative))?;
+        c.add(format!("torques_{stem}"), cases::torques(case))?;
+        c.add(format!("snapshots_{stem}"), cases::snapshots(case))?;
+        let angle_chart = match curves {
+            Ok(k) => cases::angles(case, k, normative.synthetic),
+            Err(e) => Err(missing(
+                &ingest.join("kinematics.parquet"),
+                &format!("the cohort's joint-angle curves ({e})"),
+            )),
+        };
+        c.add(format!("angles_{stem}"), angle_chart)?;
+        if case.dir.join("muscles.csv").exists() {
+            c.add(format!("muscle_forces_{stem}"), cases::muscle_forces(case))?;
+            for joint in ["ankle", "knee", "hip"] {
+                c.add(format!("moment_arms_{joint}_{stem}"), cases::moment_arms(case, joint))?;
+            }
+            c.add(format!("patella_{stem}"), cases::patella(case))?;
+        }
+    }
+    Ok(())
+}
+
+/// Run `sts-lab report`.
+pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
+    let mut c = Collector {
+        out: &opts.out,
+        figures: Vec::new(),
+        skipped: Vec::new(),
+    };
+    let ingest = opts.analysis.join("ingest");
+    let curves = read_curves(&ingest.join("kinematics.parquet"));
+    let normative = super::validate::normative(&ingest)?;
+    let predict = opts.analysis.join("predict");
+    let found = cases::cases(&predict, &mut c.skipped);
+    if found.is_empty() {
+        c.skipped
+            .push(format!("prediction figures: no case under {}", predict.display()));
+    }
+    c.add("normative_timing".into(), Ok(cases::normative_timing(&normative)))?;
+    case_figures(&mut c, &found, &curves, &normative, &ingest)?;
+    let index = opts.out.join("index.html");
+    write_atomic(
+        &index,
+        html::index_html(&c.figures, &c.skipped, &found, normative.synthetic).as_bytes(),
+    )?;
+    Ok(ReportSummary {
+        figures: c.figures,
+        skipped: c.skipped,
+        index,
+    })
+}
