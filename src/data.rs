@@ -150,3 +150,22 @@ pub fn prediction_window() -> Result<crate::motion::Window> {
         rest_s: c.sitting_s,
     })
 }
+
+/// Appendix B's example springs (Figures B.1, B.2): μ1..μ3 (N), α1..α3, and the stretch range
+/// plotted (assumed).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct AppendixBSprings {
+    pub mu_n: [f64; 3],
+    pub alpha: [f64; 3],
+    pub stretch_range: [f64; 2],
+}
+
+#[derive(serde::Deserialize)]
+struct ThesisAppendixB {
+    appendix_b_springs: AppendixBSprings,
+}
+
+/// Appendix B's example springs as data.
+pub fn appendix_b_springs() -> Result<AppendixBSprings> {
+    Ok(parse::<ThesisAppendixB>("thesis_tables.toml", THESIS_TOML)?.appendix_b_springs)
+}

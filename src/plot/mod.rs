@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The embedded font (DejaVu Sans, Bitstream Vera licence: assets/fonts/DejaVuSans-LICENSE.txt).
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -46,17 +47,42 @@ pub struct Chart {
     pub equal_aspect: bool,
 }
 
-/// Plot area of a figure, px (the figure less margins, axis-label areas and the caption).
-const PLOT_AREA: (f64, f64) = (
-    (SIZE.0 - 2 * MARGIN - Y_LABEL_AREA) as f64,
-    (SIZE.1 - 2 * MARGIN - X_LABEL_AREA - CAPTION_HEIGHT) as f64,
-);
+/// Plot area of a figure whose caption has `lines` lines, px (the figure less margins, axis-label
+/// areas and the caption).
+fn plot_area(lines: usize) -> (f64, f64) {
+    (
+        f64::from(SIZE.0 - 2 * MARGIN - Y_LABEL_AREA),
+        f64::from(SIZE.1 - 2 * MARGIN - X_LABEL_AREA) - caption_height(lines),
+    )
+}
 const MARGIN: u32 = 12;
 const X_LABEL_AREA: u32 = 45;
 const Y_LABEL_AREA: u32 = 60;
-/// Caption font size (px) and the height plotters gives the caption (about twice the size).
-const CAPTION_SIZE: u32 = 18;
-const CAPTION_HEIGHT: u32 = 2 * CAPTION_SIZE;
+/// Caption font size, px; each line takes 1.3 of it, plus a margin above.
+const CAPTION_SIZE: u32 = 17;
+/// Characters per caption line (DejaVu Sans averages about 0.55 em a character: 17 px × 0.55 × 80
+/// ≈ 750 px of the 800).
+const CAPTION_CHARS: usize = 80;
+
+fn caption_height(lines: usize) -> f64 {
+    f64::from(CAPTION_SIZE) * (1.3 * lines as f64 + 0.6)
+}
+
+/// The caption broken at spaces into lines of at most [`CAPTION_CHARS`] characters (a longer word
+/// stays whole).
+fn caption_lines(title: &str) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in title.split(' ') {
+        match lines.last_mut() {
+            Some(l) if l.chars().count() + 1 + word.chars().count() <= CAPTION_CHARS => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
 
 /// Quartile summary of one group of a box plot (linear interpolation between order statistics, as
 /// R's type 7 and numpy's default): box Q1-Q3, median, whiskers to the furthest values within 1.5
@@ -150,7 +176,7 @@ fn bug(e: impl std::fmt::Display) -> Error {
 }
 
 /// The x and y ranges of everything in `c`, padded by 5 % (a flat range by ±1).
-fn ranges(c: &Chart) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+fn ranges(c: &Chart, area: (f64, f64)) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let lines = || c.series.iter().chain(&c.dots).flat_map(|s| s.points.iter());
     let xs = lines()
         .map(|p| p.0)
@@ -171,20 +197,25 @@ fn ranges(c: &Chart) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     };
     let (x, y) = (span(xs.collect()), span(ys.collect()));
     if c.equal_aspect {
-        equal_scale(x, y)
+        equal_scale(x, y, area)
     } else {
         (x, y)
     }
 }
 
 /// Widen the x or the y range about its centre so that a unit spans as many pixels on both axes.
-fn equal_scale(x: std::ops::Range<f64>, y: std::ops::Range<f64>) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let per_px = ((x.end - x.start) / PLOT_AREA.0).max((y.end - y.start) / PLOT_AREA.1);
+/// `area` is the plot area, px.
+fn equal_scale(
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    area: (f64, f64),
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let per_px = ((x.end - x.start) / area.0).max((y.end - y.start) / area.1);
     let about = |r: std::ops::Range<f64>, px: f64| {
         let (c, h) = ((r.start + r.end) / 2.0, per_px * px / 2.0);
         (c - h)..(c + h)
     };
-    (about(x, PLOT_AREA.0), about(y, PLOT_AREA.1))
+    (about(x, area.0), about(y, area.1))
 }
 
 /// The chart as an SVG document.
@@ -201,9 +232,17 @@ pub fn svg(c: &Chart) -> Result<String> {
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(bug)?;
-        let (xr, yr) = ranges(c);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&c.title, ("sans-serif", CAPTION_SIZE))
+        let lines = caption_lines(&c.title);
+        let top = caption_height(lines.len());
+        let style = TextStyle::from(("sans-serif", CAPTION_SIZE).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+        for (k, line) in lines.iter().enumerate() {
+            let y = f64::from(CAPTION_SIZE) * (0.6 + 1.3 * k as f64);
+            root.draw(&Text::new(line.as_str(), ((SIZE.0 / 2) as i32, y as i32), &style))
+                .map_err(bug)?;
+        }
+        let (_, body) = root.split_vertically(top as u32);
+        let (xr, yr) = ranges(c, plot_area(lines.len()));
+        let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_AREA)
             .y_label_area_size(Y_LABEL_AREA)
@@ -227,7 +266,11 @@ pub fn svg(c: &Chart) -> Result<String> {
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.filled()));
         }
         for (i, s) in c.dots.iter().enumerate() {
-            let colour = Palette99::pick(i + 10).filled();
+            let colour = if s.label.is_empty() {
+                BLACK.filled()
+            } else {
+                Palette99::pick(i + 10).filled()
+            };
             let drawn = chart
                 .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, colour)))
                 .map_err(bug)?;
@@ -258,14 +301,17 @@ pub fn svg(c: &Chart) -> Result<String> {
                 labels.push(&s.label);
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 12))
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.85))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(bug)?;
+        let legend = !c.bands.is_empty() || !labels.is_empty() || c.dots.iter().any(|d| !d.label.is_empty());
+        if legend {
+            chart
+                .configure_series_labels()
+                .label_font(("sans-serif", 12))
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.85))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(bug)?;
+        }
         root.present().map_err(bug)?;
     }
     Ok(out)
@@ -345,12 +391,25 @@ mod tests {
     /// Equal aspect: a metre spans as many pixels on x as on y, and both original ranges stay inside.
     #[test]
     fn equal_scale_keeps_the_ranges_and_equalises_the_scale() {
-        let (x, y) = equal_scale(0.0..2.0, -0.5..0.5);
-        let (sx, sy) = ((x.end - x.start) / PLOT_AREA.0, (y.end - y.start) / PLOT_AREA.1);
+        let area = plot_area(2);
+        let (x, y) = equal_scale(0.0..2.0, -0.5..0.5, area);
+        let (sx, sy) = ((x.end - x.start) / area.0, (y.end - y.start) / area.1);
         assert!((sx - sy).abs() < 1e-15 * sx);
         assert!(x.start <= 0.0 && x.end >= 2.0 && y.start <= -0.5 && y.end >= 0.5);
         // the wider range is untouched
         assert!((x.start - 0.0).abs() < 1e-12 && (x.end - 2.0).abs() < 1e-12);
+    }
+
+    /// Captions break at spaces into lines that fit; a single long word stays whole.
+    #[test]
+    fn captions_wrap_at_spaces() {
+        let words = "word ".repeat(40);
+        let lines = caption_lines(words.trim());
+        assert_eq!(lines.len(), 3); // 16 five-character words per 80-character line: 16, 16, 8
+        assert!(lines.iter().all(|l| l.len() <= CAPTION_CHARS));
+        assert_eq!(lines.join(" "), words.trim());
+        let long = "x".repeat(100);
+        assert_eq!(caption_lines(&long), vec![long.clone()]);
     }
 
     /// Quartiles by linear interpolation worked by hand: [1, 2, 3, 4] has h = 0.75, 1.5, 2.25.

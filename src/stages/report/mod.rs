@@ -11,6 +11,7 @@
 //! arms (5.7) and the patellar pulley (5.4).
 
 mod cases;
+mod cohort;
 mod html;
 
 use super::validate::{read_curves, Curves, Normative};
@@ -129,6 +130,37 @@ fn case_figures(
     Ok(())
 }
 
+/// The cohort and buttocks-fit figures (Chapter 4) and Appendix B's springs.
+fn cohort_figures(c: &mut Collector, analysis: &Path, synthetic: bool) -> Result<()> {
+    let (ingest, buttocks) = (analysis.join("ingest"), analysis.join("buttocks"));
+    let stems = [
+        "seat_force_before_contact_loss",
+        "deformation_before_contact_loss",
+        "it_velocity_before_contact_loss",
+    ];
+    match cohort::contact(&ingest, synthetic) {
+        Ok(contact) => {
+            for (k, stem) in stems.iter().enumerate() {
+                c.add(stem.to_string(), Ok(cohort::before_contact_loss(&contact, k)))?;
+            }
+            c.add("force_deformation_loops".into(), Ok(cohort::loops(&contact, false)))?;
+            c.add("force_velocity_loops".into(), Ok(cohort::loops(&contact, true)))?;
+        }
+        Err(e) => c.skipped.push(format!(
+            "{}, force_deformation_loops, force_velocity_loops: {e}",
+            stems.join(", ")
+        )),
+    }
+    c.add("simulated_force".into(), cohort::simulated_force(&buttocks, synthetic))?;
+    c.add("model_errors".into(), cohort::errors(&buttocks, synthetic))?;
+    c.add("force_stretch".into(), cohort::force_stretch(&buttocks, synthetic))?;
+    c.add("springs_b1".into(), cohort::springs_b1())?;
+    for (k, name) in ["neo_hookean", "mooney_rivlin", "ogden"].iter().enumerate() {
+        c.add(format!("springs_b2_{name}"), cohort::springs_b2(k))?;
+    }
+    Ok(())
+}
+
 /// Run `sts-lab report`.
 pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     let mut c = Collector {
@@ -146,6 +178,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
             .push(format!("prediction figures: no case under {}", predict.display()));
     }
     c.add("normative_timing".into(), Ok(cases::normative_timing(&normative)))?;
+    cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
     case_figures(&mut c, &found, &curves, &normative, &ingest)?;
     let index = opts.out.join("index.html");
     write_atomic(
