@@ -19,6 +19,138 @@ pub const ARNOLD_TOML: &str = include_str!("data/arnold2010_muscles.toml");
 pub const MUSCLES_TOML: &str = include_str!("data/muscles.toml");
 /// Body dimensions de Leva does not give (assumed, Winter 2009 proportions).
 pub const BODY_ASSUMED_TOML: &str = include_str!("data/body_assumed.toml");
+/// The prediction model of Chapters 3-4 beyond the body and the passive joints.
+pub const PREDICT_MODEL_TOML: &str = include_str!("data/predict_model.toml");
+
+/// Every embedded table: (path in the repository, text).
+pub const TABLES: [(&str, &str); 8] = [
+    ("src/data/deleva.toml", DELEVA_TOML),
+    ("src/data/pelvis_reference.toml", PELVIS_TOML),
+    ("src/data/thesis_tables.toml", THESIS_TOML),
+    ("src/data/passive_moments.toml", PASSIVE_MOMENTS_TOML),
+    ("src/data/arnold2010_muscles.toml", ARNOLD_TOML),
+    ("src/data/muscles.toml", MUSCLES_TOML),
+    ("src/data/body_assumed.toml", BODY_ASSUMED_TOML),
+    ("src/data/predict_model.toml", PREDICT_MODEL_TOML),
+];
+
+/// One assumed value of an embedded TOML file: the file, its table, the entry (`key = value`) and the
+/// reason (the entry's comment, the comment above it, or the table's).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assumed {
+    pub file: String,
+    pub table: String,
+    pub entry: String,
+    pub reason: String,
+}
+
+/// A TOML line split into its code and its comment (a `#` inside a string is not a comment).
+fn split_comment(line: &str) -> (&str, &str) {
+    let mut in_string = false;
+    for (i, c) in line.char_indices() {
+        match c {
+            '"' => in_string = !in_string,
+            '#' if !in_string => return (line[..i].trim(), line[i + 1..].trim()),
+            _ => {}
+        }
+    }
+    (line.trim(), "")
+}
+
+/// One table of a TOML text: its name, the comments above and at its top, and its entries with the
+/// comments right above each.
+struct Block<'a> {
+    table: String,
+    comments: Vec<&'a str>,
+    entries: Vec<(&'a str, Vec<&'a str>)>,
+}
+
+fn blocks(text: &str) -> Vec<Block<'_>> {
+    let mut out = vec![Block {
+        table: String::new(),
+        comments: Vec::new(),
+        entries: Vec::new(),
+    }];
+    let mut pending: Vec<&str> = Vec::new();
+    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        let (code, comment) = split_comment(line);
+        if code.is_empty() {
+            pending.push(comment);
+        } else if code.starts_with('[') {
+            out.push(Block {
+                table: code.trim_matches(|c| c == '[' || c == ']').to_string(),
+                comments: std::mem::take(&mut pending),
+                entries: Vec::new(),
+            });
+        } else if let Some(b) = out.last_mut() {
+            let above = std::mem::take(&mut pending);
+            if b.entries.is_empty() {
+                b.comments.extend(above.iter().copied());
+            }
+            b.entries.push((line, above));
+        }
+    }
+    out
+}
+
+/// The assumed values of `files` (path, TOML text): every entry whose comment says `assumed`, and
+/// every entry of a table marked `assumed = true` (its reason: the marker's comment or the table's).
+///
+/// ```
+/// use sts_lab::data::assumed_values;
+/// let text = "# table a: a guess\n[a]\nx = 1\nassumed = true\n[b]\ny = 2  # assumed: rounded\nz = 3\n";
+/// let v = assumed_values(&[("f.toml", text)]);
+/// let rows: Vec<(&str, &str, &str)> = v.iter().map(|a| (a.table.as_str(), a.entry.as_str(), a.reason.as_str())).collect();
+/// assert_eq!(rows, [("a", "x = 1", "table a: a guess"), ("b", "y = 2", "assumed: rounded")]);
+/// ```
+pub fn assumed_values(files: &[(&str, &str)]) -> Vec<Assumed> {
+    let mut out = Vec::new();
+    for (file, text) in files {
+        for b in blocks(text) {
+            let marker = b.entries.iter().find(|(l, _)| is_marker(l));
+            let table_reason = match marker.map(|(l, _)| split_comment(l).1) {
+                Some(c) if !c.is_empty() => c.to_string(),
+                _ => b.comments.join(" "),
+            };
+            for (k, (line, above)) in b.entries.iter().enumerate() {
+                let (code, comment) = split_comment(line);
+                let says = |t: &str| t.to_ascii_lowercase().contains("assumed");
+                // the first entry's comments above are the table's (or the file's) note
+                let above = above.join(" ");
+                let reason = if says(comment) {
+                    comment.to_string()
+                } else if k > 0 && says(&above) {
+                    above
+                } else if marker.is_some() {
+                    // the entry's own comment, else the table's reason
+                    if comment.is_empty() {
+                        table_reason.clone()
+                    } else {
+                        comment.to_string()
+                    }
+                } else {
+                    continue;
+                };
+                if !is_marker(line) {
+                    out.push(Assumed {
+                        file: file.to_string(),
+                        table: b.table.clone(),
+                        entry: code.to_string(),
+                        reason,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Whether `line` is the key `assumed = true`.
+fn is_marker(line: &str) -> bool {
+    let code = split_comment(line).0;
+    let mut kv = code.splitn(2, '=').map(str::trim);
+    (kv.next(), kv.next()) == (Some("assumed"), Some("true"))
+}
 
 /// Parse one embedded table. A failure here is a bug (the tables ship with the binary).
 pub fn parse<T: DeserializeOwned>(name: &str, text: &str) -> Result<T> {
@@ -157,6 +289,12 @@ pub fn prediction_window() -> Result<crate::motion::Window> {
 pub struct AppendixBSprings {
     pub mu_n: [f64; 3],
     pub alpha: [f64; 3],
+    pub plot: AppendixBPlot,
+}
+
+/// The stretch range (dimensionless) Appendix B's springs are drawn over (assumed).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct AppendixBPlot {
     pub stretch_range: [f64; 2],
 }
 

@@ -3,38 +3,12 @@
 //! determinism, and a bad cell rejecting only its trial.
 
 mod common;
-use common::{assert_same_files, experiment_copy, f, fresh_dir, rows, sts};
+use common::{assert_same_files, experiment_copy, f, fit, fresh_dir, ingested, rows, sts};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
     fresh_dir("fit", name)
-}
-
-/// Ingest the committed sample into `dir`/ingest.
-fn ingested(dir: &Path) -> PathBuf {
-    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
-    let out = dir.join("ingest");
-    let o = sts(&[
-        "ingest",
-        sample.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
-}
-
-fn fit(ingest: &Path, out: &Path) -> std::process::Output {
-    sts(&[
-        "fit-buttocks",
-        "--ingest",
-        ingest.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ])
 }
 
 fn toml_file(path: &Path) -> toml::Table {

@@ -1,45 +1,48 @@
-//! End-to-end: `sts-lab report` on the outputs of a short muscle-driven prediction: every link of
-//! reports/index.html resolves, every PNG has content, skipped figures are listed, and a missing
-//! analysis folder is a report of nothing, not a crash.
+//! End-to-end: `sts-lab report` on the ingested and fitted committed sample and a short
+//! muscle-driven prediction: every link of reports/index.html resolves, every PNG has content, the
+//! cohort figures and tables say the cohort is synthetic, the tables carry Table 4.1 and Table 4.2
+//! beside the results, the index is byte-identical between runs with SOURCE_DATE_EPOCH, skipped
+//! figures are listed, and a missing analysis folder is a report of nothing, not a crash.
 
 mod common;
-use common::{fresh_dir, predict_with, sts, STUDY};
+use common::{fit, fresh_dir, ingested, predict_with, sts, sts_env, STUDY};
+use std::path::Path;
+
+/// `sts-lab report` of `analysis` into `out` on 2025-12-13 (SOURCE_DATE_EPOCH).
+fn report(analysis: &Path, out: &Path) -> std::process::Output {
+    sts_env(
+        &[
+            "report",
+            "--analysis",
+            analysis.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[("SOURCE_DATE_EPOCH", "1765584000")],
+    )
+}
 
 #[test]
 fn report_links_resolve_and_pngs_have_content() {
     let dir = fresh_dir("report", "links");
     std::fs::create_dir_all(&dir).unwrap();
-    let muscles = STUDY.replace("w_t_n2 = 1300.0", "w_t_n2 = 1300.0\nmuscles = true");
-    let (predict, _) = predict_with(&dir, &muscles, 4, &["--quiet"], &[]);
-    // report reads <analysis>/predict: give it the folder predict wrote
     let analysis = dir.join("analysis");
     std::fs::create_dir_all(&analysis).unwrap();
+    let ingest = ingested(&analysis);
+    assert!(fit(&ingest, &analysis.join("buttocks")).status.success());
+    let muscles = STUDY.replace("w_t_n2 = 1300.0", "w_t_n2 = 1300.0\nmuscles = true");
+    let (predict, _) = predict_with(&dir, &muscles, 4, &["--quiet"], &[]);
     std::fs::rename(&predict, analysis.join("predict")).unwrap();
     let reports = dir.join("reports");
-    let o = sts(&[
-        "report",
-        "--analysis",
-        analysis.to_str().unwrap(),
-        "--out",
-        reports.to_str().unwrap(),
-    ]);
+    let o = report(&analysis, &reports);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    // no ingest outputs: the joint-angle figure is skipped with its reason
-    assert!(stdout.contains("skipped angles_short_chair_46cm"), "{stdout}");
     let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
     let links: Vec<&str> = html
         .split(['"'])
         .filter(|s| s.ends_with(".png") || s.ends_with(".svg"))
         .collect();
-    // every figure: an img and two links; at least normative timing, paths, torques, forces, three
-    // moment arms and the pulley (the event-timing figure needs found events)
     let figures = html.matches("<figure>").count();
-    assert!(
-        figures >= 8 && links.len() == 3 * figures,
-        "{figures} figures, {} links",
-        links.len()
-    );
+    assert_eq!(links.len(), 3 * figures, "every figure: an img and two links");
     for l in &links {
         assert!(reports.join(l).exists(), "{l}");
         if l.ends_with(".png") {
@@ -49,8 +52,51 @@ fn report_links_resolve_and_pngs_have_content() {
             );
         }
     }
-    assert!(html.contains("thesis Figure 5.7") && html.contains("thesis Figure 5.12"));
-    assert!(html.contains("Skipped"));
+    // the thesis figures, each named in its caption
+    for fig in [
+        "2.4", "3.3", "4.4", "4.6", "4.7", "4.10", "4.11", "4.12", "5.4", "5.7", "5.10", "5.11", "5.12", "5.13", "B.1",
+        "B.2",
+    ] {
+        assert!(html.contains(&format!("thesis Figure {fig}")), "Figure {fig} missing");
+    }
+    // the sample is synthetic: every cohort figure says so
+    for caption in html.split("<figcaption>").skip(1) {
+        let caption = caption.split("</figcaption>").next().unwrap();
+        let cohort = ["4.4", "4.6", "4.7", "4.10", "4.11", "4.12"]
+            .iter()
+            .any(|f| caption.contains(&format!("Figure {f})")));
+        assert!(!cohort || caption.contains("SYNTHETIC"), "{caption}");
+    }
+    // tables: Table 4.1 (Mooney-Rivlin μ1 213 N) and Table 4.2 (thesis event2 1.51 ± 0.62 s [0.62,
+    // 3.50]) beside the results, the statistics, the assumed values with reasons, provenance
+    for text in [
+        "<td>mu1 (N)</td>",
+        "<td>213.0</td>",
+        "<td>1.51 ± 0.62 [0.62, 3.50]</td>",
+        "Kruskal-Wallis",
+        "<td>tukey_kramer</td>",
+        "<td>coefficient = 0.25</td><td>assumed: the thesis names canvas on steel without the number</td>",
+        "on 2025-12-13",
+        "seat_contact.csv",
+        "(SYNTHETIC cohort)",
+    ] {
+        assert!(html.contains(text), "index.html lacks {text}");
+    }
+    // deterministic: a second run gives the same index and figures
+    let again = dir.join("reports_again");
+    assert!(report(&analysis, &again).status.success());
+    for l in links.iter().chain(&["index.html"]) {
+        assert_eq!(
+            std::fs::read(reports.join(l)).unwrap(),
+            std::fs::read(again.join(l)).unwrap(),
+            "{l} differs"
+        );
+    }
+    // the short case: the angles figure needs found events; whatever is skipped is listed with why
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for line in stdout.lines().filter(|l| l.contains("skipped")) {
+        assert!(line.contains("expected"), "{line}");
+    }
     // nothing to report: still exit 0 with an index that says so
     let empty = dir.join("empty_reports");
     let o = sts(&[
@@ -61,7 +107,6 @@ fn report_links_resolve_and_pngs_have_content() {
         empty.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(std::fs::read_to_string(empty.join("index.html"))
-        .unwrap()
-        .contains("no case under"));
+    let index = std::fs::read_to_string(empty.join("index.html")).unwrap();
+    assert!(index.contains("no case under") && index.contains("No buttocks fits"));
 }

@@ -123,9 +123,6 @@ pub struct PredictModel {
     pub muscles: Option<crate::muscles::Musculature>,
 }
 
-/// Embedded prediction-model table (src/data/predict_model.toml).
-const PREDICT_MODEL_TOML: &str = include_str!("../data/predict_model.toml");
-
 impl PredictModel {
     /// Sitting hip heights (m above the ankle) for HAT inclination `hat_rad` between which the ITs
     /// are on the seat: (tissue fully compressed, tissue just touching at its undeformed thickness).
@@ -180,7 +177,7 @@ impl PredictModel {
         thickness_factor: f64,
         w_t: f64,
     ) -> Result<PredictModel> {
-        let t: Table = data::parse("predict_model.toml", PREDICT_MODEL_TOML)?;
+        let t: Table = data::parse("predict_model.toml", data::PREDICT_MODEL_TOML)?;
         let th: Thesis = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
         let body = scale_body(Sex::Female, t.subject.stature_m, t.subject.mass_kg)?;
         let gravity_m_s2 = t.gravity_m_s2;

@@ -8,7 +8,7 @@ use crate::synth::Experiment;
 use std::path::{Path, PathBuf};
 
 /// The embedded default experiment: (path relative to `experiments/`, text).
-const EMBEDDED: [(&str, &str); 5] = [
+pub(crate) const EMBEDDED: [(&str, &str); 5] = [
     ("default.toml", include_str!("../../experiments/default.toml")),
     ("participants.csv", include_str!("../../experiments/participants.csv")),
     ("lab/lab.toml", include_str!("../../experiments/lab/lab.toml")),

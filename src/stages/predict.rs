@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The embedded studies (path relative to `experiments/`, text).
-const STUDIES: [(&str, &str); 3] = [
+pub(crate) const STUDIES: [(&str, &str); 3] = [
     (
         "studies/chapter3.toml",
         include_str!("../../experiments/studies/chapter3.toml"),

@@ -7,7 +7,8 @@ use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
-fn sha256(path: &Path) -> String {
+/// The SHA-256 of the file at `path` as hex, or why it could not be read.
+pub(crate) fn sha256(path: &Path) -> String {
     std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| format!("{:x}", Sha256::digest(&b)))
 }
 

@@ -19,6 +19,42 @@ pub fn sts(args: &[&str]) -> std::process::Output {
         .expect("sts-lab runs")
 }
 
+/// Run the sts-lab binary with `args` and the environment variables `env`.
+pub fn sts_env(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
+        .args(args)
+        .envs(env.iter().copied())
+        .output()
+        .expect("sts-lab runs")
+}
+
+/// Ingest the committed sample into `dir`/ingest.
+pub fn ingested(dir: &Path) -> PathBuf {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let out = dir.join("ingest");
+    let o = sts(&[
+        "ingest",
+        sample.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+/// `sts-lab fit-buttocks` on the ingest outputs `ingest`, written to `out`.
+pub fn fit(ingest: &Path, out: &Path) -> std::process::Output {
+    sts(&[
+        "fit-buttocks",
+        "--ingest",
+        ingest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+}
+
 /// Files `names` are byte-identical under `a` and `b` (determinism: two runs of a stage).
 pub fn assert_same_files(a: &Path, b: &Path, names: &[&str]) {
     for name in names {

@@ -411,7 +411,7 @@ pub(super) fn springs_b1() -> Result<Chart> {
             .iter()
             .map(|(name, s)| Series {
                 label: name.to_string(),
-                points: spring_curve(s, b.stretch_range),
+                points: spring_curve(s, b.plot.stretch_range),
                 dashed: false,
             })
             .collect(),
@@ -427,7 +427,7 @@ pub(super) fn springs_b2(k: usize) -> Result<Chart> {
     let (name, spring) = &base[k];
     let mut series = vec![Series {
         label: "Appendix B constants".into(),
-        points: spring_curve(spring, b.stretch_range),
+        points: spring_curve(spring, b.plot.stretch_range),
         dashed: true,
     }];
     for j in 0..=k {
@@ -435,7 +435,7 @@ pub(super) fn springs_b2(k: usize) -> Result<Chart> {
         mu[j] *= 2.0;
         series.push(Series {
             label: format!("μ{} doubled", j + 1),
-            points: spring_curve(&appendix_springs(mu, b.alpha)[k].1, b.stretch_range),
+            points: spring_curve(&appendix_springs(mu, b.alpha)[k].1, b.plot.stretch_range),
             dashed: false,
         });
     }
@@ -444,7 +444,7 @@ pub(super) fn springs_b2(k: usize) -> Result<Chart> {
         alpha[2] *= 2.0;
         series.push(Series {
             label: "α3 doubled".into(),
-            points: spring_curve(&appendix_springs(b.mu_n, alpha)[k].1, b.stretch_range),
+            points: spring_curve(&appendix_springs(b.mu_n, alpha)[k].1, b.plot.stretch_range),
             dashed: false,
         });
     }

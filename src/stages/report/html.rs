@@ -1,49 +1,439 @@
-//! `reports/index.html`: self-contained (no network), every figure with its caption, and the tables.
+//! `reports/index.html`: self-contained (no network), every figure with its caption, and the tables:
+//! buttocks parameters beside Table 4.1, Kruskal-Wallis and pairwise comparisons, event timing beside
+//! Table 4.2, the predicted cases and their validation, every assumed value with its reason, and
+//! provenance (inputs with their SHA-256, version, date).
 
 use super::{Case, Figure};
+use crate::contact::fit::Model;
+use crate::data::EventStats;
+use crate::stages::validate::Normative;
+use std::path::{Path, PathBuf};
+
+/// What the index is built from.
+pub(super) struct Index<'a> {
+    pub figures: &'a [Figure],
+    pub skipped: &'a [String],
+    pub cases: &'a [Case],
+    pub normative: &'a Normative,
+    pub analysis: &'a Path,
+    /// The report's date (UTC, YYYY-MM-DD).
+    pub date: String,
+}
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// `index.html`: self-contained (no network), every figure with its caption and both formats, each
-/// study's validation.toml, and the notes on skipped figures.
-pub(super) fn index_html(figures: &[Figure], skipped: &[String], cases: &[Case], synthetic: bool) -> String {
-    let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sts-lab report</title>\n<style>body{font-family:sans-serif;max-width:960px;margin:auto} figure{margin:1em 0} img{max-width:100%} pre{background:#f4f4f4;padding:.5em;overflow:auto}</style></head><body>\n<h1>sts-lab report</h1>\n");
-    h += &format!(
-        "<p>sts-lab {} — regenerated from analysis/ by <code>sts-lab report</code>.</p>\n",
-        env!("CARGO_PKG_VERSION")
+/// An HTML table: header cells and rows of cells (text, escaped here).
+fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+    let cells = |tag: &str, r: &mut dyn Iterator<Item = &str>| -> String {
+        r.map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect()
+    };
+    let mut h = format!("<table>\n<tr>{}</tr>\n", cells("th", &mut header.iter().copied()));
+    for r in rows {
+        h += &format!("<tr>{}</tr>\n", cells("td", &mut r.iter().map(|c| c.as_ref())));
+    }
+    h + "</table>\n"
+}
+
+/// A TOML file of the analysis, if readable (its path is recorded as an input).
+fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
+    let t = std::fs::read_to_string(path).ok()?.parse().ok()?;
+    inputs.push(path.to_path_buf());
+    Some(t)
+}
+
+/// A TOML value as table text: numbers to 4 significant digits, strings bare.
+fn cell(v: Option<&toml::Value>) -> String {
+    match v {
+        Some(toml::Value::Float(x)) => significant(*x),
+        Some(toml::Value::Integer(x)) => x.to_string(),
+        Some(toml::Value::Boolean(b)) => b.to_string(),
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(other) => other.to_string(),
+        None => "—".into(),
+    }
+}
+
+/// `x` to 4 significant digits (scientific below 1e-3 and from 1e6).
+fn significant(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) {
+        format!("{x:.3e}")
+    } else {
+        let digits = if a == 0.0 {
+            0
+        } else {
+            (3 - a.log10().floor() as i32).max(0) as usize
+        };
+        format!("{x:.digits$}")
+    }
+}
+
+/// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
+fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>) -> String {
+    let Some(fits) = read_toml(&buttocks.join("fits.toml"), inputs) else {
+        return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
+    };
+    let mut rows = Vec::new();
+    for m in Model::ALL {
+        let f = fits.get(m.key());
+        for (name, unit) in m.parameter_names().iter().zip(m.parameter_units()) {
+            rows.push(vec![
+                m.label().to_string(),
+                format!("{name} ({unit})"),
+                cell(f.and_then(|f| f.get(name))),
+                cell(f.and_then(|f| f.get("thesis")).and_then(|t| t.get(name))),
+            ]);
+        }
+        for (k, label) in [
+            ("thickness_factor", "κ (-)"),
+            ("rmse_n", "RMSE (N)"),
+            ("converged", "converged"),
+        ] {
+            rows.push(vec![
+                m.label().into(),
+                label.into(),
+                cell(f.and_then(|f| f.get(k))),
+                "".into(),
+            ]);
+        }
+    }
+    let mut h = format!(
+        "<h3>Identified parameters beside Table 4.1{}</h3>\n",
+        if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
-    if synthetic {
+    h += &table(&["model", "parameter", "identified", "Table 4.1"], &rows);
+    if let Some(chosen) = read_toml(&buttocks.join("chosen.toml"), inputs) {
+        h += &format!(
+            "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
+            escape(&cell(chosen.get("model")))
+        );
+        for w in chosen.get("why").and_then(|w| w.as_array()).into_iter().flatten() {
+            h += &format!("<li>{}</li>\n", escape(&cell(Some(w))));
+        }
+        h += "</ul>\n";
+    }
+    h
+}
+
+/// Kruskal-Wallis and the pairwise comparisons (stats.toml).
+fn statistics_section(buttocks: &Path, inputs: &mut Vec<PathBuf>) -> String {
+    let Some(stats) = read_toml(&buttocks.join("stats.toml"), inputs) else {
+        return String::new();
+    };
+    let kw = stats.get("kruskal_wallis");
+    let get = |k: &str| cell(kw.and_then(|t| t.get(k)));
+    let ranks: Vec<String> = kw
+        .and_then(|t| t.get("mean_ranks"))
+        .and_then(|r| r.as_array())
+        .map(|r| r.iter().map(|v| cell(Some(v))).collect())
+        .unwrap_or_default();
+    let mut h = "<h3>Kruskal-Wallis (section 4.2.3)</h3>\n".to_string();
+    h += &table(
+        &["H", "df", "p", "mean ranks (linear, neo-Hookean, Mooney-Rivlin, Ogden)"],
+        &[vec![get("h"), get("df"), get("p"), ranks.join(", ")]],
+    );
+    let rows: Vec<Vec<String>> = stats
+        .get("pairwise")
+        .and_then(|p| p.as_array())
+        .into_iter()
+        .flatten()
+        .map(|p| {
+            [
+                "method",
+                "a",
+                "b",
+                "mean_rank_diff",
+                "lower",
+                "upper",
+                "p",
+                "significant",
+            ]
+            .iter()
+            .map(|k| cell(p.get(k)))
+            .collect()
+        })
+        .collect();
+    h += "<h3>Pairwise comparisons</h3>\n";
+    h + &table(
+        &[
+            "method",
+            "a",
+            "b",
+            "mean rank difference",
+            "lower",
+            "upper",
+            "p",
+            "significant",
+        ],
+        &rows,
+    )
+}
+
+/// mean ± SD [min, max] of event `k` (s from event0).
+fn event_cell(s: &EventStats, k: usize) -> String {
+    format!("{:.2} ± {:.2} [{:.2}, {:.2}]", s.mean[k], s.sd[k], s.min[k], s.max[k])
+}
+
+/// The cohort's event timing beside Table 4.2's two rows.
+fn events_section(n: &Normative) -> String {
+    let mut header = vec!["event", "Kralj et al. 1990", "thesis experiment (Table 4.2)"];
+    let cohort = match &n.cohort_events {
+        Ok(c) => {
+            header.push(if n.synthetic {
+                "SYNTHETIC cohort (sts-lab synth)"
+            } else {
+                "ingested cohort"
+            });
+            Some(c)
+        }
+        Err(_) => None,
+    };
+    let rows: Vec<Vec<String>> = (1..6)
+        .map(|k| {
+            let mut r = vec![
+                format!("event{k}"),
+                event_cell(&n.kralj_1990, k),
+                event_cell(&n.thesis_experiment, k),
+            ];
+            r.extend(cohort.map(|c| event_cell(c, k)));
+            r
+        })
+        .collect();
+    let mut h = "<h3>Event timing beside Table 4.2 (s from event0: mean ± SD [min, max])</h3>\n".to_string();
+    h += &table(&header, &rows);
+    if let Err(e) = &n.cohort_events {
+        h += &format!("<p>No cohort events: {}</p>\n", escape(e));
+    }
+    h
+}
+
+/// Per predicted case: costs, duration, and every plausibility check.
+fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
+    let mut rows = Vec::new();
+    let mut checks = Vec::new();
+    for c in cases {
+        inputs.push(c.dir.join("summary.toml"));
+        let s = &c.summary;
+        rows.push(vec![
+            c.key(),
+            cell(s.get("cost")),
+            cell(s.get("cost_torque")),
+            cell(s.get("cost_error")),
+            cell(s.get("cost_muscles")),
+            cell(s.get("duration_s")),
+            cell(s.get("degree")),
+        ]);
+        for k in s.get("check").and_then(|v| v.as_array()).into_iter().flatten() {
+            let pass = k.get("pass").and_then(|p| p.as_bool()) == Some(true);
+            checks.push(vec![
+                c.key(),
+                if pass { "PASS" } else { "FAIL" }.to_string(),
+                cell(k.get("name")),
+                cell(k.get("detail")),
+            ]);
+        }
+    }
+    let mut h = table(
+        &[
+            "case",
+            "cost (N² m² s)",
+            "cost_torque",
+            "cost_error",
+            "cost_muscles",
+            "duration (s)",
+            "degree",
+        ],
+        &rows,
+    );
+    h += "<h3>Plausibility checks</h3>\n";
+    h + &table(&["case", "result", "check", "detail"], &checks)
+}
+
+/// Each study's validation.toml as tables: joint-angle RMSE, events within SD / range per source,
+/// strength checks, and section 3.5's chair checks.
+fn validation_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
+    let mut studies: Vec<&Path> = Vec::new();
+    for case in cases {
+        if let Some(parent) = case.dir.parent().filter(|p| !studies.contains(p)) {
+            studies.push(parent);
+        }
+    }
+    let mut h = String::new();
+    for dir in studies {
+        let Some(v) = read_toml(&dir.join("validation.toml"), inputs) else {
+            continue;
+        };
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let (mut rmse, mut events, mut checks) = (Vec::new(), Vec::new(), Vec::new());
+        for c in v.get("case").and_then(|c| c.as_array()).into_iter().flatten() {
+            let key = cell(c.get("key"));
+            let r = c.get("rmse_deg");
+            rmse.push(vec![
+                key.clone(),
+                cell(r.and_then(|r| r.get("ankle"))),
+                cell(r.and_then(|r| r.get("knee"))),
+                cell(r.and_then(|r| r.get("hip"))),
+                cell(c.get("rmse_not_computed")),
+            ]);
+            for e in c.get("events").and_then(|e| e.as_array()).into_iter().flatten() {
+                events.push(vec![
+                    key.clone(),
+                    cell(e.get("source")),
+                    format!("{}/5", cell(e.get("within_sd_count"))),
+                    format!("{}/5", cell(e.get("within_range_count"))),
+                ]);
+            }
+            if let Some(why) = c.get("events_not_found") {
+                events.push(vec![key.clone(), "—".into(), "not found".into(), cell(Some(why))]);
+            }
+            for k in c.get("check").and_then(|k| k.as_array()).into_iter().flatten() {
+                checks.push(check_row(&key, k));
+            }
+        }
+        for k in v.get("chair_check").and_then(|k| k.as_array()).into_iter().flatten() {
+            checks.push(check_row(&name, k));
+        }
+        h += &format!(
+            "<h3>{}</h3>\n<h4>Joint angles vs the cohort (RMSE, deg)</h4>\n",
+            escape(&name)
+        );
+        h += &table(&["case", "ankle", "knee", "hip", "not computed"], &rmse);
+        h += "<h4>Events (event1-event5) within 1 SD / within the range</h4>\n";
+        h += &table(&["case", "source", "within SD", "within range"], &events);
+        h += "<h4>Checks</h4>\n";
+        h += &table(&["case", "result", "check", "detail"], &checks);
+    }
+    if h.is_empty() {
+        h = "<p>No validation (run <code>sts-lab predict --validate</code>).</p>\n".into();
+    }
+    h
+}
+
+fn check_row(key: &str, k: &toml::Value) -> Vec<String> {
+    let pass = k.get("pass").and_then(|p| p.as_bool()) == Some(true);
+    vec![
+        key.to_string(),
+        if pass { "PASS" } else { "FAIL" }.into(),
+        cell(k.get("name")),
+        cell(k.get("detail")),
+    ]
+}
+
+/// Every assumed value of the embedded tables and experiment: the file, its table, the line.
+fn assumed_section() -> String {
+    let mut files: Vec<(&str, &str)> = crate::data::TABLES.to_vec();
+    let experiments = crate::stages::experiment::EMBEDDED
+        .iter()
+        .chain(&crate::stages::predict::STUDIES)
+        .filter(|(name, _)| name.ends_with(".toml") && !name.contains("calibration"));
+    // the experiment files are named as in the repository
+    let named: Vec<(String, &str)> = experiments.map(|(n, t)| (format!("experiments/{n}"), *t)).collect();
+    files.extend(named.iter().map(|(n, t)| (n.as_str(), *t)));
+    let rows: Vec<Vec<String>> = crate::data::assumed_values(&files)
+        .into_iter()
+        .map(|a| vec![a.file, a.table, a.entry, a.reason])
+        .collect();
+    let h = "<p>Values marked assumed in the tables and the experiment sts-lab embeds, with their reasons:</p>\n"
+        .to_string();
+    h + &table(&["file", "table", "entry", "reason"], &rows)
+}
+
+/// The inputs read, each with its SHA-256.
+fn provenance_section(inputs: &[PathBuf]) -> String {
+    let rows: Vec<Vec<String>> = inputs
+        .iter()
+        .map(|p| vec![p.display().to_string(), crate::stages::provenance::sha256(p)])
+        .collect();
+    table(&["input", "SHA-256"], &rows)
+}
+
+/// `index.html`.
+pub(super) fn index_html(ix: &Index) -> String {
+    let mut inputs: Vec<PathBuf> = [
+        "normative.toml",
+        "events_summary.csv",
+        "kinematics.parquet",
+        "seat_contact.csv",
+        "trials.csv",
+    ]
+    .iter()
+    .map(|f| ix.analysis.join("ingest").join(f))
+    .chain(
+        ["simulated_force.csv", "participant_errors.csv", "force_stretch.csv"]
+            .iter()
+            .map(|f| ix.analysis.join("buttocks").join(f)),
+    )
+    .filter(|p| p.exists())
+    .collect();
+    let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sts-lab report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto} figure{margin:1em 0} img{max-width:100%} table{border-collapse:collapse;margin:.5em 0;font-size:90%} td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}</style></head><body>\n<h1>sts-lab report</h1>\n");
+    h += &format!(
+        "<p>sts-lab {} — regenerated from <code>{}</code> by <code>sts-lab report</code> on {}.</p>\n",
+        env!("CARGO_PKG_VERSION"),
+        escape(&ix.analysis.display().to_string()),
+        ix.date
+    );
+    if ix.normative.synthetic {
         h += "<p><strong>The cohort is SYNTHETIC</strong> (written by <code>sts-lab synth</code>): figures and tables derived from it are not measured data.</p>\n";
     }
     h += "<h2>Figures</h2>\n";
-    for f in figures {
+    for f in ix.figures {
         h += &format!(
             "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
             f.stem,
             escape(&f.caption)
         );
     }
-    if !skipped.is_empty() {
+    if !ix.skipped.is_empty() {
         h += "<h2>Skipped</h2>\n<ul>\n";
-        for s in skipped {
+        for s in ix.skipped {
             h += &format!("<li>{}</li>\n", escape(s));
         }
         h += "</ul>\n";
     }
+    h += "<h2>Buttocks (Chapter 4)</h2>\n";
+    let buttocks = ix.analysis.join("buttocks");
+    h += &buttocks_section(&buttocks, ix.normative.synthetic, &mut inputs);
+    h += &statistics_section(&buttocks, &mut inputs);
+    h += "<h2>Normative event timing</h2>\n";
+    h += &events_section(ix.normative);
+    h += "<h2>Predictions</h2>\n";
+    h += &cases_section(ix.cases, &mut inputs);
     h += "<h2>Validation</h2>\n";
-    let mut studies: Vec<(&str, &std::path::Path)> = Vec::new();
-    for case in cases {
-        if let (Some(parent), false) = (case.dir.parent(), studies.iter().any(|(s, _)| *s == case.study)) {
-            studies.push((&case.study, parent));
-        }
-    }
-    for (study, dir) in studies {
-        if let Ok(text) = std::fs::read_to_string(dir.join("validation.toml")) {
-            h += &format!("<h3>{}</h3>\n<pre>{}</pre>\n", escape(study), escape(&text));
-        }
-    }
+    h += &validation_section(ix.cases, &mut inputs);
+    h += "<h2>Assumed values</h2>\n";
+    h += &assumed_section();
+    h += "<h2>Provenance</h2>\n";
+    h += &provenance_section(&inputs);
     h += "</body></html>\n";
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four significant digits, by hand.
+    #[test]
+    fn significant_digits() {
+        assert_eq!(significant(213.02908), "213.0");
+        assert_eq!(significant(0.0123456), "0.01235");
+        assert_eq!(significant(15915.137), "15915");
+        assert_eq!(significant(1.0107e-7), "1.011e-7");
+        assert_eq!(significant(0.0), "0");
+    }
+
+    /// Cells are escaped; the header and each row become one table row.
+    #[test]
+    fn tables_escape_their_cells() {
+        let t = table(&["a<b"], &[vec!["x & y"]]);
+        assert_eq!(
+            t,
+            "<table>\n<tr><th>a&lt;b</th></tr>\n<tr><td>x &amp; y</td></tr>\n</table>\n"
+        );
+    }
 }

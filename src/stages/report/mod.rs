@@ -161,6 +161,25 @@ fn cohort_figures(c: &mut Collector, analysis: &Path, synthetic: bool) -> Result
     Ok(())
 }
 
+/// The report's date (UTC, YYYY-MM-DD): `source_date_epoch` (s since 1970, the reproducible-builds
+/// `SOURCE_DATE_EPOCH` convention) when given, else today; a day's reruns are byte-identical.
+fn report_date(source_date_epoch: Option<&str>) -> Result<String> {
+    let seconds = match source_date_epoch {
+        Some(s) => s.trim().parse::<i64>().map_err(|_| {
+            Error::input(
+                crate::error::Location::file(Path::new("SOURCE_DATE_EPOCH")),
+                format!("expected whole seconds since 1970-01-01, found '{s}'"),
+            )
+        })?,
+        None => std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs() as i64),
+    };
+    chrono::DateTime::from_timestamp(seconds, 0)
+        .map(|d| d.date_naive().to_string())
+        .ok_or_else(|| Error::Bug(format!("date of {seconds} s out of range")))
+}
+
 /// Run `sts-lab report`.
 pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     let mut c = Collector {
@@ -181,13 +200,39 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
     case_figures(&mut c, &found, &curves, &normative, &ingest)?;
     let index = opts.out.join("index.html");
-    write_atomic(
-        &index,
-        html::index_html(&c.figures, &c.skipped, &found, normative.synthetic).as_bytes(),
-    )?;
+    let text = html::index_html(&html::Index {
+        figures: &c.figures,
+        skipped: &c.skipped,
+        cases: &found,
+        normative: &normative,
+        analysis: &opts.analysis,
+        date: report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?,
+    });
+    write_atomic(&index, text.as_bytes())?;
     Ok(ReportSummary {
         figures: c.figures,
         skipped: c.skipped,
         index,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SOURCE_DATE_EPOCH worked by hand: 0 s is 1970-01-01; 20435 days (55 years with 14 leap days
+    /// to 2025-01-01 = 20089 days, plus 346) is 2025-12-13; a non-number is a user error.
+    #[test]
+    fn report_date_from_source_date_epoch() {
+        assert_eq!(report_date(Some("0")).unwrap(), "1970-01-01");
+        assert_eq!(
+            report_date(Some(&(20435 * 86400 + 3600).to_string())).unwrap(),
+            "2025-12-13"
+        );
+        assert!(report_date(Some("yesterday"))
+            .unwrap_err()
+            .to_string()
+            .contains("SOURCE_DATE_EPOCH"));
+        assert_eq!(report_date(None).unwrap().len(), 10);
+    }
 }
