@@ -327,11 +327,13 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
         check(
             "ends standing with zero cost_error",
             p.feasible && e.cost_error == 0.0 && standing,
-            format!(
-                "cost_error {:e}, seat force at 5 s {:?} N",
-                e.cost_error,
-                last.map(|s| s.seat_force_n)
-            ),
+            match last {
+                Some(s) => format!(
+                    "cost_error {:.3e}, seat force at {:.2} s: X {:.1} N, Y {:.1} N",
+                    e.cost_error, s.t_s, s.seat_force_n[0], s.seat_force_n[1]
+                ),
+                None => "no samples".into(),
+            },
         ),
         check(
             "seat-off happens",

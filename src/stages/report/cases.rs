@@ -229,11 +229,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, synthetic: bool) -> Result<Ch
             upper: (0..=100).map(|k| curves.mean_deg[j][k] + curves.sd_deg[j][k]).collect(),
         });
     }
-    let cohort = if synthetic {
-        "SYNTHETIC cohort (sts-lab synth)"
-    } else {
-        "ingested cohort"
-    };
+    let cohort = super::cohort::cohort_name(synthetic);
     Ok(Chart {
         title: format!(
             "{}: joint angles vs {cohort} (thesis Figure {})",
@@ -377,16 +373,14 @@ fn event_sources(n: &Normative) -> Vec<(&'static str, &crate::data::EventStats)>
         ("thesis experiment", &n.thesis_experiment),
     ];
     if let Ok(c) = &n.cohort_events {
-        sources.push((
-            if n.synthetic {
-                "SYNTHETIC cohort (sts-lab synth)"
-            } else {
-                "ingested cohort"
-            },
-            c,
-        ));
+        sources.push((super::cohort::cohort_name(n.synthetic), c));
     }
     sources
+}
+
+/// The caption's note when the sources include a synthetic cohort.
+fn sources_note(n: &Normative) -> &'static str {
+    super::cohort::cohort_note(n.synthetic && n.cohort_events.is_ok())
 }
 
 /// Mean ± SD bands over event0..event5 of each source.
@@ -427,9 +421,10 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
     series.extend(mean_lines(&sources, true));
     Ok(Chart {
         title: format!(
-            "{}: Kralj events vs normative STS (thesis Figure {})",
+            "{}: Kralj events vs normative STS (thesis Figure {}){}",
             case.key(),
-            figure_number(case, Kind::Events)
+            figure_number(case, Kind::Events),
+            sources_note(n)
         ),
         x_label: "event (0-5)".into(),
         y_label: "time from event0 (s)".into(),
@@ -443,7 +438,10 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
 pub(super) fn normative_timing(n: &Normative) -> Chart {
     let sources = event_sources(n);
     Chart {
-        title: "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2)".into(),
+        title: format!(
+            "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2){}",
+            sources_note(n)
+        ),
         x_label: "event (0-5)".into(),
         y_label: "time from event0 (s)".into(),
         series: mean_lines(&sources, false),

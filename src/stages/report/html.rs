@@ -181,11 +181,7 @@ fn events_section(n: &Normative) -> String {
     let mut header = vec!["event", "Kralj et al. 1990", "thesis experiment (Table 4.2)"];
     let cohort = match &n.cohort_events {
         Ok(c) => {
-            header.push(if n.synthetic {
-                "SYNTHETIC cohort (sts-lab synth)"
-            } else {
-                "ingested cohort"
-            });
+            header.push(super::cohort::cohort_name(n.synthetic));
             Some(c)
         }
         Err(_) => None,
