@@ -39,6 +39,29 @@ pub struct Normative {
     pub synthetic: bool,
 }
 
+impl Normative {
+    /// How tables, legends and captions name the cohort.
+    pub fn cohort_name(&self) -> &'static str {
+        if self.synthetic {
+            "SYNTHETIC cohort (sts-lab synth)"
+        } else {
+            "ingested cohort"
+        }
+    }
+
+    /// The normative event sources, named: Table 4.2's two rows, and the cohort when ingested.
+    pub fn sources(&self) -> Vec<(&'static str, &EventStats)> {
+        let mut sources = vec![
+            ("Kralj et al. 1990", &self.kralj_1990),
+            ("thesis experiment", &self.thesis_experiment),
+        ];
+        if let Ok(c) = &self.cohort_events {
+            sources.push((self.cohort_name(), c));
+        }
+        sources
+    }
+}
+
 /// Read the normative data: Table 4.2 (embedded) and the ingested cohort in `ingest_dir`.
 pub fn normative(ingest_dir: &Path) -> Result<Normative> {
     let t = crate::data::table_4_2()?;
@@ -265,13 +288,7 @@ fn thesis_rmse(study: &str, chair_cm: u32) -> Option<[f64; 3]> {
 
 /// Validate one case against `n`.
 pub fn validate_case(r: &CaseResult, n: &Normative, window: crate::motion::Window) -> Result<CaseValidation> {
-    let mut sources: Vec<(&str, &EventStats)> = vec![
-        ("Kralj et al. 1990", &n.kralj_1990),
-        ("thesis experiment", &n.thesis_experiment),
-    ];
-    if let Ok(c) = &n.cohort_events {
-        sources.push(("ingested cohort", c));
-    }
+    let sources = n.sources();
     let events = r
         .events
         .as_ref()

@@ -198,7 +198,7 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
 
 /// Figure 3.8 / 4.16 / 5.14: joint angles over % STS (event0 0 %, seat-off 47 %, event5 100 %)
 /// against the cohort's mean ± SD.
-pub(super) fn angles(case: &Case, curves: &Curves, synthetic: bool) -> Result<Chart> {
+pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Chart> {
     let ev = case.events()?;
     let p = case.columns("paths.csv", &["t_s", "ankle_deg", "knee_deg", "hip_deg"])?;
     let pct = |t: f64| {
@@ -229,7 +229,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, synthetic: bool) -> Result<Ch
             upper: (0..=100).map(|k| curves.mean_deg[j][k] + curves.sd_deg[j][k]).collect(),
         });
     }
-    let cohort = super::cohort::cohort_name(synthetic);
+    let cohort = n.cohort_name();
     Ok(Chart {
         title: format!(
             "{}: joint angles vs {cohort} (thesis Figure {})",
@@ -366,18 +366,6 @@ pub(super) fn optimal_paths(case: &Case) -> Result<Chart> {
     })
 }
 
-/// The normative event sources (Table 4.2's two and the cohort when ingested), named.
-fn event_sources(n: &Normative) -> Vec<(&'static str, &crate::data::EventStats)> {
-    let mut sources = vec![
-        ("Kralj et al. 1990", &n.kralj_1990),
-        ("thesis experiment", &n.thesis_experiment),
-    ];
-    if let Ok(c) = &n.cohort_events {
-        sources.push((super::cohort::cohort_name(n.synthetic), c));
-    }
-    sources
-}
-
 /// The caption's note when the sources include a synthetic cohort.
 fn sources_note(n: &Normative) -> &'static str {
     super::cohort::cohort_note(n.synthetic && n.cohort_events.is_ok())
@@ -412,7 +400,7 @@ fn mean_lines(sources: &[(&str, &crate::data::EventStats)], dashed: bool) -> Vec
 /// mean ± SD (Table 4.2 and the cohort).
 pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
     let ev = case.events()?;
-    let sources = event_sources(n);
+    let sources = n.sources();
     let mut series = vec![Series {
         label: "predicted".into(),
         points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
@@ -436,7 +424,7 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
 
 /// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
 pub(super) fn normative_timing(n: &Normative) -> Chart {
-    let sources = event_sources(n);
+    let sources = n.sources();
     Chart {
         title: format!(
             "Normative Kralj event timing (thesis Figure 2.4 style, Table 4.2){}",

@@ -32,15 +32,6 @@ pub(super) fn cohort_note(synthetic: bool) -> &'static str {
     }
 }
 
-/// How tables and legends name the cohort.
-pub(super) fn cohort_name(synthetic: bool) -> &'static str {
-    if synthetic {
-        "SYNTHETIC cohort (sts-lab synth)"
-    } else {
-        "ingested cohort"
-    }
-}
-
 /// Per participant, the mean of each value over its trials' frames in each bin of the time to
 /// contact loss (`BIN_S` bins over the last `WINDOW_S`): participant -> value -> bin -> mean.
 type Binned = BTreeMap<String, Vec<Vec<Option<f64>>>>;

@@ -181,7 +181,7 @@ fn events_section(n: &Normative) -> String {
     let mut header = vec!["event", "Kralj et al. 1990", "thesis experiment (Table 4.2)"];
     let cohort = match &n.cohort_events {
         Ok(c) => {
-            header.push(super::cohort::cohort_name(n.synthetic));
+            header.push(n.cohort_name());
             Some(c)
         }
         Err(_) => None,

@@ -112,7 +112,7 @@ fn case_figures(
         c.add(format!("torques_{stem}"), cases::torques(case))?;
         c.add(format!("snapshots_{stem}"), cases::snapshots(case))?;
         let angle_chart = match curves {
-            Ok(k) => cases::angles(case, k, normative.synthetic),
+            Ok(k) => cases::angles(case, k, normative),
             Err(e) => Err(missing(
                 &ingest.join("kinematics.parquet"),
                 &format!("the cohort's joint-angle curves ({e})"),
