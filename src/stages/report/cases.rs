@@ -42,6 +42,11 @@ fn figure_number(case: &Case, kind: Kind) -> &'static str {
     row[kind as usize]
 }
 
+/// The caption of a per-case figure: the case, `what` it shows, and the thesis figure of `kind`.
+fn caption(case: &Case, what: &str, kind: Kind) -> String {
+    format!("{}: {what} (thesis Figure {})", case.key(), figure_number(case, kind))
+}
+
 /// A predicted case: study, name, folder and its summary.toml, parsed once.
 #[derive(Debug, Clone)]
 pub(super) struct Case {
@@ -184,11 +189,7 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
         });
     }
     Ok(Chart {
-        title: format!(
-            "{}: active joint moments (thesis Figure {})",
-            case.key(),
-            figure_number(case, Kind::Torques)
-        ),
+        title: caption(case, "active joint moments", Kind::Torques),
         x_label: "time (s)".into(),
         y_label: "moment per leg (N m)".into(),
         series,
@@ -229,13 +230,8 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
             upper: (0..=100).map(|k| curves.mean_deg[j][k] + curves.sd_deg[j][k]).collect(),
         });
     }
-    let cohort = n.cohort_name();
     Ok(Chart {
-        title: format!(
-            "{}: joint angles vs {cohort} (thesis Figure {})",
-            case.key(),
-            figure_number(case, Kind::Angles)
-        ),
+        title: caption(case, &format!("joint angles vs {}", n.cohort_name()), Kind::Angles),
         x_label: "STS (%; seat-off at 47 %)".into(),
         y_label: "angle (deg)".into(),
         series,
@@ -354,11 +350,7 @@ pub(super) fn optimal_paths(case: &Case) -> Result<Chart> {
         add(c, &format!(", {p}"), true);
     }
     Ok(Chart {
-        title: format!(
-            "{}: optimal paths (thesis Figure {})",
-            case.key(),
-            figure_number(case, Kind::Paths)
-        ),
+        title: caption(case, "optimal paths", Kind::Paths),
         x_label: "time (s)".into(),
         y_label: "hip position (m) / HAT inclination (rad)".into(),
         series,
@@ -409,9 +401,8 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
     series.extend(mean_lines(&sources, true));
     Ok(Chart {
         title: format!(
-            "{}: Kralj events vs normative STS (thesis Figure {}){}",
-            case.key(),
-            figure_number(case, Kind::Events),
+            "{}{}",
+            caption(case, "Kralj events vs normative STS", Kind::Events),
             sources_note(n)
         ),
         x_label: "event (0-5)".into(),
@@ -566,12 +557,7 @@ pub(super) fn snapshots(case: &Case) -> Result<Chart> {
     }
     let at: Vec<String> = times.iter().map(|t| format!("{t:.2}")).collect();
     Ok(Chart {
-        title: format!(
-            "{}: snapshots at {} s (thesis Figure {})",
-            case.key(),
-            at.join(", "),
-            figure_number(case, Kind::Snapshots)
-        ),
+        title: caption(case, &format!("snapshots at {} s", at.join(", ")), Kind::Snapshots),
         x_label: "anterior position (m; snapshots 0.9 m apart)".into(),
         y_label: "height above the ankle (m)".into(),
         series,
