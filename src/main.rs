@@ -80,7 +80,7 @@ enum Command {
     },
     /// Predict sit-to-stand for every case of the studies (analysis/predict/<study>/<case>/).
     Predict {
-        /// Study files (default: the embedded experiments/studies/chapter3.toml and chapter4.toml).
+        /// Study files (default: the embedded experiments/studies/chapter3.toml, chapter4.toml and chapter5.toml).
         #[arg(long = "study")]
         studies: Vec<PathBuf>,
         /// The fit-buttocks outputs to read (chosen.toml).
