@@ -239,11 +239,9 @@ pub(super) fn simulated_force(buttocks: &Path, synthetic: bool) -> Result<Chart>
     let models: Vec<String> = Model::ALL.iter().map(|m| force_column(*m)).collect();
     let mut values = vec!["measured_force_n"];
     values.extend(models.iter().map(String::as_str));
-    let t = CsvInput::read(&buttocks.join("simulated_force.csv"), &{
-        let mut w = vec!["t_rel_contact_loss_s"];
-        w.extend(&values);
-        w
-    })?;
+    let mut wanted = vec!["t_rel_contact_loss_s"];
+    wanted.extend(&values);
+    let t = CsvInput::read(&buttocks.join("simulated_force.csv"), &wanted)?;
     let mut per_bin: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); bins()]; values.len()];
     for r in 0..t.len() {
         if let Some(b) = bin_of(t.number(r, 0)?) {

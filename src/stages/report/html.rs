@@ -205,12 +205,24 @@ fn events_section(n: &Normative) -> String {
     h
 }
 
-/// Per predicted case: costs, duration, and every plausibility check.
+/// The CSV files in `dir`, sorted (none when it is not there).
+fn csv_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    v.retain(|p| p.extension().is_some_and(|x| x == "csv"));
+    v.sort();
+    v
+}
+
+/// Per predicted case (its summary and CSVs are recorded as inputs): costs, duration, and every
+/// plausibility check.
 fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
     let mut rows = Vec::new();
     let mut checks = Vec::new();
     for c in cases {
         inputs.push(c.dir.join("summary.toml"));
+        inputs.extend(csv_files(&c.dir).into_iter().chain(csv_files(&c.dir.join("geometry"))));
         let s = &c.summary;
         rows.push(vec![
             c.key(),
@@ -350,22 +362,16 @@ fn provenance_section(inputs: &[PathBuf]) -> String {
 
 /// `index.html`.
 pub(super) fn index_html(ix: &Index) -> String {
-    let mut inputs: Vec<PathBuf> = [
-        "normative.toml",
-        "events_summary.csv",
-        "kinematics.parquet",
-        "seat_contact.csv",
-        "trials.csv",
-    ]
-    .iter()
-    .map(|f| ix.analysis.join("ingest").join(f))
-    .chain(
-        ["simulated_force.csv", "participant_errors.csv", "force_stretch.csv"]
-            .iter()
-            .map(|f| ix.analysis.join("buttocks").join(f)),
-    )
-    .filter(|p| p.exists())
-    .collect();
+    let mut inputs: Vec<PathBuf> = ["normative.toml", "kinematics.parquet", "seat_contact.csv", "trials.csv"]
+        .iter()
+        .map(|f| ix.analysis.join("ingest").join(f))
+        .chain(
+            ["simulated_force.csv", "participant_errors.csv", "force_stretch.csv"]
+                .iter()
+                .map(|f| ix.analysis.join("buttocks").join(f)),
+        )
+        .filter(|p| p.exists())
+        .collect();
     let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sts-lab report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto} figure{margin:1em 0} img{max-width:100%} table{border-collapse:collapse;margin:.5em 0;font-size:90%} td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}</style></head><body>\n<h1>sts-lab report</h1>\n");
     h += &format!(
         "<p>sts-lab {} — regenerated from <code>{}</code> by <code>sts-lab report</code> on {}.</p>\n",

@@ -1,14 +1,10 @@
 //! `sts-lab report`: the figures regenerated from `analysis/` only (SVG and PNG, captions naming the
-//! thesis figure), and `reports/index.html` linking them with the validation tables. A figure whose
-//! inputs are missing is skipped with a one-line note. Figures from the cohort say when it is
+//! thesis figure), and `reports/index.html` linking them with the tables. A figure whose inputs are
+//! missing is skipped with a one-line note. Figures and tables from the cohort say when it is
 //! synthetic.
 //!
-//! Figures so far: the normative event timing (2.4 style); per study with several chairs, peak hip
-//! flexion velocity per chair (3.9); per predicted case, the optimal paths with the previous
-//! chapter's dashed (3.6 / 4.14 / 5.11), the events against normative STS (3.10 / 4.17 / 5.15),
-//! active joint moments with the muscles' capacity (3.5 / 4.15 / 5.12), joint angles against the
-//! cohort's band (3.8 / 4.16 / 5.14); per muscle-driven case, normalised muscle forces (5.13), moment
-//! arms (5.7) and the patellar pulley (5.4).
+//! One module per concern: `cohort` (Chapter 4's cohort and fit figures, Appendix B), `cases` (the
+//! per-case figures of Chapters 3-5 and Figure 3.9), `html` (the index and its tables).
 
 mod cases;
 mod cohort;
