@@ -332,21 +332,42 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
     })
 }
 
-/// Figure 4.12: the candidate springs alone over the measured stretch (compressive force, N) with
-/// the measured seat force at the measured stretch (every `DOT_STRIDE`-th frame).
+/// Each model's thickness factor κ (its element's undeformed thickness / the measured L) from
+/// fits.toml.
+fn thickness_factors(buttocks: &Path) -> Result<Vec<f64>> {
+    let path = buttocks.join("fits.toml");
+    let fits: toml::Table = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .ok_or_else(|| missing(&path, "a readable fits.toml"))?;
+    Model::ALL
+        .iter()
+        .map(|m| {
+            fits.get(m.key())
+                .and_then(|f| f.get("thickness_factor"))
+                .and_then(|v| v.as_float())
+                .ok_or_else(|| missing(&path, &format!("[{}] thickness_factor", m.key())))
+        })
+        .collect()
+}
+
+/// Figure 4.12: the candidate springs alone (compressive force, N) with the measured seat force
+/// (every `DOT_STRIDE`-th frame), both over the measured stretch λ = l / L: a spring's own stretch
+/// λ_e = l / (κ L) is drawn at λ = κ λ_e, where its element compresses as the data say.
 pub(super) fn force_stretch(buttocks: &Path, synthetic: bool) -> Result<Chart> {
     let springs: Vec<String> = Model::ALL.iter().map(|m| format!("{}_spring_n", m.key())).collect();
     let mut names = vec!["stretch"];
     names.extend(springs.iter().map(String::as_str));
     let c = columns(&buttocks.join("force_stretch.csv"), &names)?;
+    let kappa = thickness_factors(buttocks)?;
     let measured = columns(&buttocks.join("simulated_force.csv"), &["stretch", "measured_force_n"])?;
     let series = Model::ALL
         .iter()
         .enumerate()
         .map(|(k, m)| Series {
-            label: format!("{} spring", m.label()),
+            label: format!("{} spring (κ = {:.2})", m.label(), kappa[k]),
             // the spring's force is negative in compression; drawn as the compressive force
-            points: c[0].iter().zip(&c[k + 1]).map(|(l, f)| (*l, -f)).collect(),
+            points: c[0].iter().zip(&c[k + 1]).map(|(l, f)| (kappa[k] * l, -f)).collect(),
             dashed: false,
         })
         .collect();
@@ -365,7 +386,7 @@ pub(super) fn force_stretch(buttocks: &Path, synthetic: bool) -> Result<Chart> {
             "Force-stretch of the buttocks and the candidate springs (thesis Figure 4.12){}",
             cohort_note(synthetic)
         ),
-        x_label: "stretch λ = l / L (-)".into(),
+        x_label: "measured stretch λ = l / L (-)".into(),
         y_label: "compressive force (N)".into(),
         series,
         dots,
