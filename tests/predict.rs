@@ -74,9 +74,20 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     assert_eq!(summary["cost_error"].as_float(), Some(0.0));
     assert!(summary["history"].as_array().is_some_and(|h| h.len() >= 2));
     assert!((summary["model"]["hat"]["mass_kg"].as_float().unwrap() - 0.0).abs() > 1.0);
-    // determinism: a second run writes the same motion
+    // determinism: a second run writes byte-identical files (the solve time is printed, not written)
     let again = predict(&tmp("again"));
-    assert_same_files(&case, &again, &["paths.csv", "torques.csv", "reactions.csv"]);
+    assert_same_files(
+        &case,
+        &again,
+        &[
+            "paths.csv",
+            "torques.csv",
+            "reactions.csv",
+            "initial_paths.csv",
+            "initial_controls.csv",
+            "summary.toml",
+        ],
+    );
 }
 
 /// The muscle-driven case (Chapter 5 model, degrees 3-4): muscles.csv within the force bounds,

@@ -634,7 +634,7 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
     let p = &r.prediction;
     let e = &p.evaluation;
     let mut out = format!(
-        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\nsolve_time_s = {:.3}\ndegree = {}\n",
+        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n",
         r.study,
         r.case,
         p.feasible,
@@ -642,7 +642,6 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
         e.cost_error,
         e.cost_muscles,
         e.cost,
-        r.solve_time_s,
         p.controls.paths[0].degree()
     );
     match &r.events {
