@@ -97,10 +97,60 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
 /// The prediction figures: one evaluation, the Chapter 4 case on one core, the muscle-driven
 /// Chapter 5 case on the whole machine (the issues' figures).
 pub fn predict() -> Result<Vec<BenchResult>> {
+    let mut out = vec![predict_evaluation()?];
+    out.extend(muscles()?);
+    out.push(predict_case("chapter4", Some(1))?);
+    out.push(predict_case("chapter5", None)?);
+    Ok(out)
+}
+
+/// Repetitions of the muscle micro-benchmarks (eq 5.9 by clarabel is ~100 times slower).
+const MUSCLE_REPEATS: usize = 20_000;
+const CLARABEL_REPEATS: usize = 500;
+/// Timing only: a mid-rise posture (ankle, knee, hip flexion, deg) and active moments per leg
+/// (N m: plantarflexor, knee and hip extensor) that the muscles can produce there.
+const MID_RISE_DEG: [f64; 3] = [12.0, 70.0, 80.0];
+const MID_RISE_Q_NM: [f64; 3] = [-15.0, -45.0, -35.0];
+
+/// The Chapter 5 muscle model's per-sample work, timed: the moment arms of every muscle at one
+/// posture (path lengths with wrapping, central differences), eq 5.12 (the active-set box QP, from
+/// the lower bounds as the prediction runs it) and eq 5.9 (clarabel). Items are the repetitions.
+fn muscles() -> Result<Vec<BenchResult>> {
+    let (model, _) = study_case("chapter5")?;
+    let m = model
+        .muscles
+        .ok_or_else(|| Error::Bug("the chapter5 study has no muscles".into()))?;
+    let j = crate::body::JointAngles {
+        ankle: MID_RISE_DEG[0].to_radians(),
+        knee: MID_RISE_DEG[1].to_radians(),
+        hip: MID_RISE_DEG[2].to_radians(),
+    };
+    let timed = |name: &str, n: usize, f: &dyn Fn()| {
+        let t = Instant::now();
+        (0..n).for_each(|_| f());
+        BenchResult {
+            name: name.into(),
+            seconds: t.elapsed().as_secs_f64(),
+            items: n,
+            bytes: 0,
+        }
+    };
+    let p = m.problem(j);
+    if p.exact(&MID_RISE_Q_NM).is_none() {
+        return Err(Error::Bug(
+            "bench: eq 5.9 has no solution at the mid-rise posture".into(),
+        ));
+    }
     Ok(vec![
-        predict_evaluation()?,
-        predict_case("chapter4", Some(1))?,
-        predict_case("chapter5", None)?,
+        timed("muscles: moment arms", MUSCLE_REPEATS, &|| {
+            std::hint::black_box(m.model.moment_arms_m(std::hint::black_box(j)));
+        }),
+        timed("muscles: eq 5.12 (box QP)", MUSCLE_REPEATS, &|| {
+            std::hint::black_box(p.relaxed(std::hint::black_box(&MID_RISE_Q_NM), m.rho, &p.f_min_n));
+        }),
+        timed("muscles: eq 5.9 (clarabel)", CLARABEL_REPEATS, &|| {
+            std::hint::black_box(p.exact(std::hint::black_box(&MID_RISE_Q_NM)));
+        }),
     ])
 }
 
