@@ -218,6 +218,43 @@ fn equal_scale(
     (about(x, area.0), about(y, area.1))
 }
 
+/// Share of each axis range a legend corner is taken to cover.
+const LEGEND_SHARE: (f64, f64) = (0.35, 0.35);
+
+/// The corner for the legend: the one with the fewest drawn points under it (upper right on a tie).
+fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> SeriesLabelPosition {
+    let points: Vec<(f64, f64)> = c
+        .series
+        .iter()
+        .chain(&c.dots)
+        .flat_map(|s| s.points.iter().copied())
+        .chain(c.bands.iter().flat_map(|b| {
+            b.x.iter()
+                .zip(&b.upper)
+                .chain(b.x.iter().zip(&b.lower))
+                .map(|(a, b)| (*a, *b))
+        }))
+        .collect();
+    let (w, h) = ((x.end - x.start) * LEGEND_SHARE.0, (y.end - y.start) * LEGEND_SHARE.1);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, x.end - w..x.end, y.end - h..y.end),
+        (SeriesLabelPosition::UpperLeft, x.start..x.start + w, y.end - h..y.end),
+        (SeriesLabelPosition::LowerRight, x.end - w..x.end, y.start..y.start + h),
+        (
+            SeriesLabelPosition::LowerLeft,
+            x.start..x.start + w,
+            y.start..y.start + h,
+        ),
+    ];
+    let under = |cx: &std::ops::Range<f64>, cy: &std::ops::Range<f64>| {
+        points.iter().filter(|(a, b)| cx.contains(a) && cy.contains(b)).count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|(_, cx, cy)| under(cx, cy)) // the first of equals: upper right
+        .map_or(SeriesLabelPosition::UpperRight, |(p, _, _)| p)
+}
+
 /// The chart as an SVG document.
 ///
 /// ```
@@ -242,6 +279,7 @@ pub fn svg(c: &Chart) -> Result<String> {
         }
         let (_, body) = root.split_vertically(top as u32);
         let (xr, yr) = ranges(c, plot_area(lines.len()));
+        let (xr_legend, yr_legend) = (xr.clone(), yr.clone());
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_AREA)
@@ -308,7 +346,7 @@ pub fn svg(c: &Chart) -> Result<String> {
                 .label_font(("sans-serif", 12))
                 .border_style(BLACK)
                 .background_style(WHITE.mix(0.85))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(legend_corner(c, &xr_legend, &yr_legend))
                 .draw()
                 .map_err(bug)?;
         }
@@ -398,6 +436,34 @@ mod tests {
         assert!(x.start <= 0.0 && x.end >= 2.0 && y.start <= -0.5 && y.end >= 0.5);
         // the wider range is untouched
         assert!((x.start - 0.0).abs() < 1e-12 && (x.end - 2.0).abs() < 1e-12);
+    }
+
+    /// The legend goes to the emptiest corner: a rising line leaves the upper left free; a flat line
+    /// along the top leaves the lower right first (upper corners full, lower right before lower left).
+    #[test]
+    fn legend_takes_the_emptiest_corner() {
+        let line = |points: Vec<(f64, f64)>| Chart {
+            series: vec![Series {
+                label: "a".into(),
+                points,
+                dashed: false,
+            }],
+            ..Chart::default()
+        };
+        let rising = line((0..=20).map(|i| (i as f64 / 20.0, i as f64 / 20.0)).collect());
+        assert!(matches!(
+            legend_corner(&rising, &(0.0..1.0), &(0.0..1.0)),
+            SeriesLabelPosition::UpperLeft
+        ));
+        let top = line((0..=20).map(|i| (i as f64 / 20.0, 0.9)).collect());
+        assert!(matches!(
+            legend_corner(&top, &(0.0..1.0), &(0.0..1.0)),
+            SeriesLabelPosition::LowerRight
+        ));
+        assert!(matches!(
+            legend_corner(&Chart::default(), &(0.0..1.0), &(0.0..1.0)),
+            SeriesLabelPosition::UpperRight
+        ));
     }
 
     /// Captions break at spaces into lines that fit; a single long word stays whole.
