@@ -279,7 +279,7 @@ pub fn svg(c: &Chart) -> Result<String> {
         }
         let (_, body) = root.split_vertically(top as u32);
         let (xr, yr) = ranges(c, plot_area(lines.len()));
-        let (xr_legend, yr_legend) = (xr.clone(), yr.clone());
+        let corner = legend_corner(c, &xr, &yr);
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_AREA)
@@ -346,7 +346,7 @@ pub fn svg(c: &Chart) -> Result<String> {
                 .label_font(("sans-serif", 12))
                 .border_style(BLACK)
                 .background_style(WHITE.mix(0.85))
-                .position(legend_corner(c, &xr_legend, &yr_legend))
+                .position(corner)
                 .draw()
                 .map_err(bug)?;
         }

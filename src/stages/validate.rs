@@ -202,6 +202,17 @@ fn time_at(pct: f64, anchors_s: [f64; 3]) -> f64 {
     }
 }
 
+/// The inverse of [`time_at`]: the % STS of time `t_s` (s) with the anchors (event0, seat-off,
+/// event5, s).
+pub fn percent_at(t_s: f64, anchors_s: [f64; 3]) -> f64 {
+    let [t0, so, t5] = anchors_s;
+    if t_s <= so {
+        SEAT_OFF_PERCENT * (t_s - t0) / (so - t0)
+    } else {
+        SEAT_OFF_PERCENT + (100.0 - SEAT_OFF_PERCENT) * (t_s - so) / (t5 - so)
+    }
+}
+
 /// Linear interpolation of samples `(t_s, v)` at `t` (clamped to the ends).
 fn interpolate(t: &[f64], v: &[f64], at: f64) -> f64 {
     let k = t.partition_point(|x| *x < at).clamp(1, t.len() - 1);
@@ -539,6 +550,9 @@ mod tests {
         let a = [1.0, 2.0, 3.0];
         assert_eq!(time_at(0.0, a), 1.0);
         assert_eq!(time_at(47.0, a), 2.0);
+        for pct in [0.0, 20.0, 47.0, 80.0, 100.0] {
+            assert!((percent_at(time_at(pct, a), a) - pct).abs() < 1e-12);
+        }
         assert_eq!(time_at(100.0, a), 3.0);
         assert!((time_at(23.5, a) - 1.5).abs() < 1e-12);
         assert!((time_at(73.5, a) - 2.5).abs() < 1e-12);

@@ -1,6 +1,7 @@
 //! Rank statistics, general and not tied to buttocks: tie-aware ranks, the Kruskal-Wallis test and
 //! multiple comparisons of mean ranks (Tukey-Kramer at infinite degrees of freedom, as MATLAB's
-//! `multcompare` after `kruskalwallis`; Dunn's z with Bonferroni or Holm adjustment).
+//! `multcompare` after `kruskalwallis`; Dunn's z with Bonferroni or Holm adjustment); and the mean
+//! and sample SD the cohort summaries share.
 
 pub mod kruskal_wallis;
 pub mod posthoc;
@@ -10,6 +11,28 @@ pub mod studentized_range;
 pub use kruskal_wallis::{kruskal_wallis, KruskalWallis};
 pub use posthoc::{dunn, tukey_kramer, Adjustment, Pairwise};
 pub use ranks::{rank_with_ties, Ranks};
+
+/// Mean and sample SD (n − 1 in the denominator; 0 for a single value) of `v`; None when empty.
+///
+/// ```
+/// use sts_lab::stats::mean_sd;
+/// assert_eq!(mean_sd(&[1.0, 3.0]), Some((2.0, 2f64.sqrt())));
+/// assert_eq!(mean_sd(&[4.0]), Some((4.0, 0.0)));
+/// assert_eq!(mean_sd(&[]), None);
+/// ```
+pub fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
+    if v.is_empty() {
+        return None;
+    }
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 {
+        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    Some((m, var.sqrt()))
+}
 
 /// Why a test cannot be computed on the data given.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -168,19 +168,13 @@ pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
     if rel.is_empty() {
         return None;
     }
-    let n = rel.len() as f64;
     let col = |k: usize| rel.iter().map(move |r| r[k]);
-    let mean: [f64; 6] = std::array::from_fn(|k| col(k).sum::<f64>() / n);
-    let sd = std::array::from_fn(|k| {
-        if n > 1.0 {
-            (col(k).map(|v| (v - mean[k]).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-        } else {
-            0.0
-        }
-    });
+    // rel is not empty: every column has a mean and an SD
+    let stats: [(f64, f64); 6] =
+        std::array::from_fn(|k| crate::stats::mean_sd(&col(k).collect::<Vec<f64>>()).unwrap_or((0.0, 0.0)));
     Some(EventStats {
-        mean,
-        sd,
+        mean: stats.map(|s| s.0),
+        sd: stats.map(|s| s.1),
         max: std::array::from_fn(|k| col(k).fold(f64::MIN, f64::max)),
         min: std::array::from_fn(|k| col(k).fold(f64::MAX, f64::min)),
     })

@@ -108,18 +108,7 @@ impl Case {
 /// The case folders under `predict` (`<study>/<case>/` with a readable summary.toml), sorted; a case
 /// whose summary cannot be read is a note in `skipped`.
 pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
-    let dirs = |p: &Path| {
-        let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-            .map(|r| {
-                r.filter_map(|e| e.ok())
-                    .map(|e| e.path())
-                    .filter(|p| p.is_dir())
-                    .collect()
-            })
-            .unwrap_or_default();
-        v.sort();
-        v
-    };
+    let dirs = |p: &Path| super::sorted_entries(p, Path::is_dir);
     let name = |p: &Path| {
         p.file_name()
             .map(|n| n.to_string_lossy().to_string())
@@ -202,13 +191,7 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
 pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Chart> {
     let ev = case.events()?;
     let p = case.columns("paths.csv", &["t_s", "ankle_deg", "knee_deg", "hip_deg"])?;
-    let pct = |t: f64| {
-        if t <= ev[2] {
-            47.0 * (t - ev[0]) / (ev[2] - ev[0])
-        } else {
-            47.0 + 53.0 * (t - ev[2]) / (ev[5] - ev[2])
-        }
-    };
+    let pct = |t: f64| crate::stages::validate::percent_at(t, [ev[0], ev[2], ev[5]]);
     let mut series = Vec::new();
     let mut bands = Vec::new();
     let x: Vec<f64> = (0..=100).map(f64::from).collect();

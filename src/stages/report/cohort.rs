@@ -10,6 +10,7 @@ use crate::contact::Spring;
 use crate::error::Result;
 use crate::io::tables::CsvInput;
 use crate::plot::{Band, BoxStats, Chart, Series};
+use crate::stats::mean_sd;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -88,21 +89,6 @@ fn sexes(trials: &Path) -> Result<BTreeMap<String, String>> {
     Ok((0..t.len())
         .map(|r| (t.text(r, 0).to_string(), t.text(r, 1).to_string()))
         .collect())
-}
-
-/// Mean and SD (n − 1) of the finite values; None when there are fewer than one.
-fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
-    if v.is_empty() {
-        return None;
-    }
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = if v.len() > 1 {
-        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
-    Some((m, var.sqrt()))
 }
 
 /// Per group (sex), value `k` scaled by `scale`: the mean over participants' means ± SD per bin, as

@@ -207,12 +207,7 @@ fn events_section(n: &Normative) -> String {
 
 /// The CSV files in `dir`, sorted (none when it is not there).
 fn csv_files(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    v.retain(|p| p.extension().is_some_and(|x| x == "csv"));
-    v.sort();
-    v
+    super::sorted_entries(dir, |p| p.extension().is_some_and(|x| x == "csv"))
 }
 
 /// Per predicted case (its summary and CSVs are recorded as inputs): costs, duration, and every
@@ -234,13 +229,7 @@ fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
             cell(s.get("degree")),
         ]);
         for k in s.get("check").and_then(|v| v.as_array()).into_iter().flatten() {
-            let pass = k.get("pass").and_then(|p| p.as_bool()) == Some(true);
-            checks.push(vec![
-                c.key(),
-                if pass { "PASS" } else { "FAIL" }.to_string(),
-                cell(k.get("name")),
-                cell(k.get("detail")),
-            ]);
+            checks.push(check_row(&c.key(), k));
         }
     }
     let mut h = table(
@@ -322,6 +311,7 @@ fn validation_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
     h
 }
 
+/// A `[[check]]` table (summary.toml, validation.toml) as a row: key, PASS/FAIL, name, detail.
 fn check_row(key: &str, k: &toml::Value) -> Vec<String> {
     let pass = k.get("pass").and_then(|p| p.as_bool()) == Some(true);
     vec![

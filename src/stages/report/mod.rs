@@ -10,7 +10,7 @@ mod cases;
 mod cohort;
 mod html;
 
-use super::validate::{read_curves, Curves, Normative};
+use super::validate::Normative;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::io::tables::CsvInput;
@@ -55,6 +55,15 @@ fn columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
         .collect()
 }
 
+/// The entries of `dir` that pass `keep`, sorted (none when `dir` cannot be read).
+fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| keep(p)).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
 fn write_figure(out: &Path, stem: &str, chart: &Chart) -> Result<()> {
     let s = svg(chart)?;
     write_atomic(&out.join(format!("{stem}.svg")), s.as_bytes())?;
@@ -83,13 +92,7 @@ impl Collector<'_> {
 }
 
 /// The per-case figures of every case, and Figure 3.9 per study with several chairs.
-fn case_figures(
-    c: &mut Collector,
-    found: &[Case],
-    curves: &Result<Curves>,
-    normative: &Normative,
-    ingest: &Path,
-) -> Result<()> {
+fn case_figures(c: &mut Collector, found: &[Case], normative: &Normative, ingest: &Path) -> Result<()> {
     let mut studies: Vec<&str> = found.iter().map(|c| c.study.as_str()).collect();
     studies.dedup();
     for study in studies {
@@ -107,7 +110,7 @@ fn case_figures(
         c.add(format!("events_{stem}"), cases::event_timing(case, normative))?;
         c.add(format!("torques_{stem}"), cases::torques(case))?;
         c.add(format!("snapshots_{stem}"), cases::snapshots(case))?;
-        let angle_chart = match curves {
+        let angle_chart = match &normative.cohort_curves {
             Ok(k) => cases::angles(case, k, normative),
             Err(e) => Err(missing(
                 &ingest.join("kinematics.parquet"),
@@ -184,7 +187,6 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         skipped: Vec::new(),
     };
     let ingest = opts.analysis.join("ingest");
-    let curves = read_curves(&ingest.join("kinematics.parquet"));
     let normative = super::validate::normative(&ingest)?;
     let predict = opts.analysis.join("predict");
     let found = cases::cases(&predict, &mut c.skipped);
@@ -194,7 +196,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     }
     c.add("normative_timing".into(), Ok(cases::normative_timing(&normative)))?;
     cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
-    case_figures(&mut c, &found, &curves, &normative, &ingest)?;
+    case_figures(&mut c, &found, &normative, &ingest)?;
     let index = opts.out.join("index.html");
     let text = html::index_html(&html::Index {
         figures: &c.figures,
