@@ -45,6 +45,26 @@ pub struct Chart {
     pub dots: Vec<Series>,
     /// One metre is as long on the x axis as on the y axis (stick figures).
     pub equal_aspect: bool,
+    /// Names of the x positions 1, 2, ... (the groups of a box plot): the x axis is labelled with
+    /// them instead of numbers.
+    pub x_categories: Vec<String>,
+}
+
+/// The tick label at `x` of an axis whose positions 1, 2, ... are `categories`: the name at a whole
+/// position, nothing between.
+///
+/// ```
+/// use sts_lab::plot::category_label;
+/// let c = vec!["linear".to_string(), "Ogden".to_string()];
+/// assert_eq!(category_label(&c, 2.0), "Ogden");
+/// assert_eq!((category_label(&c, 1.5), category_label(&c, 3.0)), (String::new(), String::new()));
+/// ```
+pub fn category_label(categories: &[String], x: f64) -> String {
+    let k = x.round();
+    if (x - k).abs() > 1e-9 || k < 1.0 {
+        return String::new();
+    }
+    categories.get(k as usize - 1).cloned().unwrap_or_default()
 }
 
 /// Plot area of a figure whose caption has `lines` lines, px (the figure less margins, axis-label
@@ -286,13 +306,16 @@ pub fn svg(c: &Chart) -> Result<String> {
             .y_label_area_size(Y_LABEL_AREA)
             .build_cartesian_2d(xr, yr)
             .map_err(bug)?;
-        chart
-            .configure_mesh()
-            .x_desc(c.x_label.as_str())
+        let names = |x: &f64| category_label(&c.x_categories, *x);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(c.x_label.as_str())
             .y_desc(c.y_label.as_str())
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(bug)?;
+            .label_style(("sans-serif", 13));
+        if !c.x_categories.is_empty() {
+            // whole positions only (plotters picks round numbers; the formatter blanks the rest)
+            mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&names);
+        }
+        mesh.draw().map_err(bug)?;
         for (i, b) in c.bands.iter().enumerate() {
             let colour = Palette99::pick(i + 5).mix(0.25);
             let mut outline: Vec<(f64, f64)> = b.x.iter().copied().zip(b.upper.iter().copied()).collect();
@@ -411,6 +434,7 @@ mod tests {
                 dashed: false,
             }],
             equal_aspect: false,
+            x_categories: Vec::new(),
         };
         let s = svg(&c).unwrap();
         assert!(s.contains("Test figure") && s.contains("moment (N m)"));

@@ -250,17 +250,38 @@ pub fn angle_rmse(r: &CaseResult, curves: &Curves, anchors_s: [f64; 3]) -> [f64;
     })
 }
 
-/// The anchors of the angle comparison (s): event0, seat-off and event5 of the predicted events; when
-/// those were not found, the end of the sitting rest, the first sample without seat force and the
-/// start of the standing rest. `None` without seat-off.
-pub fn anchors(r: &CaseResult, rest_s: f64, window_s: f64) -> Option<[f64; 3]> {
-    match &r.events {
-        Ok(e) => Some([e[0], e[2], e[5]]),
-        Err(_) => {
-            let e = &r.prediction.evaluation;
-            let so = e.samples.iter().find(|s| s.seat_force_n[1] == 0.0)?.t_s;
-            Some([rest_s, so, window_s - rest_s])
-        }
+/// The anchors of the angle comparison (s) of a case: see [`anchors_s`].
+pub fn anchors(r: &CaseResult, window: crate::motion::Window) -> Option<[f64; 3]> {
+    let seat_off = r
+        .prediction
+        .evaluation
+        .samples
+        .iter()
+        .find(|s| s.seat_force_n[1] == 0.0);
+    anchors_s(r.events.as_ref().ok(), seat_off.map(|s| s.t_s), window)
+}
+
+/// The anchors of the angle comparison (s): event0, seat-off and event5 of the predicted `events`
+/// (s); when those were not found, the end of the sitting rest, `seat_off_s` (the first sample
+/// without seat force, s) and the start of the standing rest of `window`. `None` without either.
+///
+/// ```
+/// use sts_lab::motion::Window;
+/// use sts_lab::stages::validate::anchors_s;
+/// let w = Window { window_s: 5.0, rest_s: 0.5 };
+/// let ev = [1.0, 1.5, 2.0, 2.2, 2.6, 2.8];
+/// assert_eq!(anchors_s(Some(&ev), Some(2.1), w), Some([1.0, 2.0, 2.8]));
+/// assert_eq!(anchors_s(None, Some(2.1), w), Some([0.5, 2.1, 4.5]));
+/// assert_eq!(anchors_s(None, None, w), None);
+/// ```
+pub fn anchors_s(
+    events: Option<&[f64; 6]>,
+    seat_off_s: Option<f64>,
+    window: crate::motion::Window,
+) -> Option<[f64; 3]> {
+    match events {
+        Some(e) => Some([e[0], e[2], e[5]]),
+        None => Some([window.rest_s, seat_off_s?, window.window_s - window.rest_s]),
     }
 }
 
@@ -305,7 +326,7 @@ pub fn validate_case(r: &CaseResult, n: &Normative, window: crate::motion::Windo
         .as_ref()
         .map(|t| sources.iter().map(|(name, s)| compare_events(name, t, s)).collect())
         .map_err(|e| e.clone());
-    let rmse_deg = match (&n.cohort_curves, anchors(r, window.rest_s, window.window_s)) {
+    let rmse_deg = match (&n.cohort_curves, anchors(r, window)) {
         (Ok(c), Some(a)) => Ok(angle_rmse(r, c, a)),
         (Err(e), _) => Err(format!("no cohort curves: {e}")),
         (_, None) => Err("no seat-off".into()),

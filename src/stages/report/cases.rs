@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::io::tables::CsvInput;
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use crate::plot::{Band, Chart, Series};
-use crate::stages::validate::{Curves, Normative};
+use crate::stages::validate::{self, Curves, Normative};
 use std::path::{Path, PathBuf};
 
 /// The kinds of per-case figure that each chapter of the thesis has.
@@ -189,9 +189,19 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
 /// Figure 3.8 / 4.16 / 5.14: joint angles over % STS (event0 0 %, seat-off 47 %, event5 100 %)
 /// against the cohort's mean ± SD.
 pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Chart> {
-    let ev = case.events()?;
+    let events = case.events().ok();
+    let r = case.columns("reactions.csv", &["t_s", "seat_fy_n"])?;
+    let seat_off = r[0].iter().zip(&r[1]).find(|(_, f)| **f == 0.0).map(|(t, _)| *t);
+    let anchors =
+        validate::anchors_s(events.as_ref(), seat_off, crate::data::prediction_window()?).ok_or_else(|| {
+            missing(
+                &case.dir.join("reactions.csv"),
+                "a sample without seat force (seat-off)",
+            )
+        })?;
+    let [t0, _, t5] = anchors;
     let p = case.columns("paths.csv", &["t_s", "ankle_deg", "knee_deg", "hip_deg"])?;
-    let pct = |t: f64| crate::stages::validate::percent_at(t, [ev[0], ev[2], ev[5]]);
+    let pct = |t: f64| validate::percent_at(t, anchors);
     let mut series = Vec::new();
     let mut bands = Vec::new();
     let x: Vec<f64> = (0..=100).map(f64::from).collect();
@@ -201,7 +211,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
             points: p[0]
                 .iter()
                 .zip(&p[j + 1])
-                .filter(|(t, _)| (ev[0]..=ev[5]).contains(*t))
+                .filter(|(t, _)| (t0..=t5).contains(*t))
                 .map(|(t, a)| (pct(*t), *a))
                 .collect(),
             dashed: false,
@@ -214,7 +224,19 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
         });
     }
     Ok(Chart {
-        title: caption(case, &format!("joint angles vs {}", n.cohort_name()), Kind::Angles),
+        title: caption(
+            case,
+            &format!(
+                "joint angles vs {}{}",
+                n.cohort_name(),
+                if events.is_some() {
+                    ""
+                } else {
+                    "; events not found: from the end of sitting to the start of standing"
+                }
+            ),
+            Kind::Angles,
+        ),
         x_label: "STS (%; seat-off at 47 %)".into(),
         y_label: "angle (deg)".into(),
         series,
@@ -604,6 +626,50 @@ mod tests {
         for (a, b) in p.iter().zip(want) {
             assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15, "{p:?}");
         }
+    }
+
+    /// A case whose events were not found is drawn from the end of sitting (0.5 s, 0 %) through
+    /// seat-off (the first sample without seat force, 2.0 s, 47 %) to the start of standing (4.5 s,
+    /// 100 %), as validate compares it: 3.25 s is half-way from seat-off, 47 + 53 / 2 = 73.5 %.
+    #[test]
+    fn angles_without_events_use_the_rests_and_seat_off() {
+        let dir = std::env::temp_dir().join(format!("sts_report_angles_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let times: Vec<f64> = (0..=20).map(|k| 0.25 * k as f64).collect();
+        let mut reactions = String::from("t_s,seat_fy_n\n");
+        let mut paths = String::from("t_s,ankle_deg,knee_deg,hip_deg\n");
+        for t in &times {
+            reactions += &format!("{t},{}\n", if *t < 2.0 { 300.0 } else { 0.0 });
+            paths += &format!("{t},10,20,30\n");
+        }
+        std::fs::write(dir.join("reactions.csv"), reactions).unwrap();
+        std::fs::write(dir.join("paths.csv"), paths).unwrap();
+        let case = Case {
+            study: "s".into(),
+            name: "c".into(),
+            dir: dir.clone(),
+            summary: "[events]\nnot_found = \"out of order\"\n".parse().unwrap(),
+        };
+        let t = crate::data::table_4_2().unwrap();
+        let n = Normative {
+            kralj_1990: t.kralj_1990,
+            thesis_experiment: t.thesis_experiment,
+            cohort_events: Err("none".into()),
+            cohort_curves: Err("none".into()),
+            synthetic: true,
+        };
+        let flat = || std::array::from_fn(|_| vec![0.0; 101]);
+        let curves = Curves {
+            mean_deg: flat(),
+            sd_deg: flat(),
+            trials: 1,
+        };
+        let c = angles(&case, &curves, &n).unwrap();
+        let x: Vec<f64> = c.series[0].points.iter().map(|p| p.0).collect();
+        assert_eq!((x[0], x[6], x.last().copied()), (0.0, 47.0, Some(100.0)));
+        assert!((x[11] - 73.5).abs() < 1e-12, "{x:?}");
+        assert!(c.title.contains("events not found"), "{}", c.title);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// The buttocks outline: 10 cm tissue whose IT is 4 cm above the seat reaches down to the seat

@@ -288,7 +288,6 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
     let t = CsvInput::read(&path, &["model", "sse_per_frame"])?;
     let mut series = Vec::new();
     let mut dots = Vec::new();
-    let mut names = Vec::new();
     for (i, m) in Model::ALL.iter().enumerate() {
         let mut v = Vec::new();
         for r in (0..t.len()).filter(|r| t.text(*r, 0) == m.key()) {
@@ -300,7 +299,6 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
         let (lines, outliers) = b.draw((i + 1) as f64, 0.5);
         series.extend(lines);
         dots.push(outliers);
-        names.push(format!("{} {}", i + 1, m.label()));
     }
     if series.is_empty() {
         return Err(missing(&path, "errors of at least one model"));
@@ -310,7 +308,9 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
             "Errors of the candidate buttocks models (thesis Figure 4.11){}",
             cohort_note(synthetic)
         ),
-        x_label: format!("model ({})", names.join(", ")),
+        x_label: "model".into(),
+        // box i is at x = i + 1
+        x_categories: Model::ALL.iter().map(|m| m.label().to_string()).collect(),
         y_label: "SSE per frame, participant mean (N²)".into(),
         series,
         dots,
