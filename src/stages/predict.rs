@@ -312,7 +312,30 @@ fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::resul
 }
 
 /// The plausibility checks of acceptance 9 on one case.
-fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis_s: f64) -> Vec<Check> {
+/// The duration check's detail for found `events` (s): the duration beside the thesis' `thesis_s`,
+/// and whether event0 or event5 fell on a join of the composite paths (within `dt_s` of the end of
+/// quiet sitting or the start of quiet standing of `window`): there the C1 joins of eq 3.9 step the
+/// accelerations, so a motion that starts or stops at once trips the rate thresholds at the join.
+fn duration_detail(events: &[f64; 6], thesis_s: f64, window: crate::motion::Window, dt_s: f64) -> String {
+    let (start, end) = window.motion_span();
+    let mut d = format!("{:.2} s (thesis {thesis_s:.2} s)", events[5] - events[0]);
+    let at = |t: f64, join: f64| (t - join).abs() <= dt_s;
+    if at(events[0], start) {
+        d += &format!("; event0 at the end of quiet sitting ({start:.2} s): the motion starts at once");
+    }
+    if at(events[5], end) {
+        d += &format!("; event5 at the start of quiet standing ({end:.2} s): the motion stops at once");
+    }
+    d
+}
+
+fn checks(
+    p: &Prediction,
+    events: &std::result::Result<[f64; 6], String>,
+    thesis_s: f64,
+    window: crate::motion::Window,
+    dt_s: f64,
+) -> Vec<Check> {
     let e = &p.evaluation;
     let last = e.samples.last();
     let standing = last.is_some_and(|s| s.seat_force_n == [0.0, 0.0]);
@@ -346,9 +369,8 @@ fn checks(p: &Prediction, events: &std::result::Result<[f64; 6], String>, thesis
             "duration event0-event5 within 0.8-3.5 s",
             duration.is_some_and(|d| (0.8..=3.5).contains(&d)),
             match (duration, events) {
-                (Some(d), _) => format!("{d:.2} s (thesis {thesis_s:.2} s)"),
-                (None, Err(r)) => format!("events not found: {r}"),
-                (None, Ok(_)) => "no duration".into(),
+                (_, Ok(e)) => duration_detail(e, thesis_s, window, dt_s),
+                (_, Err(r)) => format!("events not found: {r}"),
             },
         ),
     ]
@@ -366,7 +388,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
     let prediction = predict(&model, &initial, settings);
     let solve_time_s = t.elapsed().as_secs_f64();
     let events = predicted_events(&model, &prediction.evaluation, window.rest_s);
-    let mut checks = checks(&prediction, &events, study.thesis_duration_s);
+    let mut checks = checks(&prediction, &events, study.thesis_duration_s, window, model.dt_s);
     let muscles = match &model.muscles {
         Some(m) => {
             let e = &prediction.evaluation;
@@ -763,6 +785,24 @@ pub fn report(results: &[CaseResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Events worked by hand on the 5 s window with 0.5 s rests and a 10 ms step: 0.50 → 4.50 s is
+    /// 4.00 s, both on a join; 1.20 → 2.44 s is 1.24 s, on neither.
+    #[test]
+    fn duration_detail_names_events_on_the_joins() {
+        let w = crate::motion::Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let joins = duration_detail(&[0.50, 1.0, 2.0, 3.0, 4.0, 4.50], 1.24, w, 0.01);
+        assert!(joins.starts_with("4.00 s (thesis 1.24 s); event0 at the end of quiet sitting (0.50 s)"));
+        assert!(
+            joins.contains("event5 at the start of quiet standing (4.50 s)"),
+            "{joins}"
+        );
+        let inside = duration_detail(&[1.20, 1.5, 1.8, 2.0, 2.3, 2.44], 1.24, w, 0.01);
+        assert_eq!(inside, "1.24 s (thesis 1.24 s)");
+    }
 
     /// The embedded studies carry the thesis' chairs (section 3.4, thesis_tables.toml) and read
     /// their buttocks from Table 4.1 or the choice as the thesis did (Chapter 3 linear, Chapter 4
