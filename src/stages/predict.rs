@@ -311,7 +311,6 @@ fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::resul
     detect(&signals, &rules, Definition::Modified).map(|ev| ev.times_s)
 }
 
-/// The plausibility checks of acceptance 9 on one case.
 /// The duration check's detail for found `events` (s): the duration beside the thesis' `thesis_s`,
 /// and whether event0 or event5 fell on a join of the composite paths (within `dt_s` of the end of
 /// quiet sitting or the start of quiet standing of `window`): there the C1 joins of eq 3.9 step the
@@ -329,6 +328,7 @@ fn duration_detail(events: &[f64; 6], thesis_s: f64, window: crate::motion::Wind
     d
 }
 
+/// The plausibility checks of acceptance 9 on one case.
 fn checks(
     p: &Prediction,
     events: &std::result::Result<[f64; 6], String>,
@@ -368,9 +368,9 @@ fn checks(
         check(
             "duration event0-event5 within 0.8-3.5 s",
             duration.is_some_and(|d| (0.8..=3.5).contains(&d)),
-            match (duration, events) {
-                (_, Ok(e)) => duration_detail(e, thesis_s, window, dt_s),
-                (_, Err(r)) => format!("events not found: {r}"),
+            match events {
+                Ok(e) => duration_detail(e, thesis_s, window, dt_s),
+                Err(r) => format!("events not found: {r}"),
             },
         ),
     ]
