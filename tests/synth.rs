@@ -196,7 +196,7 @@ fn same_seed_same_bytes_and_defects_are_labelled() {
 /// The full default cohort (147 trials, 9 defective, the experiment's own seed) against Table 4.2 of the
 /// thesis ("This study" row, independent numbers read from the embedded table): event times of the
 /// accepted trials relative to event0, detected by the Kralj rules on the noise-free signals. Tolerance:
-/// 0.45 s on means, 0.25 s on SDs (the twin's calibration is not finer yet; see the README).
+/// 0.35 s on means, 0.2 s on SDs (event2 is still 0.30 s early; see the README).
 #[test]
 fn default_cohort_reproduces_table_4_2_timing() {
     let out = tmp("cohort");
@@ -225,12 +225,12 @@ fn default_cohort_reproduces_table_4_2_timing() {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
         assert!(
-            (mean - table.mean[k]).abs() < 0.45,
+            (mean - table.mean[k]).abs() < 0.35,
             "event{k}: mean {mean:.2} vs {}",
             table.mean[k]
         );
         assert!(
-            (sd - table.sd[k]).abs() < 0.25,
+            (sd - table.sd[k]).abs() < 0.2,
             "event{k}: sd {sd:.2} vs {}",
             table.sd[k]
         );

@@ -171,13 +171,18 @@ pub struct Plan {
     /// the CoM moves from where sitting kinematics put it to there; the hip follows.
     pub com_stand_m: f64,
     pub com_forward: [f64; 3],
+    /// Share of that CoM travel done instead by the momentum transfer, and its [start, top speed,
+    /// end] times, s (a shorter ramp around seat-off).
+    pub transfer_share: f64,
+    pub transfer: [f64; 3],
     /// Seated IT height above the floor (the buttocks carry what the moment balance leaves), m.
     pub it_support: Spline,
     /// Leg lift: the ankle-to-hip distance grows from `reach_start_m` (the seated reach when the lift
-    /// starts) to `reach_stand_m` over `ascent` (knee extension), m.
+    /// starts) to `reach_stand_m` over `ascent` (knee extension, fastest at its top-speed time), m.
     pub reach_start_m: f64,
     pub reach_stand_m: f64,
-    pub ascent: [f64; 2],
+    /// [start, top speed, end], s.
+    pub ascent: [f64; 3],
     /// Window over which the hip height passes from the seated support to the leg lift (starts with
     /// the ascent).
     pub handover: [f64; 2],
@@ -238,9 +243,15 @@ impl Plan {
         self.cop_sit_m + (self.cop_stand_m - self.cop_sit_m) * s - back * bump(t, centre, half) + fidget
     }
 
+    /// Progress of the leg lift, 0 → 1.
+    fn lift(&self, t: f64) -> f64 {
+        let [t0, tv, t1] = self.ascent;
+        skewed_ramp(t, t0, tv, t1)
+    }
+
     /// Ankle-to-hip distance of the leg lift, m.
     pub fn reach(&self, t: f64) -> f64 {
-        let mut r = self.reach_start_m + (self.reach_stand_m - self.reach_start_m) * ramp(t, self.ascent);
+        let mut r = self.reach_start_m + (self.reach_stand_m - self.reach_start_m) * self.lift(t);
         if let Some((s, from)) = &self.standing_bob {
             r -= ramp(t, [*from, 0.5]) * 0.5 * (s.amp - s.at(t - from + 0.25 / s.freq_hz));
         }
@@ -250,7 +261,7 @@ impl Plan {
     /// Mean IT height above the floor while the buttocks support the body, m.
     pub fn seated_it(&self, t: f64) -> f64 {
         self.it_support.at(t) - self.bump[2] * bump(t, self.bump[0], self.bump[1])
-            + self.breathing.at(t) * (1.0 - ramp(t, self.ascent))
+            + self.breathing.at(t) * (1.0 - self.lift(t))
     }
 
     /// The body at `t` (s) with the hip `hip_x` anterior of the ankle (m); `None` outside the legs'
@@ -280,7 +291,9 @@ impl Plan {
     /// position would give.
     fn com_target(&self, t: f64, sitting_com: f64) -> f64 {
         let [t0, tv, t1] = self.com_forward;
-        let r = skewed_ramp(t, t0, tv, t1);
+        let [a0, av, a1] = self.transfer;
+        let r =
+            (1.0 - self.transfer_share) * skewed_ramp(t, t0, tv, t1) + self.transfer_share * skewed_ramp(t, a0, av, a1);
         let sway = ramp(t, [self.planned_s[5], 0.5]) * self.sway_hip.iter().map(|s| s.at(t)).sum::<f64>();
         sitting_com * (1.0 - r) + self.com_stand_m * r + sway
     }

@@ -4,7 +4,7 @@
 use super::cohort::MIN_SITTING_STRETCH;
 use super::config::{DefectKind, SynthConfig};
 use super::dynamics::{mass_points, seat_demand, state_at};
-use super::motion::{com_positions, com_x, Geometry, Plan, Sine, Spline, State};
+use super::motion::{com_positions, com_x, ramp, Geometry, Plan, Sine, Spline, State};
 use super::random::{lognormal, normal, uniform};
 use super::Subject;
 use crate::body::{along, ground_reaction, rotate_forward, MassPoint, Reaction, SegmentAngles};
@@ -111,6 +111,10 @@ fn sines(rng: &mut ChaCha8Rng, amp: f64, f: [f64; 2]) -> [Sine; 2] {
     })
 }
 
+/// The trunk's main flexion accelerates for at least this long (s) when the planned seat-off comes
+/// soon after the onset (a choice of this implementation: shorter is a jolt the COP cannot follow).
+const HAT_MIN_ACCELERATION_S: f64 = 0.2;
+
 /// Draw the geometry and motion plan of one trial.
 pub fn draw_plan(
     subject: &Subject,
@@ -202,18 +206,32 @@ pub fn draw_plan(
         hat_stand_rad: hat_st,
         initiation_share: sh.initiation_flexion_share,
         hat_init: [t[0], (t[1] - t[0]).max(sh.initiation_min_s)],
-        hat_flex: [t[1], t[2], peak],
+        hat_flex: {
+            let start = (t[2] - sh.hat_flexion_start_before_e2_s).max(t[0]);
+            [
+                start,
+                (t[2] - sh.hat_top_speed_before_e2_s).max(start + HAT_MIN_ACCELERATION_S),
+                peak,
+            ]
+        },
         hat_ext: [peak, t[5] + sh.hat_extension_end_after_e5_s - peak],
         pelvis_ratio: ratio,
         hip_x_sit_m: sit.hip[0] - g.ankle[0],
         com_stand_m: com_x(&g, &stand),
         com_forward: [t[0], t[2], t[4] + sh.com_forward_end_after_e4_s],
+        transfer_share: sh.transfer_share,
+        transfer: [
+            (t[2] - sh.transfer_start_before_e2_s).max(t[0]),
+            t[2] + sh.transfer_top_speed_after_e2_s,
+            t[4] + sh.com_forward_end_after_e4_s,
+        ],
         it_support: Spline::constant(-1.0, cfg.duration_s + 1.0, sh.support_knot_s, it_sit),
         reach_start_m: (sit.hip[0] - g.ankle[0]).hypot(sit.hip[1] - g.ankle[1]),
         reach_stand_m: (stand.hip[0] - g.ankle[0]).hypot(stand.hip[1] - g.ankle[1]),
         ascent: [
             t[2] - sh.ascent_start_before_e2_s,
-            t[4] + sh.ascent_end_after_e4_s - t[2] + sh.ascent_start_before_e2_s,
+            t[3] + sh.ascent_top_speed_after_e3_s,
+            t[4] + sh.ascent_end_after_e4_s,
         ],
         handover: [t[2] - sh.ascent_start_before_e2_s, sh.handover_s],
         cop_sit_m: cop_sit,
@@ -273,7 +291,7 @@ pub fn draw_plan(
 
 /// The seated IT height: at every knot up to the lift, the tissue thickness whose static buttocks
 /// force is what the moment balance leaves the seat with the feet centre of pressure on its target
-/// path. The balance is taken with the ITs at their sitting height (the support's own small vertical
+/// path until event1, and from then the sitting load held as far as the foot allows. The balance is taken with the ITs at their sitting height (the support's own small vertical
 /// motion is left out, which keeps the solution explicit); the lift then starts from the seated reach.
 fn fit_support(subject: &Subject, cfg: &SynthConfig, g: &Geometry, plan: &mut Plan) -> Result<()> {
     let kv = &subject.buttocks;
@@ -288,14 +306,16 @@ fn fit_support(subject: &Subject, cfg: &SynthConfig, g: &Geometry, plan: &mut Pl
     );
     let knots: Vec<f64> = plan.it_support.knots().collect();
     let mut c = Vec::with_capacity(knots.len());
+    let sitting_load = seat_demand(subject, plan, g, 0.0, cfg.gravity_m_s2)?.seat_force_n(plan.cop_sit_m);
+    let hold = [plan.planned_s[1], sh.seat_hold_blend_s];
     for &t in &knots {
         let tc = t.clamp(0.0, t_lift);
         let d = seat_demand(subject, plan, g, tc, cfg.gravity_m_s2)?;
-        // the target COP where feasible; otherwise the nearest force that keeps the COP on the foot
-        // (with a margin) and leaves the feet a minimum load
+        // the target COP until event1, then the sitting load held; where that is not feasible, the
+        // nearest force that keeps the COP on the foot (with a margin) and leaves the feet a minimum load
+        let w = ramp(tc, hold);
         let (a, b) = (d.seat_force_n(heel), d.seat_force_n(toe));
-        let f = d
-            .seat_force_n(plan.cop_target(tc))
+        let f = ((1.0 - w) * d.seat_force_n(plan.cop_target(tc)) + w * sitting_load)
             .clamp(a.min(b), a.max(b))
             .clamp(0.0, d.total_y_n - sh.feet_min_load_fraction * weight);
         let l = if f <= 0.0 {
