@@ -33,7 +33,8 @@ impl BenchResult {
 }
 
 /// Run the benchmarks in `dir` (a scratch directory, removed afterwards): synth writes the default
-/// cohort, ingest reads it back, fit-buttocks fits the four models to it.
+/// cohort, ingest reads it back, fit-buttocks fits the four models to it; then the figures of
+/// [`predict`].
 pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     let raw = dir.join("raw_data");
     let t = Instant::now();
@@ -84,14 +85,9 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         bytes: std::fs::metadata(&contact).map_or(0, |m| m.len()),
     };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    Ok(vec![
-        synth_result,
-        ingest_result,
-        fit_result,
-        predict_evaluation()?,
-        predict_case("chapter4", Some(1))?,
-        predict_case("chapter5", None)?,
-    ])
+    let mut out = vec![synth_result, ingest_result, fit_result];
+    out.extend(predict()?);
+    Ok(out)
 }
 
 /// The prediction figures: one evaluation, the Chapter 4 case on one core, the muscle-driven

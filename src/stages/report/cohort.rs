@@ -322,10 +322,7 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
 /// fits.toml.
 fn thickness_factors(buttocks: &Path) -> Result<Vec<f64>> {
     let path = buttocks.join("fits.toml");
-    let fits: toml::Table = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| t.parse().ok())
-        .ok_or_else(|| missing(&path, "a readable fits.toml"))?;
+    let fits = super::toml_table(&path).ok_or_else(|| missing(&path, "a readable fits.toml"))?;
     Model::ALL
         .iter()
         .map(|m| {

@@ -38,7 +38,7 @@ fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
 
 /// A TOML file of the analysis, if readable (its path is recorded as an input).
 fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
-    let t = std::fs::read_to_string(path).ok()?.parse().ok()?;
+    let t = super::toml_table(path)?;
     inputs.push(path.to_path_buf());
     Some(t)
 }
