@@ -90,11 +90,19 @@ fn committed_sample_obeys_newton_while_sitting() {
 #[test]
 fn impulse_equals_change_of_momentum() {
     // The body starts and ends at rest, so the impulse of (F_seat + F_feet − W) over the trial is ~0
-    // (trapezoid on the noise-free truth series at 100 Hz).
+    // (trapezoid on the noise-free truth series at 100 Hz). Not so the sitting-movement defect: its
+    // trunk already rocks at the first sample.
     let dir = sample();
     let ps = participants::read_participants(&dir.join("participants.csv")).unwrap();
     let truth = columns(&dir.join("_truth/trials.csv"));
-    for (pid, trial) in truth["participant"].iter().zip(truth["trial"].iter()) {
+    let at_rest = truth["defect"].iter().filter(|d| *d != "sitting_movement").count();
+    assert!(at_rest >= 3, "the sample has {at_rest} trials that start at rest");
+    for ((pid, trial), _) in truth["participant"]
+        .iter()
+        .zip(truth["trial"].iter())
+        .zip(&truth["defect"])
+        .filter(|(_, d)| *d != "sitting_movement")
+    {
         let bw = ps.iter().find(|p| &p.id == pid).unwrap().mass_kg * G;
         let s = columns(&dir.join("_truth").join(pid).join(format!("{pid}_{trial}_truth.csv")));
         let (seat, feet) = (floats(&s["seat_force_n"]), floats(&s["feet_fy_n"]));
@@ -225,15 +233,23 @@ fn default_cohort_reproduces_table_4_2_timing() {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
         assert!(
-            (mean - table.mean[k]).abs() < 0.35,
+            (mean - table.mean[k]).abs() < 0.1,
             "event{k}: mean {mean:.2} vs {}",
             table.mean[k]
         );
         assert!(
-            (sd - table.sd[k]).abs() < 0.2,
+            (sd - table.sd[k]).abs() < 0.1,
             "event{k}: sd {sd:.2} vs {}",
             table.sd[k]
         );
     }
+    // Kralj's seat-off: event2 falls at the contact loss the seat plate shows (1 % of body weight)
+    let col = |name: &str, i: usize| truth[name][i].parse::<f64>().unwrap();
+    let lag = accepted
+        .iter()
+        .map(|&i| col("e2_s", i) - col("contact_loss_s", i))
+        .sum::<f64>()
+        / accepted.len() as f64;
+    assert!(lag.abs() < 0.1, "event2 − contact loss {lag:.3} s");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -1,6 +1,10 @@
 //! Event detection on the feet-plate reaction (F_X fore-aft, F_Y vertical, M_Z sagittal moment, at the
 //! analog rate) and the knee angle (at the marker rate).
 //!
+//! Seat-off (event2, eq 2.3, "F_X maximum") is the maximum of the fore-aft force the feet apply to the
+//! plate, anterior positive: the minimum of the reaction's F_X, when the feet brake the forward motion
+//! that the buttocks propelled (departure from DESIGN §4, which names the reaction; README "Events").
+//!
 //! Rules (DESIGN §4): derivatives by central differences; the first and last `edge_s` of the recording
 //! are excluded from every search and from the peak-to-peak; body weight and the standing knee angle are
 //! means over the last `standing_window_s`. Threshold events are onsets: the condition must be false at
@@ -195,10 +199,10 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
         |i| dfy[i].abs() >= rules.event1_fraction * pp_fy,
         "event1",
     )?; // eq 2.2
-    let e2 = argext(s.fx_n, first, last, true); // eq 2.3
+    let e2 = argext(s.fx_n, first, last, false); // eq 2.3 on the plate: min of the reaction
     if e2 <= e1 {
         return Err(format!(
-            "events out of order: seat-off (event2, max F_X) at {:.3} s is not after event1 at {:.3} s",
+            "events out of order: seat-off (event2, max F_X on the plate) at {:.3} s is not after event1 at {:.3} s",
             t(e2),
             t(e1)
         ));
@@ -266,8 +270,8 @@ mod tests {
                 } else {
                     25.0
                 };
-            // F_X: a triangle peaking at 4.5 s
-            fx[i] = (50.0 - 50.0 * (t - 4.5).abs()).max(0.0);
+            // F_X of the reaction: a braking triangle, deepest at 4.5 s (the feet push the plate forward most)
+            fx[i] = -(50.0 - 50.0 * (t - 4.5).abs()).max(0.0);
         }
         let knee: Vec<f64> = (0..1000)
             .map(|k| {
@@ -340,7 +344,7 @@ mod tests {
         assert!(r.contains("event0") && r.contains("not discernible"), "{r}");
 
         let (mut fx, fy, mz, knee) = synthetic(5.0);
-        fx[2600] = 80.0; // a forward push before event1: max F_X out of order
+        fx[2600] = -80.0; // the feet push the plate forward before event1: max F_X out of order
         let s = signals(&fx, &fy, &mz, &knee);
         let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
         assert!(r.contains("out of order"), "{r}");

@@ -130,6 +130,7 @@ pub struct ShapeConfig {
     pub cop_back_half_s: f64,
     pub feet_min_load_fraction: f64,
     pub seat_hold_blend_s: f64,
+    pub seat_shear_ratio: f64,
     pub cop_at_seat_off_toe_fraction: f64,
     pub bump_before_e2_s: f64,
     pub bump_half_width_s: f64,

@@ -198,8 +198,11 @@ pub struct Plan {
     pub sway_hat: [Sine; 2],
     pub sway_hip: [Sine; 2],
     pub breathing: Sine,
-    /// Defect: the feet push forward against the seat (equal and opposite seat shear)
-    /// [centre s, half duration s, peak force N].
+    /// The seat carries the horizontal force the body needs up to this share of its vertical force
+    /// (friction utilisation, smoothly saturated); the feet carry the rest.
+    pub seat_shear_ratio: f64,
+    /// Defect: the feet push the floor forward against the seat (a force pair: the floor's reaction
+    /// on the feet −P, the seat's shear on the body +P) [centre s, half duration s, peak force N].
     pub push: Option<[f64; 3]>,
     /// Defect: HAT rocking and feet-pressure shifting (the targeted COP) at the start of the
     /// recording, faded out by the given time (s).

@@ -27,7 +27,7 @@ pub fn static_points(subject: &Subject, g: &Geometry, s: &State) -> [MassPoint; 
 }
 
 /// Bisection for a root of a monotone `f` on [lo, hi]; `None` without a sign change.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> Option<f64> {
+pub(super) fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> Option<f64> {
     let flo = f(lo);
     if flo * f(hi) > 0.0 {
         return None;
@@ -250,6 +250,7 @@ pub fn draw_plan(
             freq_hz: uniform(rng, fr[0], fr[1]),
             phase_rad: uniform(rng, 0.0, std::f64::consts::TAU),
         },
+        seat_shear_ratio: sh.seat_shear_ratio,
         push: None,
         sitting_rock: None,
         standing_bob: None,
