@@ -13,6 +13,7 @@ pub mod events;
 pub mod io;
 pub mod motion;
 pub mod muscles;
+pub mod numeric;
 pub mod plot;
 pub mod predict;
 pub mod processing;

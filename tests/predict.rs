@@ -95,6 +95,28 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
 /// the moment arms of the muscle model at the joint angles of paths.csv (Jᵀ F = Q, per leg); the
 /// geometry tables of Figures 5.4 and 5.7 beside it.
 #[test]
+fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
+    // issue 5, acceptance 9: the whole degree loop (3-8) on the Table 4.1 Mooney-Rivlin case; the
+    // Kralj events of the predicted feet reaction time an STS of 0.8-3.5 s that starts after quiet
+    // sitting has ended (0.5 s), not at once
+    let case = run_study(&tmp("full"), STUDY, 8);
+    let summary: toml::Table = std::fs::read_to_string(case.join("summary.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let times: Vec<f64> = summary["events"]["times_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_float().unwrap())
+        .collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
+    assert!(times[0] > 0.6, "event0 at {} s", times[0]);
+    let duration = times[5] - times[0];
+    assert!((0.8..=3.5).contains(&duration), "duration {duration} s");
+}
+
+#[test]
 fn a_muscle_driven_case_shares_its_torques_among_the_muscles() {
     use sts_lab::body::JointAngles;
     use sts_lab::muscles::{Musculature, MUSCLE_ORDER};

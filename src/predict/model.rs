@@ -44,8 +44,9 @@ struct Quadrature {
 pub struct InitialPaths {
     /// Sitting hip AP position relative to the ankle, m.
     pub sitting_hip_x_m: f64,
-    /// Sitting HAT inclination, rad.
-    pub sitting_hat_rad: f64,
+    /// Range (rad) searched for the relaxed sitting HAT inclination, the one at which quiet sitting
+    /// needs no active hip moment ([`crate::predict::routine::relaxed_sitting_hat_rad`]).
+    pub sitting_hat_range_rad: [f64; 2],
     /// Initial share (0-1) of the buttocks' undeformed thickness compressed when sitting.
     pub sitting_compression: f64,
     /// Initial standing hip AP position relative to the ankle, m.

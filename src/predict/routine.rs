@@ -22,12 +22,14 @@
 //! Other departures, each because the plain scheme stalled: when the cubic cannot reach zero
 //! cost_error, the feasibility stage elevates and tries again; both stages work on a model with
 //! small margins inside the foot, the reach and the friction, so that their solutions' errors are
-//! exactly zero in the true model. Every motion the routine keeps has cost_error exactly 0 and its
+//! exactly zero in the true model; quiet sitting takes the relaxed HAT inclination
+//! ([`relaxed_sitting_hat_rad`]). Every motion the routine keeps has cost_error exactly 0 and its
 //! cost is the thesis' eq 3.16.
 
 use super::constrained::Objective;
 use super::{evaluate, Evaluation, PredictModel};
 use crate::motion::{Path, Window};
+use crate::numeric::bisect;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
@@ -104,21 +106,63 @@ impl Controls {
 /// ```
 pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
     let ip = &model.initial_paths;
-    let (a, b) = window.motion_span();
-    let [t1, t2] = ip.intermediate_shares.map(|f| a + f * (b - a));
+    let [t1, t2] = intermediate_times(model, window);
+    let hat = relaxed_sitting_hat_rad(model, window);
     Controls {
         paths: [
             Path::initial(window, ip.sitting_hip_x_m, ip.standing_hip_x_m, t1, t2),
             Path::initial(
                 window,
-                model.sitting_hip_m(ip.sitting_hat_rad, ip.sitting_compression),
+                model.sitting_hip_m(hat, ip.sitting_compression),
                 model.standing_hip_m(ip.standing_hip_x_m),
                 t1,
                 t2,
             ),
-            Path::initial(window, ip.sitting_hat_rad, ip.standing_hat_rad, t1, t2),
+            Path::initial(window, hat, ip.standing_hat_rad, t1, t2),
         ],
     }
+}
+
+/// Times (s) of the initial paths' two intermediate control points on `window`.
+fn intermediate_times(model: &PredictModel, window: Window) -> [f64; 2] {
+    let (a, b) = window.motion_span();
+    model.initial_paths.intermediate_shares.map(|f| a + f * (b - a))
+}
+
+/// The relaxed sitting HAT inclination (rad): the one at which quiet sitting needs no active hip
+/// moment, the hip at the initial paths' sitting AP position with the buttocks compressed by their
+/// initial share, bisected on [`InitialPaths::sitting_hat_range_rad`](super::model::InitialPaths)
+/// (the end nearer balance when the moment keeps its sign there). The thesis takes the sitting
+/// posture from Nuzik et al. [58], not in this project's sources; a HAT that needs an active hip
+/// moment makes every optimum recline at once, so event0 falls on the end of quiet sitting.
+///
+/// ```
+/// use sts_lab::contact::Spring;
+/// use sts_lab::motion::Window;
+/// use sts_lab::predict::{evaluate::evaluate, routine::{initial_controls, relaxed_sitting_hat_rad}, PredictModel};
+/// let m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
+/// let w = Window { window_s: 5.0, rest_s: 0.5 };
+/// let hat = relaxed_sitting_hat_rad(&m, w);
+/// let c = initial_controls(&m, w);
+/// assert_eq!(c.paths[2].sit, hat);
+/// // quiet sitting in the initial paths needs no active hip moment (per leg, N m)
+/// assert!(evaluate(&m, &c.paths).samples[0].active_nm[2].abs() < 1e-9);
+/// ```
+pub fn relaxed_sitting_hat_rad(model: &PredictModel, window: Window) -> f64 {
+    let ip = &model.initial_paths;
+    let [t1, t2] = intermediate_times(model, window);
+    let still = |v: f64| Path::initial(window, v, v, t1, t2);
+    let hip_active = |hat: f64| {
+        let hip_y = model.sitting_hip_m(hat, ip.sitting_compression);
+        let paths = [still(ip.sitting_hip_x_m), still(hip_y), still(hat)];
+        evaluate(model, &paths).samples[0].active_nm[2]
+    };
+    let [lo, hi] = ip.sitting_hat_range_rad;
+    bisect(hip_active, lo, hi).unwrap_or(if hip_active(lo).abs() < hip_active(hi).abs() {
+        lo
+    } else {
+        hi
+    })
 }
 
 /// Which cost a stage minimises.

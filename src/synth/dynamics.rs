@@ -2,11 +2,11 @@
 //! analytic plan, the buttocks force of the planted Kelvin-Voigt model, seat shear, feet reaction.
 
 use super::motion::{com_positions, Geometry, Plan, State};
-use super::plan::bisect;
 use super::Subject;
 use crate::anatomy::Body;
 use crate::body::{cross, ground_reaction, MassPoint, Reaction, Vec2};
 use crate::error::{Error, Result};
+use crate::numeric::bisect;
 
 /// Step for the central differences of the analytic motion, s.
 const DIFF_STEP_S: f64 = 1e-4;

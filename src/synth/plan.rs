@@ -9,6 +9,7 @@ use super::random::{lognormal, normal, uniform};
 use super::Subject;
 use crate::body::{along, ground_reaction, rotate_forward, MassPoint, Reaction, SegmentAngles};
 use crate::error::{Error, Result};
+use crate::numeric::bisect;
 use rand_chacha::ChaCha8Rng;
 
 /// Where the participant sits in the lab (sagittal coordinates, m).
@@ -24,23 +25,6 @@ pub struct Layout {
 /// The mass points of the body at `s` with zero accelerations (a static pose).
 pub fn static_points(subject: &Subject, g: &Geometry, s: &State) -> [MassPoint; 4] {
     mass_points(&subject.body, com_positions(g, s), [[0.0; 2]; 4], [0.0; 3])
-}
-
-/// Bisection for a root of a monotone `f` on [lo, hi]; `None` without a sign change.
-pub(super) fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> Option<f64> {
-    let flo = f(lo);
-    if flo * f(hi) > 0.0 {
-        return None;
-    }
-    for _ in 0..100 {
-        let m = 0.5 * (lo + hi);
-        if (f(m) > 0.0) == (flo > 0.0) {
-            lo = m;
-        } else {
-            hi = m;
-        }
-    }
-    Some(0.5 * (lo + hi))
 }
 
 fn deg(v: f64) -> f64 {
