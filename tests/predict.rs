@@ -112,6 +112,9 @@ fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
         .collect();
     assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
     assert!(times[0] > 0.6, "event0 at {} s", times[0]);
+    // quiet sitting reclined a little: the relaxed HAT of the reference female (DESIGN §6 summary)
+    let hat = summary["sitting_hat_rad"].as_float().unwrap();
+    assert!((-0.3..0.0).contains(&hat), "sitting HAT {hat} rad");
     let duration = times[5] - times[0];
     assert!((0.8..=3.5).contains(&duration), "duration {duration} s");
 }

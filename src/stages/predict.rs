@@ -656,7 +656,7 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
     let p = &r.prediction;
     let e = &p.evaluation;
     let mut out = format!(
-        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n",
+        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n# quiet sitting: the relaxed HAT inclination (no active hip moment at the initial compression), rad\nsitting_hat_rad = {:?}\n",
         r.study,
         r.case,
         p.feasible,
@@ -664,7 +664,8 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
         e.cost_error,
         e.cost_muscles,
         e.cost,
-        p.controls.paths[0].degree()
+        p.controls.paths[0].degree(),
+        p.controls.paths[2].sit
     );
     match &r.events {
         Ok(ev) => {
