@@ -204,7 +204,7 @@ fn same_seed_same_bytes_and_defects_are_labelled() {
 /// The full default cohort (147 trials, 9 defective, the experiment's own seed) against Table 4.2 of the
 /// thesis ("This study" row, independent numbers read from the embedded table): event times of the
 /// accepted trials relative to event0, detected by the Kralj rules on the noise-free signals. Tolerance:
-/// 0.35 s on means, 0.2 s on SDs (event2 is still 0.30 s early; see the README).
+/// 0.1 s on means and SDs; and event2 (seat-off) within 0.1 s of the seat plate's contact loss.
 #[test]
 fn default_cohort_reproduces_table_4_2_timing() {
     let out = tmp("cohort");
