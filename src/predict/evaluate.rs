@@ -57,6 +57,13 @@ pub struct Evaluation {
     pub error_residuals: Vec<f64>,
 }
 
+impl Evaluation {
+    /// Seat-off: the first sample without seat force (`None` when the seat carries load throughout).
+    pub fn seat_off(&self) -> Option<&Sample> {
+        self.samples.iter().find(|s| s.seat_force_n[1] == 0.0)
+    }
+}
+
 /// Trapezoidal weights (s) of `n` + 1 samples `dt_s` apart: ∫ f dt ≈ Σ w_k f_k.
 fn trapezoid_weights(n: usize, dt_s: f64) -> impl Iterator<Item = f64> {
     (0..=n).map(move |k| if k == 0 || k == n { 0.5 * dt_s } else { dt_s })

@@ -339,7 +339,7 @@ fn checks(
     let e = &p.evaluation;
     let last = e.samples.last();
     let standing = last.is_some_and(|s| s.seat_force_n == [0.0, 0.0]);
-    let seat_off = e.samples.iter().position(|s| s.seat_force_n[1] == 0.0);
+    let seat_off = e.seat_off();
     let check = |name: &str, pass: bool, detail: String| Check {
         name: name.into(),
         pass,
@@ -361,8 +361,8 @@ fn checks(
         check(
             "seat-off happens",
             seat_off.is_some(),
-            seat_off.map_or("the seat carries load throughout".into(), |k| {
-                format!("seat force zero from {:.2} s", e.samples[k].t_s)
+            seat_off.map_or("the seat carries load throughout".into(), |s| {
+                format!("seat force zero from {:.2} s", s.t_s)
             }),
         ),
         check(

@@ -252,13 +252,8 @@ pub fn angle_rmse(r: &CaseResult, curves: &Curves, anchors_s: [f64; 3]) -> [f64;
 
 /// The anchors of the angle comparison (s) of a case: see [`anchors_s`].
 pub fn anchors(r: &CaseResult, window: crate::motion::Window) -> Option<[f64; 3]> {
-    let seat_off = r
-        .prediction
-        .evaluation
-        .samples
-        .iter()
-        .find(|s| s.seat_force_n[1] == 0.0);
-    anchors_s(r.events.as_ref().ok(), seat_off.map(|s| s.t_s), window)
+    let seat_off = r.prediction.evaluation.seat_off().map(|s| s.t_s);
+    anchors_s(r.events.as_ref().ok(), seat_off, window)
 }
 
 /// The anchors of the angle comparison (s): event0, seat-off and event5 of the predicted `events`

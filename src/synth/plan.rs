@@ -276,8 +276,9 @@ pub fn draw_plan(
 
 /// The seated IT height: at every knot up to the lift, the tissue thickness whose static buttocks
 /// force is what the moment balance leaves the seat with the feet centre of pressure on its target
-/// path until event1, and from then the sitting load held as far as the foot allows. The balance is taken with the ITs at their sitting height (the support's own small vertical
-/// motion is left out, which keeps the solution explicit); the lift then starts from the seated reach.
+/// path until event1, and from then the sitting load held as far as the foot allows. The balance is
+/// taken with the ITs at their sitting height (the support's own small vertical motion is left out,
+/// which keeps the solution explicit); the lift then starts from the seated reach.
 fn fit_support(subject: &Subject, cfg: &SynthConfig, g: &Geometry, plan: &mut Plan) -> Result<()> {
     let kv = &subject.buttocks;
     let l0 = kv.undeformed_thickness_m;
