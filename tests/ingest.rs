@@ -290,3 +290,95 @@ fn long_marker_gap_rejects_with_marker_and_time() {
     assert!(r.contains("R_MM") && r.contains("0.80 s from 3.00 s"), "{r}");
     assert_eq!(ok, 2);
 }
+
+/// Ingest `raw` with lab.toml's `[events] seat_off_fx` set to `rule` (None: as the file has it).
+fn ingest_with_rule(raw: &Path, rule: Option<&str>, name: &str) -> (sts_lab::stages::ingest::IngestSummary, String) {
+    let copy = tmp(&format!("rule_raw_{name}"));
+    copy_dir(raw, &copy);
+    if let Some(rule) = rule {
+        let lab = copy.join("lab.toml");
+        let text = std::fs::read_to_string(&lab).unwrap();
+        let line = format!("seat_off_fx = \"{rule}\"");
+        let text = match text.lines().find(|l| l.starts_with("seat_off_fx")) {
+            Some(old) => text.replace(old, &line),
+            None => format!("{text}\n[events]\n{line}\n"),
+        };
+        std::fs::write(&lab, text).unwrap();
+    }
+    let out = tmp(&format!("rule_out_{name}"));
+    let s = run(&IngestOptions {
+        raw: copy.clone(),
+        out: out.clone(),
+        config: IngestConfig::default(),
+        quiet: true,
+    })
+    .unwrap();
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let _ = std::fs::remove_dir_all(&copy);
+    let _ = std::fs::remove_dir_all(&out);
+    (s, trials)
+}
+
+#[test]
+fn seat_off_convention_is_declared_or_decided_by_the_cohort() {
+    use sts_lab::events::{SeatOff, SeatOffRule};
+    let (auto, auto_trials) = ingest_with_rule(&sample(), None, "auto");
+    assert_eq!(auto.seat_off.rule, SeatOffRule::Auto);
+    assert_eq!(auto.seat_off.chosen, SeatOff::Applied, "{:?}", auto.seat_off);
+    let [Some(applied), Some(reaction)] = auto.seat_off.median_abs_s else {
+        panic!("{:?}", auto.seat_off)
+    };
+    assert!(applied < 0.1 && reaction > applied, "{:?}", auto.seat_off);
+    let (explicit, explicit_trials) = ingest_with_rule(&sample(), Some("applied"), "applied");
+    assert_eq!(explicit.seat_off.chosen, SeatOff::Applied);
+    assert_eq!(explicit_trials, auto_trials, "auto must equal the setting it names");
+    let (reaction_run, reaction_trials) = ingest_with_rule(&sample(), Some("reaction"), "reaction");
+    assert_eq!(reaction_run.seat_off.chosen, SeatOff::Reaction);
+    assert_ne!(reaction_trials, auto_trials);
+    // the reaction's forward maximum is another instant than the braking peak in every trial
+    for (a, r) in auto.outcomes.iter().zip(&reaction_run.outcomes) {
+        if let (Ok(a), Ok(r)) = (&a.result, &r.result) {
+            assert!(
+                (r.events.times_s[2] - a.events.times_s[2]).abs() > 0.1,
+                "{:?} {:?}",
+                r.events,
+                a.events
+            );
+            assert_eq!(r.events.times_s[..2], a.events.times_s[..2]);
+        }
+    }
+}
+
+/// A twin cohort whose feet give all the horizontal force (`seat_shear_ratio = 0`): what `auto`
+/// chooses there. The body still turns its forward momentum into braking around seat-off (Pai &
+/// Rogers 1990), so the applied force's maximum stays at contact loss.
+#[test]
+fn seat_off_auto_on_a_cohort_whose_feet_give_all_the_horizontal_force() {
+    use sts_lab::events::SeatOff;
+    let dir = tmp("shear0");
+    let exp = common::experiment_copy(&dir, &[("seat_shear_ratio", "seat_shear_ratio = 0.0")]);
+    let raw = dir.join("raw");
+    let o = common::sts(&[
+        "synth",
+        "--experiment",
+        exp.to_str().unwrap(),
+        "--trials",
+        "1",
+        "--defects",
+        "0",
+        "--quiet",
+        "--out",
+        raw.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (auto, auto_trials) = ingest_with_rule(&raw, None, "shear0_auto");
+    let [Some(applied), Some(reaction)] = auto.seat_off.median_abs_s else {
+        panic!("{:?}", auto.seat_off)
+    };
+    assert!(auto.seat_off.trials >= 10, "{:?}", auto.seat_off);
+    assert_eq!(auto.seat_off.chosen, SeatOff::Applied, "{:?}", auto.seat_off);
+    assert!(applied < 0.15 && reaction > 0.3, "{:?}", auto.seat_off);
+    let (_, explicit_trials) = ingest_with_rule(&raw, Some("applied"), "shear0_applied");
+    assert_eq!(explicit_trials, auto_trials);
+    let _ = std::fs::remove_dir_all(&dir);
+}

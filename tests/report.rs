@@ -73,6 +73,7 @@ fn report_links_resolve_and_pngs_have_content() {
         "<td>mu1 (N)</td>",
         "<td>213.0</td>",
         "<td>1.51 ± 0.62 [0.62, 3.50]</td>",
+        "Seat-off (event2, eq 2.3, the maximum of F_X): <code>applied</code> (lab.toml <code>[events] seat_off_fx = \"auto\"</code>)",
         "Kruskal-Wallis",
         "<td>tukey_kramer</td>",
         "<td>coefficient = 0.25</td><td>assumed: the thesis names canvas on steel without the number</td>",

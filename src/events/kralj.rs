@@ -1,9 +1,10 @@
 //! Event detection on the feet-plate reaction (F_X fore-aft, F_Y vertical, M_Z sagittal moment, at the
 //! analog rate) and the knee angle (at the marker rate).
 //!
-//! Seat-off (event2, eq 2.3, "F_X maximum") is the maximum of the fore-aft force the feet apply to the
-//! plate, anterior positive: the minimum of the reaction's F_X, when the feet brake the forward motion
-//! that the buttocks propelled (departure from DESIGN §4, which names the reaction; README "Events").
+//! Seat-off (event2, eq 2.3, "F_X maximum") is the maximum of a fore-aft force whose sign eq 2.3 does
+//! not state: [`SeatOff::Applied`] takes the force the feet apply to the plate (the minimum of the
+//! reaction's F_X, when the feet brake the forward motion that the buttocks propelled),
+//! [`SeatOff::Reaction`] the ground reaction on the body. A lab declares it in lab.toml `[events]`.
 //!
 //! Rules (DESIGN §4): derivatives by central differences; the first and last `edge_s` of the recording
 //! are excluded from every search and from the peak-to-peak; body weight and the standing knee angle are
@@ -21,7 +22,35 @@ pub enum Definition {
     Modified,
 }
 
-/// Numbers of the event rules; `Default` is DESIGN §4 / eqs 2.1-2.6, 4.12-4.13.
+/// Which fore-aft force's maximum is seat-off (event2, eq 2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SeatOff {
+    /// The maximum of the force the feet apply to the plate (the reaction's minimum).
+    Applied,
+    /// The maximum of the ground reaction on the body.
+    Reaction,
+}
+
+impl SeatOff {
+    /// Both conventions, in the order they are reported.
+    pub const ALL: [SeatOff; 2] = [SeatOff::Applied, SeatOff::Reaction];
+
+    /// The lab.toml name.
+    pub fn key(self) -> &'static str {
+        match self {
+            SeatOff::Applied => "applied",
+            SeatOff::Reaction => "reaction",
+        }
+    }
+
+    /// Index of seat-off in `fx_n` (the reaction's fore-aft force) over `from..=last`.
+    fn index(self, fx_n: &[f64], from: usize, last: usize) -> usize {
+        argext(fx_n, from, last, self == SeatOff::Reaction)
+    }
+}
+
+/// Numbers of the event rules; `Default` is eqs 2.1-2.6, 4.12-4.13 with seat-off on the applied force.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rules {
     /// Excluded at each end of the recording, s.
@@ -38,6 +67,8 @@ pub struct Rules {
     pub event5_fraction: f64,
     /// event5 (original, eq 2.6): |F_Y − BW| ≤ this fraction of body weight.
     pub event5_band: f64,
+    /// The sign of eq 2.3's F_X.
+    pub seat_off: SeatOff,
 }
 
 impl Default for Rules {
@@ -50,6 +81,7 @@ impl Default for Rules {
             standing_window_s: 1.0,
             event5_fraction: 0.99,
             event5_band: 0.01,
+            seat_off: SeatOff::Applied,
         }
     }
 }
@@ -199,10 +231,11 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
         |i| dfy[i].abs() >= rules.event1_fraction * pp_fy,
         "event1",
     )?; // eq 2.2
-    let e2 = argext(s.fx_n, first, last, false); // eq 2.3 on the plate: min of the reaction
+    let e2 = rules.seat_off.index(s.fx_n, first, last); // eq 2.3
     if e2 <= e1 {
         return Err(format!(
-            "events out of order: seat-off (event2, max F_X on the plate) at {:.3} s is not after event1 at {:.3} s",
+            "events out of order: seat-off (event2, max F_X {}) at {:.3} s is not after event1 at {:.3} s",
+            rules.seat_off.key(),
             t(e2),
             t(e1)
         ));
@@ -321,6 +354,24 @@ mod tests {
         // analog sample after event4 (5.98 s)
         assert!((e.times_s[5] - 5.98).abs() < 2e-3, "{}", e.times_s[5]);
         assert!((e.bodyweight_n - 525.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn seat_off_follows_the_declared_sign() {
+        // the reaction's F_X: the braking triangle deepest at 4.5 s, plus a forward push peaking at 3.5 s
+        let (mut fx, fy, mz, knee) = synthetic(5.0);
+        for (i, v) in fx.iter_mut().enumerate() {
+            *v += (30.0 - 60.0 * (i as f64 / 1000.0 - 3.5).abs()).max(0.0);
+        }
+        let s = signals(&fx, &fy, &mz, &knee);
+        let applied = detect(&s, &Rules::default(), Definition::Modified).unwrap();
+        assert!((applied.times_s[2] - 4.5).abs() <= 1e-9);
+        let rules = Rules {
+            seat_off: SeatOff::Reaction,
+            ..Rules::default()
+        };
+        let reaction = detect(&s, &rules, Definition::Modified).unwrap();
+        assert!((reaction.times_s[2] - 3.5).abs() <= 1e-9, "{:?}", reaction.times_s);
     }
 
     #[test]

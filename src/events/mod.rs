@@ -2,5 +2,7 @@
 //! event0/event5 (eqs 4.12-4.13), with the rules of DESIGN §4 that make two labs get the same times.
 
 pub mod kralj;
+pub mod seat_off;
 
-pub use kralj::{detect, Definition, KraljSignals, Rules, TrialEvents};
+pub use kralj::{detect, Definition, KraljSignals, Rules, SeatOff, TrialEvents};
+pub use seat_off::{choose_seat_off, SeatOffChoice, SeatOffRule};

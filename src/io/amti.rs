@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Read, parse and check a calibration file.
 pub fn read_calibration(path: &Path) -> Result<PlateCalibration> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = super::text::read_text(path)?;
     parse_calibration(&text, path)
 }
 

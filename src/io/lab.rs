@@ -1,6 +1,7 @@
 //! `lab.toml`: the lab set-up (DESIGN §3), and the lab-to-sagittal axis map.
 
 use crate::error::{Error, Location, Result};
+use crate::events::SeatOffRule;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -48,10 +49,20 @@ pub struct PlateDef {
     pub reports: String,
 }
 
+/// lab.toml `[events]`: the conventions the Kralj events leave to the lab.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabEvents {
+    #[serde(default)]
+    pub seat_off_fx: SeatOffRule,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Lab {
     #[serde(default)]
     pub synthetic: bool,
+    #[serde(default)]
+    pub events: LabEvents,
     pub streams: Streams,
     pub axes: Axes,
     pub chair: Chair,
@@ -85,12 +96,13 @@ fn matrix3(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
 impl Lab {
     /// Read and check a lab.toml.
     pub fn read(path: &Path) -> Result<Lab> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = super::text::read_text(path)?;
         Self::parse(&text, path)
     }
 
     /// Parse and check lab.toml text; errors name the file (and the line where TOML gives one).
     pub fn parse(text: &str, path: &Path) -> Result<Lab> {
+        let text = super::text::strip_bom(text);
         let lab: Lab = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
         lab.validate(path)?;
         Ok(lab)

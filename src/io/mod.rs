@@ -7,6 +7,7 @@ pub mod ndi;
 pub mod participants;
 pub mod seat_contact;
 pub mod tables;
+pub mod text;
 
 pub use atomic::write_atomic;
 pub use lab::Lab;

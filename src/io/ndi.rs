@@ -3,6 +3,7 @@
 //! and one row per frame (a trailing delimiter is normal). A missing value is an empty cell, `nan`,
 //! or any number below -1e25 (NDI writes -3.697314E28).
 
+use super::text;
 use crate::error::{Error, Location, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -12,11 +13,152 @@ pub const MISSING_NDI: &str = "-3.697314E28";
 /// Numbers below this are missing values.
 const MISSING_BELOW: f64 = -1e25;
 
+/// Marker coordinates' units and their factors to metres.
+pub const LENGTH_UNITS: [(&str, f64); 3] = [("mm", 1e-3), ("cm", 1e-2), ("m", 1.0)];
+/// Analog channels' units and their factors to volts.
+pub const VOLTAGE_UNITS: [(&str, f64); 2] = [("V", 1.0), ("mV", 1e-3)];
+
+/// The header of an export, up to and including its column-header line.
+struct Header {
+    frames: usize,
+    frequency_hz: f64,
+    units: String,
+    units_line: usize,
+    columns: Vec<String>,
+    columns_line: usize,
+    delimiter: u8,
+    /// Byte offset of the first data row.
+    body_offset: usize,
+}
+
+/// The header keys, lower case, as they are named in errors.
+const KEYS: [(&str, &str); 3] = [
+    ("number of frames", "Number of frames"),
+    ("frequency", "Frequency"),
+    ("units", "Units"),
+];
+
+impl Header {
+    fn parse(text: &str, file: &Path) -> Result<Header> {
+        let mut values: [Option<(String, usize, usize)>; 3] = [None, None, None];
+        for line in text::lines(text) {
+            let content = line.content;
+            if content.trim().is_empty() {
+                continue;
+            }
+            let delimiter = text::delimiter(content);
+            let first = content.split(delimiter as char).next().unwrap_or("");
+            if first.trim().eq_ignore_ascii_case("frame") {
+                return Self::finish(values, content, line, delimiter, file);
+            }
+            let Some((key, value)) = content.split_once(':') else {
+                return Err(Error::input(
+                    Location::at(file, line.number, 1),
+                    format!("expected a header line 'Key: value' or the 'Frame' column header, found '{content}'"),
+                ));
+            };
+            let key_lower = key.trim().to_ascii_lowercase();
+            if let Some(k) = KEYS.iter().position(|(lower, _)| *lower == key_lower) {
+                if let Some((_, first_line, _)) = &values[k] {
+                    return Err(Error::input(
+                        Location::at(file, line.number, 1),
+                        format!("'{}' given twice (first on line {first_line})", KEYS[k].1),
+                    ));
+                }
+                let column = key.chars().count() + 2 + (value.len() - value.trim_start().len());
+                values[k] = Some((value.trim().to_string(), line.number, column));
+            }
+        }
+        Err(Error::input(
+            Location::file(file),
+            "empty or truncated header: expected 'Number of frames: N', 'Frequency: F', 'Units: U' and the 'Frame' column header",
+        ))
+    }
+
+    fn finish(
+        values: [Option<(String, usize, usize)>; 3],
+        content: &str,
+        line: text::Line,
+        delimiter: u8,
+        file: &Path,
+    ) -> Result<Header> {
+        let [frames, frequency, units] = values;
+        let missing = |k: usize| {
+            Error::input(
+                Location::at(file, line.number, 1),
+                format!("expected a '{}: ...' header line before the column header", KEYS[k].1),
+            )
+        };
+        let (frames_text, fl, fc) = frames.ok_or_else(|| missing(0))?;
+        let (freq_text, ql, qc) = frequency.ok_or_else(|| missing(1))?;
+        let (units, units_line, _) = units.ok_or_else(|| missing(2))?;
+        let frames: usize = frames_text.parse().map_err(|_| {
+            Error::input(
+                Location::at(file, fl, fc),
+                format!("number of frames: expected an integer, found '{frames_text}'"),
+            )
+        })?;
+        let frequency_hz: f64 = freq_text
+            .parse()
+            .ok()
+            .filter(|f: &f64| f.is_finite() && *f > 0.0)
+            .ok_or_else(|| {
+                Error::input(
+                    Location::at(file, ql, qc),
+                    format!("frequency: expected a positive number, found '{freq_text}'"),
+                )
+            })?;
+        let mut columns: Vec<String> = content
+            .split(delimiter as char)
+            .skip(1)
+            .map(|c| c.trim().to_string())
+            .collect();
+        while columns.last().is_some_and(String::is_empty) {
+            columns.pop();
+        }
+        for (j, c) in columns.iter().enumerate() {
+            if let Some(i) = columns[..j].iter().position(|d| d == c) {
+                return Err(Error::input(
+                    Location::at(file, line.number, j + 2),
+                    format!("column '{c}' appears twice (columns {} and {})", i + 2, j + 2),
+                ));
+            }
+        }
+        Ok(Header {
+            frames,
+            frequency_hz,
+            units,
+            units_line,
+            columns,
+            columns_line: line.number,
+            delimiter,
+            body_offset: line.end_offset,
+        })
+    }
+}
+
+/// A data row holds the frame number and one value per column, then at most empty cells (the
+/// trailing delimiter); anything else shifts the columns and is an error.
+fn check_row_length(rec: &csv::ByteRecord, columns: usize, file: &Path, line: usize) -> Result<()> {
+    let values = rec.len().saturating_sub(1);
+    let extra = rec.iter().skip(columns + 1).any(|c| !c.trim_ascii().is_empty());
+    if values < columns || extra {
+        let found = rec.iter().rposition(|c| !c.trim_ascii().is_empty()).unwrap_or(0);
+        return Err(Error::input(
+            Location::at(file, line, values.min(columns) + 2),
+            format!("expected {columns} values after the frame number, found {found}"),
+        ));
+    }
+    Ok(())
+}
+
 /// One export: rate, units, column names (without `Frame`) and the data, column-major (NaN = missing).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NdiTable {
     pub frequency_hz: f64,
     pub units: String,
+    /// Line of the `Units:` header (for errors).
+    pub units_line: usize,
     pub columns: Vec<String>,
     pub data: Vec<Vec<f64>>,
 }
@@ -64,109 +206,38 @@ impl NdiTable {
         s
     }
 
-    /// Parse an export. Errors name the file, the line and column, and what was expected.
+    /// Parse an export in any encoding a lab produces (LF, CRLF or mixed line endings; comma- or
+    /// tab-separated, detected from the column-header line; with or without a byte-order mark;
+    /// header keys in any letter case, in any order, unknown keys ignored). Errors name the file,
+    /// the line and column, and what was expected.
     pub fn parse(text: &str, file: &Path) -> Result<NdiTable> {
-        let mut lines = text.lines().enumerate();
-        let mut header = |key: &str| -> Result<String> {
-            let (i, line) = lines.next().ok_or_else(|| {
-                Error::input(
-                    Location::file(file),
-                    format!("empty or truncated header: expected '{key}: ...'"),
-                )
-            })?;
-            let (k, v) = line.split_once(':').ok_or_else(|| {
-                Error::input(
-                    Location::at(file, i + 1, 1),
-                    format!("expected '{key}: <value>', found '{line}'"),
-                )
-            })?;
-            if k.trim() != key {
-                return Err(Error::input(
-                    Location::at(file, i + 1, 1),
-                    format!("expected '{key}: <value>', found '{line}'"),
-                ));
-            }
-            Ok(v.trim().to_string())
-        };
-        let frames_text = header("Number of frames")?;
-        let freq_text = header("Frequency")?;
-        let units = header("Units")?;
-        let frames: usize = frames_text.parse().map_err(|_| {
-            Error::input(
-                Location::at(file, 1, 19),
-                format!("number of frames: expected an integer, found '{frames_text}'"),
-            )
-        })?;
-        let frequency_hz: f64 = freq_text
-            .parse()
-            .ok()
-            .filter(|f: &f64| f.is_finite() && *f > 0.0)
-            .ok_or_else(|| {
-                Error::input(
-                    Location::at(file, 2, 12),
-                    format!("frequency: expected a positive number, found '{freq_text}'"),
-                )
-            })?;
-        let body_start = text.lines().take(3).map(|l| l.len() + 1).sum::<usize>();
-        let body = &text[body_start.min(text.len())..];
+        let text = text::strip_bom(text);
+        let header = Header::parse(text, file)?;
+        let body = &text[header.body_offset..];
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
+            .delimiter(header.delimiter)
             .from_reader(body.as_bytes());
+        let columns = header.columns;
+        // the header's frame count is a claim: capacity follows the bytes that are there
+        let capacity = header.frames.min(text.len() / (2 * columns.len() + 2) + 1);
+        let mut data = vec![Vec::with_capacity(capacity); columns.len()];
         let mut rec = csv::ByteRecord::new();
-        let mut line_no = 3;
-        let at_line =
-            |rec: &csv::ByteRecord, fallback: usize| rec.position().map_or(fallback, |p| p.line() as usize + 3);
-        // skip empty lines, then the column header
-        let columns = loop {
-            if !rdr
-                .read_byte_record(&mut rec)
-                .map_err(|e| csv_error(file, line_no + 1, e))?
-            {
-                return Err(Error::input(
-                    Location::at(file, line_no + 1, 1),
-                    "truncated: expected the 'Frame,...' column header",
-                ));
-            }
-            line_no = at_line(&rec, line_no + 1);
-            if rec.iter().all(|c| c.is_empty()) {
-                continue;
-            }
-            if rec.get(0).map(|c| c.trim_ascii()) != Some(b"Frame".as_slice()) {
-                return Err(Error::input(
-                    Location::at(file, line_no, 1),
-                    "expected the column header to start with 'Frame'",
-                ));
-            }
-            let mut cols: Vec<String> = rec
-                .iter()
-                .skip(1)
-                .map(|c| String::from_utf8_lossy(c).trim().to_string())
-                .collect();
-            while cols.last().is_some_and(String::is_empty) {
-                cols.pop();
-            }
-            break cols;
+        let mut counter = text::LineCounter::new(body, header.columns_line + 1);
+        let mut line_no = header.columns_line;
+        let mut at_line = |rec: &csv::ByteRecord, fallback: usize| {
+            rec.position().map_or(fallback, |p| counter.line_at(p.byte() as usize))
         };
-        let mut data = vec![Vec::with_capacity(frames); columns.len()];
         while rdr
             .read_byte_record(&mut rec)
             .map_err(|e| csv_error(file, line_no + 1, e))?
         {
             line_no = at_line(&rec, line_no + 1);
-            if rec.iter().all(|c| c.is_empty()) {
+            if rec.iter().all(|c| c.trim_ascii().is_empty()) {
                 continue;
             }
-            if rec.len() < columns.len() + 1 {
-                return Err(Error::input(
-                    Location::at(file, line_no, rec.len() + 1),
-                    format!(
-                        "expected {} values after the frame number, found {}",
-                        columns.len(),
-                        rec.len().saturating_sub(1)
-                    ),
-                ));
-            }
+            check_row_length(&rec, columns.len(), file, line_no)?;
             for (j, col) in data.iter_mut().enumerate() {
                 col.push(parse_cell(&rec[j + 1]).ok_or_else(|| {
                     Error::input(
@@ -181,24 +252,47 @@ impl NdiTable {
             }
         }
         let got = data.first().map_or(0, Vec::len);
-        if got != frames {
+        if got != header.frames {
             return Err(Error::input(
                 Location::at(file, line_no, 1),
-                format!("truncated: header says {frames} frames, found {got}"),
+                format!("truncated: header says {} frames, found {got}", header.frames),
             ));
         }
         Ok(NdiTable {
-            frequency_hz,
-            units,
+            frequency_hz: header.frequency_hz,
+            units: header.units,
+            units_line: header.units_line,
             columns,
             data,
         })
     }
 
+    /// The factor from this export's `Units:` to SI, among `allowed` (unit, factor) pairs, or an
+    /// error naming the file and the header line.
+    ///
+    /// ```
+    /// use sts_lab::io::ndi::{NdiTable, LENGTH_UNITS};
+    /// let t = NdiTable::parse("Number of frames: 1\nFrequency: 100\nUnits: cm\n\nFrame,A x,\n1,2.5,\n",
+    ///                         std::path::Path::new("a.csv")).unwrap();
+    /// assert_eq!(t.si_factor(std::path::Path::new("a.csv"), &LENGTH_UNITS).unwrap(), 0.01);
+    /// ```
+    pub fn si_factor(&self, file: &Path, allowed: &[(&str, f64)]) -> Result<f64> {
+        allowed
+            .iter()
+            .find(|(u, _)| u.eq_ignore_ascii_case(self.units.trim()))
+            .map(|&(_, f)| f)
+            .ok_or_else(|| {
+                let names: Vec<&str> = allowed.iter().map(|(u, _)| *u).collect();
+                Error::input(
+                    Location::at(file, self.units_line, 1),
+                    format!("Units: expected one of {}, found '{}'", names.join(", "), self.units),
+                )
+            })
+    }
+
     /// Read and parse an export file.
     pub fn read(path: &Path) -> Result<NdiTable> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::parse(&text, path)
+        Self::parse(&text::read_text(path)?, path)
     }
 }
 
@@ -255,6 +349,7 @@ mod tests {
         let t = NdiTable {
             frequency_hz: 2048.0,
             units: "V".into(),
+            units_line: 3,
             columns: vec!["Analog_1".into(), "Analog_2".into()],
             data: vec![vec![0.12345, -1.5], vec![f64::NAN, 2.0]],
         };

@@ -62,7 +62,7 @@ pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
 
 /// Read participants.csv.
 pub fn read_participants(path: &Path) -> Result<Vec<Participant>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = super::text::read_text(path)?;
     parse_participants(&text, path)
 }
 

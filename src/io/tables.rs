@@ -95,20 +95,25 @@ pub struct CsvInput {
     /// Position of each requested column in the file.
     columns: Vec<usize>,
     records: Vec<csv::StringRecord>,
+    /// Line of each record in the file.
+    lines: Vec<usize>,
 }
 
 impl CsvInput {
     /// Read `path`, requiring every column of `required` in its header.
     pub fn read(path: &std::path::Path, required: &[&str]) -> crate::Result<CsvInput> {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
-        Self::parse(&text, path, required)
+        Self::parse(&super::text::read_text(path)?, path, required)
     }
 
-    /// Parse CSV `text` read from `path` (named in errors), requiring the columns `required`.
+    /// Parse CSV `text` read from `path` (named in errors), requiring the columns `required`. The
+    /// text may start with a byte-order mark, end its lines in LF or CRLF, and be comma- or
+    /// tab-separated (detected from the header line).
     pub fn parse(text: &str, path: &std::path::Path, required: &[&str]) -> crate::Result<CsvInput> {
         use crate::error::{Error, Location};
+        let text = super::text::strip_bom(text);
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
+            .delimiter(super::text::delimiter(super::text::first_line(text)))
             .from_reader(text.as_bytes());
         let headers = rdr
             .headers()
@@ -117,28 +122,38 @@ impl CsvInput {
         let columns = required
             .iter()
             .map(|c| {
-                headers.iter().position(|h| h == *c).ok_or_else(|| {
-                    Error::input(
+                let mut at = headers.iter().enumerate().filter(|(_, h)| h == c).map(|(i, _)| i);
+                match (at.next(), at.next()) {
+                    (Some(i), None) => Ok(i),
+                    (Some(i), Some(j)) => Err(Error::input(
+                        Location::at(path, 1, j + 1),
+                        format!("column '{c}' appears twice (columns {} and {})", i + 1, j + 1),
+                    )),
+                    (None, _) => Err(Error::input(
                         Location::at(path, 1, 1),
                         format!("expected a column '{c}' in the header"),
-                    )
-                })
+                    )),
+                }
             })
             .collect::<crate::Result<Vec<usize>>>()?;
-        let records = rdr
-            .records()
-            .map(|r| {
-                r.map_err(|e| {
-                    let line = e.position().map_or(0, |p| p.line() as usize);
-                    Error::input(Location::at(path, line, 1), e.to_string())
-                })
-            })
-            .collect::<crate::Result<Vec<_>>>()?;
+        let mut counter = super::text::LineCounter::new(text, 1);
+        let mut line_of = |p: Option<&csv::Position>| p.map_or(0, |p| counter.line_at(p.byte() as usize));
+        let mut records = Vec::new();
+        let mut lines = Vec::new();
+        for r in rdr.records() {
+            let r = r.map_err(|e| {
+                let line = line_of(e.position());
+                Error::input(Location::at(path, line, 1), e.to_string())
+            })?;
+            lines.push(line_of(r.position()));
+            records.push(r);
+        }
         Ok(CsvInput {
             path: path.to_path_buf(),
             names: required.iter().map(|s| s.to_string()).collect(),
             columns,
             records,
+            lines,
         })
     }
 
@@ -169,7 +184,7 @@ impl CsvInput {
 
     /// An input error at requested column `k` of data row `row` (file:line:column: message).
     pub fn error(&self, row: usize, k: usize, message: &str) -> crate::Error {
-        let line = self.records[row].position().map_or(0, |p| p.line() as usize);
+        let line = self.lines[row];
         crate::error::Error::input(
             crate::error::Location::at(&self.path, line, self.columns[k] + 1),
             message.to_string(),

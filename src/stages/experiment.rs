@@ -56,14 +56,11 @@ pub fn load(path: Option<&Path>, participants: Option<&Path>) -> Result<Loaded> 
         if embedded {
             Ok((read_embedded(rel)?, full))
         } else {
-            Ok((std::fs::read_to_string(&full).map_err(|e| Error::io(&full, e))?, full))
+            Ok((crate::io::text::read_text(&full)?, full))
         }
     };
     let (text, source) = match path {
-        Some(p) => (
-            std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?,
-            p.to_path_buf(),
-        ),
+        Some(p) => (crate::io::text::read_text(p)?, p.to_path_buf()),
         None => read(Path::new("default.toml"))?,
     };
     let experiment = Experiment::parse(&text, &source)?;

@@ -470,7 +470,7 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     } else {
         opts.studies
             .iter()
-            .map(|p| Study::parse(&std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?, p))
+            .map(|p| Study::parse(&crate::io::text::read_text(p)?, p))
             .collect::<Result<Vec<_>>>()?
     };
     let jobs: Vec<(&Study, &Case, Buttocks)> = studies

@@ -1,7 +1,7 @@
 //! Rank statistics, general and not tied to buttocks: tie-aware ranks, the Kruskal-Wallis test and
 //! multiple comparisons of mean ranks (Tukey-Kramer at infinite degrees of freedom, as MATLAB's
 //! `multcompare` after `kruskalwallis`; Dunn's z with Bonferroni or Holm adjustment); and the mean
-//! and sample SD the cohort summaries share.
+//! and sample SD and the median the cohort summaries share.
 
 pub mod kruskal_wallis;
 pub mod posthoc;
@@ -32,6 +32,23 @@ pub fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
         0.0
     };
     Some((m, var.sqrt()))
+}
+
+/// Median of sorted values (the mean of the middle two for an even count); None when empty.
+///
+/// ```
+/// use sts_lab::stats::median_sorted;
+/// assert_eq!(median_sorted(&[1.0, 2.0, 7.0]), Some(2.0));
+/// assert_eq!(median_sorted(&[1.0, 2.0, 3.0, 7.0]), Some(2.5));
+/// assert_eq!(median_sorted(&[]), None);
+/// ```
+pub fn median_sorted(v: &[f64]) -> Option<f64> {
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
 }
 
 /// Why a test cannot be computed on the data given.

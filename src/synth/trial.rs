@@ -399,6 +399,7 @@ fn marker_export(
         NdiTable {
             frequency_hz: lab.markers_hz,
             units: "mm".into(),
+            units_line: 3,
             columns,
             data,
         },
@@ -467,6 +468,7 @@ fn analog_export(
     Ok(NdiTable {
         frequency_hz: lab.analog_hz,
         units: "V".into(),
+        units_line: 3,
         columns,
         data,
     })

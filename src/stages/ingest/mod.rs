@@ -8,6 +8,7 @@ use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
+use crate::events::{choose_seat_off, SeatOff, SeatOffChoice, SeatOffRule};
 use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
 use crate::io::{amti, participants, Lab};
 pub use crate::processing::IngestConfig;
@@ -40,6 +41,8 @@ pub struct Outcome {
 pub struct IngestSummary {
     pub outcomes: Vec<Outcome>,
     pub bytes: u64,
+    /// The seat-off convention the cohort was processed with.
+    pub seat_off: SeatOffChoice,
 }
 
 impl IngestSummary {
@@ -130,22 +133,42 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         gravity_m_s2: GRAVITY_M_S2,
         config: opts.config.clone(),
     };
+    let conventions: Vec<SeatOff> = match ctx.lab.events.seat_off_fx.fixed() {
+        Some(c) => vec![c],
+        None => SeatOff::ALL.to_vec(),
+    };
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
-    let outcomes: Vec<Outcome> = inputs
+    let per_trial: Vec<(TrialInput, Vec<std::result::Result<Accepted, String>>)> = inputs
         .into_par_iter()
         .map(|input| {
-            let result = trial::ingest_trial(&ctx, &input);
+            let results = match trial::measure(&ctx, &input) {
+                Ok(m) => conventions.iter().map(|&c| trial::finish(&ctx, &m, c)).collect(),
+                Err(e) => vec![Err(e); conventions.len()],
+            };
             progress.tick(&format!("{} {}", input.participant_id, input.trial));
-            Outcome { input, result }
+            (input, results)
         })
         .collect();
     progress.finish();
+    let seat_off = seat_off_choice(ctx.lab.events.seat_off_fx, &per_trial);
+    let pick = conventions.iter().position(|&c| c == seat_off.chosen).unwrap_or(0);
+    let outcomes: Vec<Outcome> = per_trial
+        .into_iter()
+        .map(|(input, mut results)| Outcome {
+            input,
+            result: results.swap_remove(pick),
+        })
+        .collect();
     let bytes = outcomes
         .iter()
         .filter_map(|o| o.result.as_ref().ok())
         .map(|a| a.bytes)
         .sum();
-    let summary = IngestSummary { outcomes, bytes };
+    let summary = IngestSummary {
+        outcomes,
+        bytes,
+        seat_off,
+    };
     let mut sources: Vec<PathBuf> = vec![lab_path, opts.raw.join("participants.csv"), seat_cal, feet_cal];
     sources.extend(
         summary
@@ -155,6 +178,22 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     );
     write_outputs(&opts.out, &summary, &sources, &opts.config)?;
     Ok(summary)
+}
+
+/// The cohort's seat-off convention: the declared one, or under `auto` the one nearer contact loss
+/// over the trials accepted with both.
+fn seat_off_choice(
+    rule: SeatOffRule,
+    per_trial: &[(TrialInput, Vec<std::result::Result<Accepted, String>>)],
+) -> SeatOffChoice {
+    let offsets: Vec<[f64; 2]> = per_trial
+        .iter()
+        .filter_map(|(_, r)| match r.as_slice() {
+            [Ok(a), Ok(b)] => Some([a, b].map(|x| x.events.times_s[2] - x.contact_loss_s)),
+            _ => None,
+        })
+        .collect();
+    choose_seat_off(rule, &offsets)
 }
 
 /// Event times relative to event0 of the accepted trials: per event (mean, sd, max, min).
@@ -342,7 +381,7 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     )?;
     write_text(
         &out.join("normative.toml"),
-        &normative_toml(stats.as_ref(), s.accepted()),
+        &normative_toml(stats.as_ref(), s.accepted(), &s.seat_off),
         &provenance,
     )
 }
@@ -388,7 +427,7 @@ fn events_summary_csv(stats: Option<&EventStats>) -> String {
     t.to_csv()
 }
 
-fn normative_toml(stats: Option<&EventStats>, n: usize) -> String {
+fn normative_toml(stats: Option<&EventStats>, n: usize, seat_off: &SeatOffChoice) -> String {
     let arr = |v: &[f64; 6]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
     let mut s = format!(
         "# Event timing of the ingested cohort (s from event0), the normative timing predict compares with.\nevents = {:?}\ntrials = {n}\n",
@@ -403,7 +442,46 @@ fn normative_toml(stats: Option<&EventStats>, n: usize) -> String {
             arr(&st.min)
         );
     }
+    s + &seat_off_toml(seat_off)
+}
+
+/// normative.toml's `[seat_off]` table: the rule, the convention chosen, and both medians.
+fn seat_off_toml(c: &SeatOffChoice) -> String {
+    let mut s = format!(
+        "\n# seat-off (event2, eq 2.3): the convention and, per convention, the median |event2 - contact loss|\n# over the trials accepted with both\n[seat_off]\nrule = \"{}\"\nchosen = \"{}\"\ntrials = {}\n",
+        c.rule.key(),
+        c.chosen.key(),
+        c.trials
+    );
+    for (conv, m) in SeatOff::ALL.iter().zip(c.median_abs_s) {
+        if let Some(m) = m {
+            s += &format!("median_abs_event2_minus_contact_loss_s_{} = {m:.4}\n", conv.key());
+        }
+    }
     s
+}
+
+/// The console line of the seat-off convention.
+pub fn seat_off_line(c: &SeatOffChoice) -> String {
+    let medians: Vec<String> = SeatOff::ALL
+        .iter()
+        .zip(c.median_abs_s)
+        .filter_map(|(conv, m)| m.map(|m| format!("{:.3} s {}", m, conv.key())))
+        .collect();
+    let over = if medians.is_empty() {
+        String::from("no trial accepted with both conventions")
+    } else {
+        format!(
+            "median |event2 - contact loss| {} over {} trials",
+            medians.join(", "),
+            c.trials
+        )
+    };
+    format!(
+        "seat-off (event2, eq 2.3): {} (lab.toml seat_off_fx = \"{}\"); {over}\n",
+        c.chosen.key(),
+        c.rule.key()
+    )
 }
 
 /// The printed summary: trials accepted/rejected with reasons, and the Table 4.2-form timing beside
@@ -420,6 +498,7 @@ pub fn report(s: &IngestSummary) -> Result<String> {
             out += &format!("  rejected {} {}: {r}\n", o.input.participant_id, o.input.trial);
         }
     }
+    out += &seat_off_line(&s.seat_off);
     let t = table_4_2()?;
     let row = |name: &str, st: &EventStats| {
         format!(

@@ -6,8 +6,9 @@ use crate::anatomy::pelvis::{asis_psis_m, dist, mid};
 use crate::anatomy::registration::register;
 use crate::anatomy::{pelvis_type, Pelvis};
 use crate::body::{knee_from_landmarks, segment_angle, Vec2};
-use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
+use crate::events::{detect, Definition, KraljSignals, Rules, SeatOff, TrialEvents};
 use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
+use crate::io::ndi::{LENGTH_UNITS, VOLTAGE_UNITS};
 use crate::io::{NdiTable, Participant};
 use crate::processing::IngestConfig;
 use crate::signal::filter::{butter2_lowpass, winter_corrected_cutoff_hz, Iir};
@@ -84,7 +85,7 @@ pub struct Accepted {
 }
 
 fn read(path: &Path) -> Result<(NdiTable, u64), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = crate::io::text::read_text(path).map_err(|e| e.to_string())?;
     let t = NdiTable::parse(&text, path).map_err(|e| e.to_string())?;
     Ok((t, text.len() as u64))
 }
@@ -106,11 +107,7 @@ fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>, String> {
 
 /// Landmark tracks in the sagittal frame (m), gap-filled and filtered, in REQUIRED_LANDMARKS order.
 fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>, String> {
-    let scale = match t.units.to_ascii_lowercase().as_str() {
-        "mm" => 1e-3,
-        "m" => 1.0,
-        u => return Err(format!("{}: Units: expected mm or m, found {u}", path.display())),
-    };
+    let scale = t.si_factor(path, &LENGTH_UNITS).map_err(|e| e.to_string())?;
     let at = ctx.sagittal_to_lab.transpose();
     let mut out = Vec::with_capacity(REQUIRED_LANDMARKS.len());
     for lm in REQUIRED_LANDMARKS {
@@ -156,6 +153,7 @@ fn plate_reaction(ctx: &Context, p: &IngestPlate, t: &NdiTable, path: &Path, f: 
             })
         })
         .collect::<Result<_, _>>()?;
+    let volts_per_unit = t.si_factor(path, &VOLTAGE_UNITS).map_err(|e| e.to_string())?;
     let o = p.calibration.transducer_origin_m();
     let mut out = [
         Vec::with_capacity(t.frames()),
@@ -163,7 +161,7 @@ fn plate_reaction(ctx: &Context, p: &IngestPlate, t: &NdiTable, path: &Path, f: 
         Vec::with_capacity(t.frames()),
     ];
     for k in 0..t.frames() {
-        let volts: [f64; 6] = std::array::from_fn(|i| t.data[idx[i]][k]);
+        let volts: [f64; 6] = std::array::from_fn(|i| t.data[idx[i]][k] * volts_per_unit);
         if let Some(i) = volts.iter().position(|v| v.is_nan()) {
             return Err(format!(
                 "{}: frame {}: channel '{}' has no value",
@@ -225,8 +223,26 @@ fn xy(p: [f64; 3]) -> Vec2 {
     [p[0], p[1]]
 }
 
-/// Run the chain on one trial.
-pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, String> {
+/// A trial read, filtered and measured: everything before its events.
+pub struct Measured {
+    participant: Participant,
+    marker_hz: f64,
+    analog_hz: f64,
+    /// Landmark tracks in the sagittal frame, m (REQUIRED_LANDMARKS order).
+    landmarks: Vec<Vec<[f64; 3]>>,
+    /// Feet reaction [F_X, F_Y, M_Z], filtered, analog rate.
+    feet: [Vec<f64>; 3],
+    /// Seat force on the buttocks (chair weight removed), N, analog rate.
+    seat_force_n: Vec<f64>,
+    knee_rad: Vec<f64>,
+    /// Mean IT height above the seat, m, computed when first needed.
+    it_heights_m: std::cell::OnceCell<Result<Vec<f64>, String>>,
+    bytes: u64,
+}
+
+/// Read, check, fill, filter and convert one trial: the part that does not depend on the seat-off
+/// convention.
+pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
     let p = input
         .participant
         .as_ref()
@@ -253,46 +269,79 @@ pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, Strin
     let lm = landmarks(ctx, &m, &input.markers, &fm)?;
     let feet = plate_reaction(ctx, &ctx.feet, &a, &input.analog, &fa)?;
     let seat = plate_reaction(ctx, &ctx.seat, &a, &input.analog, &fa)?;
-    let knee: Vec<f64> = (0..m.frames())
+    let knee_rad: Vec<f64> = (0..m.frames())
         .map(|k| knee_from_landmarks(xy(lm[0][k]), xy(mid(lm[1][k], lm[2][k])), xy(lm[3][k])))
         .collect();
-    let sig = KraljSignals {
+    let chair_n = ctx.lab.chair.mass_kg * ctx.gravity_m_s2;
+    let [_, seat_fy, _] = seat;
+    Ok(Measured {
+        participant: p.clone(),
+        marker_hz: m.frequency_hz,
         analog_hz: a.frequency_hz,
+        landmarks: lm,
+        feet,
+        seat_force_n: seat_fy.into_iter().map(|f| f - chair_n).collect(),
+        knee_rad,
+        it_heights_m: std::cell::OnceCell::new(),
+        bytes: mb + ab,
+    })
+}
+
+/// Events, contact loss, ischial tuberosities and deformation of a measured trial, with seat-off on
+/// the convention `seat_off`.
+pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<Accepted, String> {
+    let Measured {
+        marker_hz,
+        analog_hz,
+        ref landmarks,
+        ref feet,
+        ref seat_force_n,
+        ref knee_rad,
+        ..
+    } = *measured;
+    let sig = KraljSignals {
+        analog_hz,
         fx_n: &feet[0],
         fy_n: &feet[1],
         mz_nm: &feet[2],
-        marker_hz: m.frequency_hz,
-        knee_rad: &knee,
+        marker_hz,
+        knee_rad,
     };
-    let rules = Rules::default();
+    let rules = Rules {
+        seat_off,
+        ..Rules::default()
+    };
     let events = detect(&sig, &rules, Definition::Modified)?;
     let events_original = detect(&sig, &rules, Definition::Original).ok();
     let bw = events.bodyweight_n;
-    let chair_n = ctx.lab.chair.mass_kg * ctx.gravity_m_s2;
-    let seat_force: Vec<f64> = seat[1].iter().map(|f| f - chair_n).collect();
-    let i0 = (events.times_s[0] * a.frequency_hz).ceil() as usize;
-    let cl = (i0..seat_force.len())
-        .find(|&i| seat_force[i] < ctx.config.contact_loss_fraction * bw)
+    let i0 = (events.times_s[0] * analog_hz).ceil() as usize;
+    let cl = (i0..seat_force_n.len())
+        .find(|&i| seat_force_n[i] < ctx.config.contact_loss_fraction * bw)
         .ok_or("no contact loss: the seat force never falls below 1 % of body weight")?;
-    let t_cl = cl as f64 / a.frequency_hz;
-    let l = it_heights(ctx, p, &lm)?;
-    let l0 = interp(&l, m.frequency_hz, t_cl);
+    let t_cl = cl as f64 / analog_hz;
+    let l = measured
+        .it_heights_m
+        .get_or_init(|| it_heights(ctx, &measured.participant, landmarks))
+        .as_ref()
+        .map_err(Clone::clone)?;
+    let l0 = interp(l, marker_hz, t_cl);
     if l0.is_nan() || l0 <= 0.0 {
         return Err(format!(
             "ischial tuberosities {:.1} mm above the seat at contact loss: expected above it",
             l0 * 1e3
         ));
     }
-    let k0 = (events.times_s[0] * m.frequency_hz).ceil() as usize;
-    let k1 = ((t_cl * m.frequency_hz).floor() as usize).min(l.len() - 2);
+    let (m_frames, lm, knee, seat_force) = (knee_rad.len(), landmarks, knee_rad, seat_force_n);
+    let k0 = (events.times_s[0] * marker_hz).ceil() as usize;
+    let k1 = ((t_cl * marker_hz).floor() as usize).min(l.len() - 2);
     let contact: Vec<ContactRow> = (k0..=k1)
         .map(|k| {
-            let t = k as f64 / m.frequency_hz;
-            let rate = (l[k + 1] - l[k.saturating_sub(1)]) * m.frequency_hz / if k == 0 { 1.0 } else { 2.0 };
+            let t = k as f64 / marker_hz;
+            let rate = (l[k + 1] - l[k.saturating_sub(1)]) * marker_hz / if k == 0 { 1.0 } else { 2.0 };
             ContactRow {
                 t_s: t,
                 t_rel_contact_loss_s: t - t_cl,
-                seat_force_n: interp(&seat_force, a.frequency_hz, t),
+                seat_force_n: interp(seat_force, analog_hz, t),
                 it_height_m: l[k],
                 deformation_m: l[k] - l0, // eq 4.2
                 deformation_rate_m_per_s: rate,
@@ -302,9 +351,9 @@ pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, Strin
         .collect();
     let max_deformation_m = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::max);
     let (e0, e5) = (events.times_s[0], events.times_s[5]);
-    let kinematics = (0..m.frames())
+    let kinematics = (0..m_frames)
         .map(|k| {
-            let t = k as f64 / m.frequency_hz;
+            let t = k as f64 / marker_hz;
             let leg = segment_angle(xy(lm[3][k]), xy(mid(lm[1][k], lm[2][k])));
             let thigh = segment_angle(xy(mid(lm[1][k], lm[2][k])), xy(lm[0][k]));
             // pelvis segment angle: the normal of the mid-PSIS -> mid-ASIS line, turned up
@@ -327,6 +376,6 @@ pub fn ingest_trial(ctx: &Context, input: &TrialInput) -> Result<Accepted, Strin
         max_deformation_m,
         contact,
         kinematics,
-        bytes: mb + ab,
+        bytes: measured.bytes,
     })
 }

@@ -205,6 +205,33 @@ fn events_section(n: &Normative) -> String {
     h
 }
 
+/// The seat-off convention ingest used (normative.toml `[seat_off]`): one paragraph, or nothing
+/// when the file has none.
+fn seat_off_section(normative_toml: &Path) -> String {
+    let Some(t) = super::toml_table(normative_toml) else {
+        return String::new();
+    };
+    let Some(so) = t.get("seat_off").and_then(|v| v.as_table()) else {
+        return String::new();
+    };
+    let text = |k: &str| so.get(k).map(|v| v.as_str().map_or(v.to_string(), str::to_string));
+    let medians: Vec<String> = ["applied", "reaction"]
+        .iter()
+        .filter_map(|c| {
+            so.get(&format!("median_abs_event2_minus_contact_loss_s_{c}"))
+                .and_then(|v| v.as_float())
+                .map(|m| format!("{m:.3} s with <code>{c}</code>"))
+        })
+        .collect();
+    format!(
+        "<p>Seat-off (event2, eq 2.3, the maximum of F_X): <code>{}</code> (lab.toml <code>[events] seat_off_fx = \"{}\"</code>); median |event2 − contact loss| {} over {} trials accepted with both conventions.</p>\n",
+        escape(&text("chosen").unwrap_or_default()),
+        escape(&text("rule").unwrap_or_default()),
+        if medians.is_empty() { String::from("not measured") } else { medians.join(", ") },
+        escape(&text("trials").unwrap_or_default())
+    )
+}
+
 /// The CSV files in `dir`, sorted (none when it is not there).
 fn csv_files(dir: &Path) -> Vec<PathBuf> {
     super::sorted_entries(dir, |p| p.extension().is_some_and(|x| x == "csv"))
@@ -393,6 +420,7 @@ pub(super) fn index_html(ix: &Index) -> String {
     h += &statistics_section(&buttocks, &mut inputs);
     h += "<h2>Normative event timing</h2>\n";
     h += &events_section(ix.normative);
+    h += &seat_off_section(&ix.analysis.join("ingest").join("normative.toml"));
     h += "<h2>Predictions</h2>\n";
     h += &cases_section(ix.cases, &mut inputs);
     h += "<h2>Validation</h2>\n";

@@ -1,0 +1,178 @@
+//! Text files as labs' tools write them: UTF-8 with or without a byte-order mark, LF, CRLF or mixed
+//! line endings, comma- or tab-separated. Every text reader of the project goes through here, so an
+//! error's line and column are the same in every encoding.
+
+use crate::error::{Error, Location, Result};
+use std::path::Path;
+
+/// The UTF-8 byte-order mark some Windows tools put first.
+const BOM: &str = "\u{feff}";
+
+/// Read `path` as UTF-8 text without its byte-order mark. Bytes that are not UTF-8 are an error
+/// naming the line and column of the first of them.
+///
+/// ```
+/// let dir = std::env::temp_dir().join("sts_lab_doc_text");
+/// std::fs::create_dir_all(&dir).unwrap();
+/// std::fs::write(dir.join("a.csv"), b"\xEF\xBB\xBFa,b\r\n1,2\r\n").unwrap();
+/// assert_eq!(sts_lab::io::text::read_text(&dir.join("a.csv")).unwrap(), "a,b\r\n1,2\r\n");
+/// std::fs::write(dir.join("b.csv"), b"a,b\n1,\xFF\n").unwrap();
+/// let e = sts_lab::io::text::read_text(&dir.join("b.csv")).unwrap_err().to_string();
+/// assert!(e.contains("b.csv:2:3"), "{e}");
+/// ```
+pub fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let bad = e.utf8_error().valid_up_to();
+        let line_start = bytes[..bad].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let line = bytes[..bad].iter().filter(|&&b| b == b'\n').count() + 1;
+        let column = String::from_utf8_lossy(&bytes[line_start..bad]).chars().count() + 1;
+        Error::input(
+            Location::at(path, line, column),
+            "expected UTF-8 text, found a byte that is not UTF-8",
+        )
+    })?;
+    Ok(match text.strip_prefix(BOM) {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
+}
+
+/// `text` without a leading byte-order mark.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix(BOM).unwrap_or(text)
+}
+
+/// One line of a text: its number (from 1), the byte offset just after its terminator, and its
+/// content without the terminator (`\n` or `\r\n`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Line<'a> {
+    pub number: usize,
+    pub end_offset: usize,
+    pub content: &'a str,
+}
+
+/// The lines of `text`, each with its number and where the next one starts.
+///
+/// ```
+/// use sts_lab::io::text::lines;
+/// let l: Vec<_> = lines("a\r\nbc\nd").collect();
+/// assert_eq!((l[1].number, l[1].content, l[1].end_offset), (2, "bc", 6));
+/// assert_eq!(l[2].content, "d");
+/// ```
+pub fn lines(text: &str) -> impl Iterator<Item = Line<'_>> {
+    let mut offset = 0;
+    let mut number = 0;
+    std::iter::from_fn(move || {
+        if offset >= text.len() {
+            return None;
+        }
+        let rest = &text[offset..];
+        let (content, used) = match rest.find('\n') {
+            Some(i) => (&rest[..i], i + 1),
+            None => (rest, rest.len()),
+        };
+        offset += used;
+        number += 1;
+        Some(Line {
+            number,
+            end_offset: offset,
+            content: content.strip_suffix('\r').unwrap_or(content),
+        })
+    })
+}
+
+/// The field delimiter of a table whose column-header line is `header`: a tab if the line has one,
+/// else a comma.
+pub fn delimiter(header: &str) -> u8 {
+    if header.contains('\t') {
+        b'\t'
+    } else {
+        b','
+    }
+}
+
+/// The first line of `text` (without its terminator), for delimiter detection.
+pub fn first_line(text: &str) -> &str {
+    lines(text).next().map_or("", |l| l.content)
+}
+
+/// Line numbers of increasing byte offsets into a text. The csv crate reports a record that follows
+/// a CRLF at the LF (it stops at the CR), and one line early; the line of a record is the line of
+/// its first byte after any line terminators.
+pub struct LineCounter<'a> {
+    text: &'a [u8],
+    offset: usize,
+    line: usize,
+}
+
+impl<'a> LineCounter<'a> {
+    /// A counter for `text`, whose first byte is on line `first_line`.
+    pub fn new(text: &'a str, first_line: usize) -> Self {
+        LineCounter {
+            text: text.as_bytes(),
+            offset: 0,
+            line: first_line,
+        }
+    }
+
+    /// The line of the record starting at `byte` (offsets must not decrease).
+    ///
+    /// ```
+    /// let mut c = sts_lab::io::text::LineCounter::new("a\r\nb\r\nc", 1);
+    /// assert_eq!(c.line_at(3), 2); // at the LF of line 1's CRLF: the record is b
+    /// assert_eq!(c.line_at(7), 3);
+    /// ```
+    pub fn line_at(&mut self, byte: usize) -> usize {
+        let mut b = byte.clamp(self.offset, self.text.len());
+        while matches!(self.text.get(b), Some(b'\r' | b'\n')) {
+            b += 1;
+        }
+        self.line += self.text[self.offset..b].iter().filter(|&&c| c == b'\n').count();
+        self.offset = b;
+        self.line
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_offsets_in_every_ending() {
+        for (text, ends) in [("a\nb\n", [2, 4]), ("a\r\nb\r\n", [3, 6]), ("a\r\nb\n", [3, 5])] {
+            let l: Vec<Line> = lines(text).collect();
+            assert_eq!(l.len(), 2);
+            assert_eq!([l[0].end_offset, l[1].end_offset], ends, "{text:?}");
+            assert_eq!([l[0].content, l[1].content], ["a", "b"]);
+        }
+    }
+
+    #[test]
+    fn csv_record_lines_in_every_ending() {
+        for t in [
+            "a,b\n1,2\n\n3,4\n",
+            "a,b\r\n1,2\r\n\r\n3,4\r\n",
+            "a\tb\r\n1\t2\n\r\n3\t4",
+        ] {
+            let mut rdr = csv::ReaderBuilder::new()
+                .delimiter(delimiter(first_line(t)))
+                .from_reader(t.as_bytes());
+            let mut c = LineCounter::new(t, 1);
+            let lines: Vec<usize> = rdr
+                .records()
+                .map(|r| c.line_at(r.unwrap().position().unwrap().byte() as usize))
+                .collect();
+            assert_eq!(lines, [2, 4], "{t:?}");
+        }
+    }
+
+    #[test]
+    fn delimiter_from_the_header() {
+        assert_eq!(delimiter("Frame\tA x\tA y\t"), b'\t');
+        assert_eq!(delimiter("Frame,A x,A y,"), b',');
+        assert_eq!(first_line("\u{feff}x,y\r\n1,2"), "\u{feff}x,y");
+        assert_eq!(strip_bom("\u{feff}x"), "x");
+    }
+}
