@@ -47,6 +47,10 @@ pub struct PlateDef {
     pub rotation_plate_to_lab: [[f64; 3]; 3],
     /// "action": outputs are the loads applied to the plate.
     pub reports: String,
+    /// In C3D trials, the FORCE_PLATFORM (1-based) whose loads this plate is; without it, the
+    /// C3D analog channels labelled as `channels` go through the calibration file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c3d_platform: Option<usize>,
 }
 
 /// lab.toml `[events]`: the conventions the Kralj events leave to the lab.
@@ -131,6 +135,9 @@ impl Lab {
                     "plate '{}': rotation_plate_to_lab is not a proper rotation",
                     p.name
                 ));
+            }
+            if p.c3d_platform == Some(0) {
+                return bad(format!("plate '{}': c3d_platform counts from 1", p.name));
             }
             if p.reports != "action" {
                 return bad(format!(

@@ -2,6 +2,7 @@
 
 pub mod amti;
 pub mod atomic;
+pub mod c3d;
 pub mod lab;
 pub mod ndi;
 pub mod participants;
@@ -9,7 +10,7 @@ pub mod seat_contact;
 pub mod tables;
 pub mod text;
 
-pub use atomic::write_atomic;
+pub use atomic::{write_atomic, OutputDir};
 pub use lab::Lab;
 pub use ndi::{NdiTable, MISSING_NDI};
 pub use participants::Participant;

@@ -18,12 +18,32 @@ pub const LENGTH_UNITS: [(&str, f64); 3] = [("mm", 1e-3), ("cm", 1e-2), ("m", 1.
 /// Analog channels' units and their factors to volts.
 pub const VOLTAGE_UNITS: [(&str, f64); 2] = [("V", 1.0), ("mV", 1e-3)];
 
+/// Lines (from 1) of a parsed export's `Frequency:`, `Units:` and column-header lines; 0 when the
+/// table was not parsed from a text (then errors name the file alone).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct HeaderLines {
+    pub frequency: usize,
+    pub units: usize,
+    pub columns: usize,
+}
+
+impl HeaderLines {
+    /// `file:line` for a line of this header, or `file` when the line is not known.
+    pub fn at(line: usize, file: &Path) -> String {
+        match line {
+            0 => file.display().to_string(),
+            l => format!("{}:{l}", file.display()),
+        }
+    }
+}
+
 /// The header of an export, up to and including its column-header line.
 struct Header {
     frames: usize,
     frequency_hz: f64,
     units: String,
     units_line: usize,
+    frequency_line: usize,
     columns: Vec<String>,
     columns_line: usize,
     delimiter: u8,
@@ -129,6 +149,7 @@ impl Header {
             frequency_hz,
             units,
             units_line,
+            frequency_line: ql,
             columns,
             columns_line: line.number,
             delimiter,
@@ -157,8 +178,8 @@ fn check_row_length(rec: &csv::ByteRecord, columns: usize, file: &Path, line: us
 pub struct NdiTable {
     pub frequency_hz: f64,
     pub units: String,
-    /// Line of the `Units:` header (for errors).
-    pub units_line: usize,
+    /// Where the header's parts are in the file (for errors).
+    pub lines: HeaderLines,
     pub columns: Vec<String>,
     pub data: Vec<Vec<f64>>,
 }
@@ -261,7 +282,11 @@ impl NdiTable {
         Ok(NdiTable {
             frequency_hz: header.frequency_hz,
             units: header.units,
-            units_line: header.units_line,
+            lines: HeaderLines {
+                frequency: header.frequency_line,
+                units: header.units_line,
+                columns: header.columns_line,
+            },
             columns,
             data,
         })
@@ -283,8 +308,12 @@ impl NdiTable {
             .map(|&(_, f)| f)
             .ok_or_else(|| {
                 let names: Vec<&str> = allowed.iter().map(|(u, _)| *u).collect();
+                let at = match self.lines.units {
+                    0 => Location::file(file),
+                    line => Location::at(file, line, 1),
+                };
                 Error::input(
-                    Location::at(file, self.units_line, 1),
+                    at,
                     format!("Units: expected one of {}, found '{}'", names.join(", "), self.units),
                 )
             })
@@ -349,7 +378,7 @@ mod tests {
         let t = NdiTable {
             frequency_hz: 2048.0,
             units: "V".into(),
-            units_line: 3,
+            lines: HeaderLines::default(),
             columns: vec!["Analog_1".into(), "Analog_2".into()],
             data: vec![vec![0.12345, -1.5], vec![f64::NAN, 2.0]],
         };

@@ -76,7 +76,12 @@ fn frame(csv: &CsvInput, row: usize) -> Result<(f64, f64, Frame)> {
 /// Read `seat_contact.csv`. A missing column stops everything (the file is not an ingest output);
 /// a bad cell rejects only its trial, with the file, line and column in the reason.
 pub fn read_seat_contact(path: &Path) -> Result<SeatContact> {
-    let csv = CsvInput::read(path, &COLUMNS[..8])?;
+    parse_seat_contact(&super::text::read_text(path)?, path)
+}
+
+/// Parse `seat_contact.csv` text read from `path` (named in errors).
+pub fn parse_seat_contact(text: &str, path: &Path) -> Result<SeatContact> {
+    let csv = CsvInput::parse(text, path, &COLUMNS[..8])?;
     let mut out = SeatContact::default();
     let mut row = 0;
     while row < csv.len() {

@@ -21,7 +21,11 @@ const BOM: &str = "\u{feff}";
 /// assert!(e.contains("b.csv:2:3"), "{e}");
 /// ```
 pub fn read_text(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    decode(std::fs::read(path).map_err(|e| Error::io(path, e))?, path)
+}
+
+/// `bytes` read from `path` as UTF-8 text without its byte-order mark (see [`read_text`]).
+pub fn decode(bytes: Vec<u8>, path: &Path) -> Result<String> {
     let text = String::from_utf8(bytes).map_err(|e| {
         let bytes = e.as_bytes();
         let bad = e.utf8_error().valid_up_to();

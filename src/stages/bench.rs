@@ -49,27 +49,14 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         items: s.trials,
         bytes: s.export_bytes,
     };
-    let t = Instant::now();
     let out = dir.join("analysis/ingest");
-    let i = ingest::run(&IngestOptions {
-        raw,
-        out: out.clone(),
-        config: Default::default(),
-        quiet,
-    })?;
-    let read: u64 = i
-        .outcomes
-        .iter()
-        .flat_map(|o| [&o.input.markers, &o.input.analog])
-        .filter_map(|p| std::fs::metadata(p).ok())
-        .map(|m| m.len())
-        .sum();
-    let ingest_result = BenchResult {
-        name: "ingest (default cohort)".into(),
-        seconds: t.elapsed().as_secs_f64(),
-        items: i.outcomes.len(),
-        bytes: read,
-    };
+    let mut ingest_results = vec![timed_ingest(&raw, &out, "LF CSV", quiet)?];
+    for encoding in [Encoding::Crlf, Encoding::Tsv] {
+        let copy = dir.join(encoding.name());
+        encoded_copy(&raw, &copy, encoding)?;
+        ingest_results.push(timed_ingest(&copy, &dir.join("scratch_ingest"), encoding.name(), quiet)?);
+        std::fs::remove_dir_all(&copy).map_err(|e| Error::io(&copy, e))?;
+    }
     let t = Instant::now();
     let contact = out.join("seat_contact.csv");
     let b = fit_buttocks::run(&FitOptions {
@@ -85,9 +72,92 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         bytes: std::fs::metadata(&contact).map_or(0, |m| m.len()),
     };
     std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let mut out = vec![synth_result, ingest_result, fit_result];
+    let mut out = vec![synth_result];
+    out.extend(ingest_results);
+    out.push(fit_result);
     out.extend(predict()?);
     Ok(out)
+}
+
+/// Repetitions of each ingest measurement (the median is reported, the range in the name).
+const INGEST_REPEATS: usize = 3;
+
+/// The encodings labs' tools write, for the ingest benchmark.
+#[derive(Debug, Clone, Copy)]
+enum Encoding {
+    Crlf,
+    Tsv,
+}
+
+impl Encoding {
+    fn name(self) -> &'static str {
+        match self {
+            Encoding::Crlf => "CRLF CSV",
+            Encoding::Tsv => "LF TSV",
+        }
+    }
+
+    fn convert(self, text: &str) -> String {
+        match self {
+            Encoding::Crlf => text.replace('\n', "\r\n"),
+            Encoding::Tsv => text.replace(',', "\t"),
+        }
+    }
+}
+
+/// A copy of cohort `from` (without `_truth`) whose CSV files are in `encoding`.
+fn encoded_copy(from: &Path, to: &Path, encoding: Encoding) -> Result<()> {
+    std::fs::create_dir_all(to).map_err(|e| Error::io(to, e))?;
+    for e in std::fs::read_dir(from).map_err(|e| Error::io(from, e))? {
+        let p = e.map_err(|e| Error::io(from, e))?.path();
+        let dest = to.join(p.file_name().unwrap_or_default());
+        if p.is_dir() {
+            if !p.ends_with("_truth") {
+                encoded_copy(&p, &dest, encoding)?;
+            }
+        } else if p.extension().is_some_and(|x| x == "csv") {
+            let text = crate::io::text::read_text(&p)?;
+            std::fs::write(&dest, encoding.convert(&text)).map_err(|e| Error::io(&dest, e))?;
+        } else {
+            std::fs::copy(&p, &dest).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Ingest of `raw` into `out`, [`INGEST_REPEATS`] times: the median, the range in the name.
+fn timed_ingest(raw: &Path, out: &Path, what: &str, quiet: bool) -> Result<BenchResult> {
+    let mut seconds = Vec::with_capacity(INGEST_REPEATS);
+    let mut last = None;
+    for _ in 0..INGEST_REPEATS {
+        let t = Instant::now();
+        last = Some(ingest::run(&IngestOptions {
+            raw: raw.to_path_buf(),
+            out: out.to_path_buf(),
+            config: Default::default(),
+            quiet,
+        })?);
+        seconds.push(t.elapsed().as_secs_f64());
+    }
+    seconds.sort_by(f64::total_cmp);
+    let i = last.ok_or_else(|| Error::Bug("no ingest run".into()))?;
+    let read: u64 = i
+        .outcomes
+        .iter()
+        .flat_map(|o| o.input.files.paths())
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum();
+    Ok(BenchResult {
+        name: format!(
+            "ingest {what} (median of {INGEST_REPEATS}, {:.2}-{:.2} s)",
+            seconds[0],
+            seconds[INGEST_REPEATS - 1]
+        ),
+        seconds: crate::stats::median_sorted(&seconds).unwrap_or(0.0),
+        items: i.outcomes.len(),
+        bytes: read,
+    })
 }
 
 /// The prediction figures: one evaluation, the Chapter 4 case on one core, the muscle-driven

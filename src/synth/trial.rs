@@ -399,7 +399,7 @@ fn marker_export(
         NdiTable {
             frequency_hz: lab.markers_hz,
             units: "mm".into(),
-            units_line: 3,
+            lines: Default::default(),
             columns,
             data,
         },
@@ -468,7 +468,7 @@ fn analog_export(
     Ok(NdiTable {
         frequency_hz: lab.analog_hz,
         units: "V".into(),
-        units_line: 3,
+        lines: Default::default(),
         columns,
         data,
     })

@@ -15,7 +15,7 @@ pub use crate::processing::IngestConfig;
 use crate::signal::PlateCalibration;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-pub use trial::{Accepted, Context, IngestPlate, TrialInput};
+pub use trial::{Accepted, Context, IngestPlate, TrialFiles, TrialInput};
 
 /// Standard gravity used to remove the chair's weight, m/s² (assumed, as in the twin).
 const GRAVITY_M_S2: f64 = 9.81;
@@ -43,6 +43,8 @@ pub struct IngestSummary {
     pub bytes: u64,
     /// The seat-off convention the cohort was processed with.
     pub seat_off: SeatOffChoice,
+    /// Files in participant folders that are not trials, each with the reason.
+    pub skipped: Vec<String>,
 }
 
 impl IngestSummary {
@@ -63,68 +65,128 @@ fn plate(lab: &Lab, raw: &Path, name: &str) -> Result<(IngestPlate, PathBuf)> {
             calibration,
             geometry: def.geometry(),
             channels: def.channels.clone(),
+            c3d_platform: def.c3d_platform,
         },
         path,
     ))
 }
 
-/// The trials under `raw`: `<P>/<P>_<T>_3d.csv` with `<P>/<P>_<T>_analog.csv`, sorted.
-fn discover(raw: &Path, people: &[participants::Participant]) -> Result<Vec<TrialInput>> {
+/// The naming contract of a participant folder `<P>`.
+const EXPECTED_NAMES: &str = "<P>_<T>_3d.csv with <P>_<T>_analog.csv, or <P>_<T>.c3d";
+
+/// What a file of participant folder `pid` is: (trial, kind) by the naming contract.
+fn trial_file<'a>(pid: &str, name: &'a str) -> Option<(&'a str, &'static str)> {
+    let rest = name.strip_prefix(pid)?.strip_prefix('_')?;
+    [("_3d.csv", "3d"), ("_analog.csv", "analog"), (".c3d", "c3d")]
+        .iter()
+        .find_map(|(suffix, kind)| rest.strip_suffix(suffix).map(|t| (t, *kind)))
+        .filter(|(t, _)| !t.is_empty())
+}
+
+/// The files of one participant folder: its trials, and every file that is not one, with why.
+fn discover_folder(
+    dir: &Path,
+    pid: &str,
+    people: &[participants::Participant],
+) -> Result<(Vec<TrialInput>, Vec<String>)> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| Error::io(dir, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    files.sort();
+    let mut by_trial: std::collections::BTreeMap<String, Vec<(&'static str, PathBuf)>> = Default::default();
+    let mut skipped = Vec::new();
+    for f in files {
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        match trial_file(pid, &name) {
+            Some((trial, kind)) => by_trial.entry(trial.to_string()).or_default().push((kind, f)),
+            None => skipped.push(format!("{}: not a trial file (expected {EXPECTED_NAMES})", f.display())),
+        }
+    }
     let mut out = Vec::new();
+    for (trial, parts) in by_trial {
+        let get = |k: &str| parts.iter().find(|(kind, _)| *kind == k).map(|(_, p)| p.clone());
+        let files = match (get("3d"), get("analog"), get("c3d")) {
+            (Some(markers), Some(analog), None) => TrialFiles::Ndi { markers, analog },
+            (None, None, Some(c3d)) => TrialFiles::C3d(c3d),
+            (_, _, Some(c3d)) => {
+                return Err(Error::input(
+                    Location::file(&c3d),
+                    format!("trial {pid} {trial} is given twice: as this C3D file and as an NDI export"),
+                ))
+            }
+            (Some(p), None, None) | (None, Some(p), None) => {
+                skipped.push(format!(
+                    "{}: its pair is missing (expected {pid}_{trial}_3d.csv with {pid}_{trial}_analog.csv)",
+                    p.display()
+                ));
+                continue;
+            }
+            (None, None, None) => continue,
+        };
+        out.push(TrialInput {
+            participant: people.iter().find(|p| p.id == pid).cloned(),
+            participant_id: pid.to_string(),
+            trial,
+            files,
+        });
+    }
+    Ok((out, skipped))
+}
+
+/// The trials under `raw` (each `<P>/` folder: NDI pairs or C3D files), sorted, and the files
+/// that look like exports but follow no naming contract.
+fn discover(raw: &Path, people: &[participants::Participant]) -> Result<(Vec<TrialInput>, Vec<String>)> {
     let entries = std::fs::read_dir(raw).map_err(|e| Error::io(raw, e))?;
     let mut dirs: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
+        .filter(|p| {
+            p.is_dir()
+                && !p
+                    .file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with(['_', '.']))
+        })
+        .filter(|p| p.file_name().is_some_and(|n| n != "calibration"))
         .collect();
     dirs.sort();
+    let (mut out, mut skipped) = (Vec::new(), Vec::new());
     for dir in dirs {
         let pid = dir
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
             .unwrap_or_default();
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| Error::io(&dir, e))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .collect();
-        files.sort();
-        for f in files {
-            let name = f
-                .file_name()
-                .map(|n| n.to_string_lossy().to_string())
-                .unwrap_or_default();
-            let Some(stem) = name.strip_suffix("_3d.csv") else {
-                continue;
-            };
-            let Some(trial) = stem.strip_prefix(&format!("{pid}_")) else {
-                continue;
-            };
-            out.push(TrialInput {
-                participant: people.iter().find(|p| p.id == pid).cloned(),
-                participant_id: pid.clone(),
-                trial: trial.to_string(),
-                analog: dir.join(format!("{stem}_analog.csv")),
-                markers: f,
-            });
-        }
+        let (trials, skip) = discover_folder(&dir, &pid, people)?;
+        out.extend(trials);
+        skipped.extend(skip);
     }
     if out.is_empty() {
         return Err(Error::input(
             Location::file(raw),
-            "no trials found: expected <P>/<P>_<T>_3d.csv with <P>_<T>_analog.csv",
+            format!("no trials found: expected <P>/ folders with {EXPECTED_NAMES}"),
         ));
     }
-    Ok(out)
+    Ok((out, skipped))
 }
 
 /// Run `sts-lab ingest`.
 pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
+    if !opts.raw.is_dir() {
+        return Err(Error::input(
+            Location::file(&opts.raw),
+            "expected the lab's export folder (lab.toml, participants.csv, calibration/, <P>/ trial folders)",
+        ));
+    }
+    let out = crate::io::OutputDir::begin(&opts.out)?;
     let lab_path = opts.raw.join("lab.toml");
     let lab = Lab::read(&lab_path)?;
     let people = participants::read_participants(&opts.raw.join("participants.csv"))?;
     let sagittal_to_lab = lab.sagittal_to_lab(&lab_path)?;
     let (seat, seat_cal) = plate(&lab, &opts.raw, "seat")?;
     let (feet, feet_cal) = plate(&lab, &opts.raw, "feet")?;
-    let inputs = discover(&opts.raw, &people)?;
+    let (inputs, skipped) = discover(&opts.raw, &people)?;
     let ctx = Context {
         lab,
         sagittal_to_lab,
@@ -168,15 +230,17 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         outcomes,
         bytes,
         seat_off,
+        skipped,
     };
     let mut sources: Vec<PathBuf> = vec![lab_path, opts.raw.join("participants.csv"), seat_cal, feet_cal];
     sources.extend(
         summary
             .outcomes
             .iter()
-            .flat_map(|o| [o.input.markers.clone(), o.input.analog.clone()]),
+            .flat_map(|o| o.input.files.paths().into_iter().map(Path::to_path_buf)),
     );
-    write_outputs(&opts.out, &summary, &sources, &opts.config)?;
+    write_outputs(out.path(), &summary, &sources, &opts.config)?;
+    out.commit()?;
     Ok(summary)
 }
 
@@ -497,6 +561,9 @@ pub fn report(s: &IngestSummary) -> Result<String> {
         if let Err(r) = &o.result {
             out += &format!("  rejected {} {}: {r}\n", o.input.participant_id, o.input.trial);
         }
+    }
+    for skip in &s.skipped {
+        out += &format!("  skipped {skip}\n");
     }
     out += &seat_off_line(&s.seat_off);
     let t = table_4_2()?;

@@ -7,13 +7,14 @@ use crate::anatomy::registration::register;
 use crate::anatomy::{pelvis_type, Pelvis};
 use crate::body::{knee_from_landmarks, segment_angle, Vec2};
 use crate::events::{detect, Definition, KraljSignals, Rules, SeatOff, TrialEvents};
+use crate::io::c3d::C3dTrial;
 use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
-use crate::io::ndi::{LENGTH_UNITS, VOLTAGE_UNITS};
+use crate::io::ndi::{HeaderLines, LENGTH_UNITS, VOLTAGE_UNITS};
 use crate::io::{NdiTable, Participant};
 use crate::processing::IngestConfig;
 use crate::signal::filter::{butter2_lowpass, winter_corrected_cutoff_hz, Iir};
 use crate::signal::gaps::fill_gaps;
-use crate::signal::{PlateCalibration, PlateGeometry};
+use crate::signal::{Loads, PlateCalibration, PlateGeometry};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use std::path::{Path, PathBuf};
 
@@ -26,6 +27,8 @@ pub struct IngestPlate {
     pub c: Matrix6<f64>,
     pub geometry: PlateGeometry,
     pub channels: [String; 6],
+    /// The C3D FORCE_PLATFORM (1-based) that gives this plate's loads in C3D trials.
+    pub c3d_platform: Option<usize>,
 }
 
 /// What every trial shares.
@@ -38,14 +41,30 @@ pub struct Context {
     pub config: IngestConfig,
 }
 
+/// The files of one trial: an NDI pair (3D and analog export) or one C3D file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrialFiles {
+    Ndi { markers: PathBuf, analog: PathBuf },
+    C3d(PathBuf),
+}
+
+impl TrialFiles {
+    /// The files read.
+    pub fn paths(&self) -> Vec<&Path> {
+        match self {
+            TrialFiles::Ndi { markers, analog } => vec![markers, analog],
+            TrialFiles::C3d(p) => vec![p],
+        }
+    }
+}
+
 /// One trial to ingest.
 #[derive(Debug, Clone)]
 pub struct TrialInput {
     pub participant: Option<Participant>,
     pub participant_id: String,
     pub trial: String,
-    pub markers: PathBuf,
-    pub analog: PathBuf,
+    pub files: TrialFiles,
 }
 
 /// A seat-contact frame (DESIGN §4 columns).
@@ -93,8 +112,8 @@ fn read(path: &Path) -> Result<(NdiTable, u64), String> {
 fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<(), String> {
     if (t.frequency_hz - expected).abs() > 1e-9 * expected {
         return Err(format!(
-            "{}:2: header says Frequency {} Hz, lab.toml says {what} = {expected} Hz",
-            path.display(),
+            "{}: the file's rate is {} Hz, lab.toml says {what} = {expected} Hz",
+            HeaderLines::at(t.lines.frequency, path),
             t.frequency_hz
         ));
     }
@@ -117,8 +136,8 @@ fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Ve
             let col = format!("{name} {axis}");
             let j = t.column(&col).ok_or_else(|| {
                 format!(
-                    "{}: line 5: expected a column '{col}' for the required landmark {lm}",
-                    path.display()
+                    "{}: expected a column '{col}' for the required landmark {lm}",
+                    HeaderLines::at(t.lines.columns, path)
                 )
             })?;
             let mut v = t.data[j].clone();
@@ -139,46 +158,171 @@ fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Ve
     Ok(out)
 }
 
-/// Sagittal reaction [F_X, F_Y, M_Z] series of one plate at the analog rate, filtered.
-fn plate_reaction(ctx: &Context, p: &IngestPlate, t: &NdiTable, path: &Path, f: &Iir) -> Result<[Vec<f64>; 3], String> {
+/// A plate's loads in one trial, and where they act from.
+struct PlateLoads {
+    /// Per-sample loads in plate axes about the transducer origin (N, N m), analog rate.
+    loads: Vec<Loads>,
+    geometry: PlateGeometry,
+    /// Transducer origin relative to the top-surface centre, plate axes, m.
+    origin_m: Vector3<f64>,
+}
+
+/// Loads of plate `p` from its volts: `volts(i, k)` is channel `i` at sample `k`, in V (NaN:
+/// missing), through the plate's AMTI calibration.
+fn calibrated_loads(
+    p: &IngestPlate,
+    samples: usize,
+    volts: impl Fn(usize, usize) -> f64,
+    path: &Path,
+) -> Result<PlateLoads, String> {
+    let loads = (0..samples)
+        .map(|k| {
+            let v: [f64; 6] = std::array::from_fn(|i| volts(i, k));
+            match v.iter().position(|x| x.is_nan()) {
+                Some(i) => Err(format!(
+                    "{}: sample {}: channel '{}' has no value",
+                    path.display(),
+                    k + 1,
+                    p.channels[i]
+                )),
+                None => Ok(p.calibration.volts_to_loads(&p.c, v)),
+            }
+        })
+        .collect::<Result<Vec<Loads>, String>>()?;
+    Ok(PlateLoads {
+        loads,
+        geometry: p.geometry,
+        origin_m: p.calibration.transducer_origin_m(),
+    })
+}
+
+/// Loads of plate `p` from an NDI analog export (channels named in lab.toml).
+fn ndi_plate_loads(p: &IngestPlate, t: &NdiTable, path: &Path) -> Result<PlateLoads, String> {
     let idx: Vec<usize> = p
         .channels
         .iter()
         .map(|ch| {
             t.column(ch).ok_or_else(|| {
                 format!(
-                    "{}: line 5: expected the analog channel '{ch}' named in lab.toml",
-                    path.display()
+                    "{}: expected the analog channel '{ch}' named in lab.toml",
+                    HeaderLines::at(t.lines.columns, path)
                 )
             })
         })
         .collect::<Result<_, _>>()?;
     let volts_per_unit = t.si_factor(path, &VOLTAGE_UNITS).map_err(|e| e.to_string())?;
-    let o = p.calibration.transducer_origin_m();
-    let mut out = [
-        Vec::with_capacity(t.frames()),
-        Vec::with_capacity(t.frames()),
-        Vec::with_capacity(t.frames()),
-    ];
-    for k in 0..t.frames() {
-        let volts: [f64; 6] = std::array::from_fn(|i| t.data[idx[i]][k] * volts_per_unit);
-        if let Some(i) = volts.iter().position(|v| v.is_nan()) {
-            return Err(format!(
-                "{}: frame {}: channel '{}' has no value",
+    calibrated_loads(p, t.frames(), |i, k| t.data[idx[i]][k] * volts_per_unit, path)
+}
+
+/// Loads of plate `p` from a C3D trial: its FORCE_PLATFORM when lab.toml names one
+/// (`c3d_platform`), else its analog channels by label through the AMTI calibration.
+fn c3d_plate_loads(p: &IngestPlate, c: &C3dTrial, path: &Path) -> Result<PlateLoads, String> {
+    if let Some(k) = p.c3d_platform {
+        let platform = c.platforms.get(k - 1).ok_or_else(|| {
+            format!(
+                "{}: lab.toml names FORCE_PLATFORM {k}, the file has {}",
                 path.display(),
-                k + 1,
-                p.channels[i]
-            ));
-        }
-        let r = p
-            .geometry
-            .sagittal_reaction(&p.calibration.volts_to_loads(&p.c, volts), &o, &ctx.sagittal_to_lab);
+                c.platforms.len()
+            )
+        })?;
+        return Ok(PlateLoads {
+            loads: c.platform_loads(k - 1, path).map_err(|e| e.to_string())?,
+            geometry: platform.geometry,
+            origin_m: platform.transducer_origin_m,
+        });
+    }
+    let channels = p
+        .channels
+        .iter()
+        .map(|ch| {
+            let a = c.channel(ch).ok_or_else(|| {
+                format!(
+                    "{}: expected the analog channel '{ch}' named in lab.toml",
+                    path.display()
+                )
+            })?;
+            let factor = VOLTAGE_UNITS
+                .iter()
+                .find(|(u, _)| u.eq_ignore_ascii_case(&a.units))
+                .map(|&(_, f)| f)
+                .ok_or_else(|| {
+                    format!(
+                        "{}: channel '{ch}': ANALOG:UNITS '{}', expected V or mV",
+                        path.display(),
+                        a.units
+                    )
+                })?;
+            Ok((&a.samples, factor))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    calibrated_loads(p, channels[0].0.len(), |i, k| channels[i].0[k] * channels[i].1, path)
+}
+
+/// Sagittal reaction [F_X, F_Y, M_Z] series of one plate at the analog rate, filtered.
+fn reaction(ctx: &Context, p: &PlateLoads, f: &Iir) -> Result<[Vec<f64>; 3], String> {
+    let mut out = [
+        Vec::with_capacity(p.loads.len()),
+        Vec::with_capacity(p.loads.len()),
+        Vec::with_capacity(p.loads.len()),
+    ];
+    for l in &p.loads {
+        let r = p.geometry.sagittal_reaction(l, &p.origin_m, &ctx.sagittal_to_lab);
         for c in 0..3 {
             out[c].push(r[c]);
         }
     }
     let [a, b, c] = out;
     Ok([filter(f, &a, "F_X")?, filter(f, &b, "F_Y")?, filter(f, &c, "M_Z")?])
+}
+
+/// What a trial's files give: the marker table and both plates' loads.
+struct Recording {
+    markers: NdiTable,
+    markers_path: PathBuf,
+    analog_hz: f64,
+    analog_path: PathBuf,
+    feet: PlateLoads,
+    seat: PlateLoads,
+    bytes: u64,
+}
+
+fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recording, String> {
+    let (m, mb) = read(markers)?;
+    check_rate(&m, ctx.lab.streams.markers_hz, markers, "markers_hz")?;
+    let (a, ab) = read(analog)?;
+    check_rate(&a, ctx.lab.streams.analog_hz, analog, "analog_hz")?;
+    Ok(Recording {
+        feet: ndi_plate_loads(&ctx.feet, &a, analog)?,
+        seat: ndi_plate_loads(&ctx.seat, &a, analog)?,
+        analog_hz: a.frequency_hz,
+        markers: m,
+        markers_path: markers.to_path_buf(),
+        analog_path: analog.to_path_buf(),
+        bytes: mb + ab,
+    })
+}
+
+fn read_c3d(ctx: &Context, path: &Path) -> Result<Recording, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let c = C3dTrial::parse(&bytes, path).map_err(|e| e.to_string())?;
+    check_rate(&c.markers, ctx.lab.streams.markers_hz, path, "markers_hz")?;
+    if (c.analog_hz - ctx.lab.streams.analog_hz).abs() > 1e-9 * ctx.lab.streams.analog_hz {
+        return Err(format!(
+            "{}: ANALOG:RATE is {} Hz, lab.toml says analog_hz = {} Hz",
+            path.display(),
+            c.analog_hz,
+            ctx.lab.streams.analog_hz
+        ));
+    }
+    Ok(Recording {
+        feet: c3d_plate_loads(&ctx.feet, &c, path)?,
+        seat: c3d_plate_loads(&ctx.seat, &c, path)?,
+        analog_hz: c.analog_hz,
+        markers: c.markers,
+        markers_path: path.to_path_buf(),
+        analog_path: path.to_path_buf(),
+        bytes: bytes.len() as u64,
+    })
 }
 
 /// Linear interpolation of `x` (sampled at `rate_hz`) at time `t_s`.
@@ -247,15 +391,19 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
         .participant
         .as_ref()
         .ok_or_else(|| format!("participant {} is not in participants.csv", input.participant_id))?;
-    let (m, mb) = read(&input.markers)?;
-    check_rate(&m, ctx.lab.streams.markers_hz, &input.markers, "markers_hz")?;
-    let (a, ab) = read(&input.analog)?;
-    check_rate(&a, ctx.lab.streams.analog_hz, &input.analog, "analog_hz")?;
-    let (tm, ta) = (m.frames() as f64 / m.frequency_hz, a.frames() as f64 / a.frequency_hz);
+    let rec = match &input.files {
+        TrialFiles::Ndi { markers, analog } => read_ndi_pair(ctx, markers, analog)?,
+        TrialFiles::C3d(path) => read_c3d(ctx, path)?,
+    };
+    let m = &rec.markers;
+    let (tm, ta) = (
+        m.frames() as f64 / m.frequency_hz,
+        rec.seat.loads.len().min(rec.feet.loads.len()) as f64 / rec.analog_hz,
+    );
     if ta + 1e-9 < tm {
         return Err(format!(
             "{}: analog lasts {ta:.3} s, shorter than the markers' {tm:.3} s",
-            input.analog.display()
+            rec.analog_path.display()
         ));
     }
     let passes = 2;
@@ -265,10 +413,10 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
         ctx.config.cutoff_hz
     };
     let fm = butter2_lowpass(cutoff, m.frequency_hz).map_err(|e| e.to_string())?;
-    let fa = butter2_lowpass(cutoff, a.frequency_hz).map_err(|e| e.to_string())?;
-    let lm = landmarks(ctx, &m, &input.markers, &fm)?;
-    let feet = plate_reaction(ctx, &ctx.feet, &a, &input.analog, &fa)?;
-    let seat = plate_reaction(ctx, &ctx.seat, &a, &input.analog, &fa)?;
+    let fa = butter2_lowpass(cutoff, rec.analog_hz).map_err(|e| e.to_string())?;
+    let lm = landmarks(ctx, m, &rec.markers_path, &fm)?;
+    let feet = reaction(ctx, &rec.feet, &fa)?;
+    let seat = reaction(ctx, &rec.seat, &fa)?;
     let knee_rad: Vec<f64> = (0..m.frames())
         .map(|k| knee_from_landmarks(xy(lm[0][k]), xy(mid(lm[1][k], lm[2][k])), xy(lm[3][k])))
         .collect();
@@ -277,13 +425,13 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
     Ok(Measured {
         participant: p.clone(),
         marker_hz: m.frequency_hz,
-        analog_hz: a.frequency_hz,
+        analog_hz: rec.analog_hz,
         landmarks: lm,
         feet,
         seat_force_n: seat_fy.into_iter().map(|f| f - chair_n).collect(),
         knee_rad,
         it_heights_m: std::cell::OnceCell::new(),
-        bytes: mb + ab,
+        bytes: rec.bytes,
     })
 }
 
