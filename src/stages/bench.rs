@@ -54,7 +54,12 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     for encoding in [Encoding::Crlf, Encoding::Tsv] {
         let copy = dir.join(encoding.name());
         encoded_copy(&raw, &copy, encoding)?;
-        ingest_results.push(timed_ingest(&copy, &dir.join("scratch_ingest"), encoding.name(), quiet)?);
+        ingest_results.push(timed_ingest(
+            &copy,
+            &dir.join("scratch_ingest"),
+            encoding.name(),
+            quiet,
+        )?);
         std::fs::remove_dir_all(&copy).map_err(|e| Error::io(&copy, e))?;
     }
     let t = Instant::now();
