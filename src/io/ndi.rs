@@ -160,13 +160,13 @@ impl Header {
 
 /// A data row holds the frame number and one value per column, then at most empty cells (the
 /// trailing delimiter); anything else shifts the columns and is an error.
-fn check_row_length(rec: &csv::ByteRecord, columns: usize, file: &Path, line: usize) -> Result<()> {
+fn check_row_length(rec: &csv::ByteRecord, columns: usize, file: &Path, line: impl Fn() -> usize) -> Result<()> {
     let values = rec.len().saturating_sub(1);
     let extra = rec.iter().skip(columns + 1).any(|c| !c.trim_ascii().is_empty());
     if values < columns || extra {
         let found = rec.iter().rposition(|c| !c.trim_ascii().is_empty()).unwrap_or(0);
         return Err(Error::input(
-            Location::at(file, line, values.min(columns) + 2),
+            Location::at(file, line(), values.min(columns) + 2),
             format!("expected {columns} values after the frame number, found {found}"),
         ));
     }
@@ -245,24 +245,22 @@ impl NdiTable {
         let capacity = header.frames.min(text.len() / (2 * columns.len() + 2) + 1);
         let mut data = vec![Vec::with_capacity(capacity); columns.len()];
         let mut rec = csv::ByteRecord::new();
-        let mut counter = text::LineCounter::new(body, header.columns_line + 1);
-        let mut line_no = header.columns_line;
-        let mut at_line = |rec: &csv::ByteRecord, fallback: usize| {
-            rec.position().map_or(fallback, |p| counter.line_at(p.byte() as usize))
-        };
-        while rdr
-            .read_byte_record(&mut rec)
-            .map_err(|e| csv_error(file, line_no + 1, e))?
-        {
-            line_no = at_line(&rec, line_no + 1);
+        // lines are counted only for an error: the normal path keeps the byte offset alone
+        let line = |byte: usize| text::LineCounter::new(body, header.columns_line + 1).line_at(byte);
+        let mut byte = 0;
+        while rdr.read_byte_record(&mut rec).map_err(|e| {
+            let at = e.position().map_or(byte, |p| p.byte() as usize);
+            csv_error(file, line(at), e)
+        })? {
+            byte = rec.position().map_or(byte, |p| p.byte() as usize);
             if rec.iter().all(|c| c.trim_ascii().is_empty()) {
                 continue;
             }
-            check_row_length(&rec, columns.len(), file, line_no)?;
+            check_row_length(&rec, columns.len(), file, || line(byte))?;
             for (j, col) in data.iter_mut().enumerate() {
                 col.push(parse_cell(&rec[j + 1]).ok_or_else(|| {
                     Error::input(
-                        Location::at(file, line_no, j + 2),
+                        Location::at(file, line(byte), j + 2),
                         format!(
                             "column '{}': expected a number, found '{}'",
                             columns[j],
@@ -275,7 +273,7 @@ impl NdiTable {
         let got = data.first().map_or(0, Vec::len);
         if got != header.frames {
             return Err(Error::input(
-                Location::at(file, line_no, 1),
+                Location::at(file, line(byte), 1),
                 format!("truncated: header says {} frames, found {got}", header.frames),
             ));
         }
@@ -331,11 +329,11 @@ fn csv_error(file: &Path, line: usize, e: csv::Error) -> Error {
 
 /// A cell: a number, or NaN for a missing value; `None` when it is not a number.
 fn parse_cell(cell: &[u8]) -> Option<f64> {
-    let s = std::str::from_utf8(cell).ok()?.trim();
-    if s.is_empty() || s.eq_ignore_ascii_case("nan") {
+    let cell = cell.trim_ascii();
+    if cell.is_empty() || cell.eq_ignore_ascii_case(b"nan") {
         return Some(f64::NAN);
     }
-    let v: f64 = s.parse().ok()?;
+    let v: f64 = std::str::from_utf8(cell).ok()?.parse().ok()?;
     Some(if v < MISSING_BELOW { f64::NAN } else { v })
 }
 
