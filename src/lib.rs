@@ -8,6 +8,7 @@ pub mod anatomy;
 pub mod body;
 pub mod contact;
 pub mod data;
+pub mod departures;
 pub mod error;
 pub mod events;
 pub mod io;

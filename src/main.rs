@@ -112,6 +112,13 @@ enum Command {
         #[arg(long, default_value = "reports")]
         out: PathBuf,
     },
+    /// The departures from the thesis: every place where sts-lab departs from the thesis as
+    /// printed or fills a gap, with the thesis' rule, the default, the alternatives and the reason.
+    Departures {
+        /// Print the registry as Markdown (docs/departures.md is this text).
+        #[arg(long)]
+        markdown: bool,
+    },
     /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict --validate, report).
     All {
         /// Project root holding raw_data/, analysis/, reports/.
@@ -245,6 +252,13 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                     println!("report: skipped {s}");
                 }
                 println!("report: {} figures, {}", r.figures.len(), r.index.display());
+            }
+        }
+        Command::Departures { markdown } => {
+            if markdown {
+                print!("{}", sts_lab::departures::markdown()?);
+            } else {
+                print!("{}", sts_lab::departures::summary()?);
             }
         }
         Command::All { root, timings } => {

@@ -8,7 +8,15 @@ fn sts() -> Command {
 
 #[test]
 fn help_for_every_subcommand() {
-    for sub in ["synth", "ingest", "fit-buttocks", "predict", "all", "bench"] {
+    for sub in [
+        "synth",
+        "ingest",
+        "fit-buttocks",
+        "predict",
+        "all",
+        "bench",
+        "departures",
+    ] {
         let out = sts().args([sub, "--help"]).output().unwrap();
         assert_eq!(out.status.code(), Some(0), "{sub}");
         assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"), "{sub}");
@@ -30,4 +38,16 @@ fn user_errors_exit_1_with_one_line() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/p.csv"));
+}
+
+#[test]
+fn docs_departures_md_is_the_registry() {
+    let out = sts().args(["departures", "--markdown"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/departures.md")).unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout),
+        docs,
+        "docs/departures.md is stale: regenerate it with `sts-lab departures --markdown > docs/departures.md`"
+    );
 }

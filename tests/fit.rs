@@ -33,12 +33,51 @@ fn planted_force(mu1: f64, mu2: f64, c: f64, stretch: f64, rate: f64) -> f64 {
     -f
 }
 
+/// `sts-lab fit-buttocks` with the departure `thickness_factor = "fitted_kappa"` (an experiment
+/// copy under `dir` sets it): the twin plants the short measured L that κ corrects.
+fn fit_kappa(dir: &Path, ingest: &Path, out: &Path) -> std::process::Output {
+    let exp = common::experiment_copy(dir, &[]);
+    let text = std::fs::read_to_string(&exp).unwrap();
+    assert!(text
+        .trim_end()
+        .ends_with("takes sts-lab's default. This experiment runs every stage with the defaults."));
+    std::fs::write(&exp, text + "\nthickness_factor = \"fitted_kappa\"\n").unwrap();
+    sts(&[
+        "fit-buttocks",
+        "--ingest",
+        ingest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--experiment",
+        exp.to_str().unwrap(),
+        "--quiet",
+    ])
+}
+
+/// The default fit is eq 4.2 as printed: every model's κ is exactly 1.
+#[test]
+fn the_default_fit_takes_l_as_measured() {
+    let dir = tmp("eq42");
+    let ingest = ingested(&dir);
+    let out = dir.join("buttocks");
+    let o = fit(&ingest, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fits = toml_file(&out.join("fits.toml"));
+    for k in ["linear", "neo_hookean", "mooney_rivlin", "ogden"] {
+        assert_eq!(fits[k]["thickness_factor"].as_float(), Some(1.0), "{k}");
+    }
+    assert_eq!(
+        toml_file(&out.join("chosen.toml"))["thickness_factor"].as_float(),
+        Some(1.0)
+    );
+}
+
 #[test]
 fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
     let dir = tmp("sample");
     let ingest = ingested(&dir);
     let out = dir.join("buttocks");
-    let o = fit(&ingest, &out);
+    let o = fit_kappa(&dir, &ingest, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
     let fits = toml_file(&out.join("fits.toml"));
@@ -119,7 +158,7 @@ fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
 
     // determinism: a second run writes the same bytes
     let again = dir.join("again");
-    assert!(fit(&ingest, &again).status.success());
+    assert!(fit_kappa(&dir, &ingest, &again).status.success());
     assert_same_files(
         &out,
         &again,
@@ -209,7 +248,7 @@ fn cohort_recovers_the_planted_mooney_rivlin() {
         "--quiet",
     ]);
     let out = dir.join("buttocks");
-    assert!(fit(&ingest, &out).status.success());
+    assert!(fit_kappa(&dir, &ingest, &out).status.success());
 
     let truth = toml_file(&raw.join("_truth/population.toml"));
     let planted = |k: &str| {
@@ -225,6 +264,14 @@ fn cohort_recovers_the_planted_mooney_rivlin() {
         let got = mr[key].as_float().unwrap();
         assert!((got - want).abs() <= 0.10 * want, "{key}: fitted {got}, planted {want}");
     }
+    // eq 4.2 as printed on the twin: the L measured at contact loss is short of the planted one,
+    // so the springs come out stiffer than planted
+    let eq42 = dir.join("buttocks_eq42");
+    assert!(fit(&ingest, &eq42).status.success());
+    let mu1_eq42 = toml_file(&eq42.join("fits.toml"))["mooney_rivlin"]["mu1"]
+        .as_float()
+        .unwrap();
+    assert!(mu1_eq42 > 1.1 * mu1, "eq 4.2 mu1 {mu1_eq42} N, planted {mu1} N");
 
     let thickness: BTreeMap<String, f64> = rows(&raw.join("_truth/participants.csv"))
         .iter()

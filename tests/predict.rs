@@ -230,3 +230,43 @@ fn bad_studies_are_one_line_user_errors() {
     ]);
     assert!(err.contains("chosen.toml") && err.contains("--table-4-1"), "{err}");
 }
+
+/// A study's `[departures]` reach the model: the intermediate control points sit at 1/3 and 2/3
+/// of the motion span, the sitting HAT is the fixed 0.10 rad, and summary.toml records both. An
+/// unknown departure is a one-line error naming the study file and the key.
+#[test]
+fn study_departures_change_the_case_and_are_recorded() {
+    let dir = tmp("departures");
+    let text = format!("{STUDY}\n[departures]\nintermediate_shares = \"thirds\"\nsitting_hat = \"fixed\"\n");
+    let out = run_study(&dir, &text, 3);
+    let summary: toml::Table = std::fs::read_to_string(out.join("summary.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let d = summary["departures"].as_table().unwrap();
+    assert_eq!(d["intermediate_shares"].as_str(), Some("thirds"));
+    assert_eq!(d["sitting_hat"].as_str(), Some("fixed"));
+    assert_eq!(d["seat_friction"].as_str(), Some("mu025"));
+    assert_eq!(summary["sitting_hat_rad"].as_float(), Some(0.10));
+    // the initial controls' intermediate times: 1/3 and 2/3 of the motion span [0.5, 4.5] s
+    let controls = rows(&out.join("initial_controls.csv"));
+    let times: std::collections::BTreeSet<String> = controls.iter().map(|r| r["t_s"].clone()).collect();
+    for t in [0.5 + 4.0 / 3.0, 0.5 + 8.0 / 3.0] {
+        assert!(
+            times.iter().any(|x| (x.parse::<f64>().unwrap() - t).abs() < 1e-3),
+            "{t} not in {times:?}"
+        );
+    }
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, format!("{STUDY}\n[departures]\nkappa = \"on\"\n")).unwrap();
+    let err = predict_fails(&[
+        "--study",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("bad.toml") && err.contains("kappa") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+}

@@ -74,6 +74,8 @@ fn report_links_resolve_and_pngs_have_content() {
         "<td>213.0</td>",
         "<td>1.51 ± 0.62 [0.62, 3.50]</td>",
         "Seat-off (event2, eq 2.3, the maximum of F_X): <code>applied</code> (lab.toml <code>[events] seat_off_fx = \"auto\"</code>)",
+        "<h2>Departures from the thesis</h2>",
+        "<td>thickness_factor</td>",
         "Kruskal-Wallis",
         "<td>tukey_kramer</td>",
         "<td>coefficient = 0.25</td><td>assumed: the thesis names canvas on steel without the number</td>",

@@ -378,7 +378,9 @@ pub struct FitSettings {
     /// L-BFGS memory (pairs kept).
     pub memory: usize,
     /// Fit one population factor κ on the measured L as well (element L = κ × L at contact loss).
-    /// `false` is the thesis exactly (eq 4.2 L); see the README for why `true` is the default.
+    /// `false` is the thesis exactly (eq 4.2 L), the default; the experiment's `[departures]
+    /// thickness_factor = "fitted_kappa"` sets it.
+    #[serde(skip)]
     pub fit_thickness_factor: bool,
     /// Upper bound of κ (dimensionless; the lower bound is 1: the contact cannot outlast the
     /// element's undeformed thickness).
@@ -669,6 +671,23 @@ mod tests {
         );
         for (got, want) in fit.params.iter().zip(truth) {
             assert!((got - want).abs() < 1e-3 * want, "{:?}", fit.params);
+        }
+    }
+
+    /// Data whose element L is the measured L (κ = 1): fitting κ as well returns κ = 1 within 2 %
+    /// and the planted parameters within 5 %, so κ and μ are separately identifiable here.
+    #[test]
+    fn thickness_factor_on_data_with_kappa_one() {
+        let truth = [180.0, 45.0, 500.0];
+        let frames = history(Model::MooneyRivlin, &truth);
+        let s = FitSettings {
+            fit_thickness_factor: true,
+            ..settings()
+        };
+        let fit = fit_model(Model::MooneyRivlin, &frames, &s);
+        assert!((fit.thickness_factor - 1.0).abs() < 0.02, "κ {}", fit.thickness_factor);
+        for (got, want) in fit.params.iter().zip(truth) {
+            assert!((got - want).abs() < 0.05 * want, "{:?}", fit.params);
         }
     }
 

@@ -8,6 +8,7 @@ use crate::body::passive::PassiveJoints;
 use crate::body::Vec2;
 use crate::contact::{KelvinVoigt, Spring};
 use crate::data;
+use crate::departures::Choices;
 use crate::error::Result;
 use serde::Deserialize;
 
@@ -47,6 +48,10 @@ pub struct InitialPaths {
     /// Range (rad) searched for the relaxed sitting HAT inclination, the one at which quiet sitting
     /// needs no active hip moment ([`crate::predict::routine::relaxed_sitting_hat_rad`]).
     pub sitting_hat_range_rad: [f64; 2],
+    /// A fixed sitting HAT inclination (rad) instead of the relaxed one (`[departures] sitting_hat
+    /// = "fixed"`); `None`: the relaxed HAT.
+    #[serde(default)]
+    pub sitting_hat_fixed_rad: Option<f64>,
     /// Initial share (0-1) of the buttocks' undeformed thickness compressed when sitting.
     pub sitting_compression: f64,
     /// Initial standing hip AP position relative to the ankle, m.
@@ -125,6 +130,33 @@ pub struct PredictModel {
 }
 
 impl PredictModel {
+    /// Apply the departures `choices` (src/data/departures.toml) that change this model: the
+    /// sitting HAT rule, the intermediate shares, the seat friction and, with muscles, the femoral
+    /// condyle radius.
+    ///
+    /// ```
+    /// use sts_lab::{contact::springs::Spring, departures::{Choices, Scope}, predict::PredictModel};
+    /// let mut m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
+    /// let t: toml::Table = toml::from_str("intermediate_shares = \"thirds\"\nseat_friction = \"frictionless\"").unwrap();
+    /// m.apply_departures(&Choices::parse(&t, std::path::Path::new("s.toml"), Scope::Study).unwrap());
+    /// assert!((m.initial_paths.intermediate_shares[0] - 1.0 / 3.0).abs() < 1e-12);
+    /// assert_eq!(m.seat_friction, 0.0);
+    /// assert_eq!(m.initial_paths.sitting_hat_fixed_rad, None); // the relaxed HAT
+    /// ```
+    pub fn apply_departures(&mut self, choices: &Choices) {
+        let ip = &mut self.initial_paths;
+        if let Some(&[a, b]) = choices.values("intermediate_shares").as_deref() {
+            ip.intermediate_shares = [a, b];
+        }
+        ip.sitting_hat_fixed_rad = choices.values("sitting_hat").and_then(|v| v.first().copied());
+        if let Some(&[mu]) = choices.values("seat_friction").as_deref() {
+            self.seat_friction = mu;
+        }
+        if let (Some(m), Some(&[r])) = (self.muscles.as_mut(), choices.values("condyle_radius").as_deref()) {
+            m.model.pulley.condyle_radius_m = r;
+        }
+    }
+
     /// Sitting hip heights (m above the ankle) for HAT inclination `hat_rad` between which the ITs
     /// are on the seat: (tissue fully compressed, tissue just touching at its undeformed thickness).
     pub fn sitting_hip_range_m(&self, hat_rad: f64) -> (f64, f64) {

@@ -107,7 +107,9 @@ impl Controls {
 pub fn initial_controls(model: &PredictModel, window: Window) -> Controls {
     let ip = &model.initial_paths;
     let [t1, t2] = intermediate_times(model, window);
-    let hat = relaxed_sitting_hat_rad(model, window);
+    let hat = ip
+        .sitting_hat_fixed_rad
+        .unwrap_or_else(|| relaxed_sitting_hat_rad(model, window));
     Controls {
         paths: [
             Path::initial(window, ip.sitting_hip_x_m, ip.standing_hip_x_m, t1, t2),

@@ -81,12 +81,19 @@ pub struct Study {
     pub buttocks: StudyButtocks,
     #[serde(rename = "case", default)]
     pub cases: Vec<Case>,
+    /// `[departures]` as written (the keys of src/data/departures.toml set in studies).
+    #[serde(default, rename = "departures")]
+    departures_table: toml::Table,
+    /// The alternatives this study runs with: its `[departures]` over its experiment's.
+    #[serde(skip)]
+    pub departures: crate::departures::Choices,
 }
 
 impl Study {
     /// Parse a study file (errors name `path` and the line).
     pub fn parse(text: &str, path: &Path) -> Result<Study> {
-        let s: Study = toml::from_str(text).map_err(|e| crate::io::lab::toml_error(path, text, &e))?;
+        let mut s: Study = toml::from_str(text).map_err(|e| crate::io::lab::toml_error(path, text, &e))?;
+        s.departures = crate::departures::Choices::parse(&s.departures_table, path, crate::departures::Scope::Study)?;
         let bad = |m: String| Err(Error::input(Location::file(path), m));
         if s.cases.is_empty() {
             return bad("expected at least one [[case]]".into());
@@ -382,6 +389,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
     if study.muscles {
         model = model.with_muscles()?;
     }
+    model.apply_departures(&study.departures);
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
@@ -465,7 +473,7 @@ pub fn cross_checks(results: &[CaseResult]) -> Vec<Check> {
 pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
     let settings = loaded.experiment.predict.routine.clone();
-    let studies = if opts.studies.is_empty() {
+    let mut studies = if opts.studies.is_empty() {
         Study::embedded()?
     } else {
         opts.studies
@@ -473,6 +481,9 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
             .map(|p| Study::parse(&crate::io::text::read_text(p)?, p))
             .collect::<Result<Vec<_>>>()?
     };
+    for s in &mut studies {
+        s.departures = loaded.experiment.departures.overlaid(&s.departures);
+    }
     let jobs: Vec<(&Study, &Case, Buttocks)> = studies
         .iter()
         .map(|s| buttocks(s, &opts.buttocks, opts.table_4_1).map(|b| s.cases.iter().map(move |c| (s, c, b.clone()))))
@@ -536,7 +547,7 @@ fn write_case(
     }
     write_with_provenance(
         &dir.join("summary.toml"),
-        summary_toml(model, b, r, settings).as_bytes(),
+        summary_toml(model, b, r, settings, &study.departures).as_bytes(),
         &prov,
     )
 }
@@ -652,11 +663,26 @@ fn reactions_table(m: &PredictModel, e: &Evaluation) -> CsvTable {
     t
 }
 
-fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &RoutineSettings) -> String {
+/// The `[departures]` table of a summary: every key of the registry with the alternative used.
+fn departures_toml(d: &crate::departures::Choices) -> String {
+    let mut s = String::from("\n[departures]\n# the alternatives of src/data/departures.toml this case ran with\n");
+    for (k, v) in d.all() {
+        s += &format!("{k} = {v:?}\n");
+    }
+    s
+}
+
+fn summary_toml(
+    m: &PredictModel,
+    b: &Buttocks,
+    r: &CaseResult,
+    settings: &RoutineSettings,
+    departures: &crate::departures::Choices,
+) -> String {
     let p = &r.prediction;
     let e = &p.evaluation;
     let mut out = format!(
-        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n# quiet sitting: the relaxed HAT inclination (no active hip moment at the initial compression), rad\nsitting_hat_rad = {:?}\n",
+        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n# quiet sitting: the HAT inclination (the relaxed one, no active hip moment at the initial compression, unless [departures] sitting_hat = \"fixed\"), rad\nsitting_hat_rad = {:?}\n",
         r.study,
         r.case,
         p.feasible,
@@ -677,6 +703,7 @@ fn summary_toml(m: &PredictModel, b: &Buttocks, r: &CaseResult, settings: &Routi
         }
         Err(reason) => out += &format!("\n[events]\nnot_found = {reason:?}\n"),
     }
+    out += &departures_toml(departures);
     for c in &r.checks {
         out += &format!(
             "\n[[check]]\nname = {:?}\npass = {}\ndetail = {:?}\n",

@@ -1,5 +1,6 @@
 //! The experiment definition (`experiments/*.toml`) as far as the digital twin needs it.
 
+use crate::departures::{Choices, Scope};
 use crate::error::{Error, Location, Result};
 use crate::io::lab::toml_error;
 use serde::Deserialize;
@@ -177,6 +178,12 @@ pub struct Experiment {
     pub synth: SynthConfig,
     pub fit_buttocks: FitButtocksConfig,
     pub predict: PredictConfig,
+    /// `[departures]` as written (keys of src/data/departures.toml).
+    #[serde(default, rename = "departures")]
+    departures_table: toml::Table,
+    /// The alternatives chosen in `[departures]` (defaults elsewhere).
+    #[serde(skip)]
+    pub departures: crate::departures::Choices,
 }
 
 /// `[predict]`: the optimisation routine of the prediction (section 3.2.3).
@@ -198,7 +205,9 @@ pub struct FitButtocksConfig {
 impl Experiment {
     /// Parse experiment text (errors name `path` and the line).
     pub fn parse(text: &str, path: &Path) -> Result<Experiment> {
-        let e: Experiment = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        let mut e: Experiment = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        e.departures = Choices::parse(&e.departures_table, path, Scope::Experiment)?;
+        e.fit_buttocks.fit.fit_thickness_factor = e.departures.get("thickness_factor") == "fitted_kappa";
         let s = &e.synth;
         let bad = |m: &str| Err(Error::input(Location::file(path), m.to_string()));
         if s.trials_min == 0 || s.trials_min > s.trials_max {

@@ -232,6 +232,33 @@ fn seat_off_section(normative_toml: &Path) -> String {
     )
 }
 
+/// The registry of departures (src/data/departures.toml): the thesis' rule, sts-lab's default and
+/// the alternatives of each.
+fn departures_section() -> String {
+    let Ok(r) = crate::departures::registry() else {
+        return String::new();
+    };
+    let rows: Vec<Vec<String>> = r
+        .iter()
+        .map(|d| {
+            let alternatives: Vec<String> = d
+                .alternatives
+                .iter()
+                .map(|a| format!("{}: {}", a.name, a.does))
+                .collect();
+            vec![
+                d.key.clone(),
+                d.thesis.clone(),
+                format!("{}{}", d.default, if d.departs() { "" } else { " (as the thesis)" }),
+                alternatives.join("; "),
+                d.reason.clone(),
+                d.source.clone(),
+            ]
+        })
+        .collect();
+    table(&["key", "thesis", "default", "alternatives", "reason", "source"], &rows)
+}
+
 /// The CSV files in `dir`, sorted (none when it is not there).
 fn csv_files(dir: &Path) -> Vec<PathBuf> {
     super::sorted_entries(dir, |p| p.extension().is_some_and(|x| x == "csv"))
@@ -425,6 +452,8 @@ pub(super) fn index_html(ix: &Index) -> String {
     h += &cases_section(ix.cases, &mut inputs);
     h += "<h2>Validation</h2>\n";
     h += &validation_section(ix.cases, &mut inputs);
+    h += "<h2>Departures from the thesis</h2>\n";
+    h += &departures_section();
     h += "<h2>Assumed values</h2>\n";
     h += &assumed_section();
     h += "<h2>Provenance</h2>\n";
