@@ -7,10 +7,10 @@
 //! same numbers and only the readers differ.
 
 mod common;
-use common::fresh_dir;
+use common::{fresh_dir, ingest_run};
 use std::path::{Path, PathBuf};
 use sts_lab::io::NdiTable;
-use sts_lab::stages::ingest::{run, Accepted, IngestConfig, IngestOptions, IngestSummary};
+use sts_lab::stages::ingest::{Accepted, IngestSummary};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -95,13 +95,7 @@ fn c3d_folder(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
 
 fn ingest(raw: &Path, name: &str) -> IngestSummary {
     let out = fresh_dir("c3d", &format!("out_{name}"));
-    let s = run(&IngestOptions {
-        raw: raw.to_path_buf(),
-        out: out.clone(),
-        config: IngestConfig::default(),
-        quiet: true,
-    })
-    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let s = ingest_run(raw, &out).unwrap_or_else(|e| panic!("{name}: {e}"));
     let _ = std::fs::remove_dir_all(&out);
     s
 }
@@ -211,12 +205,7 @@ fn ndi_pairs_and_c3d_files_share_a_folder() {
     );
     // one trial as both kinds is an error naming it
     std::fs::copy(fixture().join("P13/P13_T01.c3d"), raw.join("P13/P13_T01.c3d")).unwrap();
-    let Err(e) = run(&IngestOptions {
-        raw: raw.clone(),
-        out: fresh_dir("c3d", "out_twice"),
-        config: IngestConfig::default(),
-        quiet: true,
-    }) else {
+    let Err(e) = ingest_run(&raw, &fresh_dir("c3d", "out_twice")) else {
         panic!("a trial given twice must be an error")
     };
     assert!(

@@ -3,9 +3,8 @@
 //! must give the same trials.csv and seat_contact.csv as the original.
 
 mod common;
-use common::fresh_dir;
+use common::{fresh_dir, ingest_run};
 use std::path::{Path, PathBuf};
-use sts_lab::stages::ingest::{run, IngestConfig, IngestOptions};
 
 fn sample() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample")
@@ -34,13 +33,7 @@ fn convert_dir(from: &Path, to: &Path, convert: &Convert) {
 /// Ingest `raw` into a fresh folder; trials.csv and seat_contact.csv.
 fn ingest(raw: &Path, name: &str) -> (String, String) {
     let out = fresh_dir("encodings", &format!("out_{name}"));
-    run(&IngestOptions {
-        raw: raw.to_path_buf(),
-        out: out.clone(),
-        config: IngestConfig::default(),
-        quiet: true,
-    })
-    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    ingest_run(raw, &out).unwrap_or_else(|e| panic!("{name}: {e}"));
     let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
     let r = (read("trials.csv"), read("seat_contact.csv"));
     let _ = std::fs::remove_dir_all(&out);
@@ -198,13 +191,7 @@ fn unknown_units_name_file_and_line() {
         }
     });
     let out = fresh_dir("encodings", "out_inch");
-    let s = run(&IngestOptions {
-        raw: raw.clone(),
-        out: out.clone(),
-        config: IngestConfig::default(),
-        quiet: true,
-    })
-    .unwrap();
+    let s = ingest_run(&raw, &out).unwrap();
     let reason = |trial: &str| {
         s.outcomes
             .iter()
@@ -242,12 +229,7 @@ fn a_bad_cell_in_a_crlf_tsv_file_is_located_exactly() {
         }
     });
     let out = fresh_dir("encodings", "out_badcell");
-    let Err(e) = run(&IngestOptions {
-        raw: raw.clone(),
-        out: out.clone(),
-        config: IngestConfig::default(),
-        quiet: true,
-    }) else {
+    let Err(e) = ingest_run(&raw, &out) else {
         panic!("a bad participants.csv must stop the run");
     };
     let e = e.to_string();
@@ -266,13 +248,7 @@ fn a_bad_cell_in_a_crlf_tsv_file_is_located_exactly() {
     assert!(text.split("\r\n").nth(pline - 1).unwrap().contains("\tX\t"), "{e}");
     // with participants.csv mended, the analog error is on its trial
     std::fs::write(raw.join("participants.csv"), text.replacen("\tX\t", "\tfemale\t", 1)).unwrap();
-    let s = run(&IngestOptions {
-        raw: raw.clone(),
-        out: out.clone(),
-        config: IngestConfig::default(),
-        quiet: true,
-    })
-    .unwrap();
+    let s = ingest_run(&raw, &out).unwrap();
     let r = s
         .outcomes
         .iter()

@@ -42,16 +42,7 @@ fn fit_kappa(dir: &Path, ingest: &Path, out: &Path) -> std::process::Output {
         .trim_end()
         .ends_with("takes sts-lab's default. This experiment runs every stage with the defaults."));
     std::fs::write(&exp, text + "\nthickness_factor = \"fitted_kappa\"\n").unwrap();
-    sts(&[
-        "fit-buttocks",
-        "--ingest",
-        ingest.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--experiment",
-        exp.to_str().unwrap(),
-        "--quiet",
-    ])
+    common::fit_with(ingest, out, &["--experiment", exp.to_str().unwrap()])
 }
 
 /// The default fit is eq 4.2 as printed: every model's κ is exactly 1.

@@ -45,14 +45,31 @@ pub fn ingested(dir: &Path) -> PathBuf {
 
 /// `sts-lab fit-buttocks` on the ingest outputs `ingest`, written to `out`.
 pub fn fit(ingest: &Path, out: &Path) -> std::process::Output {
-    sts(&[
+    fit_with(ingest, out, &[])
+}
+
+/// `sts-lab fit-buttocks` on `ingest` into `out`, with the further arguments `more`.
+pub fn fit_with(ingest: &Path, out: &Path, more: &[&str]) -> std::process::Output {
+    let mut args = vec![
         "fit-buttocks",
         "--ingest",
         ingest.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--quiet",
-    ])
+    ];
+    args.extend(more);
+    sts(&args)
+}
+
+/// `sts_lab::stages::ingest::run` on `raw` into `out` with the default processing, quietly.
+pub fn ingest_run(raw: &Path, out: &Path) -> sts_lab::Result<sts_lab::stages::ingest::IngestSummary> {
+    sts_lab::stages::ingest::run(&sts_lab::stages::ingest::IngestOptions {
+        raw: raw.to_path_buf(),
+        out: out.to_path_buf(),
+        config: Default::default(),
+        quiet: true,
+    })
 }
 
 /// Files `names` are byte-identical under `a` and `b` (determinism: two runs of a stage).
