@@ -31,6 +31,8 @@ enum Mutation {
     Number(Index, &'static str),
     DuplicateLine(Index),
     RemoveLine(Index),
+    /// A field of a line given twice: a duplicated column in a header, an extra value in a row.
+    DuplicateField(Index, Index),
     FrameCount(&'static str),
 }
 
@@ -60,6 +62,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         (any::<Index>(), odd).prop_map(|(i, s)| Mutation::Number(i, s)),
         any::<Index>().prop_map(Mutation::DuplicateLine),
         any::<Index>().prop_map(Mutation::RemoveLine),
+        (any::<Index>(), any::<Index>()).prop_map(|(l, f)| Mutation::DuplicateField(l, f)),
         counts.prop_map(Mutation::FrameCount),
     ]
 }
@@ -86,6 +89,13 @@ fn number_end(b: &[u8], i: usize) -> Option<usize> {
         .then(|| (i..b.len()).find(|&j| !is_num(b[j])).unwrap_or(b.len()))
 }
 
+/// Byte ranges of the lines of `b`, each with its terminator.
+fn lines_of(b: &[u8]) -> Vec<(usize, usize)> {
+    spans(b, |b, i| {
+        (i == 0 || b[i - 1] == b'\n').then(|| (i..b.len()).find(|&j| b[j] == b'\n').map_or(b.len(), |j| j + 1))
+    })
+}
+
 fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
     let pick = |v: &[(usize, usize)], i: &Index| (!v.is_empty()).then(|| v[i.index(v.len())]);
     match m {
@@ -110,15 +120,27 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
             }
         }
         Mutation::DuplicateLine(i) | Mutation::RemoveLine(i) => {
-            let lines = spans(&b, |b, i| {
-                (i == 0 || b[i - 1] == b'\n').then(|| (i..b.len()).find(|&j| b[j] == b'\n').map_or(b.len(), |j| j + 1))
-            });
-            if let Some((s, e)) = pick(&lines, i) {
+            if let Some((s, e)) = pick(&lines_of(&b), i) {
                 if matches!(m, Mutation::RemoveLine(_)) {
                     b.drain(s..e);
                 } else {
                     let line = b[s..e].to_vec();
                     b.splice(s..s, line);
+                }
+            }
+        }
+        Mutation::DuplicateField(l, f) => {
+            if let Some((s, e)) = pick(&lines_of(&b), l) {
+                let fields = spans(&b[s..e], |b, i| {
+                    (i == 0 || matches!(b[i - 1], b',' | b'\t')).then(|| {
+                        (i..b.len())
+                            .find(|&j| matches!(b[j], b',' | b'\t' | b'\r' | b'\n'))
+                            .map_or(b.len(), |j| j + 1)
+                    })
+                });
+                if let Some((fs, fe)) = pick(&fields, f) {
+                    let field = b[s + fs..s + fe].to_vec();
+                    b.splice(s + fe..s + fe, field);
                 }
             }
         }
