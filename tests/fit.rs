@@ -56,6 +56,21 @@ fn the_default_fit_takes_l_as_measured() {
     let fits = toml_file(&out.join("fits.toml"));
     for k in ["linear", "neo_hookean", "mooney_rivlin", "ogden"] {
         assert_eq!(fits[k]["thickness_factor"].as_float(), Some(1.0), "{k}");
+        // every parameter has its bootstrap interval (200 resamples over participants)
+        let ci = fits[k]["ci95"].as_table().unwrap();
+        let model = sts_lab::contact::fit::Model::ALL
+            .into_iter()
+            .find(|m| m.key() == k)
+            .unwrap();
+        for name in model.parameter_names() {
+            let b: Vec<f64> = ci[*name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_float().unwrap())
+                .collect();
+            assert!(b.len() == 2 && b[0].is_finite() && b[0] <= b[1], "{k} {name}: {b:?}");
+        }
     }
     assert_eq!(
         toml_file(&out.join("chosen.toml"))["thickness_factor"].as_float(),

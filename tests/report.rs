@@ -71,6 +71,7 @@ fn report_links_resolve_and_pngs_have_content() {
     // 3.50]) beside the results, the statistics, the assumed values with reasons, provenance
     for text in [
         "<td>mu1 (N)</td>",
+        "<th>95 % interval (bootstrap over participants)</th>",
         "<td>213.0</td>",
         "<td>1.51 ± 0.62 [0.62, 3.50]</td>",
         "Seat-off (event2, eq 2.3, the maximum of F_X): <code>applied</code> (lab.toml <code>[events] seat_off_fx = \"auto\"</code>)",

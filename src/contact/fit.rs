@@ -564,6 +564,17 @@ pub fn fit_model(model: Model, frames: &[Frame], settings: &FitSettings) -> Mode
         .par_iter()
         .map(|&a| run_start(model, frames, linear_start(model, frames, a, c_min), settings))
         .collect();
+    best_of(model, frames, starts)
+}
+
+/// One L-BFGS run of `model` on `frames` from the parameters `start` (model order, physical units):
+/// a refit near a known optimum, as the bootstrap runs it.
+pub fn refit(model: Model, frames: &[Frame], start: &[f64], settings: &FitSettings) -> ModelFit {
+    best_of(model, frames, vec![run_start(model, frames, start.to_vec(), settings)])
+}
+
+/// The fit that keeps the start of lowest SSE.
+fn best_of(model: Model, frames: &[Frame], starts: Vec<StartReport>) -> ModelFit {
     let best_start = (0..starts.len())
         .min_by(|&i, &j| starts[i].sse_n2.total_cmp(&starts[j].sse_n2))
         .unwrap_or(0);

@@ -1,6 +1,7 @@
 //! Buttocks-chair contact: hyperelastic springs (eqs 4.3-4.7, B.14) and the Kelvin-Voigt element with
 //! elastogap (eqs 4.8-4.10).
 
+pub mod bootstrap;
 pub mod choice;
 pub mod fit;
 pub mod kelvin_voigt;

@@ -5,6 +5,7 @@
 
 use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
+use crate::contact::bootstrap::{bootstrap, Intervals};
 use crate::contact::choice::{choose, monotone_over, Candidate, Choice};
 use crate::contact::fit::{fit_model, predict, sse_n2, Frame, Model, ModelFit};
 use crate::data::table_4_1;
@@ -37,6 +38,8 @@ pub struct FitSummary {
     pub config: FitButtocksConfig,
     /// The fitted models, in [`Model::ALL`] order.
     pub fits: Vec<ModelFit>,
+    /// Each fit's 95 % parameter intervals (bootstrap over participants), in `fits` order.
+    pub intervals: Vec<Intervals>,
     pub trials: Vec<ContactTrial>,
     pub rejected: Vec<RejectedTrial>,
     /// Per trial (in `trials` order) and model (ALL order): SSE per frame, N².
@@ -103,6 +106,12 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
         })
         .collect();
     progress.finish();
+    let groups = participant_frames(&contact.trials);
+    let b = &config.bootstrap;
+    let intervals: Vec<Intervals> = fits
+        .iter()
+        .map(|f| bootstrap(f, &groups, &config.fit, b.bootstrap_resamples, b.bootstrap_seed))
+        .collect();
     let trial_errors: Vec<Vec<f64>> = contact
         .trials
         .iter()
@@ -154,6 +163,7 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
     let choice = choose(&candidates, &pairwise[0], config.choice.error_ratio_max)
         .ok_or_else(|| Error::Bug("no candidate model".into()))?;
     let summary = FitSummary {
+        intervals,
         config,
         fits,
         trials: contact.trials,
@@ -171,6 +181,22 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
     sources.extend(opts.experiment.clone());
     write_outputs(&opts.out, &summary, &sources)?;
     Ok(summary)
+}
+
+/// The frames of each participant (participants in first-seen order).
+fn participant_frames(trials: &[ContactTrial]) -> Vec<Vec<Frame>> {
+    let mut ids: Vec<&str> = Vec::new();
+    let mut out: Vec<Vec<Frame>> = Vec::new();
+    for t in trials {
+        match ids.iter().position(|p| *p == t.participant) {
+            Some(i) => out[i].extend(t.frames.iter().copied()),
+            None => {
+                ids.push(&t.participant);
+                out.push(t.frames.clone());
+            }
+        }
+    }
+    out
 }
 
 fn per_participant(trials: &[ContactTrial], errors: &[Vec<f64>]) -> Vec<(String, usize, Vec<f64>)> {
@@ -207,6 +233,20 @@ fn inline_params(model: Model, p: &[f64]) -> String {
         .join(", ")
 }
 
+/// The `ci95` table of one model in fits.toml: [low, high] per parameter and κ.
+fn interval_toml(f: &ModelFit, iv: &Intervals) -> String {
+    let pair = |[lo, hi]: [f64; 2]| format!("[{}, {}]", t(lo), t(hi));
+    let mut cells: Vec<String> = f
+        .model
+        .named(&f.params)
+        .iter()
+        .zip(&iv.params)
+        .map(|((k, _), &b)| format!("{k} = {}", pair(b)))
+        .collect();
+    cells.push(format!("thickness_factor = {}", pair(iv.thickness_factor)));
+    format!("ci95 = {{ {} }}\n", cells.join(", "))
+}
+
 fn fits_toml(s: &FitSummary) -> Result<String> {
     let thesis = table_4_1()?;
     let mut out = format!(
@@ -221,13 +261,18 @@ fn fits_toml(s: &FitSummary) -> Result<String> {
         t(s.stretch_min),
         t(s.mean_thickness_m)
     );
-    for f in &s.fits {
+    out += &format!(
+        "# ci95: each parameter's 95 % interval, bootstrap over participants ({} resamples, seed {})\n",
+        s.config.bootstrap.bootstrap_resamples, s.config.bootstrap.bootstrap_seed
+    );
+    for (f, iv) in s.fits.iter().zip(&s.intervals) {
         let best = &f.starts[f.best_start];
         out += &format!("\n[{}]\n", f.model.key());
         for (k, v) in f.model.named(&f.params) {
             out += &format!("{k} = {}\n", t(v));
         }
         out += &format!("thickness_factor = {}\n", t(f.thickness_factor));
+        out += &interval_toml(f, iv);
         out += &format!(
             "sse = {}\nrmse_n = {}\nconverged = {}\niterations = {}\ntermination = {:?}\nthesis = {{ {} }}\n",
             t(f.sse_n2),
@@ -442,10 +487,10 @@ pub fn report(s: &FitSummary) -> Result<String> {
         out += &format!("  rejected {} {}: {}\n", r.participant, r.trial, r.reason);
     }
     out += &format!(
-        "{:<14}{:<10}{:>14}{:>14}  {:<6}{:>10}  {}\n",
-        "model", "parameter", "identified", "Table 4.1", "unit", "RMSE (N)", "convergence"
+        "{:<14}{:<10}{:>14}{:>24}{:>14}  {:<6}{:>10}  {}\n",
+        "model", "parameter", "identified", "95 % interval", "Table 4.1", "unit", "RMSE (N)", "convergence"
     );
-    for f in &s.fits {
+    for (f, iv) in s.fits.iter().zip(&s.intervals) {
         let best = &f.starts[f.best_start];
         let th = thesis.params(f.model);
         for (i, (name, v)) in f.model.named(&f.params).into_iter().enumerate() {
@@ -465,8 +510,10 @@ pub fn report(s: &FitSummary) -> Result<String> {
             } else {
                 (String::new(), String::new(), String::new())
             };
+            let [lo, hi] = iv.params[i];
             out += &format!(
-                "{label:<14}{name:<10}{v:>14.2}{:>14.2}  {:<6}{rmse:>10}  {conv}\n",
+                "{label:<14}{name:<10}{v:>14.2}{:>24}{:>14.2}  {:<6}{rmse:>10}  {conv}\n",
+                format!("[{lo:.2}, {hi:.2}]"),
                 th[i],
                 f.model.parameter_units()[i]
             );

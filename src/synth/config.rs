@@ -200,6 +200,27 @@ pub struct FitButtocksConfig {
     pub fit: crate::contact::fit::FitSettings,
     #[serde(flatten)]
     pub choice: crate::contact::choice::ChoiceSettings,
+    #[serde(flatten)]
+    pub bootstrap: BootstrapSettings,
+}
+
+/// The bootstrap of the fitted parameters' 95 % intervals (`[fit_buttocks]`).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+pub struct BootstrapSettings {
+    /// Resamples over participants (0: no intervals).
+    #[serde(default = "default_resamples")]
+    pub bootstrap_resamples: usize,
+    /// Seed of resample 0 (resample r uses seed + r).
+    #[serde(default = "default_bootstrap_seed")]
+    pub bootstrap_seed: u64,
+}
+
+fn default_resamples() -> usize {
+    200
+}
+
+fn default_bootstrap_seed() -> u64 {
+    20190417
 }
 
 impl Experiment {

@@ -50,6 +50,7 @@ fn cell(v: Option<&toml::Value>) -> String {
         Some(toml::Value::Integer(x)) => x.to_string(),
         Some(toml::Value::Boolean(b)) => b.to_string(),
         Some(toml::Value::String(s)) => s.clone(),
+        Some(toml::Value::Array(a)) => format!("[{}]", a.iter().map(|v| cell(Some(v))).collect::<Vec<_>>().join(", ")),
         Some(other) => other.to_string(),
         None => "—".into(),
     }
@@ -83,6 +84,7 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
                 m.label().to_string(),
                 format!("{name} ({unit})"),
                 cell(f.and_then(|f| f.get(name))),
+                cell(f.and_then(|f| f.get("ci95")).and_then(|t| t.get(name))),
                 cell(f.and_then(|f| f.get("thesis")).and_then(|t| t.get(name))),
             ]);
         }
@@ -95,6 +97,7 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
                 m.label().into(),
                 label.into(),
                 cell(f.and_then(|f| f.get(k))),
+                cell(f.and_then(|f| f.get("ci95")).and_then(|t| t.get(k))),
                 "".into(),
             ]);
         }
@@ -103,7 +106,16 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
         "<h3>Identified parameters beside Table 4.1{}</h3>\n",
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
-    h += &table(&["model", "parameter", "identified", "Table 4.1"], &rows);
+    h += &table(
+        &[
+            "model",
+            "parameter",
+            "identified",
+            "95 % interval (bootstrap over participants)",
+            "Table 4.1",
+        ],
+        &rows,
+    );
     if let Some(chosen) = read_toml(&buttocks.join("chosen.toml"), inputs) {
         h += &format!(
             "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
