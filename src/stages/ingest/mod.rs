@@ -74,12 +74,15 @@ fn plate(lab: &Lab, raw: &Path, name: &str) -> Result<(IngestPlate, PathBuf)> {
 /// The naming contract of a participant folder `<P>`.
 const EXPECTED_NAMES: &str = "<P>_<T>_3d.csv with <P>_<T>_analog.csv, or <P>_<T>.c3d";
 
-/// What a file of participant folder `pid` is: (trial, kind) by the naming contract.
+/// What a file of participant folder `pid` is: (trial, kind) by the naming contract. The suffix is
+/// matched in any letter case (`_3D.CSV`, `.C3D`: Windows tools write either).
 fn trial_file<'a>(pid: &str, name: &'a str) -> Option<(&'a str, &'static str)> {
     let rest = name.strip_prefix(pid)?.strip_prefix('_')?;
+    let lower = rest.to_ascii_lowercase();
     [("_3d.csv", "3d"), ("_analog.csv", "analog"), (".c3d", "c3d")]
         .iter()
-        .find_map(|(suffix, kind)| rest.strip_suffix(suffix).map(|t| (t, *kind)))
+        .find(|(suffix, _)| lower.ends_with(suffix))
+        .map(|(suffix, kind)| (&rest[..rest.len() - suffix.len()], *kind))
         .filter(|(t, _)| !t.is_empty())
 }
 
@@ -586,4 +589,20 @@ pub fn report(s: &IngestSummary) -> Result<String> {
     out += &row("thesis", &t.thesis_experiment);
     out += &row("Kralj 1990", &t.kralj_1990);
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::trial_file;
+
+    #[test]
+    fn trial_files_by_the_naming_contract() {
+        assert_eq!(trial_file("P01", "P01_T02_3d.csv"), Some(("T02", "3d")));
+        assert_eq!(trial_file("P01", "P01_T02_3D.CSV"), Some(("T02", "3d")));
+        assert_eq!(trial_file("P01", "P01_T02_Analog.csv"), Some(("T02", "analog")));
+        assert_eq!(trial_file("P01", "P01_T2.C3D"), Some(("T2", "c3d")));
+        assert_eq!(trial_file("P01", "T02_3d.csv"), None);
+        assert_eq!(trial_file("P01", "P01__3d.csv"), None);
+        assert_eq!(trial_file("P01", "P01_T02.txt"), None);
+    }
 }
