@@ -374,6 +374,68 @@ mod tests {
         assert!((reaction.times_s[2] - 3.5).abs() <= 1e-9, "{:?}", reaction.times_s);
     }
 
+    /// A rigid-body rise whose propulsion comes from the seat (Hirschfeld et al. 1999): a 70 kg body,
+    /// the buttocks push it forward with friction-limited force μ W_seat while seated, and the
+    /// feet arrest it like a damper (reaction −b v). The seat unloads linearly from 2.9 s to 3.5 s.
+    /// Newton: m v' = μ W_seat − b v, so the forward speed, and with it the feet's braking b v,
+    /// peaks within the unloading, where the seat's push falls below b v. The applied convention's
+    /// seat-off is that braking peak; the reaction's maximum is elsewhere.
+    #[test]
+    fn seat_off_on_the_applied_force_is_the_braking_peak_of_a_seat_propelled_rise() {
+        let (hz, m, g, mu, b) = (1000.0, 70.0, 9.81, 0.3, 300.0);
+        let n = 8000;
+        let t = |i: usize| i as f64 / hz;
+        // seat load: 60 % of the weight while seated, linear to 0 over the unloading
+        let seat_share = |t: f64| 0.6 * ((3.5 - t) / 0.6).clamp(0.0, 1.0);
+        let (mut v, mut fx, mut fy, mut mz) = (0.0, vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            let w_seat = seat_share(t(i)) * m * g;
+            let push = if t(i) >= 2.5 { mu * w_seat } else { 0.0 };
+            v += (push - b * v) / m / hz;
+            fx[i] = -b * v; // the reaction on the body: braking
+                            // vertical: the feet take what the seat gives up, with a 60 N hump after seat-off
+            let hump = if (3.5..4.1).contains(&t(i)) {
+                60.0 * (std::f64::consts::PI * (t(i) - 3.5) / 0.6).sin()
+            } else {
+                0.0
+            };
+            fy[i] = (1.0 - seat_share(t(i))) * m * g + hump;
+            // the trunk leans from 2.5 s: the moment about the plate rises smoothly
+            mz[i] = 40.0 * ((t(i) - 2.5) / 1.5).clamp(0.0, 1.0).powi(2);
+        }
+        let knee: Vec<f64> = (0..800)
+            .map(|k| {
+                let t = k as f64 / 100.0;
+                f64::to_radians(90.0 - 85.0 * ((t - 3.5) / 1.0).clamp(0.0, 1.0))
+            })
+            .collect();
+        let peak = (0..n).max_by(|&i, &j| (-fx[i]).total_cmp(&-fx[j])).unwrap();
+        assert!((2.9..=3.5).contains(&t(peak)), "braking peak at {} s", t(peak));
+        let s = KraljSignals {
+            analog_hz: hz,
+            fx_n: &fx,
+            fy_n: &fy,
+            mz_nm: &mz,
+            marker_hz: 100.0,
+            knee_rad: &knee,
+        };
+        let e = detect(&s, &Rules::default(), Definition::Modified).unwrap();
+        assert!((e.times_s[2] - t(peak)).abs() <= 1.0 / hz, "{:?}", e.times_s);
+        assert!(
+            (2.9..=3.5).contains(&e.times_s[2]),
+            "seat-off {} s outside the unloading",
+            e.times_s[2]
+        );
+        let reaction = Rules {
+            seat_off: SeatOff::Reaction,
+            ..Rules::default()
+        };
+        match detect(&s, &reaction, Definition::Modified) {
+            Ok(r) => assert!(!(2.9..=3.5).contains(&r.times_s[2]), "{:?}", r.times_s),
+            Err(reason) => assert!(reason.contains("out of order") || reason.contains("event3"), "{reason}"),
+        }
+    }
+
     #[test]
     fn original_event5_within_band() {
         let (fx, fy, mz, knee) = synthetic(5.0);
