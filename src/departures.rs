@@ -306,6 +306,21 @@ mod tests {
         assert_eq!(c.values("condyle_radius"), Some(vec![0.020]));
     }
 
+    /// experiments/studies/thesis_exact.toml sets every selectable study departure that has a thesis
+    /// alternative to it, and nothing else.
+    #[test]
+    fn thesis_exact_sets_the_thesis_alternatives() {
+        let text = include_str!("../experiments/studies/thesis_exact.toml");
+        let study = crate::stages::predict::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
+        for d in registry().unwrap().iter().filter(|d| d.set_in == "study") {
+            let want = match (&d.thesis_alternative, d.switchable) {
+                (Some(t), true) => t.as_str(),
+                _ => d.default.as_str(),
+            };
+            assert_eq!(study.departures.get(&d.key), want, "{}", d.key);
+        }
+    }
+
     #[test]
     fn bad_departures_name_file_and_key() {
         let parse = |text: &str, scope| {

@@ -228,6 +228,12 @@ impl MuscleModel {
     /// assert_eq!(m.muscles[4].spans(), [false, true, true]);   // knee and hip
     /// ```
     pub fn thesis(leg_m: f64, thigh_m: f64) -> Result<MuscleModel> {
+        Self::thesis_as_printed(leg_m, thigh_m, &[])
+    }
+
+    /// [`MuscleModel::thesis`] with the muscles `as_printed` taken as Table 5.1 prints them, without
+    /// their corrections (src/data/muscles.toml `[[corrections]]`).
+    pub fn thesis_as_printed(leg_m: f64, thigh_m: f64, as_printed: &[&str]) -> Result<MuscleModel> {
         let tables: ThesisTables = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
         let arnold: Arnold = data::parse("arnold2010_muscles.toml", data::ARNOLD_TOML)?;
         let extra: MusclesToml = data::parse("muscles.toml", data::MUSCLES_TOML)?;
@@ -244,7 +250,11 @@ impl MuscleModel {
                     .into_iter()
                     .map(|p| path_point(name, p))
                     .collect::<Result<Vec<_>>>()?;
-                for c in extra.corrections.iter().filter(|c| c.muscle == name) {
+                for c in extra
+                    .corrections
+                    .iter()
+                    .filter(|c| c.muscle == name && !as_printed.contains(&name))
+                {
                     match path.get_mut(c.point) {
                         Some(PathPoint::Point { p_m, .. }) => *p_m = vector(c.p),
                         _ => {
@@ -444,6 +454,22 @@ pub const NEUTRAL: JointAngles = JointAngles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vasti as Table 5.1 prints them start 17.7 cm above the hip: the corrected origin on the
+    /// femoral shaft is 2 x 0.1773 m lower, so standing upright the printed path is about 35 cm
+    /// longer (the registry's "66 cm long" against Arnold et al.'s 21.8 cm).
+    #[test]
+    fn vasti_as_printed_are_longer_by_the_origin_shift() {
+        let vasti = MUSCLE_ORDER.iter().position(|&m| m == "vasti").unwrap();
+        let corrected = MuscleModel::thesis(0.44, 0.37).unwrap().lengths_m(NEUTRAL)[vasti];
+        let printed = MuscleModel::thesis_as_printed(0.44, 0.37, &["vasti"])
+            .unwrap()
+            .lengths_m(NEUTRAL)[vasti];
+        assert!(
+            (printed - corrected - 2.0 * 0.1773).abs() < 0.02,
+            "{printed} vs {corrected}"
+        );
+    }
 
     /// Sitting with the leg vertical, the thigh horizontal and the pelvis upright (ankle 0, knee 90°,
     /// hip 90°): worked by hand, the knee is the leg's length above the ankle, the hip the thigh's

@@ -60,7 +60,13 @@ impl Musculature {
     /// assert_eq!((m.rho, m.w_m), (1e-3, 1e-4));
     /// ```
     pub fn thesis(leg_m: f64, thigh_m: f64) -> Result<Musculature> {
-        let model = MuscleModel::thesis(leg_m, thigh_m)?;
+        Self::thesis_as_printed(leg_m, thigh_m, &[])
+    }
+
+    /// [`Musculature::thesis`] with the muscles `as_printed` as Table 5.1 prints them
+    /// ([`MuscleModel::thesis_as_printed`]).
+    pub fn thesis_as_printed(leg_m: f64, thigh_m: f64, as_printed: &[&str]) -> Result<Musculature> {
+        let model = MuscleModel::thesis_as_printed(leg_m, thigh_m, as_printed)?;
         let strength = ranges::sharing_problem(&model, Vec::new())?;
         let w: Thesis = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
         Ok(Musculature {

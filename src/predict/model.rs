@@ -131,19 +131,23 @@ pub struct PredictModel {
 
 impl PredictModel {
     /// Apply the departures `choices` (src/data/departures.toml) that change this model: the
-    /// sitting HAT rule, the intermediate shares, the seat friction and, with muscles, the femoral
-    /// condyle radius.
+    /// sitting HAT rule, the intermediate shares, the seat friction and, with muscles, the vasti
+    /// origin and the femoral condyle radius.
     ///
     /// ```
     /// use sts_lab::{contact::springs::Spring, departures::{Choices, Scope}, predict::PredictModel};
     /// let mut m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
     /// let t: toml::Table = toml::from_str("intermediate_shares = \"thirds\"\nseat_friction = \"frictionless\"").unwrap();
-    /// m.apply_departures(&Choices::parse(&t, std::path::Path::new("s.toml"), Scope::Study).unwrap());
+    /// m.apply_departures(&Choices::parse(&t, std::path::Path::new("s.toml"), Scope::Study).unwrap()).unwrap();
     /// assert!((m.initial_paths.intermediate_shares[0] - 1.0 / 3.0).abs() < 1e-12);
     /// assert_eq!(m.seat_friction, 0.0);
     /// assert_eq!(m.initial_paths.sitting_hat_fixed_rad, None); // the relaxed HAT
     /// ```
-    pub fn apply_departures(&mut self, choices: &Choices) {
+    pub fn apply_departures(&mut self, choices: &Choices) -> Result<()> {
+        if self.muscles.is_some() && choices.get("vasti_origin") == "as_printed" {
+            let (leg, thigh) = (self.chain.leg.length_m, self.chain.thigh.length_m);
+            self.muscles = Some(crate::muscles::Musculature::thesis_as_printed(leg, thigh, &["vasti"])?);
+        }
         let ip = &mut self.initial_paths;
         if let Some(&[a, b]) = choices.values("intermediate_shares").as_deref() {
             ip.intermediate_shares = [a, b];
@@ -155,6 +159,7 @@ impl PredictModel {
         if let (Some(m), Some(&[r])) = (self.muscles.as_mut(), choices.values("condyle_radius").as_deref()) {
             m.model.pulley.condyle_radius_m = r;
         }
+        Ok(())
     }
 
     /// Sitting hip heights (m above the ankle) for HAT inclination `hat_rad` between which the ITs

@@ -389,7 +389,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
     if study.muscles {
         model = model.with_muscles()?;
     }
-    model.apply_departures(&study.departures);
+    model.apply_departures(&study.departures)?;
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
