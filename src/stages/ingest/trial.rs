@@ -441,10 +441,10 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
     let Measured {
         marker_hz,
         analog_hz,
-        ref landmarks,
+        landmarks: ref lm,
         ref feet,
-        ref seat_force_n,
-        ref knee_rad,
+        seat_force_n: ref seat_force,
+        knee_rad: ref knee,
         ..
     } = *measured;
     let sig = KraljSignals {
@@ -453,7 +453,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         fy_n: &feet[1],
         mz_nm: &feet[2],
         marker_hz,
-        knee_rad,
+        knee_rad: knee,
     };
     let rules = Rules {
         seat_off,
@@ -463,13 +463,13 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
     let events_original = detect(&sig, &rules, Definition::Original).ok();
     let bw = events.bodyweight_n;
     let i0 = (events.times_s[0] * analog_hz).ceil() as usize;
-    let cl = (i0..seat_force_n.len())
-        .find(|&i| seat_force_n[i] < ctx.config.contact_loss_fraction * bw)
+    let cl = (i0..seat_force.len())
+        .find(|&i| seat_force[i] < ctx.config.contact_loss_fraction * bw)
         .ok_or("no contact loss: the seat force never falls below 1 % of body weight")?;
     let t_cl = cl as f64 / analog_hz;
     let l = measured
         .it_heights_m
-        .get_or_init(|| it_heights(ctx, &measured.participant, landmarks))
+        .get_or_init(|| it_heights(ctx, &measured.participant, lm))
         .as_ref()
         .map_err(Clone::clone)?;
     let l0 = interp(l, marker_hz, t_cl);
@@ -479,7 +479,6 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
             l0 * 1e3
         ));
     }
-    let (m_frames, lm, knee, seat_force) = (knee_rad.len(), landmarks, knee_rad, seat_force_n);
     let k0 = (events.times_s[0] * marker_hz).ceil() as usize;
     let k1 = ((t_cl * marker_hz).floor() as usize).min(l.len() - 2);
     let contact: Vec<ContactRow> = (k0..=k1)
@@ -499,7 +498,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         .collect();
     let max_deformation_m = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::max);
     let (e0, e5) = (events.times_s[0], events.times_s[5]);
-    let kinematics = (0..m_frames)
+    let kinematics = (0..knee.len())
         .map(|k| {
             let t = k as f64 / marker_hz;
             let leg = segment_angle(xy(lm[3][k]), xy(mid(lm[1][k], lm[2][k])));
