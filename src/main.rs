@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, fit_buttocks, ingest, predict, report, synth, validate};
+use sts_lab::stages::{all, bench, departures, fit_buttocks, ingest, predict, report, synth, validate};
 
 #[derive(Parser)]
 #[command(
@@ -112,10 +112,25 @@ enum Command {
         #[arg(long, default_value = "reports")]
         out: PathBuf,
     },
-    /// The departures from the thesis: every place where sts-lab departs from the thesis as
-    /// printed or fills a gap, with the thesis' rule, the default, the alternatives and the reason.
+    /// The departures from the thesis: run the sensitivity study (the default pipeline, then once
+    /// per departure at each other alternative; analysis/departures/), or print the registry.
     Departures {
-        /// Print the registry as Markdown (docs/departures.md is this text).
+        /// The lab's export folder the pipeline starts from.
+        #[arg(long, default_value = "raw_data")]
+        raw: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "analysis/departures")]
+        out: PathBuf,
+        /// Experiment whose settings and [departures] the default run uses; default: the embedded experiments/default.toml.
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+        /// Flip only this departure (repeatable; default: every one).
+        #[arg(long)]
+        only: Vec<String>,
+        /// Only print the registry: key, default, the thesis' alternative, whether the default departs.
+        #[arg(long, conflicts_with = "markdown")]
+        list: bool,
+        /// Only print the registry as Markdown (docs/departures.md is this text).
         #[arg(long)]
         markdown: bool,
     },
@@ -254,11 +269,29 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 println!("report: {} figures, {}", r.figures.len(), r.index.display());
             }
         }
-        Command::Departures { markdown } => {
+        Command::Departures {
+            raw,
+            out,
+            experiment,
+            only,
+            list,
+            markdown,
+        } => {
             if markdown {
                 print!("{}", sts_lab::departures::markdown()?);
-            } else {
+            } else if list {
                 print!("{}", sts_lab::departures::summary()?);
+            } else {
+                let s = departures::run(&departures::DeparturesOptions {
+                    raw,
+                    out,
+                    experiment,
+                    only,
+                    quiet,
+                })?;
+                if !quiet {
+                    print!("{}", departures::report(&s));
+                }
             }
         }
         Command::All { root, timings } => {

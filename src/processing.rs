@@ -13,6 +13,9 @@ pub struct IngestConfig {
     pub max_gap_s: f64,
     /// Contact loss: seat force below this fraction of body weight (DESIGN §4: 1 %).
     pub contact_loss_fraction: f64,
+    /// The seat-off convention in place of lab.toml's `[events] seat_off_fx` (`None`: lab.toml's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seat_off_fx: Option<crate::events::SeatOffRule>,
 }
 
 impl Default for IngestConfig {
@@ -22,6 +25,7 @@ impl Default for IngestConfig {
             winter_correction: false,
             max_gap_s: 0.5,
             contact_loss_fraction: 0.01,
+            seat_off_fx: None,
         }
     }
 }

@@ -146,7 +146,7 @@ fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
         .into_iter()
         .find(|s| s.name == "chapter4")
         .unwrap();
-    let b = sts_lab::stages::predict::buttocks(&ch4, &out, false).unwrap();
+    let b = sts_lab::stages::predict::buttocks(&ch4.buttocks, &out, false).unwrap();
     assert_eq!(b.model, sts_lab::contact::fit::Model::MooneyRivlin);
     assert_eq!(b.thickness_factor, kappa);
     assert_eq!(b.params[0], chosen["parameters"]["mu1"].as_float().unwrap());

@@ -20,6 +20,19 @@ pub enum SeatOffRule {
 }
 
 impl SeatOffRule {
+    /// The rule of the lab.toml name `name` (`None`: not a rule).
+    ///
+    /// ```
+    /// use sts_lab::events::SeatOffRule;
+    /// assert_eq!(SeatOffRule::named("reaction"), Some(SeatOffRule::Reaction));
+    /// assert_eq!(SeatOffRule::named("Reaction"), None);
+    /// ```
+    pub fn named(name: &str) -> Option<SeatOffRule> {
+        [SeatOffRule::Applied, SeatOffRule::Reaction, SeatOffRule::Auto]
+            .into_iter()
+            .find(|r| r.key() == name)
+    }
+
     /// The lab.toml name.
     pub fn key(self) -> &'static str {
         self.fixed().map_or("auto", SeatOff::key)

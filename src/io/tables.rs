@@ -46,6 +46,8 @@ pub fn num(v: f64, d: usize) -> String {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParquetColumn {
     F64(Vec<f64>),
+    /// Doubles with missing values (nulls).
+    OptF64(Vec<Option<f64>>),
     Str(Vec<String>),
 }
 
@@ -56,6 +58,7 @@ pub fn parquet_bytes(columns: Vec<(&str, ParquetColumn)>) -> crate::Result<Vec<u
         .into_iter()
         .map(|(name, c)| match c {
             ParquetColumn::F64(v) => Column::new(name.into(), v),
+            ParquetColumn::OptF64(v) => Column::new(name.into(), v),
             ParquetColumn::Str(v) => Column::new(name.into(), v),
         })
         .collect();

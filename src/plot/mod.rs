@@ -2,6 +2,8 @@
 //! Sans (`assets/fonts/`, with its licence), so that text renders the same on a machine without
 //! fonts. One function per chart kind; the report stage feeds them from `analysis/` files.
 
+pub mod tornado;
+
 use crate::error::{Error, Result};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

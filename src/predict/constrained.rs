@@ -67,13 +67,18 @@ fn sample_constraints(model: &PredictModel, s: &Sample) -> [f64; CONSTRAINTS] {
     ]
 }
 
-/// What a constrained stage minimises.
+/// What a stage minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Objective {
-    /// cost_torque + cost_muscles (eq 3.15; eq 5.13 without its zero cost_error).
+    /// cost_torque + cost_muscles (eq 3.15; eq 5.13 without its zero cost_error), subject to the
+    /// constraints.
     Cost,
-    /// The muscles' moment mismatch alone, w_m ∫ ‖Jᵀ F − Q‖² dt (section 5.2.3's second problem).
+    /// The muscles' moment mismatch alone, w_m ∫ ‖Jᵀ F − Q‖² dt (section 5.2.3's second problem),
+    /// subject to the constraints.
     Mismatch,
+    /// eq 3.16 as printed (eq 5.13 with muscles): cost_torque + cost_muscles + cost_error, without
+    /// constraints.
+    WeightedSum,
 }
 
 impl Objective {
@@ -84,19 +89,27 @@ impl Objective {
         self == Objective::Mismatch
     }
 
-    /// Which of a sample's [`objective_terms`] the objective sums, and the factor on them: the
+    /// Which of a sample's [`sample_quantities`] the objective sums, and the factor on them: the
     /// mismatch without w_m (∫ ‖Jᵀ F − Q‖² dt, N² m² s), whose tiny weight would leave the stage's
-    /// tolerances and damping floors nothing to work with.
-    fn terms(self, model: &PredictModel) -> (std::ops::Range<usize>, f64) {
+    /// tolerances and damping floors nothing to work with; the weighted sum adds the weighted
+    /// errors of eq 3.14.
+    fn terms(self, model: &PredictModel) -> (Vec<usize>, f64) {
+        let objective = 0..super::evaluate::objective_len(model);
         match (self, &model.muscles) {
-            (Objective::Mismatch, Some(m)) => (3..6, 1.0 / m.w_m.sqrt()),
-            _ => (0..super::evaluate::objective_len(model), 1.0),
+            (Objective::Mismatch, Some(m)) => ((3..6).collect(), 1.0 / m.w_m.sqrt()),
+            (Objective::WeightedSum, _) => (objective.chain(ERRORS).collect(), 1.0),
+            _ => (objective.collect(), 1.0),
         }
+    }
+
+    /// Whether eqs 3.1-3.4 are constraints of the stage (not of the weighted sum).
+    fn constrained(self) -> bool {
+        self != Objective::WeightedSum
     }
 }
 
-/// Objective residuals (√w_k times the sample's selected objective terms) and the scaled
-/// constraints of every sample, for the parameters `p` of `base`.
+/// Objective residuals (√w_k times the sample's selected quantities) and the scaled constraints of
+/// every sample (none for the weighted sum), for the parameters `p` of `base`.
 fn residuals_and_constraints(
     model: &PredictModel,
     base: &Controls,
@@ -104,25 +117,39 @@ fn residuals_and_constraints(
     objective: Objective,
 ) -> (Vec<f64>, Vec<f64>) {
     let e = evaluate(model, &base.with_params(p, model).paths);
-    let c = e.samples.iter().flat_map(|s| sample_constraints(model, s)).collect();
-    let n = super::evaluate::objective_len(model);
+    let (_, weights) = grid(model, base.paths[0].window.window_s);
     let (terms, factor) = objective.terms(model);
-    let r = e
-        .objective_residuals
-        .chunks(n)
-        .flat_map(|sample| sample[terms.clone()].iter().map(|v| factor * v).collect::<Vec<_>>())
-        .collect();
+    let mut r = Vec::with_capacity(terms.len() * e.samples.len());
+    let mut c = Vec::with_capacity(CONSTRAINTS * e.samples.len());
+    for (s, w) in e.samples.iter().zip(&weights) {
+        let q = sample_quantities(model, s);
+        r.extend(terms.iter().map(|&t| factor * w.sqrt() * q[t]));
+        if objective.constrained() {
+            c.extend_from_slice(&q[CONSTRAINED]);
+        }
+    }
     (r, c)
 }
 
-/// A sample's quantities: its objective terms (the active moments, with muscles also eq 5.12's;
-/// unused slots 0) and its scaled constraints.
-const QUANTITIES: usize = MAX_OBJECTIVE + CONSTRAINTS;
+/// A sample's quantities: its objective terms (the joint moments, with muscles also eq 5.12's;
+/// unused slots 0), its scaled constraints, and its errors of eq 3.14 times √W_e.
+const QUANTITIES: usize = MAX_OBJECTIVE + CONSTRAINTS + 4;
+
+/// Where the constraints and the weighted errors lie among a sample's quantities.
+const CONSTRAINED: std::ops::Range<usize> = MAX_OBJECTIVE..MAX_OBJECTIVE + CONSTRAINTS;
+const ERRORS: std::ops::Range<usize> = MAX_OBJECTIVE + CONSTRAINTS..QUANTITIES;
 
 fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
     let c = sample_constraints(model, s);
     let (t, _) = objective_terms(model, s);
-    std::array::from_fn(|q| if q < MAX_OBJECTIVE { t[q] } else { c[q - MAX_OBJECTIVE] })
+    let w = model.weights;
+    let scales = [w.hip, w.tip, w.lift, w.slip];
+    let errors: [f64; 4] = std::array::from_fn(|e| scales[e].sqrt() * s.errors[e]);
+    std::array::from_fn(|q| match q {
+        _ if q < MAX_OBJECTIVE => t[q],
+        _ if CONSTRAINED.contains(&q) => c[q - MAX_OBJECTIVE],
+        _ => errors[q - ERRORS.start],
+    })
 }
 
 /// The Jacobians of the torque residuals and the constraints, one column per parameter
@@ -176,8 +203,10 @@ fn jacobians(
                         .sum::<f64>()
                 };
                 let root = weights[k].sqrt();
-                dr.extend(terms.clone().map(|q| factor * root * chain(q)));
-                dc.extend((MAX_OBJECTIVE..QUANTITIES).map(chain));
+                dr.extend(terms.iter().map(|&q| factor * root * chain(q)));
+                if objective.constrained() {
+                    dc.extend(CONSTRAINED.map(chain));
+                }
             }
             (dr, dc)
         })
@@ -420,12 +449,40 @@ mod tests {
         };
         let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
         chain_rule_matches(&m, Objective::Cost);
+        chain_rule_matches(&m, Objective::WeightedSum);
         // with muscles the objective adds eq 5.12's mismatch and stress terms, through the same
         // nine path values; the second stage's objective is the mismatch alone
         let with_muscles = m.with_muscles().unwrap();
         assert_eq!(super::super::evaluate::objective_len(&with_muscles), MAX_OBJECTIVE);
         chain_rule_matches(&with_muscles, Objective::Cost);
         chain_rule_matches(&with_muscles, Objective::Mismatch);
+    }
+
+    /// The weighted sum's residuals square-sum to eq 3.16's cost as [`evaluate`] integrates it (its
+    /// three terms summed separately there), on a motion with errors; they hold no constraints.
+    #[test]
+    fn weighted_sum_residuals_are_eq_3_16() {
+        let m = PredictModel::thesis(
+            0.46,
+            crate::contact::Spring::Linear { k_n_per_m: 3.0e4 },
+            371.0,
+            1.0,
+            1.0e3,
+        )
+        .unwrap();
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let c = initial_controls(&m, w);
+        let mut p = c.params(&m);
+        *p.last_mut().unwrap() = 0.25; // standing far ahead of the ankle: the feet tip and slip
+        let e = evaluate(&m, &c.with_params(&p, &m).paths);
+        assert!(e.cost_error > 1.0, "{}", e.cost_error);
+        let (r, constraints) = residuals_and_constraints(&m, &c, &p, Objective::WeightedSum);
+        let sum: f64 = r.iter().map(|v| v * v).sum();
+        assert!((sum - e.cost).abs() < 1e-9 * e.cost, "{sum} vs {}", e.cost);
+        assert!(constraints.is_empty());
     }
 
     fn chain_rule_matches(m: &PredictModel, objective: Objective) {

@@ -42,7 +42,8 @@ pub struct Sample {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     pub samples: Vec<Sample>,
-    /// eq 3.15 on the active moments of one leg, N² m² s.
+    /// eq 3.15 on the moments of [`PredictModel::effort`] (by default the active ones of one leg),
+    /// N² m² s.
     pub cost_torque: f64,
     /// eq 3.14.
     pub cost_error: f64,
@@ -129,17 +130,17 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
     }
 }
 
-/// Most objective terms of one sample: three active moments, then with muscles three moment
+/// Most objective terms of one sample: three joint moments, then with muscles three moment
 /// mismatches and ten stresses.
 pub const MAX_OBJECTIVE: usize = 16;
 
 /// A sample's objective terms before the quadrature weight, whose squares are the integrands of
-/// eq 3.15 (active moments, N m) and, with muscles, eq 5.12 (√w_m (Jᵀ F − Q), N m, and √w_m ρ F/PCSA),
+/// eq 3.15 (the moments of [`PredictModel::effort`], N m) and, with muscles, eq 5.12 (√w_m (Jᵀ F − Q), N m, and √w_m ρ F/PCSA),
 /// with how many there are (3 or 16).
 pub fn objective_terms(model: &PredictModel, s: &Sample) -> ([f64; MAX_OBJECTIVE], usize) {
     let n = objective_len(model);
     let mut t = [0.0; MAX_OBJECTIVE];
-    t[..3].copy_from_slice(&s.active_nm);
+    t[..3].copy_from_slice(&model.effort.moments_nm(s.net_nm, s.active_nm));
     if let (Some(m), Some(state)) = (&model.muscles, &s.muscles) {
         let root = m.w_m.sqrt();
         for k in 0..3 {

@@ -9,4 +9,4 @@ pub mod model;
 pub mod routine;
 
 pub use evaluate::{evaluate, Evaluation, Sample};
-pub use model::{ErrorWeights, PredictModel};
+pub use model::{Effort, ErrorWeights, PredictModel};

@@ -101,6 +101,45 @@ pub struct ErrorWeights {
     pub slip: f64,
 }
 
+/// Which joint moments eq 3.15's integrand squares: per sample the three moments, each `net` or
+/// active (net minus passive, eqs 3.5-3.7), of one leg or of the two-leg model (`legs` = 1 or 2:
+/// the model's joints carry both legs, so its moments are twice one leg's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Effort {
+    pub net: bool,
+    pub legs: f64,
+}
+
+impl Effort {
+    /// The effort of the registry's `cost_torque_moments` alternative `name` (`None`: unknown).
+    ///
+    /// ```
+    /// use sts_lab::predict::Effort;
+    /// assert_eq!(Effort::named("net_both_legs"), Some(Effort { net: true, legs: 2.0 }));
+    /// assert_eq!(Effort::named("active_one_leg"), Some(Effort { net: false, legs: 1.0 }));
+    /// ```
+    pub fn named(name: &str) -> Option<Effort> {
+        let (moments, legs) = name.split_once('_')?;
+        let net = match moments {
+            "net" => true,
+            "active" => false,
+            _ => return None,
+        };
+        let legs = match legs {
+            "one_leg" => 1.0,
+            "both_legs" => 2.0,
+            _ => return None,
+        };
+        Some(Effort { net, legs })
+    }
+
+    /// The moments (N m) eq 3.15 squares, from one leg's `net_nm` and `active_nm`.
+    pub fn moments_nm(self, net_nm: [f64; 3], active_nm: [f64; 3]) -> [f64; 3] {
+        let m = if self.net { net_nm } else { active_nm };
+        m.map(|v| self.legs * v)
+    }
+}
+
 /// Everything a candidate motion is evaluated with.
 #[derive(Debug, Clone)]
 pub struct PredictModel {
@@ -127,12 +166,14 @@ pub struct PredictModel {
     pub initial_paths: InitialPaths,
     /// The Chapter 5 muscles, when the prediction is muscle-driven.
     pub muscles: Option<crate::muscles::Musculature>,
+    /// The moments of eq 3.15.
+    pub effort: Effort,
 }
 
 impl PredictModel {
     /// Apply the departures `choices` (src/data/departures.toml) that change this model: the
-    /// sitting HAT rule, the intermediate shares, the seat friction and, with muscles, the vasti
-    /// origin and the femoral condyle radius.
+    /// moments of eq 3.15, the sitting HAT rule, the intermediate shares, the seat friction and, with
+    /// muscles, the vasti origin, the femoral condyle radius and the units of ρ.
     ///
     /// ```
     /// use sts_lab::{contact::springs::Spring, departures::{Choices, Scope}, predict::PredictModel};
@@ -159,6 +200,12 @@ impl PredictModel {
         if let (Some(m), Some(&[r])) = (self.muscles.as_mut(), choices.values("condyle_radius").as_deref()) {
             m.model.pulley.condyle_radius_m = r;
         }
+        if let (Some(m), Some(&[rho])) = (self.muscles.as_mut(), choices.values("rho_units").as_deref()) {
+            m.rho = rho;
+        }
+        let effort = choices.get("cost_torque_moments");
+        self.effort = Effort::named(effort)
+            .ok_or_else(|| crate::error::Error::Bug(format!("cost_torque_moments '{effort}' has no effort")))?;
         Ok(())
     }
 
@@ -257,6 +304,8 @@ impl PredictModel {
             initial_paths: t.initial_paths,
             body,
             muscles: None,
+            effort: Effort::named(Choices::default().get("cost_torque_moments"))
+                .unwrap_or(Effort { net: false, legs: 1.0 }),
         })
     }
 

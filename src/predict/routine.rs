@@ -262,6 +262,35 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
     }
 }
 
+/// How the full stage minimises eq 3.16 at each degree (the registry's `solver`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// cost_torque subject to eqs 3.1-3.4 as constraints, on the model with margins
+    /// ([`super::constrained::Objective::Cost`]).
+    #[default]
+    FeasibleSqp,
+    /// eq 3.16's weighted sum as printed, on the true model
+    /// ([`super::constrained::Objective::WeightedSum`]).
+    WeightedSum,
+}
+
+impl Solver {
+    /// The solver of the registry's `solver` alternative `name`.
+    ///
+    /// ```
+    /// use sts_lab::predict::routine::Solver;
+    /// assert_eq!(Solver::named("weighted_sum"), Some(Solver::WeightedSum));
+    /// assert_eq!(Solver::named("fmincon"), None);
+    /// ```
+    pub fn named(name: &str) -> Option<Solver> {
+        match name {
+            "feasible_sqp" => Some(Solver::FeasibleSqp),
+            "weighted_sum" => Some(Solver::WeightedSum),
+            _ => None,
+        }
+    }
+}
+
 /// Settings of the routine.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RoutineSettings {
@@ -290,9 +319,20 @@ pub struct RoutineSettings {
     /// ... and, with muscles, for forces this share of F_max inside their bounds, so that a motion
     /// whose mismatch vanishes there has a solution of eq 5.9 in the true model.
     pub feasibility_muscle_margin: f64,
+    /// The full stage's solver (a departure: set in a study's `[departures]`, not here).
+    #[serde(skip)]
+    pub solver: Solver,
 }
 
 impl RoutineSettings {
+    /// These settings with the solver the departures `choices` name.
+    pub fn with_departures(&self, choices: &crate::departures::Choices) -> crate::error::Result<RoutineSettings> {
+        let name = choices.get("solver");
+        let solver =
+            Solver::named(name).ok_or_else(|| crate::error::Error::Bug(format!("solver '{name}' is not a solver")))?;
+        Ok(RoutineSettings { solver, ..self.clone() })
+    }
+
     /// Every setting in its valid range, or the name of the first that is not.
     pub fn check(&self) -> std::result::Result<(), &'static str> {
         let ok = |c: bool, name| if c { Ok(()) } else { Err(name) };
@@ -476,19 +516,25 @@ pub fn muscles_solvable(model: &PredictModel, e: &Evaluation) -> bool {
         .all(|(_, s)| m.problem(s.state.joints()).exact(&s.active_nm).is_some())
 }
 
-/// The least cost (eq 3.16) with zero cost_error at one degree, from the feasible `start`: the
-/// constrained full stage on the tightened model. The motion it returns violates the tightened
+/// The least cost (eq 3.16) at one degree from the feasible `start`. With [`Solver::FeasibleSqp`]
+/// the constrained full stage on the tightened model: the motion it returns violates the tightened
 /// constraints by far less than the margins, so it has zero cost_error in the true model; one
 /// that has not is polished by the feasibility stage and kept only if that makes it feasible at a
-/// cost below `start`'s. `None` when neither gave such a motion.
+/// cost below `start`'s (`None` when neither gave such a motion). With [`Solver::WeightedSum`]
+/// eq 3.16 itself on the true model, whatever cost_error its optimum keeps.
 fn optimise_degree(
     model: &PredictModel,
     start: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> Option<Controls> {
-    let tight = tight_model(model, s);
     let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
+    if s.solver == Solver::WeightedSum {
+        let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum);
+        let run = (rep.evaluations, rep.termination.to_string());
+        return Some(logged(model, (Stage::Full, found), run, history).0);
+    }
+    let tight = tight_model(model, s);
     let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost);
     let run = (rep.evaluations, rep.termination.to_string());
     let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
@@ -608,6 +654,7 @@ mod tests {
             feasibility_friction_margin: 0.02,
             feasibility_reach_margin_m: 1e-4,
             feasibility_muscle_margin: 1e-3,
+            solver: Solver::default(),
         }
     }
 

@@ -236,9 +236,9 @@ fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predic
         .into_iter()
         .find(|s| s.name == name)
         .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
-    let chair = study.cases[0].chair_height_m; // Study::parse: at least one case
-    let mut model = Buttocks::table_4_1(study.buttocks.model)?.predict_model(chair, study.w_t_n2)?;
-    if study.muscles {
+    let case = &study.cases[0]; // Study::parse: at least one case
+    let mut model = Buttocks::table_4_1(case.buttocks.model)?.predict_model(case.chair_height_m, case.w_t_n2)?;
+    if case.muscles {
         model = model.with_muscles()?;
     }
     let initial = crate::predict::routine::initial_controls(&model, crate::data::prediction_window()?);

@@ -86,17 +86,26 @@ fn stats_error(path: &Path, e: crate::stats::StatsError) -> Error {
 /// Run `sts-lab fit-buttocks`.
 pub fn run(opts: &FitOptions) -> Result<FitSummary> {
     let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
-    let config = loaded.experiment.fit_buttocks.clone();
     let contact_path = opts.ingest.join("seat_contact.csv");
-    let contact = read_seat_contact(&contact_path)?;
+    let summary = fit(&contact_path, loaded.experiment.fit_buttocks.clone(), opts.quiet)?;
+    let mut sources = vec![contact_path];
+    sources.extend(opts.experiment.clone());
+    write_outputs(&opts.out, &summary, &sources)?;
+    Ok(summary)
+}
+
+/// Fit the four models to `contact_path` (an ingest's `seat_contact.csv`) with `config`, compare
+/// them and choose one (sections 4.2.2-4.2.3), without writing.
+pub fn fit(contact_path: &Path, config: FitButtocksConfig, quiet: bool) -> Result<FitSummary> {
+    let contact = read_seat_contact(contact_path)?;
     if contact.trials.is_empty() {
         return Err(Error::input(
-            Location::file(&contact_path),
+            Location::file(contact_path),
             "expected at least one accepted trial with seat contact (run `sts-lab ingest` first)",
         ));
     }
     let frames: Vec<Frame> = contact.trials.iter().flat_map(|t| t.frames.iter().copied()).collect();
-    let progress = Progress::new(Model::ALL.len() as u64, "fit", opts.quiet);
+    let progress = Progress::new(Model::ALL.len() as u64, "fit", quiet);
     let fits: Vec<ModelFit> = Model::ALL
         .iter()
         .map(|&m| {
@@ -126,11 +135,11 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
         .map(|m| participant_errors.iter().map(|p| p.2[m]).collect())
         .collect();
     let alpha = config.choice.significance;
-    let kw = kruskal_wallis(&groups).map_err(|e| stats_error(&contact_path, e))?;
+    let kw = kruskal_wallis(&groups).map_err(|e| stats_error(contact_path, e))?;
     let pairwise = vec![
-        tukey_kramer(&kw, alpha).map_err(|e| stats_error(&contact_path, e))?,
-        dunn(&kw, Adjustment::Bonferroni, alpha).map_err(|e| stats_error(&contact_path, e))?,
-        dunn(&kw, Adjustment::Holm, alpha).map_err(|e| stats_error(&contact_path, e))?,
+        tukey_kramer(&kw, alpha).map_err(|e| stats_error(contact_path, e))?,
+        dunn(&kw, Adjustment::Bonferroni, alpha).map_err(|e| stats_error(contact_path, e))?,
+        dunn(&kw, Adjustment::Holm, alpha).map_err(|e| stats_error(contact_path, e))?,
     ];
     let stretch_min = frames.iter().map(|f| f.stretch).fold(1.0, f64::min);
     let mean_thickness_m = contact
@@ -162,7 +171,7 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
         .collect();
     let choice = choose(&candidates, &pairwise[0], config.choice.error_ratio_max)
         .ok_or_else(|| Error::Bug("no candidate model".into()))?;
-    let summary = FitSummary {
+    Ok(FitSummary {
         intervals,
         config,
         fits,
@@ -176,11 +185,7 @@ pub fn run(opts: &FitOptions) -> Result<FitSummary> {
         mean_thickness_m,
         monotone,
         choice,
-    };
-    let mut sources = vec![contact_path];
-    sources.extend(opts.experiment.clone());
-    write_outputs(&opts.out, &summary, &sources)?;
-    Ok(summary)
+    })
 }
 
 /// The frames of each participant (participants in first-seen order).

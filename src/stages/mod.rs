@@ -2,6 +2,7 @@
 
 pub mod all;
 pub mod bench;
+pub mod departures;
 pub mod experiment;
 pub mod fit_buttocks;
 pub mod ingest;

@@ -43,19 +43,46 @@ pub enum ButtocksSource {
 }
 
 /// A study's `[buttocks]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StudyButtocks {
     pub source: ButtocksSource,
     /// With `table_4_1`: the model; with `chosen`: the Table 4.1 fallback of `--table-4-1`.
     pub model: Model,
+    /// The parameters stand in for ones the thesis does not give (the report lists assumed values).
+    #[serde(default)]
+    pub assumed: bool,
 }
 
-/// One case of a study.
+/// One `[[case]]` as written: its name, chair, and what it sets differently from its study.
 #[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseFile {
+    name: String,
+    chair_height_m: f64,
+    #[serde(default)]
+    w_t_n2: Option<f64>,
+    #[serde(default)]
+    thesis_duration_s: Option<f64>,
+    #[serde(default)]
+    muscles: Option<bool>,
+    #[serde(default)]
+    buttocks: Option<StudyButtocks>,
+}
+
+/// One case of a study: the study's settings with the case's own on top.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Case {
     pub name: String,
     /// Seat height above the floor, m.
     pub chair_height_m: f64,
+    /// Tipping weight of eq 3.14, N².
+    pub w_t_n2: f64,
+    /// The thesis' predicted STS duration for the case, s.
+    pub thesis_duration_s: f64,
+    /// Muscle-driven (Chapter 5).
+    pub muscles: bool,
+    pub buttocks: StudyButtocks,
 }
 
 /// A study file.
@@ -79,7 +106,12 @@ pub struct Study {
     #[serde(default)]
     pub muscles: bool,
     pub buttocks: StudyButtocks,
+    /// `[[case]]` as written.
     #[serde(rename = "case", default)]
+    case_files: Vec<CaseFile>,
+    /// The cases, each with the study's settings where it sets none of its own (`w_t_n2`,
+    /// `thesis_duration_s`, `muscles`, `[case.buttocks]`).
+    #[serde(skip)]
     pub cases: Vec<Case>,
     /// `[departures]` as written (the keys of src/data/departures.toml set in studies).
     #[serde(default, rename = "departures")]
@@ -95,6 +127,18 @@ impl Study {
         let mut s: Study = toml::from_str(text).map_err(|e| crate::io::lab::toml_error(path, text, &e))?;
         s.departures = crate::departures::Choices::parse(&s.departures_table, path, crate::departures::Scope::Study)?;
         let bad = |m: String| Err(Error::input(Location::file(path), m));
+        s.cases = s
+            .case_files
+            .iter()
+            .map(|c| Case {
+                name: c.name.clone(),
+                chair_height_m: c.chair_height_m,
+                w_t_n2: c.w_t_n2.unwrap_or(s.w_t_n2),
+                thesis_duration_s: c.thesis_duration_s.unwrap_or(s.thesis_duration_s),
+                muscles: c.muscles.unwrap_or(s.muscles),
+                buttocks: c.buttocks.clone().unwrap_or_else(|| s.buttocks.clone()),
+            })
+            .collect();
         if s.cases.is_empty() {
             return bad("expected at least one [[case]]".into());
         }
@@ -104,8 +148,8 @@ impl Study {
                 c.name
             ));
         }
-        if !(s.w_t_n2 > 0.0 && s.w_t_n2.is_finite()) {
-            return bad("w_t_n2: expected a positive number (N^2)".into());
+        if let Some(c) = s.cases.iter().find(|c| !(c.w_t_n2 > 0.0 && c.w_t_n2.is_finite())) {
+            return bad(format!("case {}: w_t_n2 expected a positive number (N^2)", c.name));
         }
         Ok(s)
     }
@@ -176,13 +220,13 @@ struct ChosenFile {
     thickness_factor: f64,
 }
 
-/// The buttocks of `study`: Table 4.1's, or fit-buttocks' choice in `dir` (Table 4.1's of the
-/// study's model when `table_4_1` and the file is missing).
-pub fn buttocks(study: &Study, dir: &Path, table_4_1: bool) -> Result<Buttocks> {
+/// The buttocks `wanted` (a study's or a case's): Table 4.1's, or fit-buttocks' choice in `dir`
+/// (Table 4.1's of the wanted model when `table_4_1` and the file is missing).
+pub fn buttocks(wanted: &StudyButtocks, dir: &Path, table_4_1: bool) -> Result<Buttocks> {
     let path = dir.join("chosen.toml");
-    match study.buttocks.source {
-        ButtocksSource::Table41 => Buttocks::table_4_1(study.buttocks.model),
-        ButtocksSource::Chosen if table_4_1 && !path.exists() => Buttocks::table_4_1(study.buttocks.model),
+    match wanted.source {
+        ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model),
+        ButtocksSource::Chosen if table_4_1 && !path.exists() => Buttocks::table_4_1(wanted.model),
         ButtocksSource::Chosen => {
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 Error::input(
@@ -383,20 +427,22 @@ fn checks(
     ]
 }
 
-/// Run one case.
-fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let mut model = b.predict_model(case.chair_height_m, study.w_t_n2)?;
-    if study.muscles {
+/// Predict one case of `study` with the buttocks `b` and the routine `settings` (the study's
+/// departures applied), with its events, checks and, with muscles, forces and geometry.
+pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
+    let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
+    if case.muscles {
         model = model.with_muscles()?;
     }
     model.apply_departures(&study.departures)?;
+    let settings = &settings.with_departures(&study.departures)?;
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);
     let t = Instant::now();
     let prediction = predict(&model, &initial, settings);
     let solve_time_s = t.elapsed().as_secs_f64();
     let events = predicted_events(&model, &prediction.evaluation, window.rest_s);
-    let mut checks = checks(&prediction, &events, study.thesis_duration_s, window, model.dt_s);
+    let mut checks = checks(&prediction, &events, case.thesis_duration_s, window, model.dt_s);
     let muscles = match &model.muscles {
         Some(m) => {
             let e = &prediction.evaluation;
@@ -419,7 +465,7 @@ fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings
         solve_time_s,
         checks,
         initial,
-        thesis_duration_s: study.thesis_duration_s,
+        thesis_duration_s: case.thesis_duration_s,
         peaks_lower_than: study.peaks_lower_than.clone(),
         torque_cost_lower_than: study.torque_cost_lower_than.clone(),
         muscles,
@@ -486,11 +532,9 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     }
     let jobs: Vec<(&Study, &Case, Buttocks)> = studies
         .iter()
-        .map(|s| buttocks(s, &opts.buttocks, opts.table_4_1).map(|b| s.cases.iter().map(move |c| (s, c, b.clone()))))
-        .collect::<Result<Vec<_>>>()?
-        .into_iter()
-        .flatten()
-        .collect();
+        .flat_map(|s| s.cases.iter().map(move |c| (s, c)))
+        .map(|(s, c)| buttocks(&c.buttocks, &opts.buttocks, opts.table_4_1).map(|b| (s, c, b)))
+        .collect::<Result<Vec<_>>>()?;
     let progress = Progress::new(jobs.len() as u64, "predict", opts.quiet);
     let results: Vec<CaseResult> = jobs
         .par_iter()

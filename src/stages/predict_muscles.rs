@@ -69,6 +69,14 @@ fn mean_activation(m: &Musculature, e: &Evaluation, forces: &[SampleForces], (fr
     })
 }
 
+/// The three most loaded muscles (mean F/F_max over `span_s`, s), most loaded first.
+pub fn most_loaded(m: &Musculature, e: &Evaluation, forces: &[SampleForces], span_s: (f64, f64)) -> Vec<&'static str> {
+    let a = mean_activation(m, e, forces, span_s);
+    let mut order: Vec<usize> = (0..10).collect();
+    order.sort_by(|&x, &y| a[y].total_cmp(&a[x]));
+    order[..3].iter().map(|&i| MUSCLE_ORDER[i]).collect()
+}
+
 /// The thesis' statements on the muscles (section 5.3): eq 5.9 solvable throughout; iliopsoas and
 /// the vasti the most influential; tibialis anterior the main ankle muscle; rectus femoris, flexor
 /// digitorum longus and tibialis posterior (nearly) inactive. Loads are mean F/F_max from event0 to
@@ -77,9 +85,7 @@ pub fn muscle_checks(m: &Musculature, e: &Evaluation, forces: &[SampleForces], s
     let solved = forces.iter().filter(|(_, ok)| *ok).count();
     let a = mean_activation(m, e, forces, span_s);
     let index = |name: &str| MUSCLE_ORDER.iter().position(|n| *n == name).unwrap_or(0);
-    let mut order: Vec<usize> = (0..10).collect();
-    order.sort_by(|&x, &y| a[y].total_cmp(&a[x]));
-    let top3: Vec<&str> = order[..3].iter().map(|&i| MUSCLE_ORDER[i]).collect();
+    let top3 = most_loaded(m, e, forces, span_s);
     let ankle = [
         "tibialis_anterior",
         "gastrocnemius",

@@ -1,18 +1,27 @@
-//! Progress bars for long stages (hidden with --quiet); the current item is the bar's message.
+//! Progress of long stages (hidden with --quiet): a bar on a terminal, whose message is the current
+//! item; otherwise (a log, a pipe, a batch job) one line per finished item on stderr.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A progress bar over a known number of items.
+/// Progress over a known number of items.
 pub struct Progress {
     bar: ProgressBar,
+    /// Print one line per item (stderr is not a terminal and not quiet).
+    lines: bool,
+    what: String,
+    n: u64,
+    done: AtomicU64,
 }
 
 impl Progress {
-    /// A bar of `n` items labelled `what`; drawn on stderr unless `quiet`.
+    /// Progress of `n` items labelled `what`, on stderr unless `quiet`.
     pub fn new(n: u64, what: &str, quiet: bool) -> Self {
+        let terminal = std::io::stderr().is_terminal();
         let bar = ProgressBar::with_draw_target(
             Some(n),
-            if quiet {
+            if quiet || !terminal {
                 ProgressDrawTarget::hidden()
             } else {
                 ProgressDrawTarget::stderr()
@@ -22,13 +31,28 @@ impl Progress {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_prefix(what.to_string());
-        Progress { bar }
+        Progress {
+            bar,
+            lines: !quiet && !terminal,
+            what: what.to_string(),
+            n,
+            done: AtomicU64::new(0),
+        }
     }
 
     /// One item done.
     pub fn tick(&self, msg: &str) {
         self.bar.set_message(msg.to_string());
         self.bar.inc(1);
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        if self.lines {
+            eprintln!(
+                "{} {done}/{} {msg} ({:.0} s)",
+                self.what,
+                self.n,
+                self.bar.elapsed().as_secs_f64()
+            );
+        }
     }
 
     pub fn finish(&self) {

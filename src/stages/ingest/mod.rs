@@ -198,7 +198,8 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         gravity_m_s2: GRAVITY_M_S2,
         config: opts.config.clone(),
     };
-    let conventions: Vec<SeatOff> = match ctx.lab.events.seat_off_fx.fixed() {
+    let rule = opts.config.seat_off_fx.unwrap_or(ctx.lab.events.seat_off_fx);
+    let conventions: Vec<SeatOff> = match rule.fixed() {
         Some(c) => vec![c],
         None => SeatOff::ALL.to_vec(),
     };
@@ -215,7 +216,7 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         })
         .collect();
     progress.finish();
-    let seat_off = seat_off_choice(ctx.lab.events.seat_off_fx, &per_trial);
+    let seat_off = seat_off_choice(rule, &per_trial);
     let pick = conventions.iter().position(|&c| c == seat_off.chosen).unwrap_or(0);
     let outcomes: Vec<Outcome> = per_trial
         .into_iter()
@@ -545,7 +546,7 @@ pub fn seat_off_line(c: &SeatOffChoice) -> String {
         )
     };
     format!(
-        "seat-off (event2, eq 2.3): {} (lab.toml seat_off_fx = \"{}\"); {over}\n",
+        "seat-off (event2, eq 2.3): {} (seat_off_fx = \"{}\"); {over}\n",
         c.chosen.key(),
         c.rule.key()
     )

@@ -18,6 +18,8 @@ pub(super) struct Index<'a> {
     pub analysis: &'a Path,
     /// The report's date (UTC, YYYY-MM-DD).
     pub date: String,
+    /// The sensitivity study's table and the files it was read from, when there is one.
+    pub sensitivity: Option<(String, Vec<PathBuf>)>,
 }
 
 fn escape(s: &str) -> String {
@@ -25,7 +27,7 @@ fn escape(s: &str) -> String {
 }
 
 /// An HTML table: header cells and rows of cells (text, escaped here).
-fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
     let cells = |tag: &str, r: &mut dyn Iterator<Item = &str>| -> String {
         r.map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect()
     };
@@ -466,6 +468,15 @@ pub(super) fn index_html(ix: &Index) -> String {
     h += &validation_section(ix.cases, &mut inputs);
     h += "<h2>Departures from the thesis</h2>\n";
     h += &departures_section();
+    h += "<h3>What each departure changes</h3>\n";
+    match &ix.sensitivity {
+        Some((table, read)) => {
+            h += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the peak moments, the RMSEs and the fit. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
+            h += table;
+            inputs.extend(read.iter().cloned());
+        }
+        None => h += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
+    }
     h += "<h2>Assumed values</h2>\n";
     h += &assumed_section();
     h += "<h2>Provenance</h2>\n";

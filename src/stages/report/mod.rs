@@ -9,6 +9,7 @@
 mod cases;
 mod cohort;
 mod html;
+mod sensitivity;
 
 use super::validate::Normative;
 use crate::error::{Error, Result};
@@ -69,10 +70,9 @@ fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
     v
 }
 
-fn write_figure(out: &Path, stem: &str, chart: &Chart) -> Result<()> {
-    let s = svg(chart)?;
+fn write_svg(out: &Path, stem: &str, s: &str) -> Result<()> {
     write_atomic(&out.join(format!("{stem}.svg")), s.as_bytes())?;
-    write_atomic(&out.join(format!("{stem}.png")), &png(&s)?)
+    write_atomic(&out.join(format!("{stem}.png")), &png(s)?)
 }
 
 /// The figures written so far and the notes on those skipped.
@@ -87,12 +87,41 @@ impl Collector<'_> {
     fn add(&mut self, stem: String, chart: Result<Chart>) -> Result<()> {
         match chart {
             Ok(c) => {
-                write_figure(self.out, &stem, &c)?;
+                write_svg(self.out, &stem, &svg(&c)?)?;
                 self.figures.push(Figure { stem, caption: c.title });
             }
             Err(e) => self.skipped.push(format!("{stem}: {e}")),
         }
         Ok(())
+    }
+
+    /// Write the tornado `t` as `stem`.svg/png.
+    fn add_tornado(&mut self, stem: String, t: crate::plot::tornado::Tornado) -> Result<()> {
+        write_svg(self.out, &stem, &crate::plot::tornado::svg(&t)?)?;
+        self.figures.push(Figure { stem, caption: t.title });
+        Ok(())
+    }
+}
+
+/// The sensitivity study's figures and its table with the files read, when `analysis/departures/`
+/// holds one; a study that cannot be read is noted as skipped.
+fn sensitivity_figures(c: &mut Collector, analysis: &Path) -> Result<Option<(String, Vec<PathBuf>)>> {
+    let dir = analysis.join("departures");
+    if !dir.join("changes.csv").exists() {
+        return Ok(None);
+    }
+    let mut read = Vec::new();
+    match sensitivity::read(&dir, &mut read) {
+        Ok(study) => {
+            for (stem, t) in study.figures() {
+                c.add_tornado(stem, t)?;
+            }
+            Ok(Some((study.table(), read)))
+        }
+        Err(e) => {
+            c.skipped.push(format!("departures figures: {e}"));
+            Ok(None)
+        }
     }
 }
 
@@ -202,6 +231,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     c.add("normative_timing".into(), Ok(cases::normative_timing(&normative)))?;
     cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
     case_figures(&mut c, &found, &normative, &ingest)?;
+    let sensitivity = sensitivity_figures(&mut c, &opts.analysis)?;
     let index = opts.out.join("index.html");
     let text = html::index_html(&html::Index {
         figures: &c.figures,
@@ -210,6 +240,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         normative: &normative,
         analysis: &opts.analysis,
         date: report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?,
+        sensitivity,
     });
     write_atomic(&index, text.as_bytes())?;
     Ok(ReportSummary {

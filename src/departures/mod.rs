@@ -4,13 +4,15 @@
 //! chooses alternatives in its `[departures]` table ([`Choices`]); `docs/departures.md` and the
 //! report are generated from the registry ([`markdown`]).
 
+pub mod sensitivity;
+
 use crate::error::{Error, Location, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The registry, embedded.
-pub const DEPARTURES_TOML: &str = include_str!("data/departures.toml");
+pub const DEPARTURES_TOML: &str = include_str!("../data/departures.toml");
 
 /// One alternative of a departure.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -43,8 +45,6 @@ pub struct Departure {
     pub reason: String,
     /// A reference, or "assumed".
     pub source: String,
-    /// Whether its alternatives can be selected yet.
-    pub switchable: bool,
 }
 
 impl Departure {
@@ -127,8 +127,7 @@ impl Default for Choices {
 
 impl Choices {
     /// The choices of a `[departures]` table read from `file`. An unknown key, a key set in the
-    /// wrong kind of file, an unknown alternative, or a non-default choice of an entry that is not
-    /// switchable is an error naming the file and the key.
+    /// wrong kind of file or an unknown alternative is an error naming the file and the key.
     ///
     /// ```
     /// use sts_lab::departures::{Choices, Scope};
@@ -162,9 +161,6 @@ impl Choices {
             if !d.names().contains(&name) {
                 return bad(format!("'{name}': expected one of \"{}\"", d.names().join("\", \"")));
             }
-            if !d.switchable && name != d.default {
-                return bad(format!("'{name}' is documented but cannot be selected yet"));
-            }
             set.insert(key.clone(), name.to_string());
         }
         Ok(Choices::default().with(&set))
@@ -181,6 +177,23 @@ impl Choices {
     /// The alternative chosen for `key` (its default when not set; "" for a key the registry lacks).
     pub fn get(&self, key: &str) -> &str {
         self.chosen.get(key).map_or("", String::as_str)
+    }
+
+    /// These choices with `key` set to the alternative `name` (the sensitivity study's runs; any
+    /// scope). An unknown key or alternative is a bug of the caller.
+    ///
+    /// ```
+    /// let c = sts_lab::departures::Choices::default().choosing("seat_off_fx", "reaction").unwrap();
+    /// assert_eq!(c.get("seat_off_fx"), "reaction");
+    /// assert!(sts_lab::departures::Choices::default().choosing("seat_off_fx", "sideways").is_err());
+    /// ```
+    pub fn choosing(&self, key: &str, name: &str) -> Result<Choices> {
+        let known = registry()?.iter().any(|d| d.key == key && d.names().contains(&name));
+        if !known {
+            return Err(Error::Bug(format!("departures: no alternative {key} = {name}")));
+        }
+        let set = BTreeMap::from([(key.to_string(), name.to_string())]);
+        Ok(self.clone().with(&set))
     }
 
     /// These choices with `other`'s explicit ones on top (a study's over its experiment's).
@@ -225,6 +238,24 @@ pub fn markdown() -> Result<String> {
          sts-lab departs from the thesis as printed, or fills a gap the thesis leaves. An experiment or\n\
          study file chooses an alternative in its `[departures]` table, for example\n\n\
          ```toml\n[departures]\nintermediate_shares = \"thirds\"\n```\n\n\
+         `experiments/studies/thesis_exact.toml` sets every entry that has a thesis alternative to it.\n\n\
+         ## What each one changes\n\n\
+         `sts-lab departures` runs the default pipeline (ingest of `raw_data/`, fit-buttocks, predict of\n\
+         the Chapter 3, 4 and 5 studies) once, then once per departure with its switch at each other\n\
+         alternative, reusing every stage a switch does not touch (one ingest per seat-off convention, one\n\
+         fit per distinct input and thickness rule, one prediction per distinct case). `--only KEY`\n\
+         flips one departure (repeatable); `--list` prints the table below in short. It writes\n\
+         `analysis/departures/`:\n\n\
+         - `results.csv` and `results.parquet`: one row per run (`departure`, `alternative`, `reran`), the\n\
+           fitted model and parameters (`fit.*`), and per case `<study>.<case>.*`: `rose` and `why_not`,\n\
+           `cost_torque_n2m2s`, `cost_error_n2m2s`, `cost_n2m2s`, `duration_s`, `interval1_s` to\n\
+           `interval5_s`, `peak_<joint>_nm`, `rmse_<joint>_deg` against the run's cohort, and for\n\
+           Chapter 5 `top_muscles`;\n\
+         - `changes.csv`: per run and numeric output the default's value, the run's, the change and the\n\
+           relative change;\n\
+         - `runs/ingest-<convention>/`: each ingest.\n\n\
+         `sts-lab report` then draws a tornado figure per case and output and a table of the changes.\n\n\
+         ## The registry\n\n\
          | key | stage | thesis | default | alternatives | set in | reason | source |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
@@ -246,17 +277,13 @@ pub fn markdown() -> Result<String> {
         } else {
             format!("`{}` (as the thesis)", d.default)
         };
-        let set_in = if d.switchable {
-            d.set_in.clone()
-        } else {
-            format!("{} (not selectable yet)", d.set_in)
-        };
         s += &format!(
-            "| `{}` | {} | {} | {default} | {} | {set_in} | {} | {} |\n",
+            "| `{}` | {} | {} | {default} | {} | {} | {} | {} |\n",
             d.key,
             d.stage,
             d.thesis,
             alternatives.join("<br>"),
+            d.set_in,
             d.reason,
             d.source
         );
@@ -272,16 +299,11 @@ pub fn summary() -> Result<String> {
     );
     for d in registry()? {
         s += &format!(
-            "{:<22} {:<18} {:<16} {}{}\n",
+            "{:<22} {:<18} {:<16} {}\n",
             d.key,
             d.default,
             d.thesis_alternative.as_deref().unwrap_or("(none)"),
             if d.departs() { "yes" } else { "no" },
-            if d.switchable {
-                ""
-            } else {
-                " (alternatives not selectable yet)"
-            }
         );
     }
     Ok(s)
@@ -310,13 +332,10 @@ mod tests {
     /// alternative to it, and nothing else.
     #[test]
     fn thesis_exact_sets_the_thesis_alternatives() {
-        let text = include_str!("../experiments/studies/thesis_exact.toml");
+        let text = include_str!("../../experiments/studies/thesis_exact.toml");
         let study = crate::stages::predict::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
         for d in registry().unwrap().iter().filter(|d| d.set_in == "study") {
-            let want = match (&d.thesis_alternative, d.switchable) {
-                (Some(t), true) => t.as_str(),
-                _ => d.default.as_str(),
-            };
+            let want = d.thesis_alternative.as_deref().unwrap_or(&d.default);
             assert_eq!(study.departures.get(&d.key), want, "{}", d.key);
         }
     }
@@ -338,8 +357,6 @@ mod tests {
         assert!(e.contains("lab.toml"), "{e}");
         let e = parse("sitting_hat = \"upright\"", Scope::Study).unwrap_err();
         assert!(e.contains("'upright'") && e.contains("relaxed"), "{e}");
-        let e = parse("solver = \"weighted_sum\"", Scope::Study).unwrap_err();
-        assert!(e.contains("cannot be selected yet"), "{e}");
         let e = parse("sitting_hat = 1", Scope::Study).unwrap_err();
         assert!(e.contains("expected one of"), "{e}");
         let c = parse(
