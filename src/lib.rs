@@ -15,6 +15,7 @@ pub mod io;
 pub mod motion;
 pub mod muscles;
 pub mod numeric;
+pub mod plausibility;
 pub mod plot;
 pub mod predict;
 pub mod processing;

@@ -29,3 +29,26 @@ impl Default for IngestConfig {
         }
     }
 }
+
+impl IngestConfig {
+    /// Every choice in its valid range, or the option and what it expects.
+    ///
+    /// ```
+    /// let mut c = sts_lab::processing::IngestConfig::default();
+    /// assert!(c.check().is_ok());
+    /// c.cutoff_hz = 0.0;
+    /// assert!(c.check().unwrap_err().0 == "--cutoff-hz");
+    /// ```
+    pub fn check(&self) -> Result<(), (&'static str, &'static str)> {
+        if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
+            return Err(("--cutoff-hz", "expected a positive cutoff in Hz"));
+        }
+        if !(self.max_gap_s >= 0.0 && self.max_gap_s.is_finite()) {
+            return Err(("--max-gap-s", "expected a non-negative gap in s"));
+        }
+        if !(self.contact_loss_fraction > 0.0 && self.contact_loss_fraction < 1.0) {
+            return Err(("contact_loss_fraction", "expected a fraction of body weight in (0, 1)"));
+        }
+        Ok(())
+    }
+}

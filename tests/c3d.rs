@@ -192,14 +192,14 @@ fn ndi_pairs_and_c3d_files_share_a_folder() {
     assert!(
         s.skipped
             .iter()
-            .any(|k| k.contains("P13_T04_analog.csv") && k.contains("pair is missing")),
+            .any(|k| k.file.ends_with("P13/P13_T04_analog.csv") && k.reason.contains("pair is missing")),
         "{:?}",
         s.skipped
     );
     assert!(
         s.skipped
             .iter()
-            .any(|k| k.contains("notes.txt") && k.contains("<P>_<T>.c3d")),
+            .any(|k| k.file.ends_with("P13/notes.txt") && k.reason.contains("<P>_<T>.c3d")),
         "{:?}",
         s.skipped
     );

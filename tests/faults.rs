@@ -45,6 +45,35 @@ fn leftovers(target: &Path) -> Vec<String> {
         .collect()
 }
 
+/// Kill the run `args` (whose outputs go to `target`) after each of `delays_ms`, with `target` first
+/// holding `old_dir`'s outputs: each time `target` holds exactly the old or the new (`new_dir`)
+/// outputs; then a full run completes and leaves nothing of the killed ones.
+fn killed_runs_leave_one_runs_outputs(args: &[&str], target: &Path, old_dir: &Path, new_dir: &Path, delays_ms: &[u64]) {
+    let (old, new) = (outputs(old_dir), outputs(new_dir));
+    let mut seen_new = false;
+    for &delay_ms in delays_ms {
+        copy_dir(old_dir, target);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
+            .args(args)
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL
+        child.wait().unwrap();
+        let got = outputs(target);
+        assert!(
+            got == old || got == new,
+            "{args:?} killed after {delay_ms} ms: a mix of two runs' outputs"
+        );
+        seen_new |= got == new;
+    }
+    let o = sts(args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(outputs(target), new);
+    assert_eq!(leftovers(target), Vec::<String>::new());
+    eprintln!("{args:?}: a kill found the new outputs in place at least once: {seen_new}");
+}
+
 #[test]
 fn a_killed_ingest_leaves_one_runs_complete_outputs() {
     let dir = fresh_dir("faults", "kill");
@@ -57,31 +86,35 @@ fn a_killed_ingest_leaves_one_runs_complete_outputs() {
         let o = sts(&ingest_args(r, d.to_str().unwrap(), cutoff));
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let (old, new) = (outputs(&old_dir), outputs(&new_dir));
-    assert_ne!(old["trials.csv"], new["trials.csv"]);
-    let mut seen_new = false;
-    for delay_ms in [20, 80, 160, 240, 320, 400, 500, 650, 800, 1000] {
-        copy_dir(&old_dir, &target);
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
-            .args(ingest_args(r, target.to_str().unwrap(), "5"))
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
-        let _ = child.kill(); // SIGKILL
-        child.wait().unwrap();
-        let got = outputs(&target);
-        assert!(
-            got == old || got == new,
-            "killed after {delay_ms} ms: a mix of two runs' outputs"
-        );
-        seen_new |= got == new;
-    }
-    // the next run completes and leaves nothing of the killed ones
-    let o = sts(&ingest_args(r, target.to_str().unwrap(), "5"));
+    assert_ne!(outputs(&old_dir)["trials.csv"], outputs(&new_dir)["trials.csv"]);
+    let args = ingest_args(r, target.to_str().unwrap(), "5");
+    killed_runs_leave_one_runs_outputs(
+        &args,
+        &target,
+        &old_dir,
+        &new_dir,
+        &[20, 80, 160, 240, 320, 400, 500, 650, 800, 1000],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// fit-buttocks killed at any moment: the previous fit or the new one, complete.
+#[test]
+fn a_killed_fit_leaves_one_runs_complete_outputs() {
+    let dir = fresh_dir("faults", "killfit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ingest = common::ingested(&dir);
+    let exp = common::experiment_copy(&dir, &[("bootstrap_seed", "bootstrap_seed = 7")]);
+    let (old_dir, new_dir, target) = (dir.join("old"), dir.join("new"), dir.join("out").join("buttocks"));
+    let o = common::fit(&ingest, &old_dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(outputs(&target), new);
-    assert_eq!(leftovers(&target), Vec::<String>::new());
-    eprintln!("a kill found the new outputs in place at least once: {seen_new}");
+    let e = exp.to_str().unwrap();
+    let o = common::fit_with(&ingest, &new_dir, &["--experiment", e]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ne!(outputs(&old_dir)["fits.toml"], outputs(&new_dir)["fits.toml"]);
+    let (i, t) = (ingest.to_str().unwrap(), target.to_str().unwrap());
+    let args = ["fit-buttocks", "--ingest", i, "--out", t, "--experiment", e, "--quiet"];
+    killed_runs_leave_one_runs_outputs(&args, &target, &old_dir, &new_dir, &[30, 120, 300, 600, 1000, 1500]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -23,7 +23,7 @@ pub struct Intervals {
 ///
 /// ```
 /// use sts_lab::contact::{bootstrap::bootstrap, fit::{fit_model, predict, Frame, Model, FitSettings}};
-/// let s = FitSettings { damping_min_ns_per_m: 371.0, ogden_alpha_starts: vec![], max_iterations: 200,
+/// let s = FitSettings { damping_min_ns_per_m: 371.0, ogden_alpha_starts: vec![], max_iterations: 200, max_seconds: 60.0,
 ///     cost_tolerance: 1e-14, gradient_tolerance: 1e-12, memory: 7, fit_thickness_factor: false,
 ///     thickness_factor_max: 1.25 };
 /// // three participants whose springs differ: 50, 60 and 70 kN/m

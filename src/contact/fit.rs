@@ -349,8 +349,10 @@ impl<'a> PopulationProblem<'a> {
 impl CostFunction for PopulationProblem<'_> {
     type Param = Vec<f64>;
     type Output = f64;
+    /// A non-finite cost stops the solver with an error (a line search would chase it forever).
     fn cost(&self, theta: &Vec<f64>) -> Result<f64, argmin::core::Error> {
-        Ok(self.evaluate(theta, false).0)
+        let c = self.evaluate(theta, false).0;
+        finite(c, "cost").map(|_| c)
     }
 }
 
@@ -358,7 +360,19 @@ impl Gradient for PopulationProblem<'_> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, theta: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
-        Ok(self.evaluate(theta, true).1)
+        let g = self.evaluate(theta, true).1;
+        g.iter().try_for_each(|v| finite(*v, "gradient")).map(|_| g)
+    }
+}
+
+/// `Ok` for a finite `value`; the solver's error naming `what` otherwise.
+fn finite(value: f64, what: &str) -> Result<(), argmin::core::Error> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(argmin::core::Error::msg(format!(
+            "non-finite {what} ({value}): the data or the parameters leave the model's domain"
+        )))
     }
 }
 
@@ -371,6 +385,10 @@ pub struct FitSettings {
     pub ogden_alpha_starts: Vec<f64>,
     /// L-BFGS iteration cap per start.
     pub max_iterations: u64,
+    /// Wall-clock budget per start, s (checked between iterations; a start that runs out reports
+    /// the timeout and is not converged).
+    #[serde(default = "default_max_seconds")]
+    pub max_seconds: f64,
     /// L-BFGS stops when the relative cost changes by less than this between iterations.
     pub cost_tolerance: f64,
     /// ... or when the gradient norm of the relative cost falls below this.
@@ -385,6 +403,10 @@ pub struct FitSettings {
     /// Upper bound of κ (dimensionless; the lower bound is 1: the contact cannot outlast the
     /// element's undeformed thickness).
     pub thickness_factor_max: f64,
+}
+
+fn default_max_seconds() -> f64 {
+    300.0
 }
 
 impl FitSettings {
@@ -511,6 +533,7 @@ fn run_start(model: Model, frames: &[Frame], initial: Vec<f64>, s: &FitSettings)
     };
     let result = Executor::new(problem.clone(), solver)
         .configure(|st| st.param(theta0.clone()).max_iters(s.max_iterations))
+        .timeout(std::time::Duration::from_secs_f64(s.max_seconds.max(0.0)))
         .run();
     match result {
         Ok(res) => {
@@ -548,7 +571,7 @@ fn run_start(model: Model, frames: &[Frame], initial: Vec<f64>, s: &FitSettings)
 /// let truth = [60.0, 500.0];
 /// let forces = predict(Model::NeoHookean, &truth, 1.0, &frames);
 /// let frames: Vec<Frame> = frames.iter().zip(forces).map(|(f, force_n)| Frame { force_n, ..*f }).collect();
-/// let s = FitSettings { damping_min_ns_per_m: 371.0, ogden_alpha_starts: vec![], max_iterations: 200,
+/// let s = FitSettings { damping_min_ns_per_m: 371.0, ogden_alpha_starts: vec![], max_iterations: 200, max_seconds: 60.0,
 ///     cost_tolerance: 1e-16, gradient_tolerance: 1e-12, memory: 7, fit_thickness_factor: false,
 ///     thickness_factor_max: 1.25 };
 /// let fit = fit_model(Model::NeoHookean, &frames, &s);
@@ -602,6 +625,7 @@ mod tests {
             damping_min_ns_per_m: 371.0,
             ogden_alpha_starts: vec![-3.0, -0.7, 1.0, 4.0],
             max_iterations: 500,
+            max_seconds: 60.0,
             cost_tolerance: 1e-16,
             gradient_tolerance: 1e-12,
             memory: 7,

@@ -118,6 +118,9 @@ impl Lab {
             return bad("[streams]: expected positive rates in Hz".into());
         }
         self.sagittal_to_lab(path)?;
+        crate::plausibility::gate("chair_height_m")?
+            .check(self.chair.height_m)
+            .or_else(|m| bad(format!("[chair] height_m: {m}")))?;
         for l in REQUIRED_LANDMARKS {
             if !self.landmarks.contains_key(l) {
                 return bad(format!("[landmarks]: expected an entry for the required landmark {l}"));

@@ -38,8 +38,27 @@ pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
         let sex = cell(1)
             .parse::<Sex>()
             .map_err(|m| csv.error(row, 1, &format!("sex: {m}")))?;
-        if cell(0).is_empty() {
-            return Err(csv.error(row, 0, "participant: expected an identifier"));
+        if !super::safe_name(cell(0)) {
+            return Err(csv.error(
+                row,
+                0,
+                &format!(
+                    "participant '{}': expected an identifier of letters, digits, '_' and '-'",
+                    cell(0)
+                ),
+            ));
+        }
+        if let Some(first) = out.iter().position(|p: &Participant| p.id == cell(0)) {
+            return Err(csv.error(
+                row,
+                0,
+                &format!(
+                    "participant '{}' given twice (data rows {} and {})",
+                    cell(0),
+                    first + 1,
+                    row + 1
+                ),
+            ));
         }
         out.push(Participant {
             id: cell(0).to_string(),

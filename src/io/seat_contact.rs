@@ -47,28 +47,33 @@ pub struct SeatContact {
     pub rejected: Vec<RejectedTrial>,
 }
 
-/// One row as a frame; the undeformed thickness is L = l − ΔL (eq 4.2), the stretch l / L.
+/// One row as a frame; the undeformed thickness is L = l − ΔL (eq 4.2), the stretch l / L. Every
+/// quantity passes its plausibility gate (src/data/plausibility.toml) or the row is an error at its
+/// line and column.
 fn frame(csv: &CsvInput, row: usize) -> Result<(f64, f64, Frame)> {
     let n = |k| csv.number(row, k);
     let (l, dl) = (n(5)?, n(6)?);
     let l0 = l - dl;
-    if l0 <= 0.0 {
-        return Err(crate::Error::input(
-            crate::error::Location::file(&csv.path),
-            format!(
-                "data row {}: undeformed thickness it_height_m − deformation_m = {l0} m, expected > 0",
-                row + 1
-            ),
-        ));
+    let (force, rate) = (n(4)?, n(7)?);
+    let gated = [
+        ("undeformed_thickness_m", l0, 5),
+        ("compression_fraction", -dl / l0, 6),
+        ("seat_force_n", force, 4),
+        ("deformation_rate_m_per_s", rate, 7),
+    ];
+    for (quantity, value, k) in gated {
+        crate::plausibility::gate(quantity)?
+            .check(value)
+            .map_err(|m| csv.error(row, k, &m))?;
     }
     Ok((
         n(2)?,
         n(3)?,
         Frame {
             stretch: l / l0,
-            rate_m_s: n(7)?,
+            rate_m_s: rate,
             undeformed_thickness_m: l0,
-            force_n: n(4)?,
+            force_n: force,
         },
     ))
 }

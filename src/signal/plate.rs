@@ -79,6 +79,18 @@ impl PlateCalibration {
         if self.matrix.iter().flatten().any(|v| !v.is_finite()) {
             return bad("matrix: expected finite numbers");
         }
+        if let Some(i) = (0..6).find(|&i| self.matrix[i][i] <= 0.0) {
+            return bad(&format!(
+                "matrix: row {} has the diagonal entry {}, expected a positive one (each output responds positively to its own load)",
+                i + 1,
+                self.matrix[i][i]
+            ));
+        }
+        let singular = to_matrix(&self.matrix).singular_values();
+        let condition = singular.max() / singular.min();
+        crate::plausibility::gate("calibration_condition_number")?
+            .check(condition)
+            .or_else(|m| bad(&format!("matrix: {m}")))?;
         Ok(())
     }
 

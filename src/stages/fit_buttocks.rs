@@ -83,14 +83,17 @@ fn stats_error(path: &Path, e: crate::stats::StatsError) -> Error {
     Error::input(Location::file(path), format!("model errors cannot be compared: {e}"))
 }
 
-/// Run `sts-lab fit-buttocks`.
+/// Run `sts-lab fit-buttocks`: the outputs replace `opts.out` whole when the fit succeeds (a failed
+/// or killed run keeps the previous ones; a second run on the same folder is refused while one runs).
 pub fn run(opts: &FitOptions) -> Result<FitSummary> {
     let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let out = crate::io::OutputDir::begin(&opts.out)?;
     let contact_path = opts.ingest.join("seat_contact.csv");
     let summary = fit(&contact_path, loaded.experiment.fit_buttocks.clone(), opts.quiet)?;
     let mut sources = vec![contact_path];
     sources.extend(opts.experiment.clone());
-    write_outputs(&opts.out, &summary, &sources)?;
+    write_outputs(out.path(), &summary, &sources)?;
+    out.commit()?;
     Ok(summary)
 }
 
@@ -169,6 +172,27 @@ pub fn fit(contact_path: &Path, config: FitButtocksConfig, quiet: bool) -> Resul
             monotone: monotone[m],
         })
         .collect();
+    if !fits
+        .iter()
+        .any(|f| f.starts.get(f.best_start).is_some_and(|b| b.converged))
+    {
+        let why: Vec<String> = fits
+            .iter()
+            .map(|f| {
+                format!(
+                    "{}: {}",
+                    f.model.key(),
+                    f.starts
+                        .get(f.best_start)
+                        .map_or("no start", |b| b.termination.as_str())
+                )
+            })
+            .collect();
+        return Err(Error::input(
+            Location::file(contact_path),
+            format!("no model converged ({}); the previous outputs are kept", why.join("; ")),
+        ));
+    }
     let choice = choose(&candidates, &pairwise[0], config.choice.error_ratio_max)
         .ok_or_else(|| Error::Bug("no candidate model".into()))?;
     Ok(FitSummary {
@@ -453,7 +477,7 @@ fn force_stretch_csv(s: &FitSummary) -> String {
 fn write_outputs(out: &Path, s: &FitSummary, sources: &[PathBuf]) -> Result<()> {
     let config = toml::to_string(&s.config).map_err(|e| Error::Bug(e.to_string()))?;
     let prov = provenance("fit-buttocks", &config, sources);
-    let files: [(&str, String); 8] = [
+    let files: [(&str, String); 9] = [
         ("fits.toml", fits_toml(s)?),
         ("stats.toml", stats_toml(s)),
         ("chosen.toml", chosen_toml(s)),
@@ -462,11 +486,49 @@ fn write_outputs(out: &Path, s: &FitSummary, sources: &[PathBuf]) -> Result<()> 
         ("simulated_force.csv", simulated_force_csv(s)),
         ("force_stretch.csv", force_stretch_csv(s)),
         ("rejected.csv", rejected_csv(&s.rejected)),
+        ("outliers.csv", outliers_csv(s)),
     ];
     for (name, text) in files {
         write_with_provenance(&out.join(name), text.as_bytes(), &prov)?;
     }
     Ok(())
+}
+
+/// A trial whose error under the chosen model exceeds this multiple of the median trial's is an
+/// outlier (listed, not removed: the fit keeps it).
+pub const OUTLIER_MULTIPLE: f64 = 5.0;
+
+/// The outliers under the chosen model: (trial index, SSE per frame in N², multiple of the median).
+pub fn outliers(s: &FitSummary) -> Vec<(usize, f64, f64)> {
+    let Some(m) = Model::ALL.iter().position(|&m| m == s.choice.model) else {
+        return Vec::new();
+    };
+    let mut errors: Vec<f64> = s.trial_errors.iter().map(|e| e[m]).collect();
+    errors.sort_by(f64::total_cmp);
+    let Some(median) = crate::stats::median_sorted(&errors) else {
+        return Vec::new();
+    };
+    s.trial_errors
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e[m] > OUTLIER_MULTIPLE * median)
+        .map(|(t, e)| (t, e[m], e[m] / median))
+        .collect()
+}
+
+fn outliers_csv(s: &FitSummary) -> String {
+    let mut table = CsvTable::new(&["participant", "trial", "model", "sse_per_frame_n2", "times_median"]);
+    for (t, e, k) in outliers(s) {
+        let trial = &s.trials[t];
+        table.push(vec![
+            trial.participant.clone(),
+            trial.trial.clone(),
+            s.choice.model.key().to_string(),
+            num(e, 3),
+            num(k, 2),
+        ]);
+    }
+    table.to_csv()
 }
 
 fn rejected_csv(rejected: &[RejectedTrial]) -> String {
@@ -490,6 +552,13 @@ pub fn report(s: &FitSummary) -> Result<String> {
     );
     for r in &s.rejected {
         out += &format!("  rejected {} {}: {}\n", r.participant, r.trial, r.reason);
+    }
+    for (t, e, k) in outliers(s) {
+        let trial = &s.trials[t];
+        out += &format!(
+            "  outlier {} {}: error {e:.1} N² per frame, {k:.1} x the median trial's (kept in the fit)\n",
+            trial.participant, trial.trial
+        );
     }
     out += &format!(
         "{:<14}{:<10}{:>14}{:>24}{:>14}  {:<6}{:>10}  {}\n",

@@ -142,6 +142,21 @@ impl Study {
         if s.cases.is_empty() {
             return bad("expected at least one [[case]]".into());
         }
+        for name in std::iter::once(&s.name).chain(s.cases.iter().map(|c| &c.name)) {
+            if !crate::io::safe_name(name) {
+                return bad(format!(
+                    "name '{name}': expected letters, digits, '_' and '-' only (it names an output folder)"
+                ));
+            }
+        }
+        for (k, c) in s.cases.iter().enumerate() {
+            if s.cases[..k].iter().any(|d| d.name == c.name) {
+                return bad(format!(
+                    "case '{}' given twice (case names name the output folders)",
+                    c.name
+                ));
+            }
+        }
         if let Some(c) = s.cases.iter().find(|c| !(0.2..1.0).contains(&c.chair_height_m)) {
             return bad(format!(
                 "case {}: chair_height_m expected between 0.2 and 1.0 m",
@@ -530,35 +545,63 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     for s in &mut studies {
         s.departures = loaded.experiment.departures.overlaid(&s.departures);
     }
+    for (k, s) in studies.iter().enumerate() {
+        if studies[..k].iter().any(|t| t.name == s.name) {
+            return Err(Error::input(
+                Location::file(
+                    opts.studies
+                        .get(k)
+                        .map_or(Path::new("embedded studies"), PathBuf::as_path),
+                ),
+                format!(
+                    "study name '{}' given twice (study names name the output folders)",
+                    s.name
+                ),
+            ));
+        }
+    }
     let jobs: Vec<(&Study, &Case, Buttocks)> = studies
         .iter()
         .flat_map(|s| s.cases.iter().map(move |c| (s, c)))
         .map(|(s, c)| buttocks(&c.buttocks, &opts.buttocks, opts.table_4_1).map(|b| (s, c, b)))
         .collect::<Result<Vec<_>>>()?;
+    // each study's folder is replaced whole when all its cases are written
+    let dirs = studies
+        .iter()
+        .map(|s| crate::io::OutputDir::begin(&opts.out.join(&s.name)))
+        .collect::<Result<Vec<_>>>()?;
+    let staging = |s: &Study| {
+        let k = studies.iter().position(|t| t.name == s.name).unwrap_or(0);
+        dirs[k].path().to_path_buf()
+    };
     let progress = Progress::new(jobs.len() as u64, "predict", opts.quiet);
     let results: Vec<CaseResult> = jobs
         .par_iter()
         .map(|(s, c, b)| {
             let r = run_case(s, c, b, &settings)?;
-            write_case(&opts.out, s, b, &r, &settings, &loaded.source)?;
+            write_case(&staging(s), s, b, &r, &settings, &loaded.source)?;
             progress.tick(&format!("{}/{}", s.name, c.name));
             Ok(r)
         })
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
+    for d in dirs {
+        d.commit()?;
+    }
     Ok(results)
 }
 
-/// paths.csv, torques.csv, reactions.csv and summary.toml of one case, each with provenance.
+/// paths.csv, torques.csv, reactions.csv and summary.toml of one case into `study_dir`/<case>/,
+/// each with provenance.
 fn write_case(
-    out: &Path,
+    study_dir: &Path,
     study: &Study,
     b: &Buttocks,
     r: &CaseResult,
     settings: &RoutineSettings,
     experiment: &Path,
 ) -> Result<()> {
-    let dir = out.join(&study.name).join(&r.case);
+    let dir = study_dir.join(&r.case);
     let model = &r.model;
     let config = format!(
         "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",

@@ -247,6 +247,9 @@ impl Experiment {
         if f.damping_min_ns_per_m.is_nan() || f.damping_min_ns_per_m < 0.0 {
             return bad("[fit_buttocks] damping_min_ns_per_m: expected a non-negative number (N s/m)");
         }
+        if !(f.max_seconds > 0.0 && f.max_seconds.is_finite()) || f.max_iterations == 0 {
+            return bad("[fit_buttocks] max_seconds and max_iterations: expected positive numbers");
+        }
         if f.thickness_factor_max.is_nan() || f.thickness_factor_max <= 1.0 {
             return bad("[fit_buttocks] thickness_factor_max: expected a number above 1");
         }

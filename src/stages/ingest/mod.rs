@@ -29,6 +29,14 @@ pub struct IngestOptions {
     pub quiet: bool,
 }
 
+/// A file in a participant folder that follows no naming contract: its path relative to the
+/// export folder, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    pub file: PathBuf,
+    pub reason: String,
+}
+
 /// One trial's outcome.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -44,7 +52,7 @@ pub struct IngestSummary {
     /// The seat-off convention the cohort was processed with.
     pub seat_off: SeatOffChoice,
     /// Files in participant folders that are not trials, each with the reason.
-    pub skipped: Vec<String>,
+    pub skipped: Vec<Skipped>,
 }
 
 impl IngestSummary {
@@ -91,7 +99,7 @@ fn discover_folder(
     dir: &Path,
     pid: &str,
     people: &[participants::Participant],
-) -> Result<(Vec<TrialInput>, Vec<String>)> {
+) -> Result<(Vec<TrialInput>, Vec<Skipped>)> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| Error::io(dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -106,7 +114,10 @@ fn discover_folder(
             .unwrap_or_default();
         match trial_file(pid, &name) {
             Some((trial, kind)) => by_trial.entry(trial.to_string()).or_default().push((kind, f)),
-            None => skipped.push(format!("{}: not a trial file (expected {EXPECTED_NAMES})", f.display())),
+            None => skipped.push(Skipped {
+                file: f,
+                reason: format!("not a trial file (expected {EXPECTED_NAMES})"),
+            }),
         }
     }
     let mut out = Vec::new();
@@ -122,10 +133,12 @@ fn discover_folder(
                 ))
             }
             (Some(p), None, None) | (None, Some(p), None) => {
-                skipped.push(format!(
-                    "{}: its pair is missing (expected {pid}_{trial}_3d.csv with {pid}_{trial}_analog.csv)",
-                    p.display()
-                ));
+                skipped.push(Skipped {
+                    file: p,
+                    reason: format!(
+                        "its pair is missing (expected {pid}_{trial}_3d.csv with {pid}_{trial}_analog.csv)"
+                    ),
+                });
                 continue;
             }
             (None, None, None) => continue,
@@ -142,7 +155,7 @@ fn discover_folder(
 
 /// The trials under `raw` (each `<P>/` folder: NDI pairs or C3D files), sorted, and the files
 /// that look like exports but follow no naming contract.
-fn discover(raw: &Path, people: &[participants::Participant]) -> Result<(Vec<TrialInput>, Vec<String>)> {
+fn discover(raw: &Path, people: &[participants::Participant]) -> Result<(Vec<TrialInput>, Vec<Skipped>)> {
     let entries = std::fs::read_dir(raw).map_err(|e| Error::io(raw, e))?;
     let mut dirs: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -163,7 +176,10 @@ fn discover(raw: &Path, people: &[participants::Participant]) -> Result<(Vec<Tri
             .unwrap_or_default();
         let (trials, skip) = discover_folder(&dir, &pid, people)?;
         out.extend(trials);
-        skipped.extend(skip);
+        skipped.extend(skip.into_iter().map(|s| Skipped {
+            file: s.file.strip_prefix(raw).map_or(s.file.clone(), Path::to_path_buf),
+            reason: s.reason,
+        }));
     }
     if out.is_empty() {
         return Err(Error::input(
@@ -176,6 +192,9 @@ fn discover(raw: &Path, people: &[participants::Participant]) -> Result<(Vec<Tri
 
 /// Run `sts-lab ingest`.
 pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
+    opts.config
+        .check()
+        .map_err(|(option, expected)| Error::input(Location::file(Path::new(option)), expected))?;
     if !opts.raw.is_dir() {
         return Err(Error::input(
             Location::file(&opts.raw),
@@ -236,6 +255,17 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         seat_off,
         skipped,
     };
+    if summary.accepted() == 0 {
+        let first = summary.outcomes.iter().find_map(|o| o.result.as_ref().err());
+        return Err(Error::input(
+            Location::file(&opts.raw),
+            format!(
+                "no trial accepted of {} ({}); the previous outputs are kept",
+                summary.outcomes.len(),
+                first.map_or("none found".into(), |r| format!("the first rejected: {r}"))
+            ),
+        ));
+    }
     let mut sources: Vec<PathBuf> = vec![lab_path, opts.raw.join("participants.csv"), seat_cal, feet_cal];
     sources.extend(
         summary
@@ -415,6 +445,11 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         trials.push(row);
     }
     write_text(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
+    let mut skipped = CsvTable::new(&["file", "reason"]);
+    for k in &s.skipped {
+        skipped.push(vec![k.file.display().to_string(), k.reason.clone()]);
+    }
+    write_text(&out.join("skipped.csv"), &skipped.to_csv(), &provenance)?;
     fn contact(a: &Accepted) -> &[trial::ContactRow] {
         &a.contact
     }
@@ -567,7 +602,7 @@ pub fn report(s: &IngestSummary) -> Result<String> {
         }
     }
     for skip in &s.skipped {
-        out += &format!("  skipped {skip}\n");
+        out += &format!("  skipped {}: {}\n", skip.file.display(), skip.reason);
     }
     out += &seat_off_line(&s.seat_off);
     let t = table_4_2()?;

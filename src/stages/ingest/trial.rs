@@ -125,6 +125,51 @@ fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>, String> {
 }
 
 /// Landmark tracks in the sagittal frame (m), gap-filled and filtered, in REQUIRED_LANDMARKS order.
+/// A landmark's raw track (three axes in the file's unit, `scale` m per unit, gaps filled) through
+/// the marker-speed gate, and the greater trochanter's travel through the hip-travel gate (a frozen
+/// or swapped marker, or no rise at all).
+fn check_motion(
+    landmark: &str,
+    name: &str,
+    axes: &[Vec<f64>],
+    rate_hz: f64,
+    scale: f64,
+    path: &Path,
+) -> Result<(), String> {
+    let n = axes.first().map_or(0, Vec::len);
+    let step = |k: usize| {
+        (0..3)
+            .map(|a| (axes[a][k] - axes[a][k - 1]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            * scale
+    };
+    let (fastest, at) = (1..n)
+        .map(|k| (step(k) * rate_hz, k))
+        .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
+    let where_ = |m: String| format!("{}: {name} at {:.2} s: {m}", path.display(), at as f64 / rate_hz);
+    crate::plausibility::gate("marker_speed_m_s")
+        .map_err(|e| e.to_string())?
+        .check(fastest)
+        .map_err(where_)?;
+    if landmark == "R_GT" {
+        let travel = (0..3)
+            .map(|a| {
+                let (lo, hi) = axes[a]
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+                ((hi - lo) * scale).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt();
+        crate::plausibility::gate("hip_travel_m")
+            .map_err(|e| e.to_string())?
+            .check(travel)
+            .map_err(|m| format!("{}: {name}: {m}", path.display()))?;
+    }
+    Ok(())
+}
+
 fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>, String> {
     let scale = t.si_factor(path, &LENGTH_UNITS).map_err(|e| e.to_string())?;
     let at = ctx.sagittal_to_lab.transpose();
@@ -147,8 +192,13 @@ fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Ve
                     ctx.config.max_gap_s, g.duration_s, g.start_s
                 )
             })?;
-            cols.push(filter(f, &v, name)?);
+            cols.push(v);
         }
+        check_motion(lm, name, &cols, t.frequency_hz, scale, path)?;
+        let cols = cols
+            .iter()
+            .map(|v| filter(f, v, name))
+            .collect::<Result<Vec<_>, String>>()?;
         out.push(
             (0..t.frames())
                 .map(|k| (at * Vector3::new(cols[0][k], cols[1][k], cols[2][k]) * scale).into())
@@ -382,6 +432,9 @@ pub struct Measured {
     /// Mean IT height above the seat, m, computed when first needed.
     it_heights_m: std::cell::OnceCell<Result<Vec<f64>, String>>,
     bytes: u64,
+    /// The markers' and the analog file (one C3D file for both).
+    markers_path: PathBuf,
+    analog_path: PathBuf,
 }
 
 /// Read, check, fill, filter and convert one trial: the part that does not depend on the seat-off
@@ -432,11 +485,26 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
         knee_rad,
         it_heights_m: std::cell::OnceCell::new(),
         bytes: rec.bytes,
+        markers_path: rec.markers_path,
+        analog_path: rec.analog_path,
     })
 }
 
+/// `value` of `quantity` through its plausibility gate, the trial's `file` named when it fails.
+fn gated(quantity: &str, value: f64, file: &Path) -> Result<(), String> {
+    let gate = crate::plausibility::gate(quantity).map_err(|e| e.to_string())?;
+    gate.check(value).map_err(|m| format!("{}: {m}", file.display()))
+}
+
+fn sorted(v: &[f64]) -> Vec<f64> {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
 /// Events, contact loss, ischial tuberosities and deformation of a measured trial, with seat-off on
-/// the convention `seat_off`.
+/// the convention `seat_off`; the thickness, the compression and the seated load through their
+/// plausibility gates.
 pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<Accepted, String> {
     let Measured {
         marker_hz,
@@ -479,6 +547,9 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
             l0 * 1e3
         ));
     }
+    let seated = crate::stats::median_sorted(&sorted(&seat_force[..i0.min(seat_force.len())])).unwrap_or(f64::NAN);
+    gated("seated_load_fraction", seated / bw, &measured.analog_path)?;
+    gated("undeformed_thickness_m", l0, &measured.markers_path)?;
     let k0 = (events.times_s[0] * marker_hz).ceil() as usize;
     let k1 = ((t_cl * marker_hz).floor() as usize).min(l.len() - 2);
     let contact: Vec<ContactRow> = (k0..=k1)
@@ -497,6 +568,10 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         })
         .collect();
     let max_deformation_m = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::max);
+    let least = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::min);
+    for compression in [max_deformation_m, least] {
+        gated("compression_fraction", compression / l0, &measured.markers_path)?;
+    }
     let (e0, e5) = (events.times_s[0], events.times_s[5]);
     let kinematics = (0..knee.len())
         .map(|k| {

@@ -108,7 +108,9 @@ impl Case {
 /// The case folders under `predict` (`<study>/<case>/` with a readable summary.toml), sorted; a case
 /// whose summary cannot be read is a note in `skipped`.
 pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
-    let dirs = |p: &Path| super::sorted_entries(p, Path::is_dir);
+    // folders only, not the hidden staging folders of a run in progress
+    let visible = |p: &Path| p.is_dir() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+    let dirs = |p: &Path| super::sorted_entries(p, visible);
     let name = |p: &Path| {
         p.file_name()
             .map(|n| n.to_string_lossy().to_string())

@@ -1,0 +1,92 @@
+//! Plausibility gates (`src/data/plausibility.toml`): the physical range of every quantity a stage
+//! checks before it uses it, with the reason and the source. Stages reject a trial outside a range
+//! (naming the quantity, its value, the range and the file) and refuse a configuration outside its
+//! range.
+
+use crate::error::{Error, Result};
+use serde::Deserialize;
+use std::sync::OnceLock;
+
+/// The gates, embedded.
+pub const PLAUSIBILITY_TOML: &str = include_str!("data/plausibility.toml");
+
+/// One gate: a quantity (its name carries the unit), what it is, its range [min, max], why, and the
+/// source ("assumed" where the range is a judgement).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gate {
+    pub quantity: String,
+    pub what: String,
+    pub range: [f64; 2],
+    pub reason: String,
+    pub source: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Gates {
+    gate: Vec<Gate>,
+}
+
+fn parsed() -> &'static std::result::Result<Vec<Gate>, String> {
+    static GATES: OnceLock<std::result::Result<Vec<Gate>, String>> = OnceLock::new();
+    GATES.get_or_init(|| {
+        crate::data::parse::<Gates>("plausibility.toml", PLAUSIBILITY_TOML)
+            .map(|g| g.gate)
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Every gate.
+pub fn gates() -> Result<&'static [Gate]> {
+    parsed().as_deref().map_err(|e| Error::Bug(e.clone()))
+}
+
+/// The gate of `quantity`.
+///
+/// ```
+/// let g = sts_lab::plausibility::gate("undeformed_thickness_m").unwrap();
+/// assert!(g.check(0.08).is_ok());
+/// let e = g.check(538.0).unwrap_err(); // "Units: m" on millimetre data
+/// assert!(e.contains("538") && e.contains("[0.02, 0.2]"), "{e}");
+/// ```
+pub fn gate(quantity: &str) -> Result<&'static Gate> {
+    gates()?
+        .iter()
+        .find(|g| g.quantity == quantity)
+        .ok_or_else(|| Error::Bug(format!("plausibility.toml: no gate {quantity}")))
+}
+
+impl Gate {
+    /// `Ok` when `value` lies in the range (a non-finite value never does); otherwise the sentence
+    /// that says so: quantity, value, range and what the quantity is.
+    pub fn check(&self, value: f64) -> std::result::Result<(), String> {
+        let [lo, hi] = self.range;
+        if (lo..=hi).contains(&value) {
+            return Ok(());
+        }
+        Err(format!(
+            "{} = {value:.4} outside the plausible range [{lo}, {hi}] ({}; src/data/plausibility.toml)",
+            self.quantity, self.what
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_gate_reads_and_has_an_ordered_range() {
+        let g = gates().unwrap();
+        assert!(g.len() >= 6);
+        for x in g {
+            assert!(x.range[0] < x.range[1], "{}", x.quantity);
+            assert!(!x.reason.is_empty() && !x.source.is_empty(), "{}", x.quantity);
+            let [lo, hi] = x.range;
+            assert!(x.check(lo).is_ok() && x.check(hi).is_ok() && x.check(0.5 * (lo + hi)).is_ok());
+            assert!(x.check(f64::NAN).is_err() && x.check(f64::INFINITY).is_err());
+        }
+        assert!(gate("no_such").is_err());
+    }
+}

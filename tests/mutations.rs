@@ -1,0 +1,330 @@
+//! The input mutations a lab's messy data brings, one row each: the mutation, the stage it hits and
+//! the expected outcome (a user error naming what is wrong, or the trial rejected with the quantity
+//! and the file). Nothing passes silently, nothing hangs. A new case is one row of `MUTATIONS`.
+
+mod common;
+use common::{fit, fresh_dir, ingested, sts};
+use std::path::Path;
+
+/// Where a mutation is applied and which command then runs.
+#[derive(Clone, Copy)]
+enum Stage {
+    /// A copy of the committed sample, then `ingest` (extra arguments).
+    Ingest(&'static [&'static str]),
+    /// A copy of the sample's ingested `seat_contact.csv`, then `fit-buttocks`.
+    Fit,
+    /// A study file of these cases (name, chair height in m), then `predict --table-4-1`.
+    Predict(&'static [(&'static str, f64)]),
+}
+
+/// What must happen.
+#[derive(Clone, Copy)]
+enum Expect {
+    /// Exit 1, one line on stderr containing every string.
+    UserError(&'static [&'static str]),
+    /// Exit 0 with a trial rejected for a reason containing every string.
+    Rejected(&'static [&'static str]),
+}
+
+struct Mutation {
+    name: &'static str,
+    stage: Stage,
+    /// Edits the copied inputs in the folder given.
+    edit: fn(&Path),
+    expect: Expect,
+}
+
+/// Replace `from` by `to` in `file` (which must contain it).
+fn replace(file: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.contains(from), "{} lacks {from:?}", file.display());
+    std::fs::write(file, text.replacen(from, to, 1)).unwrap();
+}
+
+/// Set column `col` of data row `row` (1-based, after the header) of a CSV to `value`.
+fn set_cell(file: &Path, row: usize, col: usize, value: &str) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[row].split(',').map(String::from).collect();
+    cells[col] = value.to_string();
+    lines[row] = cells.join(",");
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+/// The NDI data row of frame `frame` (1-based) of `file`, its cells, and the file's lines.
+fn ndi_row(file: &Path, frame: usize) -> (Vec<String>, usize) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let lines: Vec<String> = text.lines().map(String::from).collect();
+    let row = lines.iter().position(|l| l.starts_with("Frame,")).unwrap() + frame;
+    (lines, row)
+}
+
+/// Set column `col` (0: Frame) of frame `frame` of an NDI 3D file to `value`.
+fn spike(file: &Path, frame: usize, col: usize, value: &str) {
+    let (mut lines, row) = ndi_row(file, frame);
+    let mut cells: Vec<String> = lines[row].split(',').map(String::from).collect();
+    cells[col] = value.to_string();
+    lines[row] = cells.join(",");
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+/// Hold columns `col`..`col + 3` (one marker's x, y, z) of an NDI 3D file at frame 1's values.
+fn freeze(file: &Path, col: usize) {
+    let (mut lines, first) = ndi_row(file, 1);
+    let held: Vec<String> = lines[first].split(',').map(String::from).collect();
+    for line in lines.iter_mut().skip(first) {
+        let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+        if cells.len() > col + 2 {
+            cells[col..col + 3].clone_from_slice(&held[col..col + 3]);
+            *line = cells.join(",");
+        }
+    }
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+/// Every NDI 3D file of the copied sample.
+fn marker_files(raw: &Path) -> Vec<std::path::PathBuf> {
+    ["P05", "P13"]
+        .iter()
+        .flat_map(|p| std::fs::read_dir(raw.join(p)).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.to_string_lossy().ends_with("_3d.csv"))
+        .collect()
+}
+
+const SEAT_FORCE: usize = 4;
+const IT_HEIGHT: usize = 5;
+
+/// A study of Table 4.1 linear buttocks with the cases (name, chair height in m) given.
+fn study(cases: &[(&str, f64)]) -> String {
+    let mut text = String::from(
+        "name = \"mutated\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n",
+    );
+    for (name, chair) in cases {
+        text += &format!("[[case]]\nname = {name:?}\nchair_height_m = {chair}\n");
+    }
+    text
+}
+
+const MUTATIONS: &[Mutation] = &[
+    Mutation {
+        name: "negative chair height",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("lab.toml"), "height_m = 0.46", "height_m = -0.46"),
+        expect: Expect::UserError(&["lab.toml", "[chair] height_m", "chair_height_m = -0.4600"]),
+    },
+    Mutation {
+        name: "Units: m on millimetre markers",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            for f in marker_files(raw) {
+                replace(&f, "Units: mm", "Units: m");
+            }
+        },
+        expect: Expect::UserError(&["no trial accepted of 4", "the previous outputs are kept"]),
+    },
+    Mutation {
+        name: "one trial's markers in metres",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("P05/P05_T01_3d.csv"), "Units: mm", "Units: m"),
+        expect: Expect::Rejected(&["P05_T01_3d.csv: R_GT at 4.43 s: marker_speed_m_s = 671.3", "[0, 5]"]),
+    },
+    Mutation {
+        name: "a calibration matrix with a negative diagonal",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("calibration/OR6-7-4521.toml"), "[[1.489783,", "[[-1.489783,"),
+        expect: Expect::UserError(&["OR6-7-4521.toml", "row 1 has the diagonal entry -1.489783"]),
+    },
+    Mutation {
+        name: "a singular calibration matrix (two equal rows)",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            replace(
+                &raw.join("calibration/OR6-7-4521.toml"),
+                "[-0.004853, 1.494941, 0.021039, 0.001517, -0.000793, -0.000629]",
+                "[1.489783, 0.006289, -0.030367, -0.001025, -0.00164, 0.001073]",
+            )
+        },
+        expect: Expect::UserError(&["OR6-7-4521.toml", "calibration_condition_number", "[1, 10000]"]),
+    },
+    Mutation {
+        name: "a participant given twice",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            let file = raw.join("participants.csv");
+            let text = std::fs::read_to_string(&file).unwrap();
+            let second = text.lines().nth(1).unwrap().to_string();
+            std::fs::write(&file, format!("{text}{second}\n")).unwrap();
+        },
+        expect: Expect::UserError(&["participants.csv:4:1", "given twice (data rows 1 and 3)"]),
+    },
+    Mutation {
+        name: "a 100 000 mm spike in one marker",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| spike(&raw.join("P13/P13_T01_3d.csv"), 500, 1, "100000.00"),
+        expect: Expect::Rejected(&["P13_T01_3d.csv: R_GT at 4.99 s: marker_speed_m_s", "[0, 5]"]),
+    },
+    Mutation {
+        name: "a frozen hip marker",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| freeze(&raw.join("P13/P13_T02_3d.csv"), 1),
+        expect: Expect::Rejected(&["P13_T02_3d.csv: R_GT: hip_travel_m = 0.0000", "[0.1, 2]"]),
+    },
+    Mutation {
+        name: "zero cutoff",
+        stage: Stage::Ingest(&["--cutoff-hz", "0"]),
+        edit: |_| {},
+        expect: Expect::UserError(&["--cutoff-hz", "expected a positive cutoff"]),
+    },
+    Mutation {
+        name: "a seat force of 1e200 N",
+        stage: Stage::Fit,
+        edit: |d| set_cell(&d.join("seat_contact.csv"), 3, SEAT_FORCE, "1e200"),
+        expect: Expect::Rejected(&["seat_contact.csv:4:5", "seat_force_n", "[-100, 3000]"]),
+    },
+    Mutation {
+        name: "a seat force of 1e6 N",
+        stage: Stage::Fit,
+        edit: |d| set_cell(&d.join("seat_contact.csv"), 5, SEAT_FORCE, "1000000"),
+        expect: Expect::Rejected(&["seat_contact.csv:6:5", "seat_force_n"]),
+    },
+    Mutation {
+        name: "an IT height of -1 m",
+        stage: Stage::Fit,
+        edit: |d| set_cell(&d.join("seat_contact.csv"), 2, IT_HEIGHT, "-1"),
+        expect: Expect::Rejected(&["seat_contact.csv:3:6", "undeformed_thickness_m"]),
+    },
+    Mutation {
+        name: "two cases of one name",
+        stage: Stage::Predict(&[("chair_46cm", 0.46), ("chair_46cm", 0.51)]),
+        edit: |_| {},
+        expect: Expect::UserError(&["study.toml", "case 'chair_46cm' given twice"]),
+    },
+    Mutation {
+        name: "a case named ../../x",
+        stage: Stage::Predict(&[("../../x", 0.46)]),
+        edit: |_| {},
+        expect: Expect::UserError(&["study.toml", "name '../../x'", "letters, digits"]),
+    },
+];
+
+fn check(m: &Mutation, o: &std::process::Output, rejected: impl Fn() -> String) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    match m.expect {
+        Expect::UserError(parts) => {
+            assert_eq!(o.status.code(), Some(1), "{}: {err}", m.name);
+            let last = err.trim().lines().last().unwrap_or("");
+            for p in parts {
+                assert!(last.contains(p), "{}: {p:?} not in {last:?}", m.name);
+            }
+        }
+        Expect::Rejected(parts) => {
+            assert_eq!(o.status.code(), Some(0), "{}: {err}", m.name);
+            let r = rejected();
+            for p in parts {
+                assert!(r.contains(p), "{}: {p:?} not in {r}", m.name);
+            }
+        }
+    }
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let target = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_tree(&p, &target);
+        } else {
+            std::fs::copy(&p, target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn every_mutation_has_its_outcome() {
+    let root = fresh_dir("mutations", "all");
+    std::fs::create_dir_all(&root).unwrap();
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let ingest = ingested(&root);
+    for (k, m) in MUTATIONS.iter().enumerate() {
+        let dir = root.join(format!("m{k}"));
+        let out = dir.join("out");
+        let out_s = out.to_str().unwrap().to_string();
+        let o = match m.stage {
+            Stage::Ingest(extra) => {
+                let raw = dir.join("raw");
+                copy_tree(&sample, &raw);
+                (m.edit)(&raw);
+                let mut args = vec!["ingest", raw.to_str().unwrap(), "--out", &out_s, "--quiet"];
+                args.extend(extra);
+                sts(&args)
+            }
+            Stage::Fit => {
+                let input = dir.join("ingest");
+                std::fs::create_dir_all(&input).unwrap();
+                std::fs::copy(ingest.join("seat_contact.csv"), input.join("seat_contact.csv")).unwrap();
+                (m.edit)(&input);
+                sts(&[
+                    "fit-buttocks",
+                    "--ingest",
+                    input.to_str().unwrap(),
+                    "--out",
+                    &out_s,
+                    "--quiet",
+                ])
+            }
+            Stage::Predict(cases) => {
+                std::fs::create_dir_all(&dir).unwrap();
+                let study = dir.join("study.toml");
+                std::fs::write(&study, self::study(cases)).unwrap();
+                sts(&[
+                    "predict",
+                    "--study",
+                    study.to_str().unwrap(),
+                    "--out",
+                    &out_s,
+                    "--table-4-1",
+                    "--quiet",
+                ])
+            }
+        };
+        let rejected = || {
+            let file = match m.stage {
+                Stage::Fit => "rejected.csv",
+                _ => "trials.csv",
+            };
+            std::fs::read_to_string(out.join(file)).unwrap_or_default()
+        };
+        check(m, &o, rejected);
+        if let Expect::UserError(_) = m.expect {
+            assert!(!out.exists(), "{}: a refused run writes nothing", m.name);
+        }
+    }
+}
+
+/// Every row of seat_contact.csv implausible: fit-buttocks stops at once with a user error, writes
+/// nothing and keeps the previous outputs.
+#[test]
+fn a_fit_without_a_usable_trial_keeps_the_previous_outputs() {
+    let root = fresh_dir("mutations", "nofit");
+    let ingest = ingested(&root);
+    let out = root.join("buttocks");
+    let o = fit(&ingest, &out);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = std::fs::read(out.join("fits.toml")).unwrap();
+    let bad = root.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    let text = std::fs::read_to_string(ingest.join("seat_contact.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut rows = vec![lines.next().unwrap().to_string()];
+    for l in lines {
+        let mut cells: Vec<&str> = l.split(',').collect();
+        cells[SEAT_FORCE] = "1e6";
+        rows.push(cells.join(","));
+    }
+    std::fs::write(bad.join("seat_contact.csv"), rows.join("\n") + "\n").unwrap();
+    let o = fit(&bad, &out);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected at least one accepted trial"));
+    assert_eq!(std::fs::read(out.join("fits.toml")).unwrap(), before);
+}
