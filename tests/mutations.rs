@@ -170,6 +170,24 @@ const MUTATIONS: &[Mutation] = &[
         expect: Expect::Rejected(&["P13_T02_3d.csv: R_GT: hip_travel_m = 0.0000", "[0.1, 2]"]),
     },
     Mutation {
+        name: "a calibration matrix of 7 rows",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            replace(
+                &raw.join("calibration/OR6-7-4521.toml"),
+                "0.378617]]",
+                "0.378617], [0, 0, 0, 0, 0, 1]]",
+            )
+        },
+        expect: Expect::UserError(&["OR6-7-4521.toml", "matrix: expected 6 rows, found 7"]),
+    },
+    Mutation {
+        name: "a calibration row of 7 numbers",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("calibration/OR6-7-4521.toml"), "0.001073]", "0.001073, 9.9]"),
+        expect: Expect::UserError(&["OR6-7-4521.toml", "matrix row 1: expected 6 numbers, found 7"]),
+    },
+    Mutation {
         name: "zero cutoff",
         stage: Stage::Ingest(&["--cutoff-hz", "0"]),
         edit: |_| {},

@@ -23,13 +23,39 @@ pub struct PlateCalibration {
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub assumed: bool,
     pub matrix_kind: MatrixKind,
+    /// Exactly six rows of six numbers (a longer row or a seventh row is an error, not ignored).
+    #[serde(deserialize_with = "six_by_six")]
     pub matrix: [[f64; 6]; 6],
-    /// Amplifier gain per output (V/V).
+    /// Amplifier gain per output (V/V), exactly six.
+    #[serde(deserialize_with = "six")]
     pub gains: [f64; 6],
     /// Bridge excitation, V.
     pub excitation_v: f64,
     /// x0, y0, z0 as printed on the AMTI certificate (m; z0 < 0).
     pub origin_m: [f64; 3],
+}
+
+/// Exactly `N` numbers.
+fn exactly<const N: usize, E: serde::de::Error>(v: Vec<f64>, what: &str) -> std::result::Result<[f64; N], E> {
+    let n = v.len();
+    v.try_into()
+        .map_err(|_| E::custom(format!("{what}: expected {N} numbers, found {n}")))
+}
+
+fn six<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 6], D::Error> {
+    exactly(Vec::<f64>::deserialize(d)?, "gains")
+}
+
+fn six_by_six<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[[f64; 6]; 6], D::Error> {
+    let rows = Vec::<Vec<f64>>::deserialize(d)?;
+    let n = rows.len();
+    let rows: Vec<[f64; 6]> = rows
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| exactly(r, &format!("matrix row {}", i + 1)))
+        .collect::<std::result::Result<_, D::Error>>()?;
+    rows.try_into()
+        .map_err(|_| serde::de::Error::custom(format!("matrix: expected 6 rows, found {n}")))
 }
 
 /// Six loads in plate axes: Fx, Fy, Fz (N), Mx, My, Mz (N m) about the transducer origin.

@@ -376,8 +376,30 @@ fn hip_peaks(r: &CaseResult) -> (f64, f64) {
     (angle, rate)
 }
 
-/// Section 3.5's chair-height findings over the cases of one study with different chairs (none
-/// with fewer than two chairs).
+/// The cases of a study grouped into series that differ in the chair alone (the same buttocks,
+/// muscles or not, the same tipping weight), in study order: section 3.5's findings compare chairs
+/// within a series.
+pub fn chair_series<'a>(cases: &[&'a CaseResult]) -> Vec<Vec<&'a CaseResult>> {
+    let key = |r: &CaseResult| {
+        format!(
+            "{:?} {} {}",
+            r.model.buttocks,
+            r.model.muscles.is_some(),
+            r.model.weights.tip
+        )
+    };
+    let mut series: Vec<(String, Vec<&CaseResult>)> = Vec::new();
+    for r in cases {
+        match series.iter_mut().find(|(k, _)| *k == key(r)) {
+            Some((_, v)) => v.push(r),
+            None => series.push((key(r), vec![r])),
+        }
+    }
+    series.into_iter().map(|(_, v)| v).collect()
+}
+
+/// Section 3.5's chair-height findings over cases that differ in the chair alone (none with fewer
+/// than two chairs).
 pub fn chair_checks(cases: &[&CaseResult]) -> Vec<Check> {
     let mut by_height: Vec<&&CaseResult> = cases.iter().collect();
     by_height.sort_by(|a, b| a.chair_height_m.total_cmp(&b.chair_height_m));
@@ -493,7 +515,7 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Stri
             .iter()
             .map(|r| validate_case(r, &n, window))
             .collect::<Result<Vec<_>>>()?;
-        let chairs = chair_checks(&cases);
+        let chairs: Vec<Check> = chair_series(&cases).iter().flat_map(|c| chair_checks(c)).collect();
         for (r, v) in cases.iter().zip(&validations) {
             text += &format!("  {}\n", v.key);
             match &v.events {
