@@ -93,6 +93,8 @@ fn marker_files(raw: &Path) -> Vec<std::path::PathBuf> {
 
 const SEAT_FORCE: usize = 4;
 const IT_HEIGHT: usize = 5;
+const DEFORMATION: usize = 6;
+const RATE: usize = 7;
 
 /// A study of Table 4.1 linear buttocks with the cases (name, chair height in m) given.
 fn study(cases: &[(&str, f64)]) -> String {
@@ -210,6 +212,39 @@ const MUTATIONS: &[Mutation] = &[
         stage: Stage::Fit,
         edit: |d| set_cell(&d.join("seat_contact.csv"), 2, IT_HEIGHT, "-1"),
         expect: Expect::Rejected(&["seat_contact.csv:3:6", "undeformed_thickness_m"]),
+    },
+    Mutation {
+        name: "a compression of 94 % of L",
+        stage: Stage::Fit,
+        edit: |d| {
+            set_cell(&d.join("seat_contact.csv"), 4, IT_HEIGHT, "0.004");
+            set_cell(&d.join("seat_contact.csv"), 4, DEFORMATION, "-0.064");
+        },
+        expect: Expect::Rejected(&["seat_contact.csv:5:7", "compression_fraction = 0.9412", "[-0.05, 0.8]"]),
+    },
+    Mutation {
+        name: "a deformation rate of 5 m/s",
+        stage: Stage::Fit,
+        edit: |d| set_cell(&d.join("seat_contact.csv"), 7, RATE, "5.0"),
+        expect: Expect::Rejected(&["seat_contact.csv:8:8", "deformation_rate_m_per_s = 5.0000", "[-2, 2]"]),
+    },
+    Mutation {
+        name: "a chair of 60 kg (the seat carries almost nothing)",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("lab.toml"), "mass_kg = 6.5", "mass_kg = 60.0"),
+        expect: Expect::Rejected(&["P05_T01_analog.csv: seated_load_fraction = 0.0466", "[0.1, 1]"]),
+    },
+    Mutation {
+        name: "one trial's 3D file twice, in two letter cases",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            std::fs::copy(raw.join("P05/P05_T01_3d.csv"), raw.join("P05/P05_T01_3D.csv")).unwrap();
+        },
+        expect: Expect::UserError(&[
+            "P05_T01_3d.csv",
+            "trial P05 T01 has a second 3d file beside",
+            "P05_T01_3D.csv",
+        ]),
     },
     Mutation {
         name: "two cases of one name",

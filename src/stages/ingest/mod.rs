@@ -113,7 +113,19 @@ fn discover_folder(
             .map(|n| n.to_string_lossy().to_string())
             .unwrap_or_default();
         match trial_file(pid, &name) {
-            Some((trial, kind)) => by_trial.entry(trial.to_string()).or_default().push((kind, f)),
+            Some((trial, kind)) => {
+                let parts = by_trial.entry(trial.to_string()).or_default();
+                if let Some((_, first)) = parts.iter().find(|(k, _)| *k == kind) {
+                    return Err(Error::input(
+                        Location::file(&f),
+                        format!(
+                            "trial {pid} {trial} has a second {kind} file beside {}",
+                            first.display()
+                        ),
+                    ));
+                }
+                parts.push((kind, f));
+            }
             None => skipped.push(Skipped {
                 file: f,
                 reason: format!("not a trial file (expected {EXPECTED_NAMES})"),
