@@ -86,6 +86,7 @@ fn a_muscle_departure_reruns_only_the_muscle_driven_case() {
         "departures_fit",
         "departures_cost_chapter5_chair_46cm",
         "departures_duration_chapter4_chair_46cm",
+        "departures_intervals_chapter4_chair_46cm",
         "departures_peaks_chapter3_chair_42cm",
         "departures_rmse_chapter5_chair_46cm",
     ] {
@@ -93,6 +94,7 @@ fn a_muscle_departure_reruns_only_the_muscle_driven_case() {
     }
     let index = std::fs::read_to_string(reports.join("index.html")).unwrap();
     assert!(index.contains("What each departure changes") && index.contains("rho_units = si"));
+    assert!(index.contains("chapter5/chair_46cm: most loaded muscles"));
 }
 
 #[test]

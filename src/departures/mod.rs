@@ -10,6 +10,7 @@ use crate::error::{Error, Location, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// The registry, embedded.
 pub const DEPARTURES_TOML: &str = include_str!("../data/departures.toml");
@@ -72,7 +73,15 @@ struct Registry {
 /// assert_eq!(kappa.default, "eq_4_2");
 /// assert!(!kappa.departs()); // the fit is eq 4.2 as printed by default
 /// ```
-pub fn registry() -> Result<Vec<Departure>> {
+pub fn registry() -> Result<&'static [Departure]> {
+    static REGISTRY: OnceLock<std::result::Result<Vec<Departure>, String>> = OnceLock::new();
+    REGISTRY
+        .get_or_init(|| checked().map_err(|e| e.to_string()))
+        .as_deref()
+        .map_err(|e| Error::Bug(e.clone()))
+}
+
+fn checked() -> Result<Vec<Departure>> {
     let r: Registry = crate::data::parse("departures.toml", DEPARTURES_TOML)?;
     for (i, d) in r.departure.iter().enumerate() {
         let bad = |m: String| Err(Error::Bug(format!("departures.toml {}: {m}", d.key)));
@@ -117,8 +126,8 @@ impl Default for Choices {
         Choices {
             chosen: registry()
                 .unwrap_or_default()
-                .into_iter()
-                .map(|d| (d.key, d.default))
+                .iter()
+                .map(|d| (d.key.clone(), d.default.clone()))
                 .collect(),
             set: BTreeMap::new(),
         }

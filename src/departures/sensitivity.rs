@@ -62,7 +62,7 @@ pub fn plan(base: &Choices) -> Result<Vec<Run>> {
 /// runs whose case has the same buttocks and the same text predict the same motion.
 pub fn case_identity(choices: &Choices, muscles: bool) -> Result<String> {
     let keys: Vec<String> = registry()?
-        .into_iter()
+        .iter()
         .filter(|d| d.set_in == "study" && (muscles || d.stage != "predict (muscles)"))
         .map(|d| format!("{}={}", d.key, choices.get(&d.key)))
         .collect();

@@ -20,7 +20,6 @@ use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
 use rayon::prelude::*;
-use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,10 +96,6 @@ fn planned(runs: Vec<Run>, base: &Choices, lab: SeatOffRule) -> Result<Vec<Plann
             })
         })
         .collect()
-}
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The fitted buttocks a study of `source` uses: the fit's choice, or Table 4.1's.
@@ -277,7 +272,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     for p in &planned {
         let contact = ingest_dirs[&p.convention].join("seat_contact.csv");
         let bytes = std::fs::read(&contact).map_err(|e| Error::io(&contact, e))?;
-        let key = (sha256_hex(&bytes), p.thickness.clone());
+        let key = (super::provenance::sha256_hex(&bytes), p.thickness.clone());
         if !fits.contains_key(&key) {
             let mut config = loaded.experiment.fit_buttocks.clone();
             config.fit.fit_thickness_factor = p.thickness == "fitted_kappa";

@@ -9,7 +9,12 @@ use std::path::{Path, PathBuf};
 
 /// The SHA-256 of the file at `path` as hex, or why it could not be read.
 pub(crate) fn sha256(path: &Path) -> String {
-    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| format!("{:x}", Sha256::digest(&b)))
+    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| sha256_hex(&b))
+}
+
+/// The SHA-256 of `bytes` as hex.
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
+    format!("{:x}", Sha256::digest(bytes))
 }
 
 /// The sidecar text for outputs of `stage` run with `config` (a TOML table body) on `sources`.

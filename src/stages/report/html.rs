@@ -471,7 +471,7 @@ pub(super) fn index_html(ix: &Index) -> String {
     h += "<h3>What each departure changes</h3>\n";
     match &ix.sensitivity {
         Some((table, read)) => {
-            h += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the peak moments, the RMSEs and the fit. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
+            h += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the five event intervals, the peak moments, the RMSEs and the fit; for a muscle-driven case the second table names its most loaded muscles (mean F/F<sub>max</sub> event0-event5) per run. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
             h += table;
             inputs.extend(read.iter().cloned());
         }

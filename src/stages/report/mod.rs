@@ -116,7 +116,8 @@ fn sensitivity_figures(c: &mut Collector, analysis: &Path) -> Result<Option<(Str
             for (stem, t) in study.figures() {
                 c.add_tornado(stem, t)?;
             }
-            Ok(Some((study.table(), read)))
+            let tables = study.table() + &study.muscles_table().unwrap_or_default();
+            Ok(Some((tables, read)))
         }
         Err(e) => {
             c.skipped.push(format!("departures figures: {e}"));

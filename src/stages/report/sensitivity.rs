@@ -1,7 +1,7 @@
 //! The sensitivity study of the departures (`analysis/departures/`, written by `sts-lab
-//! departures`): per prediction case, tornado figures of the change of cost_torque, duration, peak
-//! active moments and joint-angle RMSE with each departure flipped, one of the fitted parameters,
-//! and the section's table.
+//! departures`): per prediction case, tornado figures of the change of cost_torque, duration, the
+//! five event intervals, peak active moments and joint-angle RMSE with each departure flipped, one
+//! of the fitted parameters, and the section's tables.
 
 use super::html::table as html_table;
 use crate::error::Result;
@@ -30,7 +30,18 @@ pub(super) struct Study {
     cases: Vec<String>,
     /// Per (run, case prefix): whether it rose.
     rose: Vec<(String, String, bool)>,
+    /// Per (run, case prefix): the most loaded muscles (empty for a torque-driven case).
+    top_muscles: Vec<(String, String, String)>,
 }
+
+/// The five event intervals (Kralj's phases), as the figures name them.
+const INTERVALS: [&str; 5] = [
+    "event0-event1",
+    "event1-event2",
+    "event2-event3",
+    "event3-event4",
+    "event4-event5",
+];
 
 fn label(departure: &str, alternative: &str) -> String {
     if departure == "default" {
@@ -70,17 +81,21 @@ pub(super) fn read(dir: &Path, inputs: &mut Vec<PathBuf>) -> Result<Study> {
     }
     inputs.push(path);
     let path = dir.join("results.csv");
-    let rose_columns: Vec<String> = cases.iter().map(|c| format!("{c}.rose")).collect();
+    let per_case: Vec<String> = ["rose", "top_muscles"]
+        .iter()
+        .flat_map(|kind| cases.iter().map(move |c| format!("{c}.{kind}")))
+        .collect();
     let mut names = vec!["departure", "alternative", "reran"];
-    names.extend(rose_columns.iter().map(String::as_str));
+    names.extend(per_case.iter().map(String::as_str));
     let t = CsvInput::read(&path, &names)?;
-    let mut reran = Vec::new();
-    let mut rose = Vec::new();
+    let (mut reran, mut rose, mut top_muscles) = (Vec::new(), Vec::new(), Vec::new());
     for r in 0..t.len() {
         let run = label(t.text(r, 0), t.text(r, 1));
         reran.push((run.clone(), t.text(r, 2).to_string()));
         for (k, c) in cases.iter().enumerate() {
             rose.push((run.clone(), c.clone(), t.text(r, 3 + k) == "true"));
+            let top = t.text(r, 3 + cases.len() + k).to_string();
+            top_muscles.push((run.clone(), c.clone(), top));
         }
     }
     inputs.push(path);
@@ -90,6 +105,7 @@ pub(super) fn read(dir: &Path, inputs: &mut Vec<PathBuf>) -> Result<Study> {
         reran,
         cases,
         rose,
+        top_muscles,
     })
 }
 
@@ -141,7 +157,7 @@ impl Study {
         }
     }
 
-    /// The figures: (stem, tornado), the fit's first, then four per case.
+    /// The figures: (stem, tornado), the fit's first, then five per case.
     pub(super) fn figures(&self) -> Vec<(String, Tornado)> {
         let mut params: Vec<&str> = Vec::new();
         for c in &self.changes {
@@ -198,6 +214,21 @@ impl Study {
                     false,
                 ),
             ));
+            let intervals: Vec<(&'static str, String)> = INTERVALS
+                .iter()
+                .enumerate()
+                .map(|(k, name)| (*name, format!("{case}.interval{}_s", k + 1)))
+                .collect();
+            out.push((
+                format!("departures_intervals_{stem}"),
+                self.tornado(
+                    format!("Departures, {name}: change of the five event intervals with each departure flipped"),
+                    "change from the default run (s)",
+                    Some(case),
+                    &intervals,
+                    false,
+                ),
+            ));
             out.push((
                 format!("departures_peaks_{stem}"),
                 self.tornado(
@@ -247,5 +278,86 @@ impl Study {
             .collect();
         let header: Vec<&str> = header.iter().map(String::as_str).collect();
         html_table(&header, &rows)
+    }
+
+    /// The most loaded muscles per run, for the cases that have them (muscle-driven), or `None`.
+    pub(super) fn muscles_table(&self) -> Option<String> {
+        let cases: Vec<&String> = self
+            .cases
+            .iter()
+            .filter(|c| self.top_muscles.iter().any(|(_, k, top)| k == *c && !top.is_empty()))
+            .collect();
+        if cases.is_empty() {
+            return None;
+        }
+        let mut header = vec!["run".to_string()];
+        header.extend(
+            cases
+                .iter()
+                .map(|c| format!("{}: most loaded muscles", c.replace('.', "/"))),
+        );
+        let rows: Vec<Vec<String>> = self
+            .reran
+            .iter()
+            .map(|(run, _)| {
+                let mut row = vec![run.clone()];
+                for c in &cases {
+                    let top = self.top_muscles.iter().find(|(r, k, _)| r == run && k == *c);
+                    row.push(top.map_or(String::new(), |(_, _, t)| t.replace(' ', ", ")));
+                }
+                row
+            })
+            .collect();
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        Some(html_table(&header, &rows))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A study of one case and one departure, built by hand.
+    fn study() -> Study {
+        let change = |output: &str, change: f64| Change {
+            run: "solver = weighted_sum".into(),
+            output: format!("chapter4.chair_46cm.{output}"),
+            change,
+            relative: None,
+        };
+        Study {
+            changes: vec![change("interval2_s", 0.25), change("interval5_s", -0.5)],
+            runs: vec!["solver = weighted_sum".into()],
+            reran: vec![
+                ("default".into(), "ingest fit predict".into()),
+                ("solver = weighted_sum".into(), "predict".into()),
+            ],
+            cases: vec!["chapter4.chair_46cm".into()],
+            rose: vec![("default".into(), "chapter4.chair_46cm".into(), true)],
+            top_muscles: vec![],
+        }
+    }
+
+    /// The interval figure has the five intervals in order, each with the run's change, and marks
+    /// a case that did not rise.
+    #[test]
+    fn the_interval_figure_holds_each_interval_change() {
+        let figures = study().figures();
+        let (_, t) = figures
+            .iter()
+            .find(|(stem, _)| stem == "departures_intervals_chapter4_chair_46cm")
+            .unwrap();
+        let names: Vec<&str> = t.groups.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, INTERVALS);
+        assert_eq!(t.groups[1].1, vec![Some(0.25)]);
+        assert_eq!(t.groups[4].1, vec![Some(-0.5)]);
+        assert_eq!(t.groups[0].1, vec![None]);
+        assert_eq!(t.categories, vec!["solver = weighted_sum (did not rise)"]);
+    }
+
+    /// No muscle-driven case, no muscles table.
+    #[test]
+    fn a_torque_driven_study_has_no_muscles_table() {
+        assert_eq!(study().muscles_table(), None);
     }
 }
