@@ -1,7 +1,7 @@
 //! Plausibility gates (`src/data/plausibility.toml`): the physical range of every quantity a stage
 //! checks before it uses it, with the reason and the source. Stages reject a trial outside a range
 //! (naming the quantity, its value, the range and the file) and refuse a configuration outside its
-//! range.
+//! range. A lab sets its own range of a per-trial gate in lab.toml `[plausibility]`.
 
 use crate::error::{Error, Result};
 use serde::Deserialize;
@@ -20,6 +20,16 @@ pub struct Gate {
     pub range: [f64; 2],
     pub reason: String,
     pub source: String,
+    /// Whether lab.toml `[plausibility]` may set the range (the gates ingest applies per trial).
+    #[serde(default)]
+    pub set_in_lab: bool,
+    /// Where the range in force is defined: the embedded table, or the lab's file.
+    #[serde(skip, default = "embedded")]
+    pub defined_in: String,
+}
+
+fn embedded() -> String {
+    "src/data/plausibility.toml".into()
 }
 
 #[derive(Deserialize)]
@@ -66,9 +76,25 @@ impl Gate {
             return Ok(());
         }
         Err(format!(
-            "{} = {value:.4} outside the plausible range [{lo}, {hi}] ({}; src/data/plausibility.toml)",
-            self.quantity, self.what
+            "{} = {value:.4} outside the plausible range [{lo}, {hi}] ({}; {})",
+            self.quantity, self.what, self.defined_in
         ))
+    }
+
+    /// This gate with a lab's own range, defined in `file`.
+    ///
+    /// ```
+    /// let g = sts_lab::plausibility::gate("marker_speed_m_s").unwrap();
+    /// let fast = g.with_range([0.0, 8.0], "lab.toml [plausibility]");
+    /// assert!(g.check(6.0).is_err() && fast.check(6.0).is_ok());
+    /// assert!(fast.check(9.0).unwrap_err().contains("lab.toml [plausibility]"));
+    /// ```
+    pub fn with_range(&self, range: [f64; 2], file: &str) -> Gate {
+        Gate {
+            range,
+            defined_in: file.to_string(),
+            ..self.clone()
+        }
     }
 }
 

@@ -120,6 +120,10 @@ fn every_encoding_gives_the_same_rows() {
 fn marker_units(unit: &str, shift: usize) -> impl Fn(&str, &str) -> String {
     let unit = unit.to_string();
     move |name: &str, t: &str| {
+        if name == "lab.toml" {
+            // the lab declares the unit its exports now carry
+            return t.replacen("markers = \"mm\"", &format!("markers = \"{unit}\""), 1);
+        }
         if !name.ends_with("_3d.csv") {
             return t.to_string();
         }

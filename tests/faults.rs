@@ -1,4 +1,4 @@
-//! Faults around ingest's outputs: a run killed at any moment leaves the complete outputs of one
+//! Faults around the stages' outputs (ingest, fit-buttocks, predict, report): a run killed at any moment leaves the complete outputs of one
 //! run (never a mix, never half files) and the next run completes and cleans up; a second run on
 //! the same folder is refused while the first holds it; an unwritable output folder is an error
 //! before any work.
@@ -8,18 +8,22 @@ use common::{fresh_dir, sts};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// The output files of an ingest run, name → bytes.
+/// The output files under `dir` (recursively), relative path → bytes.
 fn outputs(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
             let p = e.unwrap().path();
-            (
-                p.file_name().unwrap().to_string_lossy().to_string(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
-        .collect()
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(dir).unwrap().to_string_lossy().to_string();
+                out.insert(name, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
 }
 
 fn ingest_args<'a>(raw: &'a str, out: &'a str, cutoff: &'a str) -> Vec<&'a str> {
@@ -31,7 +35,11 @@ fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
         let p = e.unwrap().path();
-        std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+        if p.is_dir() {
+            copy_dir(&p, &to.join(p.file_name().unwrap()));
+        } else {
+            std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+        }
     }
 }
 
@@ -115,6 +123,75 @@ fn a_killed_fit_leaves_one_runs_complete_outputs() {
     let (i, t) = (ingest.to_str().unwrap(), target.to_str().unwrap());
     let args = ["fit-buttocks", "--ingest", i, "--out", t, "--experiment", e, "--quiet"];
     killed_runs_leave_one_runs_outputs(&args, &target, &old_dir, &new_dir, &[30, 120, 300, 600, 1000, 1500]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A one-case torque-driven study of Table 4.1 linear buttocks from a chair of `chair_m`.
+fn one_case_study(chair_m: f64) -> String {
+    format!(
+        "name = \"kill\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = {chair_m}\n"
+    )
+}
+
+/// predict killed at any moment: the study folder holds the previous prediction or the new one.
+#[test]
+fn a_killed_prediction_leaves_one_runs_complete_outputs() {
+    let dir = fresh_dir("faults", "killpredict");
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |chair_m: f64, out: &Path| {
+        let study = dir.join(format!("study_{chair_m}.toml"));
+        std::fs::write(&study, one_case_study(chair_m)).unwrap();
+        let (s, o) = (study.to_str().unwrap().to_string(), out.to_str().unwrap().to_string());
+        ["predict", "--study", &s, "--out", &o, "--table-4-1", "--quiet"].map(String::from)
+    };
+    let (old_dir, new_dir, target) = (dir.join("old"), dir.join("new"), dir.join("out"));
+    for (chair_m, out) in [(0.46, &old_dir), (0.50, &new_dir)] {
+        let args = run(chair_m, out);
+        let o = sts(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let args = run(0.50, &target);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let study = |d: &Path| d.join("kill");
+    killed_runs_leave_one_runs_outputs(
+        &args,
+        &study(&target),
+        &study(&old_dir),
+        &study(&new_dir),
+        &[200, 2000, 6000],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// report killed at any moment: the report folder holds the previous report or the new one.
+#[test]
+fn a_killed_report_leaves_one_runs_complete_outputs() {
+    let dir = fresh_dir("faults", "killreport");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sample = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let (s, old_a, new_a) = (sample.to_str().unwrap(), dir.join("a"), dir.join("b"));
+    for (analysis, cutoff) in [(&old_a, "6"), (&new_a, "4")] {
+        let out = analysis.join("ingest");
+        let o = sts(&ingest_args(s, out.to_str().unwrap(), cutoff));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let report = |analysis: &Path, out: &Path| {
+        let (a, o) = (
+            analysis.to_str().unwrap().to_string(),
+            out.to_str().unwrap().to_string(),
+        );
+        ["report", "--analysis", &a, "--out", &o, "--quiet"].map(String::from)
+    };
+    let (old_dir, new_dir, target) = (dir.join("old"), dir.join("new"), dir.join("reports"));
+    for (analysis, out) in [(&old_a, &old_dir), (&new_a, &new_dir)] {
+        let args = report(analysis, out);
+        let o = sts(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_ne!(outputs(&old_dir)["index.html"], outputs(&new_dir)["index.html"]);
+    let args = report(&new_a, &target);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    killed_runs_leave_one_runs_outputs(&args, &target, &old_dir, &new_dir, &[10, 50, 120, 250, 400]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -24,6 +24,8 @@ enum Expect {
     UserError(&'static [&'static str]),
     /// Exit 0 with a trial rejected for a reason containing every string.
     Rejected(&'static [&'static str]),
+    /// Exit 0 with a line of skipped.csv containing every string.
+    Skipped(&'static [&'static str]),
 }
 
 struct Mutation {
@@ -91,6 +93,29 @@ fn marker_files(raw: &Path) -> Vec<std::path::PathBuf> {
         .collect()
 }
 
+/// Swap two marker names in the column-header line of an NDI 3D file.
+fn swap_markers(file: &Path, a: &str, b: &str) {
+    let (mut lines, first) = ndi_row(file, 1);
+    let header = first - 1;
+    lines[header] = lines[header].replace(a, "\u{1}").replace(b, a).replace('\u{1}', b);
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+/// Append `text` to the copied lab.toml.
+fn lab_appends(raw: &Path, text: &str) {
+    let file = raw.join("lab.toml");
+    let lab = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&file, format!("{lab}\n{text}\n")).unwrap();
+}
+
+/// Remove the lab's `[units]` declaration (a lab that declares none).
+fn lab_declares_no_units(raw: &Path) {
+    let file = raw.join("lab.toml");
+    let lab = std::fs::read_to_string(&file).unwrap();
+    let start = lab.find("[units]").unwrap();
+    std::fs::write(&file, &lab[..start]).unwrap();
+}
+
 const SEAT_FORCE: usize = 4;
 const IT_HEIGHT: usize = 5;
 const DEFORMATION: usize = 6;
@@ -125,10 +150,163 @@ const MUTATIONS: &[Mutation] = &[
         expect: Expect::UserError(&["no trial accepted of 4", "the previous outputs are kept"]),
     },
     Mutation {
-        name: "one trial's markers in metres",
+        name: "one trial's markers declared in metres, the lab declaring mm",
         stage: Stage::Ingest(&[]),
         edit: |raw| replace(&raw.join("P05/P05_T01_3d.csv"), "Units: mm", "Units: m"),
+        expect: Expect::Rejected(&[
+            "P05_T01_3d.csv:3: the file declares units 'm'",
+            "[units] declares markers in mm",
+        ]),
+    },
+    Mutation {
+        name: "one trial's markers declared in metres, the lab declaring no units",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            lab_declares_no_units(raw);
+            replace(&raw.join("P05/P05_T01_3d.csv"), "Units: mm", "Units: m");
+        },
         expect: Expect::Rejected(&["P05_T01_3d.csv: R_GT at 4.43 s: marker_speed_m_s = 671.3", "[0, 5]"]),
+    },
+    Mutation {
+        name: "analog declared in mV, the lab declaring V",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("P05/P05_T01_analog.csv"), "Units: V", "Units: mV"),
+        expect: Expect::Rejected(&[
+            "P05_T01_analog.csv:3: the file declares units 'mV'",
+            "[units] declares analog in V",
+        ]),
+    },
+    Mutation {
+        name: "analog declared in mV, the lab declaring no units",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            lab_declares_no_units(raw);
+            replace(&raw.join("P05/P05_T01_analog.csv"), "Units: V", "Units: mV");
+        },
+        expect: Expect::Rejected(&["P05_T01_analog.csv: seated_load_fraction = -88.67", "[0.1, 1]"]),
+    },
+    Mutation {
+        name: "a lab unit sts-lab does not know",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("lab.toml"), "markers = \"mm\"", "markers = \"inch\""),
+        expect: Expect::UserError(&["lab.toml", "[units] markers = \"inch\": expected one of mm, cm, m"]),
+    },
+    Mutation {
+        name: "knee and ankle markers swapped",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| swap_markers(&raw.join("P13/P13_T01_3d.csv"), "R_LFE", "R_MM"),
+        expect: Expect::Rejected(&["P13_T01_3d.csv at 0.00 s: knee_flexion_deg = -102.7", "[-25, 150]"]),
+    },
+    Mutation {
+        name: "hip and knee markers swapped",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| swap_markers(&raw.join("P13/P13_T01_3d.csv"), "R_GT", "R_LFE"),
+        expect: Expect::Rejected(&["P13_T01_3d.csv at 0.00 s: hip_flexion_deg = -104.1", "[-45, 135]"]),
+    },
+    Mutation {
+        name: "a lab's ankle range that no trial meets",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| lab_appends(raw, "[plausibility]\nankle_dorsiflexion_deg = [-65.0, -10.0]"),
+        expect: Expect::UserError(&[
+            "no trial accepted",
+            "ankle_dorsiflexion_deg",
+            "[-65, -10]",
+            "lab.toml [plausibility]",
+        ]),
+    },
+    Mutation {
+        name: "a lab's marker speed limit of 0.5 m/s",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| lab_appends(raw, "[plausibility]\nmarker_speed_m_s = [0.0, 0.5]"),
+        expect: Expect::UserError(&[
+            "no trial accepted",
+            "marker_speed_m_s = 0.6713",
+            "[0, 0.5]",
+            "lab.toml [plausibility]",
+        ]),
+    },
+    Mutation {
+        name: "a lab range on a configuration quantity",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| lab_appends(raw, "[plausibility]\nchair_height_m = [0.1, 0.5]"),
+        expect: Expect::UserError(&[
+            "lab.toml",
+            "[plausibility] chair_height_m: expected one of the per-trial gates",
+        ]),
+    },
+    Mutation {
+        name: "a lab range with min above max",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| lab_appends(raw, "[plausibility]\nhip_travel_m = [2.0, 0.1]"),
+        expect: Expect::UserError(&["lab.toml", "[plausibility] hip_travel_m = [2, 0.1]", "min < max"]),
+    },
+    Mutation {
+        name: "a data row with one extra value",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            let file = raw.join("P05/P05_T01_3d.csv");
+            let (mut lines, row) = ndi_row(&file, 1);
+            lines[row].push_str("9.99,");
+            std::fs::write(&file, lines.join("\n") + "\n").unwrap();
+        },
+        expect: Expect::Rejected(&["P05_T01_3d.csv:6:", "values after the frame number"]),
+    },
+    Mutation {
+        name: "a column name given twice, before the real one",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("P05/P05_T01_3d.csv"), "Frame,R_GT x,", "Frame,R_MM x,R_GT x,"),
+        expect: Expect::Rejected(&["P05_T01_3d.csv:5:", "column 'R_MM x' appears twice"]),
+    },
+    Mutation {
+        name: "an all-zero calibration matrix",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            let file = raw.join("calibration/OR6-7-4521.toml");
+            let text = std::fs::read_to_string(&file).unwrap();
+            let zero = format!("matrix = [{}]", ["[0, 0, 0, 0, 0, 0]"; 6].join(", "));
+            let lines: Vec<String> = text
+                .lines()
+                .map(|l| {
+                    if l.starts_with("matrix =") {
+                        zero.clone()
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect();
+            std::fs::write(&file, lines.join("\n") + "\n").unwrap();
+        },
+        expect: Expect::UserError(&["OR6-7-4521.toml", "row 1 has the diagonal entry 0"]),
+    },
+    Mutation {
+        name: "a header claiming 1e10 frames",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            replace(
+                &raw.join("P05/P05_T01_3d.csv"),
+                "Number of frames: 1000\n",
+                "Number of frames: 10000000000\n",
+            )
+        },
+        expect: Expect::Rejected(&["P05_T01_3d.csv:1005:1", "header says 10000000000 frames, found 1000"]),
+    },
+    Mutation {
+        name: "a trial file without the participant prefix",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| std::fs::rename(raw.join("P13/P13_T02_3d.csv"), raw.join("P13/T02_3d.csv")).unwrap(),
+        expect: Expect::Skipped(&["P13/T02_3d.csv", "not a trial file (expected <P>_<T>_3d.csv"]),
+    },
+    Mutation {
+        name: "an analog file without its 3D file",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| std::fs::remove_file(raw.join("P13/P13_T02_3d.csv")).unwrap(),
+        expect: Expect::Skipped(&["P13/P13_T02_analog.csv", "its pair is missing (expected P13_T02_3d.csv"]),
+    },
+    Mutation {
+        name: "a participant folder in another letter case",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| std::fs::rename(raw.join("P13"), raw.join("p13")).unwrap(),
+        expect: Expect::Skipped(&["p13/P13_T01_3d.csv", "folder 'p13'", "letter case"]),
     },
     Mutation {
         name: "a calibration matrix with a negative diagonal",
@@ -260,6 +438,9 @@ const MUTATIONS: &[Mutation] = &[
     },
 ];
 
+/// A file of a previous run in every mutation's output folder, before the mutated run.
+const PREVIOUS: &str = "previous_output.txt";
+
 fn check(m: &Mutation, o: &std::process::Output, rejected: impl Fn() -> String) {
     let err = String::from_utf8_lossy(&o.stderr);
     match m.expect {
@@ -270,7 +451,7 @@ fn check(m: &Mutation, o: &std::process::Output, rejected: impl Fn() -> String) 
                 assert!(last.contains(p), "{}: {p:?} not in {last:?}", m.name);
             }
         }
-        Expect::Rejected(parts) => {
+        Expect::Rejected(parts) | Expect::Skipped(parts) => {
             assert_eq!(o.status.code(), Some(0), "{}: {err}", m.name);
             let r = rejected();
             for p in parts {
@@ -303,6 +484,8 @@ fn every_mutation_has_its_outcome() {
         let dir = root.join(format!("m{k}"));
         let out = dir.join("out");
         let out_s = out.to_str().unwrap().to_string();
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join(PREVIOUS), "a previous run's output").unwrap();
         let o = match m.stage {
             Stage::Ingest(extra) => {
                 let raw = dir.join("raw");
@@ -342,16 +525,34 @@ fn every_mutation_has_its_outcome() {
             }
         };
         let rejected = || {
-            let file = match m.stage {
-                Stage::Fit => "rejected.csv",
+            let file = match (m.stage, m.expect) {
+                (Stage::Fit, _) => "rejected.csv",
+                (_, Expect::Skipped(_)) => "skipped.csv",
                 _ => "trials.csv",
             };
             std::fs::read_to_string(out.join(file)).unwrap_or_default()
         };
         check(m, &o, rejected);
         if let Expect::UserError(_) = m.expect {
-            assert!(!out.exists(), "{}: a refused run writes nothing", m.name);
+            let left: Vec<String> = std::fs::read_dir(&out)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+                .collect();
+            assert_eq!(left, [PREVIOUS], "{}: a refused run keeps the previous outputs", m.name);
         }
+    }
+}
+
+/// Every plausibility gate is met by at least one mutation: its quantity is in an expected outcome.
+#[test]
+fn every_gate_has_a_mutation() {
+    for g in sts_lab::plausibility::gates().unwrap() {
+        let covered = MUTATIONS.iter().any(|m| match m.expect {
+            Expect::UserError(p) | Expect::Rejected(p) | Expect::Skipped(p) => {
+                p.iter().any(|s| s.contains(&g.quantity))
+            }
+        });
+        assert!(covered, "no mutation meets the gate {}", g.quantity);
     }
 }
 

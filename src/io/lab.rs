@@ -1,4 +1,4 @@
-//! `lab.toml`: the lab set-up (DESIGN §3), and the lab-to-sagittal axis map.
+//! `lab.toml`: the lab set-up, and the lab-to-sagittal axis map.
 
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
@@ -61,6 +61,37 @@ pub struct LabEvents {
     pub seat_off_fx: SeatOffRule,
 }
 
+/// lab.toml `[units]`: the units the lab's exports declare (NDI `Units:`, C3D POINT:UNITS). A file
+/// declaring another unit is rejected; without an entry any known unit is read.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabUnits {
+    /// Marker coordinates: mm, cm or m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markers: Option<String>,
+    /// Analog channels of the NDI exports: V or mV.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analog: Option<String>,
+}
+
+impl LabUnits {
+    /// `Ok` when the lab declares no unit of this `kind` or declares `found` (any letter case);
+    /// otherwise the sentence that says so.
+    pub fn check(&self, kind: &str, found: &str) -> std::result::Result<(), String> {
+        let declared = match kind {
+            "markers" => &self.markers,
+            _ => &self.analog,
+        };
+        match declared {
+            Some(d) if !d.eq_ignore_ascii_case(found.trim()) => Err(format!(
+                "the file declares units '{}', but lab.toml [units] declares {kind} in {d}",
+                found.trim()
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Lab {
     #[serde(default)]
@@ -73,6 +104,11 @@ pub struct Lab {
     /// landmark -> marker name in the 3D export.
     pub landmarks: BTreeMap<String, String>,
     pub plates: Vec<PlateDef>,
+    #[serde(default)]
+    pub units: LabUnits,
+    /// The lab's own ranges of per-trial plausibility gates (quantity -> [min, max]).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub plausibility: BTreeMap<String, [f64; 2]>,
 }
 
 fn axis_vector(text: &str) -> Option<Vector3<f64>> {
@@ -121,6 +157,7 @@ impl Lab {
         crate::plausibility::gate("chair_height_m")?
             .check(self.chair.height_m)
             .or_else(|m| bad(format!("[chair] height_m: {m}")))?;
+        self.validate_units_and_gates(path)?;
         for l in REQUIRED_LANDMARKS {
             if !self.landmarks.contains_key(l) {
                 return bad(format!("[landmarks]: expected an entry for the required landmark {l}"));
@@ -150,6 +187,48 @@ impl Lab {
             }
         }
         Ok(())
+    }
+
+    fn validate_units_and_gates(&self, path: &Path) -> Result<()> {
+        let bad = |m: String| Err(Error::input(Location::file(path), m));
+        let units = [
+            ("markers", &self.units.markers, &super::ndi::LENGTH_UNITS[..]),
+            ("analog", &self.units.analog, &super::ndi::VOLTAGE_UNITS[..]),
+        ];
+        for (kind, declared, known) in units {
+            if let Some(u) = declared.as_deref().filter(|u| !known.iter().any(|(k, _)| k == u)) {
+                let names: Vec<&str> = known.iter().map(|(k, _)| *k).collect();
+                return bad(format!(
+                    "[units] {kind} = \"{u}\": expected one of {}",
+                    names.join(", ")
+                ));
+            }
+        }
+        for (quantity, [lo, hi]) in &self.plausibility {
+            let settable = crate::plausibility::gates()?.iter().filter(|g| g.set_in_lab);
+            if !settable.clone().any(|g| &g.quantity == quantity) {
+                let names: Vec<&str> = settable.map(|g| g.quantity.as_str()).collect();
+                return bad(format!(
+                    "[plausibility] {quantity}: expected one of the per-trial gates {}",
+                    names.join(", ")
+                ));
+            }
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return bad(format!(
+                    "[plausibility] {quantity} = [{lo}, {hi}]: expected finite [min, max] with min < max"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The plausibility gate of `quantity`, with the lab's own range where lab.toml sets one.
+    pub fn gate(&self, quantity: &str) -> Result<crate::plausibility::Gate> {
+        let g = crate::plausibility::gate(quantity)?;
+        Ok(match self.plausibility.get(quantity) {
+            Some(range) => g.with_range(*range, "lab.toml [plausibility]"),
+            None => g.clone(),
+        })
     }
 
     /// The plate named `name`.

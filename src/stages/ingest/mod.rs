@@ -94,6 +94,20 @@ fn trial_file<'a>(pid: &str, name: &'a str) -> Option<(&'a str, &'static str)> {
         .filter(|(t, _)| !t.is_empty())
 }
 
+/// Why `name` in participant folder `pid` is not a trial file.
+fn not_a_trial_file(pid: &str, name: &str) -> String {
+    let other_case = name
+        .split_once('_')
+        .filter(|(p, _)| p.eq_ignore_ascii_case(pid) && *p != pid)
+        .map(|(p, _)| p);
+    match other_case {
+        Some(p) => {
+            format!("named for participant {p} but in folder '{pid}' (folder and file names must match in letter case)")
+        }
+        None => format!("not a trial file (expected {EXPECTED_NAMES})"),
+    }
+}
+
 /// The files of one participant folder: its trials, and every file that is not one, with why.
 fn discover_folder(
     dir: &Path,
@@ -127,8 +141,8 @@ fn discover_folder(
                 parts.push((kind, f));
             }
             None => skipped.push(Skipped {
+                reason: not_a_trial_file(pid, &name),
                 file: f,
-                reason: format!("not a trial file (expected {EXPECTED_NAMES})"),
             }),
         }
     }

@@ -129,6 +129,7 @@ fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>, String> {
 /// the marker-speed gate, and the greater trochanter's travel through the hip-travel gate (a frozen
 /// or swapped marker, or no rise at all).
 fn check_motion(
+    lab: &Lab,
     landmark: &str,
     name: &str,
     axes: &[Vec<f64>],
@@ -148,7 +149,7 @@ fn check_motion(
         .map(|k| (step(k) * rate_hz, k))
         .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
     let where_ = |m: String| format!("{}: {name} at {:.2} s: {m}", path.display(), at as f64 / rate_hz);
-    crate::plausibility::gate("marker_speed_m_s")
+    lab.gate("marker_speed_m_s")
         .map_err(|e| e.to_string())?
         .check(fastest)
         .map_err(where_)?;
@@ -162,7 +163,7 @@ fn check_motion(
             })
             .sum::<f64>()
             .sqrt();
-        crate::plausibility::gate("hip_travel_m")
+        lab.gate("hip_travel_m")
             .map_err(|e| e.to_string())?
             .check(travel)
             .map_err(|m| format!("{}: {name}: {m}", path.display()))?;
@@ -171,7 +172,7 @@ fn check_motion(
 }
 
 fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>, String> {
-    let scale = t.si_factor(path, &LENGTH_UNITS).map_err(|e| e.to_string())?;
+    let scale = unit_factor(&ctx.lab, t, path, "markers")?;
     let at = ctx.sagittal_to_lab.transpose();
     let mut out = Vec::with_capacity(REQUIRED_LANDMARKS.len());
     for lm in REQUIRED_LANDMARKS {
@@ -194,7 +195,7 @@ fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Ve
             })?;
             cols.push(v);
         }
-        check_motion(lm, name, &cols, t.frequency_hz, scale, path)?;
+        check_motion(&ctx.lab, lm, name, &cols, t.frequency_hz, scale, path)?;
         let cols = cols
             .iter()
             .map(|v| filter(f, v, name))
@@ -336,11 +337,27 @@ struct Recording {
     bytes: u64,
 }
 
+/// SI units per unit of a file's declared unit (`kind`: markers, m; analog, V), when it is one sts-lab
+/// reads and the one lab.toml `[units]` declares.
+fn unit_factor(lab: &Lab, t: &NdiTable, path: &Path, kind: &str) -> Result<f64, String> {
+    let known: &[(&str, f64)] = if kind == "markers" {
+        &LENGTH_UNITS
+    } else {
+        &VOLTAGE_UNITS
+    };
+    let factor = t.si_factor(path, known).map_err(|e| e.to_string())?;
+    lab.units
+        .check(kind, &t.units)
+        .map_err(|m| format!("{}: {m}", HeaderLines::at(t.lines.units, path)))?;
+    Ok(factor)
+}
+
 fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recording, String> {
     let (m, mb) = read(markers)?;
     check_rate(&m, ctx.lab.streams.markers_hz, markers, "markers_hz")?;
     let (a, ab) = read(analog)?;
     check_rate(&a, ctx.lab.streams.analog_hz, analog, "analog_hz")?;
+    unit_factor(&ctx.lab, &a, analog, "analog")?;
     Ok(Recording {
         feet: ndi_plate_loads(&ctx.feet, &a, analog)?,
         seat: ndi_plate_loads(&ctx.seat, &a, analog)?,
@@ -490,10 +507,27 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
     })
 }
 
-/// `value` of `quantity` through its plausibility gate, the trial's `file` named when it fails.
-fn gated(quantity: &str, value: f64, file: &Path) -> Result<(), String> {
-    let gate = crate::plausibility::gate(quantity).map_err(|e| e.to_string())?;
+/// `value` of `quantity` through its plausibility gate (the lab's range where it sets one), the
+/// trial's `file` named when it fails.
+fn gated(lab: &Lab, quantity: &str, value: f64, file: &Path) -> Result<(), String> {
+    let gate = lab.gate(quantity).map_err(|e| e.to_string())?;
     gate.check(value).map_err(|m| format!("{}: {m}", file.display()))
+}
+
+/// Every frame's joint angles through the Table 2.2 range-of-motion gates: the first frame outside
+/// a range names the joint, the time and the file.
+fn gate_joint_angles(lab: &Lab, rows: &[KinematicsRow], file: &Path) -> Result<(), String> {
+    for (j, quantity) in ["hip_flexion_deg", "knee_flexion_deg", "ankle_dorsiflexion_deg"]
+        .iter()
+        .enumerate()
+    {
+        let gate = lab.gate(quantity).map_err(|e| e.to_string())?;
+        for r in rows {
+            gate.check([r.hip_deg, r.knee_deg, r.ankle_deg][j])
+                .map_err(|m| format!("{} at {:.2} s: {m}", file.display(), r.t_s))?;
+        }
+    }
+    Ok(())
 }
 
 fn sorted(v: &[f64]) -> Vec<f64> {
@@ -548,8 +582,8 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         ));
     }
     let seated = crate::stats::median_sorted(&sorted(&seat_force[..i0.min(seat_force.len())])).unwrap_or(f64::NAN);
-    gated("seated_load_fraction", seated / bw, &measured.analog_path)?;
-    gated("undeformed_thickness_m", l0, &measured.markers_path)?;
+    gated(&ctx.lab, "seated_load_fraction", seated / bw, &measured.analog_path)?;
+    gated(&ctx.lab, "undeformed_thickness_m", l0, &measured.markers_path)?;
     let k0 = (events.times_s[0] * marker_hz).ceil() as usize;
     let k1 = ((t_cl * marker_hz).floor() as usize).min(l.len() - 2);
     let contact: Vec<ContactRow> = (k0..=k1)
@@ -570,7 +604,12 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
     let max_deformation_m = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::max);
     let least = contact.iter().map(|r| -r.deformation_m).fold(0.0, f64::min);
     for compression in [max_deformation_m, least] {
-        gated("compression_fraction", compression / l0, &measured.markers_path)?;
+        gated(
+            &ctx.lab,
+            "compression_fraction",
+            compression / l0,
+            &measured.markers_path,
+        )?;
     }
     let (e0, e5) = (events.times_s[0], events.times_s[5]);
     let kinematics = (0..knee.len())
@@ -589,7 +628,8 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
                 hip_deg: (pelvis - thigh).to_degrees(),
             }
         })
-        .collect();
+        .collect::<Vec<_>>();
+    gate_joint_angles(&ctx.lab, &kinematics, &measured.markers_path)?;
     Ok(Accepted {
         events,
         events_original,

@@ -216,8 +216,9 @@ fn report_date(source_date_epoch: Option<&str>) -> Result<String> {
 
 /// Run `sts-lab report`.
 pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
+    let out = crate::io::OutputDir::begin(&opts.out)?;
     let mut c = Collector {
-        out: &opts.out,
+        out: out.path(),
         figures: Vec::new(),
         skipped: Vec::new(),
     };
@@ -233,7 +234,6 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
     case_figures(&mut c, &found, &normative, &ingest)?;
     let sensitivity = sensitivity_figures(&mut c, &opts.analysis)?;
-    let index = opts.out.join("index.html");
     let text = html::index_html(&html::Index {
         figures: &c.figures,
         skipped: &c.skipped,
@@ -243,11 +243,13 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         date: report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?,
         sensitivity,
     });
-    write_atomic(&index, text.as_bytes())?;
+    write_atomic(&out.path().join("index.html"), text.as_bytes())?;
+    let (figures, skipped) = (c.figures, c.skipped);
+    out.commit()?;
     Ok(ReportSummary {
-        figures: c.figures,
-        skipped: c.skipped,
-        index,
+        figures,
+        skipped,
+        index: opts.out.join("index.html"),
     })
 }
 
