@@ -134,7 +134,7 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
-    /// Run the whole chain on the embedded default experiment (so far: synth, ingest, fit-buttocks, predict --validate, report).
+    /// Run the whole chain on the embedded default experiment: synth, ingest, fit-buttocks, predict --validate, report.
     All {
         /// Project root holding raw_data/, analysis/, reports/.
         #[arg(long, default_value = ".")]

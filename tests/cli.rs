@@ -51,3 +51,56 @@ fn docs_departures_md_is_the_registry() {
         "docs/departures.md is stale: regenerate it with `sts-lab departures --markdown > docs/departures.md`"
     );
 }
+
+/// Errors that say what to do next: per command line, the strings its one-line error must hold.
+/// Each runs in an empty folder, so nothing of a previous run is found.
+#[test]
+fn errors_say_what_to_do_next() {
+    let empty = std::env::temp_dir().join(format!("sts_lab_cli_next_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&empty);
+    std::fs::create_dir_all(&empty).unwrap();
+    let bad_lab = empty.join("raw");
+    std::fs::create_dir_all(&bad_lab).unwrap();
+    let sample = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample/lab.toml");
+    let lab = std::fs::read_to_string(sample).unwrap();
+    std::fs::write(
+        bad_lab.join("lab.toml"),
+        lab.replace("analog_hz = 2048.0", "analog_hz = fast"),
+    )
+    .unwrap();
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["fit-buttocks"],
+            &["analysis/ingest/seat_contact.csv", "run `sts-lab ingest RAW` first"],
+        ),
+        (
+            &["ingest", "/nonexistent"],
+            &["/nonexistent", "expected the lab's export folder (lab.toml"],
+        ),
+        (&["report"], &["nothing to draw", "run `sts-lab ingest RAW`"]),
+        (
+            &["all", "--root", "/nonexistent/x"],
+            &["--root", "parent folder does not exist"],
+        ),
+        (
+            &["predict", "--study", "chapter9"],
+            &["chapter9", "one of chapter3, chapter4, chapter5"],
+        ),
+        (&["ingest", "raw"], &["raw/lab.toml:", "[streams] analog_hz:"]),
+    ];
+    for (args, parts) in cases {
+        let out = sts().args(*args).current_dir(&empty).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        for p in *parts {
+            assert!(err.contains(p), "{args:?}: {p:?} not in {err}");
+        }
+    }
+    let left: Vec<_> = std::fs::read_dir(&empty)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["raw"], "a refused command writes nothing");
+    let _ = std::fs::remove_dir_all(&empty);
+}

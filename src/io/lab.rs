@@ -284,7 +284,39 @@ pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> Error {
             before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
         )
     });
-    Error::input(Location::at(path, line, col), e.message().to_string())
+    let key = e
+        .span()
+        .and_then(|s| toml_key_at(text, s.start))
+        .map_or(String::new(), |k| format!("{k}: "));
+    Error::input(Location::at(path, line, col), format!("{key}{}", e.message()))
+}
+
+/// The key (with its `[table]`) whose value starts on the line of byte `at` of TOML `text`, e.g.
+/// `[streams] analog_hz`; `None` when that line holds no `key =`.
+///
+/// ```
+/// let text = "[streams]\nmarkers_hz = 100.0\nanalog_hz = fast\n";
+/// let at = text.find("fast").unwrap();
+/// assert_eq!(sts_lab::io::lab::toml_key_at(text, at).as_deref(), Some("[streams] analog_hz"));
+/// ```
+pub fn toml_key_at(text: &str, at: usize) -> Option<String> {
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next().unwrap_or("");
+    let key = line.split_once('=')?.0.trim();
+    if key.is_empty() || key.starts_with('[') || key.starts_with('#') {
+        return None;
+    }
+    let table = text[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| {
+            let close = if l.starts_with("[[") { "]]" } else { "]" };
+            l.find(close).map_or(l, |i| &l[..i + close.len()]).to_string()
+        });
+    Some(table.map_or(key.to_string(), |t| format!("{t} {key}")))
 }
 
 #[cfg(test)]

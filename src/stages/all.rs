@@ -37,8 +37,16 @@ pub struct AllSummary {
     pub timings: Vec<StageTiming>,
 }
 
-/// Run every stage that exists, in order.
+/// Run every stage in order: synth, ingest, fit-buttocks, predict --validate, report. The root's
+/// parent must exist (a mistyped `--root` is an error, not a new folder tree).
 pub fn run(opts: &AllOptions) -> Result<AllSummary> {
+    let parent = opts.root.parent().filter(|p| !p.as_os_str().is_empty());
+    if parent.is_some_and(|p| !p.is_dir()) {
+        return Err(crate::Error::input(
+            crate::error::Location::file(&opts.root),
+            "--root: its parent folder does not exist; expected an existing folder or a new one inside an existing folder",
+        ));
+    }
     let raw = opts.root.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {

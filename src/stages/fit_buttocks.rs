@@ -87,8 +87,8 @@ fn stats_error(path: &Path, e: crate::stats::StatsError) -> Error {
 /// or killed run keeps the previous ones; a second run on the same folder is refused while one runs).
 pub fn run(opts: &FitOptions) -> Result<FitSummary> {
     let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let contact_path = crate::io::made_by(&opts.ingest.join("seat_contact.csv"), "sts-lab ingest RAW")?;
     let out = crate::io::OutputDir::begin(&opts.out)?;
-    let contact_path = opts.ingest.join("seat_contact.csv");
     let summary = fit(&contact_path, loaded.experiment.fit_buttocks.clone(), opts.quiet)?;
     let mut sources = vec![contact_path];
     sources.extend(opts.experiment.clone());

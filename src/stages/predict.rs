@@ -169,6 +169,28 @@ impl Study {
         Ok(s)
     }
 
+    /// The study file at `path`, or the built-in study of that name (`chapter4`); neither is an
+    /// error listing the built-in studies.
+    pub fn load(path: &Path) -> Result<Study> {
+        if path.exists() {
+            return Study::parse(&crate::io::text::read_text(path)?, path);
+        }
+        let name = path.to_string_lossy();
+        match Study::embedded()?.into_iter().find(|s| s.name == name) {
+            Some(s) => Ok(s),
+            None => {
+                let names: Vec<String> = Study::embedded()?.into_iter().map(|s| s.name).collect();
+                Err(Error::input(
+                    Location::file(path),
+                    format!(
+                        "no such study file or built-in study: expected a study file (e.g. experiments/studies/thesis_exact.toml) or one of {}",
+                        names.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+
     /// The embedded studies, in name order.
     pub fn embedded() -> Result<Vec<Study>> {
         STUDIES
@@ -539,7 +561,7 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     } else {
         opts.studies
             .iter()
-            .map(|p| Study::parse(&crate::io::text::read_text(p)?, p))
+            .map(|p| Study::load(p))
             .collect::<Result<Vec<_>>>()?
     };
     for s in &mut studies {

@@ -227,7 +227,6 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
             "expected the lab's export folder (lab.toml, participants.csv, calibration/, <P>/ trial folders)",
         ));
     }
-    let out = crate::io::OutputDir::begin(&opts.out)?;
     let lab_path = opts.raw.join("lab.toml");
     let lab = Lab::read(&lab_path)?;
     let people = participants::read_participants(&opts.raw.join("participants.csv"))?;
@@ -235,6 +234,7 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     let (seat, seat_cal) = plate(&lab, &opts.raw, "seat")?;
     let (feet, feet_cal) = plate(&lab, &opts.raw, "feet")?;
     let (inputs, skipped) = discover(&opts.raw, &people)?;
+    let out = crate::io::OutputDir::begin(&opts.out)?;
     let ctx = Context {
         lab,
         sagittal_to_lab,

@@ -216,6 +216,13 @@ fn report_date(source_date_epoch: Option<&str>) -> Result<String> {
 
 /// Run `sts-lab report`.
 pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
+    let stages = ["ingest", "buttocks", "predict", "departures"];
+    if !stages.iter().any(|s| opts.analysis.join(s).is_dir()) {
+        return Err(Error::input(
+            crate::error::Location::file(&opts.analysis),
+            "nothing to draw: expected the outputs of ingest, fit-buttocks, predict or departures here; run `sts-lab ingest RAW` (then fit-buttocks and predict) first, or pass --analysis",
+        ));
+    }
     let out = crate::io::OutputDir::begin(&opts.out)?;
     let mut c = Collector {
         out: out.path(),
