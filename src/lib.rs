@@ -1,5 +1,5 @@
 //! sts-lab: predictive simulation of healthy sit-to-stand, from a lab's exports to fitted buttocks
-//! models and STS predictions (Waterloo 2019 thesis, see DESIGN.md).
+//! models and STS predictions (after a University of Waterloo 2019 PhD thesis; see README.md and docs/).
 //!
 //! Physics and numerics (`anatomy`, `body`, `contact`, `events`, `signal`, `synth`) never touch files
 //! or the terminal; `io` reads and writes formats; `stages` glue them into the commands.

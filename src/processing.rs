@@ -2,16 +2,16 @@
 //! noise-free signals, so that truth and measurement differ only by what a lab adds: noise, offsets,
 //! calibration rounding, landmark estimation).
 
-/// Processing choices (DESIGN §4 defaults).
+/// Processing choices (docs/data-contract.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct IngestConfig {
     /// Butterworth cutoff, Hz (section 4.1.3: 6 Hz).
     pub cutoff_hz: f64,
-    /// Winter's correction of the cutoff for the dual pass (DESIGN §4: off by default).
+    /// Winter's correction of the cutoff for the dual pass (off by default).
     pub winter_correction: bool,
-    /// Longest marker gap that is filled, s (DESIGN §4: 0.5 s).
+    /// Longest marker gap that is filled, s (default 0.5 s).
     pub max_gap_s: f64,
-    /// Contact loss: seat force below this fraction of body weight (DESIGN §4: 1 %).
+    /// Contact loss: seat force below this fraction of body weight (default 1 %).
     pub contact_loss_fraction: f64,
     /// The seat-off convention in place of lab.toml's `[events] seat_off_fx` (`None`: lab.toml's).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1,5 +1,5 @@
 //! End-to-end: `fit-buttocks` on the ingested committed sample (planted Mooney-Rivlin, Table 4.1):
-//! the outputs of DESIGN §5, the damping bound, optimality against the planted model, the choice,
+//! the outputs of docs/data-contract.md, the damping bound, optimality against the planted model, the choice,
 //! determinism, and a bad cell rejecting only its trial.
 
 mod common;

@@ -1,5 +1,5 @@
 //! End-to-end: `sts-lab predict` on a one-case study (Table 4.1 Mooney-Rivlin buttocks, 46 cm chair,
-//! degrees 3-5 to keep the test short): the outputs of DESIGN §6, a feasible motion, the quiet
+//! degrees 3-5 to keep the test short): the outputs of docs/data-contract.md, a feasible motion, the quiet
 //! phases against body weight, determinism, and bad input as one-line user errors.
 
 mod common;
@@ -48,7 +48,7 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     ] {
         assert!(paths[0].contains_key(k), "{k}");
     }
-    // knee flexion = φ_leg − φ_thigh (DESIGN §6), in degrees
+    // knee flexion = φ_leg − φ_thigh in degrees
     let r = &paths[100];
     let knee = (f(r, "phi_leg_rad") - f(r, "phi_thigh_rad")).to_degrees();
     assert!((knee - f(r, "knee_deg")).abs() < 1e-3);
@@ -112,7 +112,7 @@ fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
         .collect();
     assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
     assert!(times[0] > 0.6, "event0 at {} s", times[0]);
-    // quiet sitting reclined a little: the relaxed HAT of the reference female (DESIGN §6 summary)
+    // quiet sitting reclined a little: the relaxed HAT of the reference female
     let hat = summary["sitting_hat_rad"].as_float().unwrap();
     assert!((-0.3..0.0).contains(&hat), "sitting HAT {hat} rad");
     let duration = times[5] - times[0];

@@ -36,7 +36,7 @@ fn floats(v: &[String]) -> Vec<f64> {
 }
 
 /// Vertical reaction on the subject (N) from one plate's six channels, straight from the contract of
-/// DESIGN §3: uV/V = V / gain / excitation · 1e6, F = C uV/V, F_lab = −R F_plate, vertical = lab z.
+/// The AMTI chain: uV/V = V / gain / excitation · 1e6, F = C uV/V, F_lab = −R F_plate, vertical = lab z.
 fn vertical_reaction(lab: &Lab, dir: &Path, plate: &str, analog: &NdiTable) -> Vec<f64> {
     let def = lab.plate(plate).unwrap();
     let path = dir.join(&def.calibration);

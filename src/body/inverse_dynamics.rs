@@ -4,7 +4,7 @@
 //! Frame X anterior, Y up, moments about +Z (from X toward Y); a segment angle φ is measured from
 //! vertical, positive forward, so the segment's angular velocity about +Z is −dφ/dt. The two legs move
 //! in parallel: the chain carries both legs' mass and inertia, and its joint moments are totals
-//! (halve them for one leg). Joint moments are reported in the joint-angle convention of DESIGN §6:
+//! (halve them for one leg). Joint moments are reported in the joint-angle convention of docs/data-contract.md:
 //! the moment on the distal segment, positive in the direction of the joint angle, so that
 //! Σ moment × d(angle)/dt is the power the joints put in.
 
@@ -29,7 +29,7 @@ pub struct ChainState {
 }
 
 impl ChainState {
-    /// Joint angles (rad) of the segment angles (DESIGN §6, [`SegmentAngles::joints`]).
+    /// Joint angles (rad) of the segment angles ([`SegmentAngles::joints`]).
     pub fn joints(&self) -> JointAngles {
         SegmentAngles {
             leg: self.phi[0],

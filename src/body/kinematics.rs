@@ -23,7 +23,7 @@ pub fn rotate_forward(v: Vec2, theta_rad: f64) -> Vec2 {
 }
 
 /// Angle (rad) from vertical of the vector from `distal` to `proximal`, positive when the proximal
-/// end is anterior (the segment-angle convention of DESIGN §6).
+/// end is anterior (the segment-angle convention of docs/data-contract.md).
 pub fn segment_angle(distal: Vec2, proximal: Vec2) -> f64 {
     (proximal[0] - distal[0]).atan2(proximal[1] - distal[1])
 }
@@ -58,7 +58,7 @@ pub struct JointAngles {
 }
 
 impl SegmentAngles {
-    /// Joint angles (DESIGN §6): ankle = φ_leg, knee = φ_leg − φ_thigh, hip = φ_hat − φ_thigh.
+    /// Joint angles: ankle = φ_leg, knee = φ_leg − φ_thigh, hip = φ_hat − φ_thigh.
     pub fn joints(&self) -> JointAngles {
         JointAngles {
             ankle: self.leg,

@@ -1,4 +1,4 @@
-//! The choice of buttocks model (section 4.2.3 made a rule, DESIGN §5): (1) drop every model whose
+//! The choice of buttocks model (section 4.2.3 made a rule): (1) drop every model whose
 //! errors are significantly worse than the lowest-mean-error model's (Tukey-Kramer on ranks) or whose
 //! mean error exceeds a ratio of the lowest; (2) drop every model whose spring force is not monotone
 //! over the measured stretch range (the thesis' "yielding"); (3) of the rest take the one with the

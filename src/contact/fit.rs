@@ -53,7 +53,7 @@ impl Model {
         }
     }
 
-    /// Parameter names in the model's order (DESIGN §5 keys); the last is always the damping c.
+    /// Parameter names in the model's order (the keys of fits.toml); the last is always the damping c.
     pub fn parameter_names(self) -> &'static [&'static str] {
         match self {
             Model::Linear => &["k", "c"],

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A spring law. Parameters describe the total seat force of both buttocks (DESIGN §5).
+/// A spring law. Parameters describe the total seat force of both buttocks (Table 4.1's form).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum Spring {

@@ -6,7 +6,7 @@
 //! reaction's F_X, when the feet brake the forward motion that the buttocks propelled),
 //! [`SeatOff::Reaction`] the ground reaction on the body. A lab declares it in lab.toml `[events]`.
 //!
-//! Rules (DESIGN §4): derivatives by central differences; the first and last `edge_s` of the recording
+//! Rules: derivatives by central differences; the first and last `edge_s` of the recording
 //! are excluded from every search and from the peak-to-peak; body weight and the standing knee angle are
 //! means over the last `standing_window_s`. Threshold events are onsets: the condition must be false at
 //! the first searched sample, otherwise the event is not discernible (movement before the search

@@ -1,4 +1,4 @@
-//! AMTI calibration files (`calibration/<serial>.toml`, DESIGN §3).
+//! AMTI calibration files (`calibration/<serial>.toml`, docs/data-contract.md).
 
 use super::lab::toml_error;
 use crate::error::{Error, Result};

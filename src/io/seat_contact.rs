@@ -1,12 +1,12 @@
 //! `analysis/ingest/seat_contact.csv` read back for the buttocks fit: one block of rows per accepted
-//! trial (DESIGN §4 columns).
+//! trial (docs/data-contract.md columns).
 
 use super::tables::CsvInput;
 use crate::contact::fit::Frame;
 use crate::error::Result;
 use std::path::Path;
 
-/// The columns of seat_contact.csv (DESIGN §4), in the order ingest writes them; the fit reads all
+/// The columns of seat_contact.csv (docs/data-contract.md), in the order ingest writes them; the fit reads all
 /// but the last (the stretch is recomputed from l and L at full precision).
 pub const COLUMNS: [&str; 9] = [
     "participant",

@@ -11,7 +11,7 @@ use crate::motion::Path;
 use crate::muscles::MuscleState;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
-/// hip flexion positive: the joint-angle convention of DESIGN §6).
+/// hip flexion positive: the joint-angle convention of docs/data-contract.md).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     pub t_s: f64,

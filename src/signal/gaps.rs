@@ -1,4 +1,4 @@
-//! Marker gap filling (DESIGN §4): linear interpolation inside the recording, the nearest value held
+//! Marker gap filling (docs/data-contract.md): linear interpolation inside the recording, the nearest value held
 //! at the ends; a gap longer than the allowed duration is reported instead of filled.
 
 /// A gap too long to fill: where it starts (s from the start) and how long it lasts (s).

@@ -1,4 +1,4 @@
-//! AMTI force platforms: bridge volts <-> loads (DESIGN §3), loads about the transducer origin, the
+//! AMTI force platforms: bridge volts <-> loads (docs/data-contract.md), loads about the transducer origin, the
 //! plate-to-lab rotation and the centre of pressure.
 
 use crate::error::{Error, Location, Result};

@@ -1,6 +1,6 @@
 //! `sts-lab fit-buttocks`: the four candidate Kelvin-Voigt buttocks models fitted across the
 //! population (section 4.2.2), their errors compared (Kruskal-Wallis, multiple comparisons; section
-//! 4.2.3), and the choice of the model the prediction engine uses (DESIGN §5), written to
+//! 4.2.3), and the choice of the model the prediction engine uses (docs/data-contract.md), written to
 //! `analysis/buttocks/`.
 
 use super::progress::Progress;
@@ -368,7 +368,7 @@ fn chosen_toml(s: &FitSummary) -> String {
     let f = s.fit(s.choice.model);
     let c = &s.config.choice;
     let mut out = format!(
-        "# The buttocks model the prediction engine uses (DESIGN §5 rule). Units: k N/m, mu* N, alpha -, c N s/m.\n\
+        "# The buttocks model the prediction engine uses (docs/data-contract.md rule). Units: k N/m, mu* N, alpha -, c N s/m.\n\
          model = \"{}\"\n# the element's undeformed thickness is thickness_factor x the L measured at contact loss\n\
          thickness_factor = {}\nwhy = [\n{}\n]\n\n[parameters]\n",
         f.model.key(),

@@ -1,5 +1,5 @@
 //! `sts-lab predict`: the torque-driven STS prediction (Chapters 3-4) for every case of the studies
-//! in `experiments/studies/`, written to `analysis/predict/<study>/<case>/` (DESIGN §6) with the
+//! in `experiments/studies/`, written to `analysis/predict/<study>/<case>/` (docs/data-contract.md) with the
 //! plausibility checks of the thesis printed beside its numbers.
 
 use super::progress::Progress;
@@ -375,7 +375,7 @@ fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
 }
 
 /// The modified Kralj events of a prediction: the feet reaction and knee angle at the model's
-/// step, rules of DESIGN §4 with the edges and the standing window shortened to the 0.5 s quiet
+/// step, the event rules of docs/data-contract.md with the edges and the standing window shortened to the 0.5 s quiet
 /// components of the prediction window.
 fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::result::Result<[f64; 6], String> {
     let feet: Vec<[f64; 4]> = e.samples.iter().map(|s| feet_reaction(m, s)).collect();
@@ -839,7 +839,7 @@ fn summary_toml(
     out
 }
 
-/// `[model]`: every parameter the case used (DESIGN §6).
+/// `[model]`: every parameter the case used (docs/data-contract.md).
 fn model_toml(m: &PredictModel, b: &Buttocks) -> String {
     let seg = |name: &str, s: &crate::anatomy::Segment| {
         format!(

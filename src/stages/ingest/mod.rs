@@ -1,5 +1,5 @@
 //! `sts-lab ingest RAW`: a lab's exports to Kralj events, ischial tuberosities and buttocks
-//! deformation (DESIGN §4), written to `analysis/ingest/`.
+//! deformation (docs/data-contract.md), written to `analysis/ingest/`.
 
 pub mod trial;
 

@@ -1,4 +1,4 @@
-//! One trial through the ingest chain (DESIGN §4): parse, fill gaps, loads, filter, knee angle, Kralj
+//! One trial through the ingest chain (docs/data-contract.md): parse, fill gaps, loads, filter, knee angle, Kralj
 //! events, ischial tuberosities, deformation. Every failure is a reason string that names the file
 //! and what was wrong; the trial is then rejected and the others go on.
 
@@ -18,7 +18,7 @@ use crate::signal::{Loads, PlateCalibration, PlateGeometry};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use std::path::{Path, PathBuf};
 
-/// Minimum |F_z| (N) for a centre of pressure (DESIGN §3: undefined below a documented threshold).
+/// Minimum |F_z| (N) for a centre of pressure (undefined below it).
 pub const COP_MIN_FZ_N: f64 = 20.0;
 
 /// A plate as ingest needs it.
@@ -67,7 +67,7 @@ pub struct TrialInput {
     pub files: TrialFiles,
 }
 
-/// A seat-contact frame (DESIGN §4 columns).
+/// A seat-contact frame (docs/data-contract.md columns).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactRow {
     pub t_s: f64,
