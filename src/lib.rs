@@ -22,6 +22,7 @@ pub mod processing;
 pub mod signal;
 pub mod stages;
 pub mod stats;
+pub mod sweep;
 pub mod synth;
 
 pub use error::{Error, Result};

@@ -134,6 +134,38 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
+    /// Run a campaign: every case of a sweep file (axes over a base study case), resumable, with one results table (analysis/sweeps/<name>/)
+    Sweep {
+        /// The sweep file (see experiments/sweeps/).
+        file: PathBuf,
+        /// Output folder; default: analysis/sweeps/<name>/.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// fit-buttocks outputs (the base study's chosen buttocks).
+        #[arg(long, default_value = "analysis/buttocks")]
+        buttocks: PathBuf,
+        /// Use Table 4.1's buttocks when the buttocks folder holds no chosen.toml.
+        #[arg(long)]
+        table_4_1: bool,
+        /// ingest outputs (the joint-angle RMSE against the cohort, when present).
+        #[arg(long, default_value = "analysis/ingest")]
+        ingest: PathBuf,
+        /// Experiment whose [predict] settings and [departures] are used; default: the embedded experiments/default.toml.
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+        /// Redo every case, even those finished with the same inputs.
+        #[arg(long)]
+        force: bool,
+        /// List the cases (identity and name); run nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Run only the K-th of N slices (cases K, K+N, ...), e.g. 2/4; `--merge` then writes the table.
+        #[arg(long, value_parser = sts_lab::stages::sweep::shard)]
+        shard: Option<(usize, usize)>,
+        /// Only combine the finished cases into results.csv and results.parquet.
+        #[arg(long, conflicts_with = "shard")]
+        merge: bool,
+    },
     /// Run the whole chain on the embedded default experiment: synth, ingest, fit-buttocks, predict --validate, report.
     All {
         /// Project root holding raw_data/, analysis/, reports/.
@@ -292,6 +324,35 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 if !quiet {
                     print!("{}", departures::report(&s));
                 }
+            }
+        }
+        Command::Sweep {
+            file,
+            out,
+            buttocks,
+            table_4_1,
+            ingest,
+            experiment,
+            force,
+            dry_run,
+            shard,
+            merge,
+        } => {
+            let s = sts_lab::stages::sweep::run(&sts_lab::stages::sweep::SweepOptions {
+                file,
+                out,
+                buttocks,
+                table_4_1,
+                ingest,
+                experiment,
+                force,
+                dry_run,
+                shard,
+                merge,
+                quiet,
+            })?;
+            if !quiet || dry_run {
+                print!("{}", sts_lab::stages::sweep::report(&s, dry_run));
             }
         }
         Command::All { root, timings } => {

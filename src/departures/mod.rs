@@ -54,7 +54,8 @@ impl Departure {
         self.thesis_alternative.as_deref() != Some(self.default.as_str())
     }
 
-    fn names(&self) -> Vec<&str> {
+    /// The alternatives' names.
+    pub fn names(&self) -> Vec<&str> {
         self.alternatives.iter().map(|a| a.name.as_str()).collect()
     }
 }

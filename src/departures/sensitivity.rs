@@ -107,9 +107,9 @@ pub struct RunOutcome {
     pub cases: Vec<(String, std::result::Result<CaseOutcome, String>)>,
 }
 
-/// A cell of the results table.
+/// A cell of a results table.
 #[derive(Debug, Clone, PartialEq)]
-enum Cell {
+pub(crate) enum Cell {
     Number(Option<f64>),
     Text(String),
 }
@@ -117,7 +117,7 @@ enum Cell {
 const JOINTS: [&str; 3] = ["ankle", "knee", "hip"];
 
 /// The named cells of one case's outcome, under the column prefix `p` (`study.case.`).
-fn case_cells(p: &str, o: Option<&CaseOutcome>, out: &mut Vec<(String, Cell)>) {
+pub(crate) fn case_cells(p: &str, o: Option<&CaseOutcome>, out: &mut Vec<(String, Cell)>) {
     let n = |name: &str, v: Option<f64>| (format!("{p}{name}"), Cell::Number(v));
     let t = |name: &str, v: String| (format!("{p}{name}"), Cell::Text(v));
     out.push(t("rose", o.map_or(String::new(), |c| c.rose.to_string())));
@@ -209,12 +209,21 @@ const DECIMALS: usize = 6;
 
 /// The results table as CSV: one row per run.
 pub fn results_csv(outcomes: &[RunOutcome]) -> String {
-    let rows = rows(outcomes);
+    cells_csv(&rows(outcomes))
+}
+
+/// The results table as Parquet (numbers as nullable doubles, the rest as text).
+pub fn results_parquet(outcomes: &[RunOutcome]) -> Result<Vec<u8>> {
+    cells_parquet(&rows(outcomes))
+}
+
+/// Rows of named cells (all rows with the same names) as CSV.
+pub(crate) fn cells_csv(rows: &[Vec<(String, Cell)>]) -> String {
     let header: Vec<&str> = rows
         .first()
         .map_or(Vec::new(), |r| r.iter().map(|(n, _)| n.as_str()).collect());
     let mut t = CsvTable::new(&header);
-    for r in &rows {
+    for r in rows {
         t.push(
             r.iter()
                 .map(|(_, c)| match c {
@@ -227,9 +236,8 @@ pub fn results_csv(outcomes: &[RunOutcome]) -> String {
     t.to_csv()
 }
 
-/// The results table as Parquet (numbers as nullable doubles, the rest as text).
-pub fn results_parquet(outcomes: &[RunOutcome]) -> Result<Vec<u8>> {
-    let rows = rows(outcomes);
+/// Rows of named cells as Parquet (numbers as nullable doubles, the rest as text).
+pub(crate) fn cells_parquet(rows: &[Vec<(String, Cell)>]) -> Result<Vec<u8>> {
     let names: Vec<String> = rows
         .first()
         .map_or(Vec::new(), |r| r.iter().map(|(n, _)| n.clone()).collect());

@@ -6,7 +6,7 @@ use super::ingest::{self, IngestOptions, IngestSummary};
 use super::predict::{self, CaseResult, PredictOptions};
 use super::synth::{self, SynthOptions, SynthSummary};
 use crate::error::Result;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Options of `sts-lab all`.
@@ -38,7 +38,9 @@ pub struct AllSummary {
 }
 
 /// Run every stage in order: synth, ingest, fit-buttocks, predict --validate, report. The root's
-/// parent must exist (a mistyped `--root` is an error, not a new folder tree).
+/// parent must exist (a mistyped `--root` is an error, not a new folder tree). The stages run with
+/// the root as the working folder, so every path the outputs record is relative to the root and
+/// the same run in two folders writes byte-identical files.
 pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     let parent = opts.root.parent().filter(|p| !p.as_os_str().is_empty());
     if parent.is_some_and(|p| !p.is_dir()) {
@@ -47,6 +49,23 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
             "--root: its parent folder does not exist; expected an existing folder or a new one inside an existing folder",
         ));
     }
+    std::fs::create_dir_all(&opts.root).map_err(|e| crate::Error::io(&opts.root, e))?;
+    let here = std::env::current_dir().map_err(|e| crate::Error::io(Path::new("."), e))?;
+    std::env::set_current_dir(&opts.root).map_err(|e| crate::Error::io(&opts.root, e))?;
+    let summary = run_in_root(opts.quiet);
+    std::env::set_current_dir(&here).map_err(|e| crate::Error::io(&here, e))?;
+    let mut summary = summary?;
+    summary.report.index = opts.root.join(&summary.report.index);
+    Ok(summary)
+}
+
+/// The chain in the working folder.
+fn run_in_root(quiet: bool) -> Result<AllSummary> {
+    let root = Path::new("");
+    let opts = AllOptions {
+        root: root.to_path_buf(),
+        quiet,
+    };
     let raw = opts.root.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {

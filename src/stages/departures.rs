@@ -169,7 +169,7 @@ fn chosen(summary: &fit_buttocks::FitSummary) -> std::result::Result<Buttocks, S
 }
 
 /// One case's outcome from its prediction, with the RMSE against the cohort of `ingest`.
-fn case_outcome(r: &CaseResult, normative: &super::validate::Normative) -> Result<CaseOutcome> {
+pub(crate) fn case_outcome(r: &CaseResult, normative: &super::validate::Normative) -> Result<CaseOutcome> {
     let window = crate::data::prediction_window()?;
     let v = super::validate::validate_case(r, normative, window)?;
     let e = &r.prediction.evaluation;

@@ -11,6 +11,7 @@ pub mod predict_muscles;
 pub mod progress;
 mod provenance;
 pub mod report;
+pub mod sweep;
 pub mod synth;
 pub mod validate;
 

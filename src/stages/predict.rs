@@ -601,7 +601,7 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
         .par_iter()
         .map(|(s, c, b)| {
             let r = run_case(s, c, b, &settings)?;
-            write_case(&staging(s), s, b, &r, &settings, &loaded.source)?;
+            write_case(&staging(s).join(&r.case), s, b, &r, &settings, &loaded.source)?;
             progress.tick(&format!("{}/{}", s.name, c.name));
             Ok(r)
         })
@@ -613,17 +613,16 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     Ok(results)
 }
 
-/// paths.csv, torques.csv, reactions.csv and summary.toml of one case into `study_dir`/<case>/,
-/// each with provenance.
-fn write_case(
-    study_dir: &Path,
+/// paths.csv, torques.csv, reactions.csv and summary.toml of one case into the folder `dir`, each
+/// with provenance.
+pub(crate) fn write_case(
+    dir: &Path,
     study: &Study,
     b: &Buttocks,
     r: &CaseResult,
     settings: &RoutineSettings,
     experiment: &Path,
 ) -> Result<()> {
-    let dir = study_dir.join(&r.case);
     let model = &r.model;
     let config = format!(
         "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",

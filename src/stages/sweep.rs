@@ -1,0 +1,444 @@
+//! `sts-lab sweep FILE`: every case of a sweep predicted (or reused when its inputs are unchanged),
+//! its full outputs in `cases/<case>/`, and one results table over all cases.
+
+use super::departures::case_outcome;
+use super::predict::{self, run_case, Buttocks, Case, Study};
+use super::progress::Progress;
+use crate::departures::sensitivity::{case_cells, case_identity, cells_csv, cells_parquet, Cell};
+use crate::error::{Error, Location, Result};
+use crate::io::tables::CsvInput;
+use crate::io::write_atomic;
+use crate::predict::routine::RoutineSettings;
+use crate::sweep::{case_name, Sweep, Value};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Options of `sts-lab sweep`.
+#[derive(Debug, Clone, Default)]
+pub struct SweepOptions {
+    pub file: PathBuf,
+    /// Output folder; `None`: `analysis/sweeps/<name>/`.
+    pub out: Option<PathBuf>,
+    /// fit-buttocks outputs (the base study's chosen buttocks).
+    pub buttocks: PathBuf,
+    /// Table 4.1's buttocks when `buttocks` holds no chosen.toml.
+    pub table_4_1: bool,
+    /// ingest outputs (the joint-angle RMSE against the cohort, when present).
+    pub ingest: PathBuf,
+    pub experiment: Option<PathBuf>,
+    /// Redo every case.
+    pub force: bool,
+    /// List the cases, run nothing.
+    pub dry_run: bool,
+    /// Run the K-th (1-based) of N slices: cases K, K + N, K + 2N, ...
+    pub shard: Option<(usize, usize)>,
+    /// Only combine the cases' rows into the results table.
+    pub merge: bool,
+    pub quiet: bool,
+}
+
+/// One planned case: its name, axis values, the study and buttocks it runs with, and its identity
+/// (a hash of every input of its prediction).
+#[derive(Debug, Clone)]
+pub struct PlannedCase {
+    pub name: String,
+    pub values: Vec<Value>,
+    pub identity: String,
+    study: Study,
+    buttocks: Buttocks,
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone)]
+pub struct SweepSummary {
+    pub name: String,
+    pub out: PathBuf,
+    pub cases: Vec<PlannedCase>,
+    /// Per case this run handled: name, `ran` / `reused`, and rose or why not.
+    pub handled: Vec<(String, &'static str, std::result::Result<(), String>)>,
+    /// The results table, when every case has its row.
+    pub table: Option<PathBuf>,
+    pub missing: Vec<String>,
+}
+
+/// The file a finished case leaves last: its results row (header and one line) with its identity.
+const ROW: &str = "row.csv";
+const IDENTITY: &str = "identity.txt";
+
+/// Parse `K/N` (1 ≤ K ≤ N).
+///
+/// ```
+/// assert_eq!(sts_lab::stages::sweep::shard("2/3"), Ok((2, 3)));
+/// assert!(sts_lab::stages::sweep::shard("4/3").is_err());
+/// ```
+pub fn shard(text: &str) -> std::result::Result<(usize, usize), String> {
+    let bad = || format!("--shard {text}: expected K/N with 1 <= K <= N");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// The base case with one case's axis values applied.
+fn applied(sweep: &Sweep, base: &Study, k: usize, b: &Buttocks, values: &[Value]) -> Result<(Study, Buttocks)> {
+    let mut study = base.clone();
+    let mut case: Case = base.cases[k].clone();
+    let mut b = b.clone();
+    for (axis, v) in sweep.axes.iter().zip(values) {
+        match (axis.parameter.as_str(), v) {
+            ("chair_height_m", Value::Number(x)) => case.chair_height_m = *x,
+            ("stiffness_scale", Value::Number(x)) => {
+                // every spring parameter; the damping c (the last) stays
+                let n = b.params.len().saturating_sub(1);
+                b.params[..n].iter_mut().for_each(|p| *p *= x);
+                b.source = format!("{} x stiffness {}", b.source, v.text());
+            }
+            (p, v) => {
+                let key = p.strip_prefix("departures.").unwrap_or(p);
+                study.departures = study.departures.choosing(key, &v.text())?;
+            }
+        }
+    }
+    let parameters: Vec<String> = sweep.axes.iter().map(|a| a.parameter.clone()).collect();
+    case.name = case_name(&parameters, values);
+    study.name = sweep.name.clone();
+    study.cases = vec![case];
+    Ok((study, b))
+}
+
+/// Every case of the sweep, in plan order.
+pub fn plan(sweep: &Sweep, base: &Study, b: &Buttocks, settings: &RoutineSettings) -> Result<Vec<PlannedCase>> {
+    let k = match &sweep.base_case {
+        None => 0,
+        Some(name) => base.cases.iter().position(|c| &c.name == name).ok_or_else(|| {
+            Error::input(
+                Location::file(&sweep.base_study),
+                format!("base_case '{name}': no such case in study {}", base.name),
+            )
+        })?,
+    };
+    sweep
+        .cases()
+        .into_iter()
+        .map(|values| {
+            let (study, buttocks) = applied(sweep, base, k, b, &values)?;
+            let c = &study.cases[0];
+            let bits: Vec<String> = buttocks
+                .params
+                .iter()
+                .map(|p| format!("{:016x}", p.to_bits()))
+                .collect();
+            let text = format!(
+                "{c:?}|{}|{}|{:016x}|{}|{settings:?}|{}",
+                buttocks.model.key(),
+                bits.join(","),
+                buttocks.thickness_factor.to_bits(),
+                case_identity(&study.departures, c.muscles)?,
+                env!("CARGO_PKG_VERSION"),
+            );
+            Ok(PlannedCase {
+                name: c.name.clone(),
+                values,
+                identity: super::provenance::sha256_hex(text.as_bytes()),
+                study,
+                buttocks,
+            })
+        })
+        .collect()
+}
+
+/// The case's row when it finished with the same identity.
+fn finished(dir: &Path, c: &PlannedCase) -> Option<String> {
+    let identity = std::fs::read_to_string(dir.join(IDENTITY)).ok()?;
+    (identity.trim() == c.identity).then(|| std::fs::read_to_string(dir.join(ROW)).ok())?
+}
+
+/// The results row of a case: its axis values, its name, and what its prediction gave.
+fn row(
+    sweep: &Sweep,
+    c: &PlannedCase,
+    outcome: &std::result::Result<crate::departures::sensitivity::CaseOutcome, String>,
+) -> Vec<(String, Cell)> {
+    let mut cells: Vec<(String, Cell)> = sweep
+        .axes
+        .iter()
+        .zip(&c.values)
+        .map(|(a, v)| {
+            let cell = match v {
+                Value::Number(x) => Cell::Number(Some(*x)),
+                Value::Text(s) => Cell::Text(s.clone()),
+            };
+            (a.parameter.clone(), cell)
+        })
+        .collect();
+    cells.push(("case".into(), Cell::Text(c.name.clone())));
+    let start = cells.len();
+    case_cells("", outcome.as_ref().ok(), &mut cells);
+    if let Err(e) = outcome {
+        cells[start + 1].1 = Cell::Text(e.clone());
+    }
+    cells
+}
+
+/// Predict one case into `dir` (replaced whole): its outputs, then its identity and row.
+fn run_one(
+    sweep: &Sweep,
+    c: &PlannedCase,
+    dir: &Path,
+    settings: &RoutineSettings,
+    normative: &super::validate::Normative,
+    experiment: &Path,
+) -> Result<std::result::Result<(), String>> {
+    let out = crate::io::OutputDir::begin(dir)?;
+    let case = &c.study.cases[0];
+    let result = run_case(&c.study, case, &c.buttocks, settings).map_err(|e| e.to_string());
+    let outcome = match &result {
+        Ok(r) => {
+            predict::write_case(out.path(), &c.study, &c.buttocks, r, settings, experiment)?;
+            case_outcome(r, normative).map_err(|e| e.to_string())
+        }
+        Err(e) => Err(e.clone()),
+    };
+    let rose = match &outcome {
+        Ok(o) if o.rose => Ok(()),
+        Ok(o) => Err(o.why_not.clone()),
+        Err(e) => Err(e.clone()),
+    };
+    write_atomic(&out.path().join(IDENTITY), format!("{}\n", c.identity).as_bytes())?;
+    write_atomic(&out.path().join(ROW), cells_csv(&[row(sweep, c, &outcome)]).as_bytes())?;
+    out.commit()?;
+    Ok(rose)
+}
+
+/// The results table from every case's row, in plan order; `None` with the names of the cases
+/// that have none yet.
+fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String, Vec<String>> {
+    let mut header = None;
+    let mut lines = Vec::new();
+    let mut missing = Vec::new();
+    for c in cases {
+        match finished(&cases_dir.join(&c.name), c) {
+            Some(text) => {
+                let mut l = text.lines();
+                header = header.or(l.next().map(String::from));
+                lines.extend(l.map(String::from));
+            }
+            None => missing.push(c.name.clone()),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(missing);
+    }
+    Ok(format!("{}\n{}\n", header.unwrap_or_default(), lines.join("\n")))
+}
+
+/// Run `sts-lab sweep`.
+pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
+    let sweep = Sweep::read(&opts.file)?;
+    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let settings = loaded.experiment.predict.routine.clone();
+    let mut base = Study::load(&sweep.base_study)?;
+    base.departures = loaded.experiment.departures.overlaid(&base.departures);
+    let b = predict::buttocks(&base.cases[0].buttocks, &opts.buttocks, opts.table_4_1)?;
+    let cases = plan(&sweep, &base, &b, &settings)?;
+    let out = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("analysis/sweeps").join(&sweep.name));
+    let cases_dir = out.join("cases");
+    let mut summary = SweepSummary {
+        name: sweep.name.clone(),
+        out: out.clone(),
+        cases,
+        handled: Vec::new(),
+        table: None,
+        missing: Vec::new(),
+    };
+    if opts.dry_run {
+        return Ok(summary);
+    }
+    if !opts.merge {
+        let normative = super::validate::normative(&opts.ingest)?;
+        let (k, n) = opts.shard.unwrap_or((1, 1));
+        let mine: Vec<&PlannedCase> = summary.cases.iter().skip(k - 1).step_by(n).collect();
+        let progress = Progress::new(mine.len() as u64, "sweep", opts.quiet);
+        summary.handled = mine
+            .par_iter()
+            .map(|c| {
+                let dir = cases_dir.join(&c.name);
+                let r = match finished(&dir, c) {
+                    Some(text) if !opts.force => {
+                        row_rose(&text, &dir.join(ROW)).map(|rose| (c.name.clone(), "reused", rose))
+                    }
+                    _ => run_one(&sweep, c, &dir, &settings, &normative, &loaded.source)
+                        .map(|rose| (c.name.clone(), "ran", rose)),
+                };
+                progress.tick(&c.name);
+                r
+            })
+            .collect::<Result<Vec<_>>>()?;
+        progress.finish();
+        if opts.shard.is_some() {
+            return Ok(summary);
+        }
+    }
+    match table(&cases_dir, &summary.cases) {
+        Ok(csv) => {
+            write_atomic(&out.join("results.csv"), csv.as_bytes())?;
+            let rows = parsed_rows(&csv, &sweep, &out.join("results.csv"))?;
+            write_atomic(&out.join("results.parquet"), &cells_parquet(&rows)?)?;
+            summary.table = Some(out.join("results.csv"));
+        }
+        Err(missing) if opts.merge => {
+            return Err(Error::input(
+                Location::file(&cases_dir),
+                format!(
+                    "--merge: {} of {} cases have no results yet (first: {}); run the missing shards first",
+                    missing.len(),
+                    summary.cases.len(),
+                    missing[0]
+                ),
+            ))
+        }
+        Err(missing) => summary.missing = missing,
+    }
+    Ok(summary)
+}
+
+/// The results CSV back as named cells (numbers where the column is numeric) for the Parquet copy.
+fn parsed_rows(csv: &str, sweep: &Sweep, path: &Path) -> Result<Vec<Vec<(String, Cell)>>> {
+    let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+    let t = CsvInput::parse(csv, path, &header)?;
+    let text_columns: Vec<&str> = ["case", "rose", "why_not", "top_muscles"]
+        .into_iter()
+        .chain(
+            sweep
+                .axes
+                .iter()
+                .filter(|a| matches!(a.values.first(), Some(Value::Text(_))))
+                .map(|a| a.parameter.as_str()),
+        )
+        .collect();
+    Ok((0..t.len())
+        .map(|r| {
+            header
+                .iter()
+                .enumerate()
+                .map(|(k, name)| {
+                    let v = t.text(r, k);
+                    let cell = if text_columns.contains(name) {
+                        Cell::Text(v.to_string())
+                    } else {
+                        Cell::Number(v.parse().ok())
+                    };
+                    (name.to_string(), cell)
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// Whether a finished case's row says it rose, or why not.
+fn row_rose(text: &str, path: &Path) -> Result<std::result::Result<(), String>> {
+    let t = CsvInput::parse(text, path, &["rose", "why_not"])?;
+    Ok(match t.text(0, 0) {
+        "true" => Ok(()),
+        _ => Err(t.text(0, 1).to_string()),
+    })
+}
+
+/// The console summary: per case handled whether it rose, then the counts.
+pub fn report(s: &SweepSummary, dry_run: bool) -> String {
+    let mut out = String::new();
+    if dry_run {
+        out += &format!("sweep {}: {} cases\n", s.name, s.cases.len());
+        for c in &s.cases {
+            out += &format!("  {} {}\n", &c.identity[..12], c.name);
+        }
+        return out;
+    }
+    let rose = s.handled.iter().filter(|h| h.2.is_ok()).count();
+    for (name, how, r) in &s.handled {
+        match r {
+            Ok(()) => out += &format!("  {name}: {how}, rose\n"),
+            Err(why) => out += &format!("  {name}: {how}, did not rise: {why}\n"),
+        }
+    }
+    let reused = s.handled.iter().filter(|h| h.1 == "reused").count();
+    out += &format!(
+        "sweep {}: {} of {} cases handled ({} reused), {} rose, {} did not\n",
+        s.name,
+        s.handled.len(),
+        s.cases.len(),
+        reused,
+        rose,
+        s.handled.len() - rose
+    );
+    match (&s.table, s.missing.first()) {
+        (Some(t), _) => out += &format!("sweep {}: results {}\n", s.name, t.display()),
+        (None, Some(m)) => {
+            out += &format!(
+                "sweep {}: {} cases still to run (first {m}); no table yet\n",
+                s.name,
+                s.missing.len()
+            )
+        }
+        (None, None) => out += &format!("sweep {}: shard done; `--merge` writes the table\n", s.name),
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::fit::Model;
+
+    fn settings() -> RoutineSettings {
+        crate::stages::experiment::load(None, None)
+            .unwrap()
+            .experiment
+            .predict
+            .routine
+    }
+
+    fn sweep(axes: &str) -> Sweep {
+        let text = format!("name = \"s\"\nbase_study = \"chapter3\"\nbase_case = \"chair_46cm\"\n{axes}");
+        Sweep::parse(&text, Path::new("s.toml")).unwrap()
+    }
+
+    /// The stiffness scale multiplies every spring parameter and leaves the damping: Table 4.1's
+    /// linear k = 12 700 N/m and c = 371 N s/m, by hand.
+    #[test]
+    fn stiffness_scales_the_springs_not_the_damping() {
+        let s = sweep("[[axis]]\nparameter = \"stiffness_scale\"\nvalues = [0.5, 2.0]\n");
+        let base = Study::embedded()
+            .unwrap()
+            .into_iter()
+            .find(|s| s.name == "chapter3")
+            .unwrap();
+        let b = Buttocks::table_4_1(Model::Linear).unwrap();
+        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        assert_eq!(cases[0].buttocks.params, vec![6350.0, 371.0]);
+        assert_eq!(cases[1].buttocks.params, vec![25_400.0, 371.0]);
+        assert_eq!(cases[1].study.cases[0].chair_height_m, 0.46);
+        assert_ne!(cases[0].identity, cases[1].identity);
+    }
+
+    /// A departure axis sets the case's alternative; the identity follows it.
+    #[test]
+    fn a_departure_axis_sets_the_alternative() {
+        let s = sweep("[[axis]]\nparameter = \"departures.seat_friction\"\nvalues = [\"mu025\", \"frictionless\"]\n");
+        let base = Study::embedded()
+            .unwrap()
+            .into_iter()
+            .find(|s| s.name == "chapter3")
+            .unwrap();
+        let b = Buttocks::table_4_1(Model::Linear).unwrap();
+        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        assert_eq!(cases[1].study.departures.get("seat_friction"), "frictionless");
+        assert_eq!(cases[1].name, "seat_friction-frictionless");
+        assert_ne!(cases[0].identity, cases[1].identity);
+    }
+}

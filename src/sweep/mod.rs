@@ -1,0 +1,272 @@
+//! Experiment campaigns: a sweep file names a base study case and axes of parameters; its cases are
+//! the axes' Cartesian product (or the zipped lists), each a full prediction. This module reads the
+//! file and plans the cases; `stages::sweep` runs them.
+
+use crate::departures::registry;
+use crate::error::{Error, Location, Result};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The parameters an axis can sweep.
+pub const PARAMETERS: [&str; 3] = ["chair_height_m", "stiffness_scale", "departures.<key>"];
+
+/// How the axes combine.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Combine {
+    /// Every combination of the axes' values.
+    #[default]
+    Product,
+    /// The i-th values of every axis together (all axes of one length).
+    Zip,
+}
+
+/// One value of an axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Number(f64),
+    Text(String),
+}
+
+impl Value {
+    /// The value as a results-table cell and in a case name.
+    pub fn text(&self) -> String {
+        match self {
+            Value::Number(x) => crate::io::tables::num(*x, 6)
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string(),
+            Value::Text(s) => s.clone(),
+        }
+    }
+}
+
+/// `[[axis]]` as written: a parameter and its values as a list or as `range = [first, last, step]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisFile {
+    parameter: String,
+    #[serde(default)]
+    values: Vec<Value>,
+    #[serde(default)]
+    range: Option<[f64; 3]>,
+}
+
+/// One axis: a parameter and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub parameter: String,
+    pub values: Vec<Value>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    name: String,
+    #[serde(default)]
+    title: String,
+    base_study: String,
+    #[serde(default)]
+    base_case: Option<String>,
+    #[serde(default)]
+    combine: Combine,
+    #[serde(rename = "axis")]
+    axes: Vec<AxisFile>,
+}
+
+/// A sweep, checked: a safe name, a base study (a built-in name or a path, relative to the sweep
+/// file), the base case (the study's first when not named) and its axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    pub name: String,
+    pub title: String,
+    pub base_study: PathBuf,
+    pub base_case: Option<String>,
+    pub combine: Combine,
+    pub axes: Vec<Axis>,
+}
+
+/// The values of `range = [first, last, step]`, `last` included when the steps reach it (to 1e-9).
+///
+/// ```
+/// let v = sts_lab::sweep::range_values([0.38, 0.44, 0.02]).unwrap();
+/// assert_eq!(v.len(), 4);
+/// assert!((v[3] - 0.44).abs() < 1e-12);
+/// ```
+pub fn range_values([first, last, step]: [f64; 3]) -> std::result::Result<Vec<f64>, String> {
+    let n = (last - first) / step;
+    if !(step.is_finite() && step != 0.0 && (-1e-9..=10_000.0).contains(&n)) {
+        return Err(format!(
+            "range = [{first}, {last}, {step}]: expected a step that goes from first to last in at most 10 000 steps"
+        ));
+    }
+    let steps = (n + 1e-9).floor() as usize;
+    Ok((0..=steps).map(|k| first + k as f64 * step).collect())
+}
+
+impl Sweep {
+    /// Read a sweep file.
+    pub fn read(path: &Path) -> Result<Sweep> {
+        let text = crate::io::text::read_text(path)?;
+        Sweep::parse(crate::io::text::strip_bom(&text), path)
+    }
+
+    /// Parse sweep text read from `path` (named in errors).
+    pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
+        let f: SweepFile = toml::from_str(text).map_err(|e| crate::io::lab::toml_error(path, text, &e))?;
+        let bad = |m: String| Error::input(Location::file(path), m);
+        if !crate::io::safe_name(&f.name) {
+            return Err(bad(format!(
+                "name '{}': expected letters, digits, '_' and '-' (it names the output folder)",
+                f.name
+            )));
+        }
+        let mut axes = Vec::new();
+        for a in f.axes {
+            let values = match (a.range, a.values.is_empty()) {
+                (Some(r), true) => range_values(r)
+                    .map_err(|m| bad(format!("axis {}: {m}", a.parameter)))?
+                    .into_iter()
+                    .map(Value::Number)
+                    .collect(),
+                (None, false) => a.values,
+                _ => {
+                    return Err(bad(format!(
+                        "axis {}: expected either values = [...] or range = [first, last, step]",
+                        a.parameter
+                    )))
+                }
+            };
+            check_axis(&a.parameter, &values).map_err(|m| bad(format!("axis {}: {m}", a.parameter)))?;
+            if axes.iter().any(|x: &Axis| x.parameter == a.parameter) {
+                return Err(bad(format!("axis {} given twice", a.parameter)));
+            }
+            axes.push(Axis {
+                parameter: a.parameter,
+                values,
+            });
+        }
+        if axes.is_empty() {
+            return Err(bad("expected at least one [[axis]]".into()));
+        }
+        if f.combine == Combine::Zip && axes.iter().any(|a| a.values.len() != axes[0].values.len()) {
+            return Err(bad(
+                "combine = \"zip\": expected every axis to have as many values".into()
+            ));
+        }
+        let base = Path::new(&f.base_study);
+        let base_study = match path.parent() {
+            Some(dir) if base.extension().is_some() && base.is_relative() => dir.join(base),
+            _ => base.to_path_buf(),
+        };
+        Ok(Sweep {
+            name: f.name,
+            title: f.title,
+            base_study,
+            base_case: f.base_case,
+            combine: f.combine,
+            axes,
+        })
+    }
+
+    /// The cases: per case the value of every axis, in axis order; the first axis varies slowest.
+    ///
+    /// ```
+    /// let s = sts_lab::sweep::Sweep::parse(
+    ///     "name = \"s\"\nbase_study = \"chapter4\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.42, 0.46]\n[[axis]]\nparameter = \"stiffness_scale\"\nvalues = [0.5, 1.0, 2.0]\n",
+    ///     std::path::Path::new("s.toml"),
+    /// ).unwrap();
+    /// let cases = s.cases();
+    /// assert_eq!(cases.len(), 6);
+    /// assert_eq!(cases[1][1].text(), "1");
+    /// ```
+    pub fn cases(&self) -> Vec<Vec<Value>> {
+        match self.combine {
+            Combine::Zip => (0..self.axes[0].values.len())
+                .map(|i| self.axes.iter().map(|a| a.values[i].clone()).collect())
+                .collect(),
+            Combine::Product => self.axes.iter().fold(vec![Vec::new()], |cases, a| {
+                cases
+                    .iter()
+                    .flat_map(|c| {
+                        a.values.iter().map(move |v| {
+                            let mut next = c.clone();
+                            next.push(v.clone());
+                            next
+                        })
+                    })
+                    .collect()
+            }),
+        }
+    }
+}
+
+/// A case's name from its values: `chair_height_m-0p46_stiffness_scale-2` (a safe folder name).
+///
+/// ```
+/// use sts_lab::sweep::{case_name, Value};
+/// let n = case_name(&["chair_height_m".into(), "departures.solver".into()], &[Value::Number(0.46), Value::Text("weighted_sum".into())]);
+/// assert_eq!(n, "chair_height_m-0p46_solver-weighted_sum");
+/// ```
+pub fn case_name(parameters: &[String], values: &[Value]) -> String {
+    parameters
+        .iter()
+        .zip(values)
+        .map(|(p, v)| {
+            let p = p.strip_prefix("departures.").unwrap_or(p);
+            let v: String = v
+                .text()
+                .chars()
+                .map(|c| match c {
+                    '.' => 'p',
+                    '-' => 'm',
+                    c if c.is_ascii_alphanumeric() || c == '_' => c,
+                    _ => '_',
+                })
+                .collect();
+            format!("{p}-{v}")
+        })
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+/// An axis' parameter and values, checked: a known parameter, numbers in range, departures known.
+fn check_axis(parameter: &str, values: &[Value]) -> std::result::Result<(), String> {
+    let numbers = || -> std::result::Result<Vec<f64>, String> {
+        values
+            .iter()
+            .map(|v| match v {
+                Value::Number(x) if x.is_finite() => Ok(*x),
+                _ => Err(format!("expected numbers, found {}", v.text())),
+            })
+            .collect()
+    };
+    match parameter {
+        "chair_height_m" => {
+            let gate = crate::plausibility::gate("chair_height_m").map_err(|e| e.to_string())?;
+            numbers()?.into_iter().try_for_each(|x| gate.check(x))
+        }
+        "stiffness_scale" => match numbers()?.into_iter().find(|x| !(*x > 0.0 && *x <= 100.0)) {
+            Some(x) => Err(format!("{x}: expected a scale in (0, 100]")),
+            None => Ok(()),
+        },
+        p => {
+            let key = p
+                .strip_prefix("departures.")
+                .ok_or_else(|| format!("unknown parameter: expected one of {}", PARAMETERS.join(", ")))?;
+            let d = registry()
+                .map_err(|e| e.to_string())?
+                .iter()
+                .find(|d| d.key == key && d.set_in == "study")
+                .ok_or_else(|| {
+                    format!("'{key}' is no departure a prediction sets (see `sts-lab departures --list`)")
+                })?;
+            let names = d.names();
+            match values.iter().find(|v| !names.contains(&v.text().as_str())) {
+                Some(v) => Err(format!("'{}': expected one of {}", v.text(), names.join(", "))),
+                None => Ok(()),
+            }
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! `sts-lab sweep`: a case equals the plain prediction of the same inputs; a rerun reuses finished
+//! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named.
+
+mod common;
+use common::{fresh_dir, sts};
+use std::path::Path;
+
+const STUDY: &str = "name = \"one\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = 0.46\n";
+
+const SWEEP: &str =
+    "name = \"chairs\"\nbase_study = \"study.toml\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46, 0.50]\n";
+
+fn ok(o: &std::process::Output) -> String {
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--table-4-1",
+        "--ingest",
+        "/nonexistent",
+    ];
+    args.extend(more);
+    sts(&args)
+}
+
+#[test]
+fn a_sweep_is_its_predictions_resumable_and_shardable() {
+    let dir = fresh_dir("sweep", "chairs");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("study.toml"), STUDY).unwrap();
+    let file = dir.join("chairs.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+
+    let listed = ok(&sweep(&file, &dir.join("a"), &["--dry-run"]));
+    assert!(
+        listed.contains("2 cases") && listed.contains("chair_height_m-0p5\n"),
+        "{listed}"
+    );
+    assert!(!dir.join("a").exists(), "a dry run writes nothing");
+
+    let a = dir.join("a");
+    ok(&sweep(&file, &a, &[]));
+    let study = dir.join("study.toml");
+    let p = dir.join("p");
+    ok(&sts(&[
+        "predict",
+        "--study",
+        study.to_str().unwrap(),
+        "--out",
+        p.to_str().unwrap(),
+        "--table-4-1",
+        "--quiet",
+    ]));
+    for f in ["paths.csv", "torques.csv", "reactions.csv"] {
+        let plain = std::fs::read(p.join("one/chair").join(f)).unwrap();
+        let swept = std::fs::read(a.join("cases/chair_height_m-0p46").join(f)).unwrap();
+        assert!(plain == swept, "{f}: the sweep's 46 cm case differs from predict's");
+    }
+    let results = std::fs::read_to_string(a.join("results.csv")).unwrap();
+    let rows: Vec<&str> = results.lines().collect();
+    assert_eq!(rows.len(), 3, "{results}");
+    assert!(
+        rows[0].starts_with("chair_height_m,case,rose,why_not,cost_torque_n2m2s"),
+        "{}",
+        rows[0]
+    );
+    assert!(rows[1].starts_with("0.460000,chair_height_m-0p46,") && rows[2].starts_with("0.500000,"));
+    assert!(a.join("results.parquet").exists());
+
+    let again = ok(&sweep(&file, &a, &[]));
+    assert!(again.contains("2 of 2 cases handled (2 reused)"), "{again}");
+    assert_eq!(std::fs::read_to_string(a.join("results.csv")).unwrap(), results);
+
+    let b = dir.join("b");
+    ok(&sweep(&file, &b, &["--shard", "2/2"]));
+    assert!(!b.join("results.csv").exists(), "a shard writes no table");
+    let o = sweep(&file, &b, &["--merge"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("1 of 2 cases have no results yet"));
+    ok(&sweep(&file, &b, &["--shard", "1/2"]));
+    ok(&sweep(&file, &b, &["--merge"]));
+    assert_eq!(std::fs::read_to_string(b.join("results.csv")).unwrap(), results);
+    assert_eq!(
+        std::fs::read(b.join("results.parquet")).unwrap(),
+        std::fs::read(a.join("results.parquet")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_axes_are_named() {
+    let dir = fresh_dir("sweep", "bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (axis, expected) in [
+        (
+            "parameter = \"chair_colour\"\nvalues = [1.0]",
+            "axis chair_colour: unknown parameter",
+        ),
+        (
+            "parameter = \"chair_height_m\"\nvalues = [4.6]",
+            "chair_height_m = 4.6000 outside the plausible range",
+        ),
+        (
+            "parameter = \"departures.solver\"\nvalues = [\"newton\"]",
+            "'newton': expected one of feasible_sqp, weighted_sum",
+        ),
+        (
+            "parameter = \"departures.thickness_factor\"\nvalues = [\"eq_4_2\"]",
+            "'thickness_factor' is no departure a prediction sets",
+        ),
+        (
+            "parameter = \"chair_height_m\"\nrange = [0.4, 0.5, -0.01]",
+            "expected a step that goes from first to last",
+        ),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(
+            &file,
+            format!("name = \"bad\"\nbase_study = \"chapter4\"\n[[axis]]\n{axis}\n"),
+        )
+        .unwrap();
+        let o = sweep(&file, &dir.join("out"), &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{axis}: {err}");
+        assert!(err.contains("bad.toml") && err.contains(expected), "{axis}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
