@@ -165,6 +165,24 @@ enum Command {
         /// Only combine the finished cases into results.csv and results.parquet.
         #[arg(long, conflicts_with = "shard")]
         merge: bool,
+        /// Submit the sweep as a Slurm job array (one task per shard) and a merge job that waits for it.
+        #[arg(long, conflicts_with_all = ["shard", "merge", "dry_run"])]
+        slurm: bool,
+        /// With --slurm: write the sbatch scripts into <out>/slurm/ without submitting them.
+        #[arg(long, requires = "slurm")]
+        slurm_script_only: bool,
+        /// With --slurm: the number of array tasks (default: one per case).
+        #[arg(long, requires = "slurm")]
+        shards: Option<usize>,
+        /// With --slurm: the partition.
+        #[arg(long, requires = "slurm")]
+        partition: Option<String>,
+        /// With --slurm: each task's time limit (Slurm's format, e.g. 01:00:00).
+        #[arg(long, requires = "slurm")]
+        time: Option<String>,
+        /// With --slurm: CPUs per task.
+        #[arg(long, requires = "slurm", default_value_t = 1)]
+        cpus: usize,
     },
     /// Run the whole chain on the embedded default experiment: synth, ingest, fit-buttocks, predict --validate, report.
     All {
@@ -337,8 +355,15 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             dry_run,
             shard,
             merge,
+            slurm,
+            slurm_script_only,
+            shards,
+            partition,
+            time,
+            cpus,
         } => {
-            let s = sts_lab::stages::sweep::run(&sts_lab::stages::sweep::SweepOptions {
+            use sts_lab::stages::sweep;
+            let opts = sweep::SweepOptions {
                 file,
                 out,
                 buttocks,
@@ -350,9 +375,24 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 shard,
                 merge,
                 quiet,
-            })?;
-            if !quiet || dry_run {
-                print!("{}", sts_lab::stages::sweep::report(&s, dry_run));
+            };
+            if slurm {
+                let s = sweep::slurm(
+                    &opts,
+                    &sweep::SlurmOptions {
+                        shards,
+                        partition,
+                        time,
+                        cpus,
+                        script_only: slurm_script_only,
+                    },
+                )?;
+                print!("{}", sweep::submitted(&s));
+            } else {
+                let s = sweep::run(&opts)?;
+                if !quiet || dry_run {
+                    print!("{}", sweep::report(&s, dry_run));
+                }
             }
         }
         Command::All { root, timings } => {

@@ -9,7 +9,7 @@ use crate::error::{Error, Location, Result};
 use crate::io::tables::CsvInput;
 use crate::io::write_atomic;
 use crate::predict::routine::RoutineSettings;
-use crate::sweep::{case_name, Sweep, Value};
+use crate::sweep::{case_name, SlurmJob, Sweep, Value};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -386,6 +386,134 @@ pub fn report(s: &SweepSummary, dry_run: bool) -> String {
             )
         }
         (None, None) => out += &format!("sweep {}: shard done; `--merge` writes the table\n", s.name),
+    }
+    out
+}
+
+/// `sts-lab sweep --slurm`: the job array's shape and where it runs.
+#[derive(Debug, Clone, Default)]
+pub struct SlurmOptions {
+    /// Array tasks (shards); `None`: one per case.
+    pub shards: Option<usize>,
+    pub partition: Option<String>,
+    pub time: Option<String>,
+    pub cpus: usize,
+    /// Write the scripts, submit nothing.
+    pub script_only: bool,
+}
+
+/// The scripts written and, when submitted, the array's and the merge job's ids.
+#[derive(Debug, Clone)]
+pub struct Submitted {
+    pub array_script: PathBuf,
+    pub merge_script: PathBuf,
+    pub shards: usize,
+    pub jobs: Option<(String, String)>,
+}
+
+fn absolute(p: &Path) -> Result<String> {
+    std::path::absolute(p)
+        .map(|a| a.to_string_lossy().to_string())
+        .map_err(|e| Error::io(p, e))
+}
+
+/// Run `sbatch --parsable` with `args`; the job id it prints.
+fn sbatch(args: &[&str]) -> Result<String> {
+    let o = std::process::Command::new("sbatch").args(args).output().map_err(|e| {
+        Error::Usage(format!(
+            "sbatch: cannot run it ({e}): expected Slurm's sbatch on the PATH, or use --slurm-script-only"
+        ))
+    })?;
+    if !o.status.success() {
+        return Err(Error::Usage(format!(
+            "sbatch {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr).trim()
+        )));
+    }
+    let out = String::from_utf8_lossy(&o.stdout);
+    Ok(out.trim().split(';').next().unwrap_or("").to_string())
+}
+
+/// Write the sweep's Slurm scripts into `<out>/slurm/` and, unless `script_only`, submit the array
+/// (one task per shard) and the merge job that waits for it (`--dependency=afterok`).
+pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
+    let planned = run(&SweepOptions {
+        dry_run: true,
+        ..opts.clone()
+    })?;
+    let shards = s
+        .shards
+        .unwrap_or(planned.cases.len())
+        .clamp(1, planned.cases.len().max(1));
+    let exe = std::env::current_exe().map_err(|e| Error::io(Path::new("sts-lab"), e))?;
+    let mut command = vec![
+        absolute(&exe)?,
+        "sweep".into(),
+        absolute(&opts.file)?,
+        "--out".into(),
+        absolute(&planned.out)?,
+        "--buttocks".into(),
+        absolute(&opts.buttocks)?,
+        "--ingest".into(),
+        absolute(&opts.ingest)?,
+    ];
+    if opts.table_4_1 {
+        command.push("--table-4-1".into());
+    }
+    if let Some(e) = &opts.experiment {
+        command.extend(["--experiment".into(), absolute(e)?]);
+    }
+    if opts.force {
+        command.push("--force".into());
+    }
+    let slurm_dir = planned.out.join("slurm");
+    let job = SlurmJob {
+        command,
+        workdir: std::env::current_dir().map_err(|e| Error::io(Path::new("."), e))?,
+        slurm_dir: PathBuf::from(absolute(&slurm_dir)?),
+        name: planned.name.clone(),
+        shards,
+        partition: s.partition.clone(),
+        time: s.time.clone(),
+        cpus: s.cpus.max(1),
+    };
+    let (array_script, merge_script) = (slurm_dir.join("sweep.sbatch"), slurm_dir.join("merge.sbatch"));
+    write_atomic(&array_script, job.array_script().as_bytes())?;
+    write_atomic(&merge_script, job.merge_script().as_bytes())?;
+    let jobs = if s.script_only {
+        None
+    } else {
+        let array = sbatch(&[
+            "--parsable",
+            &format!("--array=0-{}", shards - 1),
+            &absolute(&array_script)?,
+        ])?;
+        let merge = sbatch(&[
+            "--parsable",
+            &format!("--dependency=afterok:{array}"),
+            &absolute(&merge_script)?,
+        ])?;
+        Some((array, merge))
+    };
+    Ok(Submitted {
+        array_script,
+        merge_script,
+        shards,
+        jobs,
+    })
+}
+
+/// The console lines of `--slurm`: the scripts and the submitted jobs.
+pub fn submitted(s: &Submitted) -> String {
+    let mut out = format!(
+        "sweep: {} array tasks: {}\nsweep: merge: {}\n",
+        s.shards,
+        s.array_script.display(),
+        s.merge_script.display()
+    );
+    if let Some((array, merge)) = &s.jobs {
+        out += &format!("sweep: submitted job array {array} and merge job {merge} (after the array succeeds)\n");
     }
     out
 }

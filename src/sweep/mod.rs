@@ -270,3 +270,82 @@ fn check_axis(parameter: &str, values: &[Value]) -> std::result::Result<(), Stri
         }
     }
 }
+
+/// A sweep's Slurm job array: `shards` array tasks, each running its slice, then a merge job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlurmJob {
+    /// The `sts-lab sweep ...` command line every task shares (absolute paths), without `--shard`.
+    pub command: Vec<String>,
+    /// The folder the tasks run in.
+    pub workdir: PathBuf,
+    /// Where the scripts and the tasks' logs go.
+    pub slurm_dir: PathBuf,
+    pub name: String,
+    pub shards: usize,
+    pub partition: Option<String>,
+    pub time: Option<String>,
+    pub cpus: usize,
+}
+
+/// A shell word, quoted when it needs to be.
+fn quoted(word: &str) -> String {
+    if !word.is_empty() && word.chars().all(|c| c.is_ascii_alphanumeric() || "/._-=:+".contains(c)) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', r"'\''"))
+    }
+}
+
+impl SlurmJob {
+    fn header(&self, job: &str) -> String {
+        let mut h = format!(
+            "#!/bin/bash\n#SBATCH --job-name={job}\n#SBATCH --output={}/{job}-%A_%a.out\n#SBATCH --cpus-per-task={}\n",
+            self.slurm_dir.display(),
+            self.cpus
+        );
+        if let Some(p) = &self.partition {
+            h += &format!("#SBATCH --partition={p}\n");
+        }
+        if let Some(t) = &self.time {
+            h += &format!("#SBATCH --time={t}\n");
+        }
+        h += &format!(
+            "set -euo pipefail\ncd {}\nexport RAYON_NUM_THREADS=${{SLURM_CPUS_PER_TASK:-1}}\n",
+            quoted(&self.workdir.to_string_lossy())
+        );
+        h
+    }
+
+    fn command_line(&self) -> String {
+        self.command.iter().map(|w| quoted(w)).collect::<Vec<_>>().join(" ")
+    }
+
+    /// The array task script: shard `SLURM_ARRAY_TASK_ID + 1` of `SLURM_ARRAY_TASK_COUNT`.
+    ///
+    /// ```
+    /// let job = sts_lab::sweep::SlurmJob {
+    ///     command: vec!["/opt/sts-lab".into(), "sweep".into(), "/d/s.toml".into()],
+    ///     workdir: "/d".into(), slurm_dir: "/d/out/slurm".into(), name: "s".into(),
+    ///     shards: 3, partition: Some("debug".into()), time: None, cpus: 2,
+    /// };
+    /// let s = job.array_script();
+    /// assert!(s.contains("#SBATCH --partition=debug") && s.contains("#SBATCH --cpus-per-task=2"));
+    /// assert!(s.contains("--shard \"$((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT\""));
+    /// ```
+    pub fn array_script(&self) -> String {
+        format!(
+            "{}exec {} --quiet --shard \"$((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT\"\n",
+            self.header(&format!("sts-sweep-{}", self.name)),
+            self.command_line()
+        )
+    }
+
+    /// The merge job's script.
+    pub fn merge_script(&self) -> String {
+        format!(
+            "{}exec {} --merge\n",
+            self.header(&format!("sts-sweep-{}-merge", self.name)),
+            self.command_line()
+        )
+    }
+}
