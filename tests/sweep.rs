@@ -37,14 +37,14 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     let file = dir.join("chairs.toml");
     std::fs::write(&file, SWEEP).unwrap();
 
-    let listed = ok(&sweep(&file, &dir.join("a"), &["--dry-run"]));
+    let a = dir.join("analysis/sweeps/chairs");
+    let listed = ok(&sweep(&file, &a, &["--dry-run"]));
     assert!(
         listed.contains("2 cases") && listed.contains("chair_height_m-0p5\n"),
         "{listed}"
     );
-    assert!(!dir.join("a").exists(), "a dry run writes nothing");
+    assert!(!a.exists(), "a dry run writes nothing");
 
-    let a = dir.join("a");
     ok(&sweep(&file, &a, &[]));
     let study = dir.join("study.toml");
     let p = dir.join("p");
@@ -72,6 +72,21 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     );
     assert!(rows[1].starts_with("0.460000,chair_height_m-0p46,") && rows[2].starts_with("0.500000,"));
     assert!(a.join("results.parquet").exists());
+
+    let reports = dir.join("reports");
+    let analysis = dir.join("analysis");
+    ok(&sts(&[
+        "report",
+        "--analysis",
+        analysis.to_str().unwrap(),
+        "--out",
+        reports.to_str().unwrap(),
+    ]));
+    for stem in ["sweep_chairs_feasibility", "sweep_chairs_duration_s_vs_chair_height_m"] {
+        assert!(reports.join(format!("{stem}.png")).exists(), "{stem}");
+    }
+    let index = std::fs::read_to_string(reports.join("index.html")).unwrap();
+    assert!(index.contains("<h3>Sweep chairs</h3>") && index.contains("lowest chair risen from"));
 
     let again = ok(&sweep(&file, &a, &[]));
     assert!(again.contains("2 of 2 cases handled (2 reused)"), "{again}");

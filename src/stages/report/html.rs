@@ -20,6 +20,8 @@ pub(super) struct Index<'a> {
     pub date: String,
     /// The sensitivity study's table and the files it was read from, when there is one.
     pub sensitivity: Option<(String, Vec<PathBuf>)>,
+    /// The sweeps' tables (empty without sweeps) and the files they were read from.
+    pub sweeps: (String, Vec<PathBuf>),
 }
 
 fn escape(s: &str) -> String {
@@ -476,6 +478,11 @@ pub(super) fn index_html(ix: &Index) -> String {
             inputs.extend(read.iter().cloned());
         }
         None => h += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
+    }
+    if !ix.sweeps.0.is_empty() {
+        h += "<h2>Sweeps</h2>\n<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair risen from (chair-height sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n";
+        h += &ix.sweeps.0;
+        inputs.extend(ix.sweeps.1.iter().cloned());
     }
     h += "<h2>Assumed values</h2>\n";
     h += &assumed_section();

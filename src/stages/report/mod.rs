@@ -10,6 +10,7 @@ mod cases;
 mod cohort;
 mod html;
 mod sensitivity;
+mod sweeps;
 
 use super::validate::Normative;
 use crate::error::{Error, Result};
@@ -216,11 +217,11 @@ fn report_date(source_date_epoch: Option<&str>) -> Result<String> {
 
 /// Run `sts-lab report`.
 pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
-    let stages = ["ingest", "buttocks", "predict", "departures"];
+    let stages = ["ingest", "buttocks", "predict", "departures", "sweeps"];
     if !stages.iter().any(|s| opts.analysis.join(s).is_dir()) {
         return Err(Error::input(
             crate::error::Location::file(&opts.analysis),
-            "nothing to draw: expected the outputs of ingest, fit-buttocks, predict or departures here; run `sts-lab ingest RAW` (then fit-buttocks and predict) first, or pass --analysis",
+            "nothing to draw: expected the outputs of ingest, fit-buttocks, predict, departures or sweep here; run `sts-lab ingest RAW` (then fit-buttocks and predict) first, or pass --analysis",
         ));
     }
     let out = crate::io::OutputDir::begin(&opts.out)?;
@@ -241,6 +242,14 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
     case_figures(&mut c, &found, &normative, &ingest)?;
     let sensitivity = sensitivity_figures(&mut c, &opts.analysis)?;
+    let mut sweep_inputs = Vec::new();
+    let sweeps = sweeps::read(&opts.analysis, &mut sweep_inputs, &mut c.skipped);
+    for s in &sweeps {
+        for (stem, chart) in s.figures() {
+            c.add(stem, Ok(chart))?;
+        }
+    }
+    let sweeps_html: String = sweeps.iter().map(sweeps::SweepResults::html).collect();
     let text = html::index_html(&html::Index {
         figures: &c.figures,
         skipped: &c.skipped,
@@ -249,6 +258,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         analysis: &opts.analysis,
         date: report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?,
         sensitivity,
+        sweeps: (sweeps_html, sweep_inputs),
     });
     write_atomic(&out.path().join("index.html"), text.as_bytes())?;
     let (figures, skipped) = (c.figures, c.skipped);
