@@ -83,6 +83,8 @@ pub struct Case {
     /// Muscle-driven (Chapter 5).
     pub muscles: bool,
     pub buttocks: StudyButtocks,
+    /// Muscle strength scales (muscle name, factor on F_max and F_min); empty: the model's.
+    pub strength_scales: Vec<(String, f64)>,
 }
 
 /// A study file.
@@ -137,6 +139,7 @@ impl Study {
                 thesis_duration_s: c.thesis_duration_s.unwrap_or(s.thesis_duration_s),
                 muscles: c.muscles.unwrap_or(s.muscles),
                 buttocks: c.buttocks.clone().unwrap_or_else(|| s.buttocks.clone()),
+                strength_scales: Vec::new(),
             })
             .collect();
         if s.cases.is_empty() {
@@ -471,6 +474,7 @@ pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSett
     if case.muscles {
         model = model.with_muscles()?;
     }
+    scale_strengths(&mut model, &case.strength_scales)?;
     model.apply_departures(&study.departures)?;
     let settings = &settings.with_departures(&study.departures)?;
     let window = crate::data::prediction_window()?;
@@ -507,6 +511,28 @@ pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSett
         torque_cost_lower_than: study.torque_cost_lower_than.clone(),
         muscles,
     })
+}
+
+/// Scale the F_max and F_min of the named muscles (a weaker or stronger subject).
+fn scale_strengths(model: &mut PredictModel, scales: &[(String, f64)]) -> Result<()> {
+    if scales.is_empty() {
+        return Ok(());
+    }
+    let m = model
+        .muscles
+        .as_mut()
+        .ok_or_else(|| Error::Usage("a strength scale needs a muscle-driven case (Chapter 5)".into()))?;
+    for (name, factor) in scales {
+        let i = m
+            .model
+            .muscles
+            .iter()
+            .position(|x| &x.name == name)
+            .ok_or_else(|| Error::Bug(format!("strength scale of an unknown muscle {name}")))?;
+        m.strength.f_max_n[i] *= factor;
+        m.strength.f_min_n[i] *= factor;
+    }
+    Ok(())
 }
 
 /// The check of section 4.3.2: every peak active moment of `mine` (N m, ankle/knee/hip) below the
@@ -921,6 +947,25 @@ pub fn report(results: &[CaseResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Half-strength vasti: their F_max and F_min halve (61 N/cm² × PCSA, by the model's own
+    /// numbers before), every other muscle keeps its own; a torque-driven model refuses a scale.
+    #[test]
+    fn strength_scales_act_on_the_named_muscles() {
+        let b = Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
+        let mut model = b.predict_model(0.46, 1300.0).unwrap().with_muscles().unwrap();
+        let before = model.muscles.as_ref().unwrap().strength.clone();
+        scale_strengths(&mut model, &[("vasti".into(), 0.5)]).unwrap();
+        let m = model.muscles.as_ref().unwrap();
+        let v = m.model.muscles.iter().position(|x| x.name == "vasti").unwrap();
+        for i in 0..before.f_max_n.len() {
+            let f = if i == v { 0.5 } else { 1.0 };
+            assert_eq!(m.strength.f_max_n[i], f * before.f_max_n[i]);
+            assert_eq!(m.strength.f_min_n[i], f * before.f_min_n[i]);
+        }
+        let mut torque = b.predict_model(0.46, 1300.0).unwrap();
+        assert!(scale_strengths(&mut torque, &[("vasti".into(), 0.5)]).is_err());
+    }
 
     /// Events worked by hand on the 5 s window with 0.5 s rests and a 10 ms step: 0.50 → 4.50 s is
     /// 4.00 s, both on a join; 1.20 → 2.44 s is 1.24 s, on neither.

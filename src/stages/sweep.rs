@@ -95,6 +95,17 @@ fn applied(sweep: &Sweep, base: &Study, k: usize, b: &Buttocks, values: &[Value]
                 b.params[..n].iter_mut().for_each(|p| *p *= x);
                 b.source = format!("{} x stiffness {}", b.source, v.text());
             }
+            (p, Value::Number(x)) if p.starts_with("strength_scale") => {
+                if !case.muscles {
+                    return Err(Error::input(
+                        Location::file(&sweep.base_study),
+                        format!("axis {p}: expected a muscle-driven base case (muscles = true, Chapter 5)"),
+                    ));
+                }
+                for m in crate::sweep::scaled_muscles(p)?.unwrap_or_default() {
+                    case.strength_scales.push((m, *x));
+                }
+            }
             (p, v) => {
                 let key = p.strip_prefix("departures.").unwrap_or(p);
                 study.departures = study.departures.choosing(key, &v.text())?;
@@ -552,6 +563,27 @@ mod tests {
         assert_eq!(cases[1].buttocks.params, vec![25_400.0, 371.0]);
         assert_eq!(cases[1].study.cases[0].chair_height_m, 0.46);
         assert_ne!(cases[0].identity, cases[1].identity);
+    }
+
+    /// A knee-extensor axis scales the vasti and rectus femoris of a muscle-driven case, and is an
+    /// error on a torque-driven one.
+    #[test]
+    fn strength_axes_need_muscles() {
+        let axis = "[[axis]]\nparameter = \"strength_scale.knee_extensors\"\nvalues = [0.5]\n";
+        let text = format!("name = \"w\"\nbase_study = \"chapter5\"\n{axis}");
+        let s = Sweep::parse(&text, Path::new("w.toml")).unwrap();
+        let studies = Study::embedded().unwrap();
+        let five = studies.iter().find(|s| s.name == "chapter5").unwrap();
+        let b = Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
+        let cases = plan(&s, five, &b, &settings()).unwrap();
+        let scales = &cases[0].study.cases[0].strength_scales;
+        assert_eq!(
+            scales,
+            &vec![("vasti".to_string(), 0.5), ("rectus_femoris".to_string(), 0.5)]
+        );
+        let four = studies.iter().find(|s| s.name == "chapter4").unwrap();
+        let e = plan(&s, four, &b, &settings()).unwrap_err().to_string();
+        assert!(e.contains("expected a muscle-driven base case"), "{e}");
     }
 
     /// A departure axis sets the case's alternative; the identity follows it.

@@ -8,7 +8,43 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The parameters an axis can sweep.
-pub const PARAMETERS: [&str; 3] = ["chair_height_m", "stiffness_scale", "departures.<key>"];
+pub const PARAMETERS: [&str; 6] = [
+    "chair_height_m",
+    "stiffness_scale",
+    "strength_scale",
+    "strength_scale.knee_extensors",
+    "strength_scale.<muscle>",
+    "departures.<key>",
+];
+
+/// The knee extensors among the ten equivalent muscles (Table 5.1): the vasti and rectus femoris.
+pub const KNEE_EXTENSORS: [&str; 2] = ["vasti", "rectus_femoris"];
+
+/// The ten equivalent muscles of the Chapter 5 model (src/data/muscles.toml `[groups]`).
+pub fn muscle_names() -> Result<Vec<String>> {
+    let t: toml::Table = crate::data::MUSCLES_TOML
+        .parse()
+        .map_err(|e| Error::Bug(format!("muscles.toml: {e}")))?;
+    let groups = t
+        .get("groups")
+        .and_then(toml::Value::as_table)
+        .ok_or_else(|| Error::Bug("muscles.toml: no [groups]".into()))?;
+    Ok(groups.keys().cloned().collect())
+}
+
+/// The muscles a strength axis scales: every one (`strength_scale`), the knee extensors, or one.
+pub fn scaled_muscles(parameter: &str) -> Result<Option<Vec<String>>> {
+    let names = muscle_names()?;
+    Ok(match parameter.strip_prefix("strength_scale") {
+        Some("") => Some(names),
+        Some(".knee_extensors") => Some(KNEE_EXTENSORS.map(String::from).to_vec()),
+        Some(rest) => rest
+            .strip_prefix('.')
+            .filter(|m| names.iter().any(|n| n == m))
+            .map(|m| vec![m.to_string()]),
+        None => None,
+    })
+}
 
 /// How the axes combine.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
@@ -247,10 +283,19 @@ fn check_axis(parameter: &str, values: &[Value]) -> std::result::Result<(), Stri
             let gate = crate::plausibility::gate("chair_height_m").map_err(|e| e.to_string())?;
             numbers()?.into_iter().try_for_each(|x| gate.check(x))
         }
-        "stiffness_scale" => match numbers()?.into_iter().find(|x| !(*x > 0.0 && *x <= 100.0)) {
-            Some(x) => Err(format!("{x}: expected a scale in (0, 100]")),
-            None => Ok(()),
-        },
+        p if p == "stiffness_scale" || p.starts_with("strength_scale") => {
+            if p != "stiffness_scale" && scaled_muscles(p).map_err(|e| e.to_string())?.is_none() {
+                let names = muscle_names().map_err(|e| e.to_string())?;
+                return Err(format!(
+                    "unknown muscle group: expected strength_scale, strength_scale.knee_extensors or strength_scale.<muscle> with one of {}",
+                    names.join(", ")
+                ));
+            }
+            match numbers()?.into_iter().find(|x| !(*x > 0.0 && *x <= 100.0)) {
+                Some(x) => Err(format!("{x}: expected a scale in (0, 100]")),
+                None => Ok(()),
+            }
+        }
         p => {
             let key = p
                 .strip_prefix("departures.")
