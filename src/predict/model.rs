@@ -265,21 +265,7 @@ impl PredictModel {
         let t: Table = data::parse("predict_model.toml", data::PREDICT_MODEL_TOML)?;
         let th: Thesis = data::parse("thesis_tables.toml", data::THESIS_TOML)?;
         let body = scale_body(Sex::Female, t.subject.stature_m, t.subject.mass_kg)?;
-        let gravity_m_s2 = t.gravity_m_s2;
-        let chain = Chain {
-            leg: body.leg,
-            thigh: body.thigh,
-            hat: body.hat,
-            gravity_m_s2,
-        };
-        let foot = Foot {
-            weight_n: 2.0 * body.foot.mass_kg * gravity_m_s2,
-            com_x_m: body.foot.com_m[0],
-            ankle_height_m: body.foot.ankle_height_m,
-            toe_m: body.foot.toe_m,
-            heel_m: body.foot.heel_m,
-            friction: t.foot_friction.coefficient,
-        };
+        let (chain, foot) = chain_and_foot(&body, t.gravity_m_s2, t.foot_friction.coefficient);
         Ok(PredictModel {
             chain,
             foot,
@@ -309,10 +295,47 @@ impl PredictModel {
         })
     }
 
+    /// This model for another subject: de Leva's segments of `sex` scaled to `stature_m` and
+    /// `mass_kg` (before [`PredictModel::with_muscles`], which fits the muscles to the segments).
+    ///
+    /// ```
+    /// use sts_lab::anatomy::Sex;
+    /// use sts_lab::contact::Spring;
+    /// use sts_lab::predict::PredictModel;
+    /// let m = PredictModel::thesis(0.46, Spring::Linear { k_n_per_m: 12_700.0 }, 371.0, 1.0, 1.3e3).unwrap();
+    /// let tall = m.with_subject(Sex::Male, 1.85, 80.0).unwrap();
+    /// assert!((tall.body.stature_m - 1.85).abs() < 1e-12 && tall.chain.thigh.length_m > 0.4);
+    /// ```
+    pub fn with_subject(mut self, sex: Sex, stature_m: f64, mass_kg: f64) -> Result<PredictModel> {
+        let body = scale_body(sex, stature_m, mass_kg)?;
+        (self.chain, self.foot) = chain_and_foot(&body, self.chain.gravity_m_s2, self.foot.friction);
+        self.body = body;
+        Ok(self)
+    }
+
     /// This model with the Chapter 5 muscles (Table 5.1 on its leg and thigh).
     pub fn with_muscles(mut self) -> Result<PredictModel> {
         let m = crate::muscles::Musculature::thesis(self.chain.leg.length_m, self.chain.thigh.length_m)?;
         self.muscles = Some(m);
         Ok(self)
     }
+}
+
+/// The three-link chain and the feet of `body` (both feet's weight, the foot's geometry).
+fn chain_and_foot(body: &Body, gravity_m_s2: f64, friction: f64) -> (Chain, Foot) {
+    let chain = Chain {
+        leg: body.leg,
+        thigh: body.thigh,
+        hat: body.hat,
+        gravity_m_s2,
+    };
+    let foot = Foot {
+        weight_n: 2.0 * body.foot.mass_kg * gravity_m_s2,
+        com_x_m: body.foot.com_m[0],
+        ankle_height_m: body.foot.ankle_height_m,
+        toe_m: body.foot.toe_m,
+        heel_m: body.foot.heel_m,
+        friction,
+    };
+    (chain, foot)
 }

@@ -85,6 +85,8 @@ pub struct Case {
     pub buttocks: StudyButtocks,
     /// Muscle strength scales (muscle name, factor on F_max and F_min); empty: the model's.
     pub strength_scales: Vec<(String, f64)>,
+    /// The subject (sex, stature m, mass kg) when not the model's reference female.
+    pub subject: Option<(crate::anatomy::Sex, f64, f64)>,
 }
 
 /// A study file.
@@ -140,6 +142,7 @@ impl Study {
                 muscles: c.muscles.unwrap_or(s.muscles),
                 buttocks: c.buttocks.clone().unwrap_or_else(|| s.buttocks.clone()),
                 strength_scales: Vec::new(),
+                subject: None,
             })
             .collect();
         if s.cases.is_empty() {
@@ -471,6 +474,9 @@ fn checks(
 /// departures applied), with its events, checks and, with muscles, forces and geometry.
 pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
     let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
+    if let Some((sex, stature_m, mass_kg)) = case.subject {
+        model = model.with_subject(sex, stature_m, mass_kg)?;
+    }
     if case.muscles {
         model = model.with_muscles()?;
     }

@@ -89,6 +89,7 @@ fn applied(sweep: &Sweep, base: &Study, k: usize, b: &Buttocks, values: &[Value]
     for (axis, v) in sweep.axes.iter().zip(values) {
         match (axis.parameter.as_str(), v) {
             ("chair_height_m", Value::Number(x)) => case.chair_height_m = *x,
+            ("subject", v) => case.subject = Some(crate::sweep::subject(&v.text(), &sweep.participants)?),
             ("stiffness_scale", Value::Number(x)) => {
                 // every spring parameter; the damping c (the last) stays
                 let n = b.params.len().saturating_sub(1);
@@ -584,6 +585,38 @@ mod tests {
         let four = studies.iter().find(|s| s.name == "chapter4").unwrap();
         let e = plan(&s, four, &b, &settings()).unwrap_err().to_string();
         assert!(e.contains("expected a muscle-driven base case"), "{e}");
+    }
+
+    /// A subject axis: de Leva's reference male (deleva.toml: 1.741 m, 73.0 kg), and a participant
+    /// of the sweep's participants file by ID.
+    #[test]
+    fn subject_axes_name_references_and_participants() {
+        let dir = std::env::temp_dir().join(format!("sts_lab_sweep_subject_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("people.csv"),
+            "participant,sex,age_years,mass_kg,hip_to_floor_m,height_m,training_status\nP07,male,25,80.5,0.95,1.82,active\n",
+        )
+        .unwrap();
+        let text = "name = \"s\"\nbase_study = \"chapter3\"\nparticipants = \"people.csv\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_male\", \"P07\"]\n";
+        let s = Sweep::parse(text, &dir.join("s.toml")).unwrap();
+        let base = Study::embedded()
+            .unwrap()
+            .into_iter()
+            .find(|s| s.name == "chapter3")
+            .unwrap();
+        let b = Buttocks::table_4_1(Model::Linear).unwrap();
+        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        use crate::anatomy::Sex;
+        assert_eq!(cases[0].study.cases[0].subject, Some((Sex::Male, 1.741, 73.0)));
+        assert_eq!(cases[1].study.cases[0].subject, Some((Sex::Male, 1.82, 80.5)));
+        let bad = text.replace("\"P07\"", "\"P99\"");
+        let e = Sweep::parse(&bad, &dir.join("s.toml")).unwrap_err().to_string();
+        assert!(
+            e.contains("subject 'P99'") && e.contains("reference_female, reference_male"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// A departure axis sets the case's alternative; the identity follows it.

@@ -8,8 +8,9 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The parameters an axis can sweep.
-pub const PARAMETERS: [&str; 6] = [
+pub const PARAMETERS: [&str; 7] = [
     "chair_height_m",
+    "subject",
     "stiffness_scale",
     "strength_scale",
     "strength_scale.knee_extensors",
@@ -107,6 +108,9 @@ struct SweepFile {
     base_case: Option<String>,
     #[serde(default)]
     combine: Combine,
+    /// A participants.csv (relative to the sweep file) whose IDs a `subject` axis may name.
+    #[serde(default)]
+    participants: Option<String>,
     #[serde(rename = "axis")]
     axes: Vec<AxisFile>,
 }
@@ -121,6 +125,47 @@ pub struct Sweep {
     pub base_case: Option<String>,
     pub combine: Combine,
     pub axes: Vec<Axis>,
+    /// The participants a `subject` axis may name (empty without a participants file).
+    pub participants: Vec<crate::io::Participant>,
+}
+
+/// The subject axis' built-in values: de Leva's reference subjects (deleva.toml; the male's stature
+/// and mass are marked to verify there).
+pub const REFERENCE_SUBJECTS: [&str; 2] = ["reference_female", "reference_male"];
+
+/// A subject value as (sex, stature m, mass kg): a reference subject or a participant by ID.
+pub fn subject(value: &str, participants: &[crate::io::Participant]) -> Result<(crate::anatomy::Sex, f64, f64)> {
+    use crate::anatomy::Sex;
+    let t: toml::Table = crate::data::DELEVA_TOML
+        .parse()
+        .map_err(|e| Error::Bug(format!("deleva.toml: {e}")))?;
+    let number = |k: &str| {
+        t.get(k)
+            .and_then(toml::Value::as_float)
+            .ok_or_else(|| Error::Bug(format!("deleva.toml: no {k}")))
+    };
+    match value {
+        "reference_female" => Ok((
+            Sex::Female,
+            number("reference_stature_m")?,
+            number("reference_mass_kg")?,
+        )),
+        "reference_male" => Ok((
+            Sex::Male,
+            number("reference_stature_male_m")?,
+            number("reference_mass_male_kg")?,
+        )),
+        id => participants
+            .iter()
+            .find(|p| p.id == id)
+            .map(|p| (p.sex, p.height_m, p.mass_kg))
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "subject '{id}': expected {} or a participant of the sweep's participants file",
+                    REFERENCE_SUBJECTS.join(", ")
+                ))
+            }),
+    }
 }
 
 /// The values of `range = [first, last, step]`, `last` included when the steps reach it (to 1e-9).
@@ -158,6 +203,10 @@ impl Sweep {
                 f.name
             )));
         }
+        let participants = match &f.participants {
+            Some(p) => crate::io::participants::read_participants(&path.parent().unwrap_or(Path::new(".")).join(p))?,
+            None => Vec::new(),
+        };
         let mut axes = Vec::new();
         for a in f.axes {
             let values = match (a.range, a.values.is_empty()) {
@@ -174,7 +223,7 @@ impl Sweep {
                     )))
                 }
             };
-            check_axis(&a.parameter, &values).map_err(|m| bad(format!("axis {}: {m}", a.parameter)))?;
+            check_axis(&a.parameter, &values, &participants).map_err(|m| bad(format!("axis {}: {m}", a.parameter)))?;
             if axes.iter().any(|x: &Axis| x.parameter == a.parameter) {
                 return Err(bad(format!("axis {} given twice", a.parameter)));
             }
@@ -203,6 +252,7 @@ impl Sweep {
             base_case: f.base_case,
             combine: f.combine,
             axes,
+            participants,
         })
     }
 
@@ -268,7 +318,11 @@ pub fn case_name(parameters: &[String], values: &[Value]) -> String {
 }
 
 /// An axis' parameter and values, checked: a known parameter, numbers in range, departures known.
-fn check_axis(parameter: &str, values: &[Value]) -> std::result::Result<(), String> {
+fn check_axis(
+    parameter: &str,
+    values: &[Value],
+    participants: &[crate::io::Participant],
+) -> std::result::Result<(), String> {
     let numbers = || -> std::result::Result<Vec<f64>, String> {
         values
             .iter()
@@ -279,6 +333,9 @@ fn check_axis(parameter: &str, values: &[Value]) -> std::result::Result<(), Stri
             .collect()
     };
     match parameter {
+        "subject" => values
+            .iter()
+            .try_for_each(|v| subject(&v.text(), participants).map(|_| ()).map_err(|e| e.to_string())),
         "chair_height_m" => {
             let gate = crate::plausibility::gate("chair_height_m").map_err(|e| e.to_string())?;
             numbers()?.into_iter().try_for_each(|x| gate.check(x))
