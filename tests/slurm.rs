@@ -4,7 +4,7 @@
 //! daemons it started, whatever the test's outcome.
 
 mod common;
-use common::{fresh_dir, sts};
+use common::{fresh_dir, ok, sweep};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -43,25 +43,6 @@ impl Drop for Cluster {
             .arg(&self.0)
             .output();
     }
-}
-
-fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--table-4-1",
-        "--ingest",
-        "/nonexistent",
-    ];
-    args.extend(more);
-    sts(&args)
-}
-
-fn ok(o: &std::process::Output) -> String {
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).to_string()
 }
 
 #[test]

@@ -2,32 +2,12 @@
 //! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named.
 
 mod common;
-use common::{fresh_dir, sts};
-use std::path::Path;
+use common::{fresh_dir, ok, sts, sweep};
 
 const STUDY: &str = "name = \"one\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = 0.46\n";
 
 const SWEEP: &str =
     "name = \"chairs\"\nbase_study = \"study.toml\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46, 0.50]\n";
-
-fn ok(o: &std::process::Output) -> String {
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).to_string()
-}
-
-fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--table-4-1",
-        "--ingest",
-        "/nonexistent",
-    ];
-    args.extend(more);
-    sts(&args)
-}
 
 #[test]
 fn a_sweep_is_its_predictions_resumable_and_shardable() {

@@ -548,18 +548,18 @@ mod tests {
         Sweep::parse(&text, Path::new("s.toml")).unwrap()
     }
 
+    /// The cases of `s` over the built-in study `study` with Table 4.1's buttocks of `model`.
+    fn planned(s: &Sweep, study: &str, model: Model) -> Result<Vec<PlannedCase>> {
+        let base = Study::embedded()?.into_iter().find(|x| x.name == study).unwrap();
+        plan(s, &base, &Buttocks::table_4_1(model)?, &settings())
+    }
+
     /// The stiffness scale multiplies every spring parameter and leaves the damping: Table 4.1's
     /// linear k = 12 700 N/m and c = 371 N s/m, by hand.
     #[test]
     fn stiffness_scales_the_springs_not_the_damping() {
         let s = sweep("[[axis]]\nparameter = \"stiffness_scale\"\nvalues = [0.5, 2.0]\n");
-        let base = Study::embedded()
-            .unwrap()
-            .into_iter()
-            .find(|s| s.name == "chapter3")
-            .unwrap();
-        let b = Buttocks::table_4_1(Model::Linear).unwrap();
-        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        let cases = planned(&s, "chapter3", Model::Linear).unwrap();
         assert_eq!(cases[0].buttocks.params, vec![6350.0, 371.0]);
         assert_eq!(cases[1].buttocks.params, vec![25_400.0, 371.0]);
         assert_eq!(cases[1].study.cases[0].chair_height_m, 0.46);
@@ -573,17 +573,13 @@ mod tests {
         let axis = "[[axis]]\nparameter = \"strength_scale.knee_extensors\"\nvalues = [0.5]\n";
         let text = format!("name = \"w\"\nbase_study = \"chapter5\"\n{axis}");
         let s = Sweep::parse(&text, Path::new("w.toml")).unwrap();
-        let studies = Study::embedded().unwrap();
-        let five = studies.iter().find(|s| s.name == "chapter5").unwrap();
-        let b = Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
-        let cases = plan(&s, five, &b, &settings()).unwrap();
+        let cases = planned(&s, "chapter5", Model::MooneyRivlin).unwrap();
         let scales = &cases[0].study.cases[0].strength_scales;
         assert_eq!(
             scales,
             &vec![("vasti".to_string(), 0.5), ("rectus_femoris".to_string(), 0.5)]
         );
-        let four = studies.iter().find(|s| s.name == "chapter4").unwrap();
-        let e = plan(&s, four, &b, &settings()).unwrap_err().to_string();
+        let e = planned(&s, "chapter4", Model::MooneyRivlin).unwrap_err().to_string();
         assert!(e.contains("expected a muscle-driven base case"), "{e}");
     }
 
@@ -600,13 +596,7 @@ mod tests {
         .unwrap();
         let text = "name = \"s\"\nbase_study = \"chapter3\"\nparticipants = \"people.csv\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_male\", \"P07\"]\n";
         let s = Sweep::parse(text, &dir.join("s.toml")).unwrap();
-        let base = Study::embedded()
-            .unwrap()
-            .into_iter()
-            .find(|s| s.name == "chapter3")
-            .unwrap();
-        let b = Buttocks::table_4_1(Model::Linear).unwrap();
-        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        let cases = planned(&s, "chapter3", Model::Linear).unwrap();
         use crate::anatomy::Sex;
         assert_eq!(cases[0].study.cases[0].subject, Some((Sex::Male, 1.741, 73.0)));
         assert_eq!(cases[1].study.cases[0].subject, Some((Sex::Male, 1.82, 80.5)));
@@ -623,13 +613,7 @@ mod tests {
     #[test]
     fn a_departure_axis_sets_the_alternative() {
         let s = sweep("[[axis]]\nparameter = \"departures.seat_friction\"\nvalues = [\"mu025\", \"frictionless\"]\n");
-        let base = Study::embedded()
-            .unwrap()
-            .into_iter()
-            .find(|s| s.name == "chapter3")
-            .unwrap();
-        let b = Buttocks::table_4_1(Model::Linear).unwrap();
-        let cases = plan(&s, &base, &b, &settings()).unwrap();
+        let cases = planned(&s, "chapter3", Model::Linear).unwrap();
         assert_eq!(cases[1].study.departures.get("seat_friction"), "frictionless");
         assert_eq!(cases[1].name, "seat_friction-frictionless");
         assert_ne!(cases[0].identity, cases[1].identity);

@@ -159,3 +159,24 @@ pub fn predict_with(
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     (out.clone(), String::from_utf8_lossy(&o.stdout).to_string())
 }
+
+/// The output of a run that must succeed, as text (stderr shown when it fails).
+pub fn ok(o: &std::process::Output) -> String {
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+/// `sts-lab sweep FILE --out OUT` on Table 4.1's buttocks without a cohort, with `more` options.
+pub fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--table-4-1",
+        "--ingest",
+        "/nonexistent",
+    ];
+    args.extend(more);
+    sts(&args)
+}
