@@ -101,7 +101,7 @@ fn report_links_resolve_and_pngs_have_content() {
     for line in stdout.lines().filter(|l| l.contains("skipped")) {
         assert!(line.contains("expected"), "{line}");
     }
-    // nothing to report: still exit 0 with an index that says so
+    // nothing to report: exit 1 saying which stage to run, and no report folder
     let empty = dir.join("empty_reports");
     let o = sts(&[
         "report",
@@ -110,7 +110,7 @@ fn report_links_resolve_and_pngs_have_content() {
         "--out",
         empty.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(0));
-    let index = std::fs::read_to_string(empty.join("index.html")).unwrap();
-    assert!(index.contains("no case under") && index.contains("No buttocks fits"));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to draw"));
+    assert!(!empty.exists());
 }
