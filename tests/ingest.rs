@@ -1,4 +1,4 @@
-//! End-to-end: `ingest` on the committed synthetic sample against its planted truth (issue 3, point 9),
+//! End-to-end: `ingest` on the committed synthetic sample against its planted truth,
 //! and bad input rejecting only the trial it is in.
 
 mod common;

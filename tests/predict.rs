@@ -96,7 +96,7 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
 /// geometry tables of Figures 5.4 and 5.7 beside it.
 #[test]
 fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
-    // issue 5, acceptance 9: the whole degree loop (3-8) on the Table 4.1 Mooney-Rivlin case; the
+    // the whole degree loop (3-8) on the Table 4.1 Mooney-Rivlin case; the
     // Kralj events of the predicted feet reaction time an STS of 0.8-3.5 s that starts after quiet
     // sitting has ended (0.5 s), not at once
     let case = run_study(&tmp("full"), STUDY, 8);
