@@ -182,19 +182,18 @@ impl Study {
             return Study::parse(&crate::io::text::read_text(path)?, path);
         }
         let name = path.to_string_lossy();
-        match Study::embedded()?.into_iter().find(|s| s.name == name) {
-            Some(s) => Ok(s),
-            None => {
-                let names: Vec<String> = Study::embedded()?.into_iter().map(|s| s.name).collect();
-                Err(Error::input(
-                    Location::file(path),
-                    format!(
-                        "no such study file or built-in study: expected a study file (e.g. experiments/studies/thesis_exact.toml) or one of {}",
-                        names.join(", ")
-                    ),
-                ))
-            }
-        }
+        let mut embedded = Study::embedded()?;
+        let names: Vec<String> = embedded.iter().map(|s| s.name.clone()).collect();
+        let Some(k) = names.iter().position(|n| *n == name) else {
+            return Err(Error::input(
+                Location::file(path),
+                format!(
+                    "no such study file or built-in study: expected a study file (e.g. experiments/studies/thesis_exact.toml) or one of {}",
+                    names.join(", ")
+                ),
+            ));
+        };
+        Ok(embedded.swap_remove(k))
     }
 
     /// The embedded studies, in name order.
