@@ -1,4 +1,4 @@
-//! Faults around the stages' outputs (ingest, fit-buttocks, predict, report): a run killed at any moment leaves the complete outputs of one
+//! Faults around the stages' outputs (synth, ingest, fit-buttocks, predict, report): a run killed at any moment leaves the complete outputs of one
 //! run (never a mix, never half files) and the next run completes and cleans up; a second run on
 //! the same folder is refused while the first holds it; an unwritable output folder is an error
 //! before any work.
@@ -80,6 +80,62 @@ fn killed_runs_leave_one_runs_outputs(args: &[&str], target: &Path, old_dir: &Pa
     assert_eq!(outputs(target), new);
     assert_eq!(leftovers(target), Vec::<String>::new());
     eprintln!("{args:?}: a kill found the new outputs in place at least once: {seen_new}");
+}
+
+/// A folder holding what a lab keeps beside synth's cohort (a README, a sample), then synth's
+/// cohort of `seed` written into it.
+fn synth_into(dir: &Path, seed: &str) -> Vec<String> {
+    std::fs::create_dir_all(dir.join("sample")).unwrap();
+    std::fs::write(dir.join("README.md"), "the lab's own notes\n").unwrap();
+    std::fs::write(dir.join("sample").join("kept.csv"), "a,b\n1,2\n").unwrap();
+    let d = dir.to_str().unwrap();
+    ["synth", "--out", d, "--trials", "1", "--seed", seed, "--quiet"]
+        .map(String::from)
+        .to_vec()
+}
+
+/// synth killed at any moment: its folder holds the previous cohort or the new one, complete, and
+/// what the lab keeps beside the cohort stays.
+#[test]
+fn a_killed_synth_leaves_one_runs_complete_cohort() {
+    let dir = fresh_dir("faults", "killsynth");
+    let (old_dir, new_dir, target) = (dir.join("old"), dir.join("new"), dir.join("raw"));
+    for (d, seed) in [(&old_dir, "3"), (&new_dir, "4")] {
+        let args = synth_into(d, seed);
+        let o = sts(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let new = outputs(&new_dir);
+    assert_ne!(outputs(&old_dir)["_truth/trials.csv"], new["_truth/trials.csv"]);
+    assert_eq!(new["README.md"], b"the lab's own notes\n");
+    assert!(new.contains_key("sample/kept.csv") && new.contains_key("lab.toml"));
+    let args = synth_into(&target, "4");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    killed_runs_leave_one_runs_outputs(&args, &target, &old_dir, &new_dir, &[50, 300, 700, 1200, 2000]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// synth refuses a folder holding a lab's own exports, before writing anything.
+#[test]
+fn synth_never_replaces_a_labs_own_data() {
+    let dir = fresh_dir("faults", "synthlab");
+    let sample = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let lab = dir.join("lab");
+    copy_dir(&sample, &lab);
+    let toml = std::fs::read_to_string(lab.join("lab.toml")).unwrap();
+    std::fs::write(
+        lab.join("lab.toml"),
+        toml.replace("synthetic = true", "synthetic = false"),
+    )
+    .unwrap();
+    let before = outputs(&lab);
+    let o = sts(&["synth", "--out", lab.to_str().unwrap(), "--trials", "1", "--quiet"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("lab.toml") && err.contains("never replaces"), "{err}");
+    assert_eq!(outputs(&lab), before, "a refused synth leaves the folder as it was");
+    assert_eq!(leftovers(&lab), Vec::<String>::new());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

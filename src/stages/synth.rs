@@ -5,7 +5,7 @@ use super::experiment::{self, Loaded};
 use super::progress::Progress;
 use crate::error::{Error, Result};
 use crate::io::tables::{num, CsvTable};
-use crate::io::{amti, participants::participants_csv, write_atomic, MISSING_NDI};
+use crate::io::{amti, lab::Lab, participants::participants_csv, write_atomic, OutputDir, MISSING_NDI};
 use crate::synth::{self, config::DefectKind, Subject, TrialData, TrialSpec};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -57,13 +57,17 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
     )?;
     let subjects = synth::draw_subjects(&loaded.participants, cfg)?;
     let specs = synth::plan_cohort(subjects.len(), cfg, opts.trials, opts.defects)?;
-    write_lab(&opts.out, &loaded)?;
+    let kept = foreign_entries(&opts.out, &loaded, &subjects)?;
+    let staged = OutputDir::begin(&opts.out)?;
+    let out = staged.path();
+    carry_over(&opts.out, out, &kept)?;
+    write_lab(out, &loaded)?;
     let progress = Progress::new(specs.len() as u64, "synth", opts.quiet);
     let results: Vec<Result<(TrialData, u64)>> = specs
         .par_iter()
         .map(|spec| {
             let data = synth::synth_trial(&subjects, cfg, &lab, spec)?;
-            let bytes = write_trial(&opts.out, &subjects[spec.subject], spec, &data)?;
+            let bytes = write_trial(out, &subjects[spec.subject], spec, &data)?;
             progress.tick(&format!(
                 "{} {}",
                 subjects[spec.subject].participant.id,
@@ -80,13 +84,77 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
         export_bytes += b;
         truths.push(d.truth);
     }
-    write_truth_tables(&opts.out, &loaded, &subjects, &specs, &truths)?;
+    write_truth_tables(out, &loaded, &subjects, &specs, &truths)?;
+    staged.commit()?;
     Ok(SynthSummary {
         participants: subjects.len(),
         trials: specs.len(),
         defective: specs.iter().filter(|s| s.defect != DefectKind::None).count(),
         export_bytes,
     })
+}
+
+/// The entries of the output folder that synth did not write (a lab's README, the committed
+/// sample): they are carried into the new folder. A folder holding a lab's own exports (a
+/// lab.toml without `synthetic = true`, or a participant folder synth would write without its
+/// truth) is refused before any work, so that synth never replaces a lab's data.
+fn foreign_entries(out: &Path, loaded: &Loaded, subjects: &[Subject]) -> Result<Vec<String>> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(Vec::new());
+    };
+    let lab_toml = out.join("lab.toml");
+    if lab_toml.exists() && !Lab::read(&lab_toml).is_ok_and(|l| l.synthetic) {
+        return Err(not_synths(&lab_toml, "a lab.toml without `synthetic = true`"));
+    }
+    let mut owned: std::collections::BTreeSet<String> =
+        ["lab.toml", "participants.csv", "_truth"].map(String::from).into();
+    owned.extend(loaded.lab.plates.iter().filter_map(|p| {
+        let first = Path::new(&p.calibration).components().next()?;
+        Some(first.as_os_str().to_string_lossy().to_string())
+    }));
+    let mut kept = Vec::new();
+    for e in entries.filter_map(|e| e.ok()) {
+        let name = e.file_name().to_string_lossy().to_string();
+        if owned.contains(&name) || out.join("_truth").join(&name).is_dir() {
+            continue;
+        }
+        if subjects.iter().any(|s| s.participant.id == name) {
+            return Err(not_synths(&e.path(), "a participant folder without synth's truth"));
+        }
+        kept.push(name);
+    }
+    kept.sort();
+    Ok(kept)
+}
+
+fn not_synths(path: &Path, what: &str) -> Error {
+    Error::input(
+        crate::error::Location::file(path),
+        format!("{what}: this looks like a lab's own data, which synth never replaces; expected an empty folder or one that synth wrote"),
+    )
+}
+
+/// Put `names` of folder `from` into `to`, as hard links where the file system allows (copies
+/// elsewhere), so that the old folder stays whole until the new one replaces it.
+fn carry_over(from: &Path, to: &Path, names: &[String]) -> Result<()> {
+    for name in names {
+        link_tree(&from.join(name), &to.join(name))?;
+    }
+    Ok(())
+}
+
+fn link_tree(from: &Path, to: &Path) -> Result<()> {
+    if from.is_dir() {
+        std::fs::create_dir_all(to).map_err(|e| Error::io(to, e))?;
+        for e in std::fs::read_dir(from).map_err(|e| Error::io(from, e))? {
+            let e = e.map_err(|e| Error::io(from, e))?;
+            link_tree(&e.path(), &to.join(e.file_name()))?;
+        }
+        return Ok(());
+    }
+    std::fs::hard_link(from, to)
+        .or_else(|_| std::fs::copy(from, to).map(|_| ()))
+        .map_err(|e| Error::io(from, e))
 }
 
 fn write_lab(out: &Path, loaded: &Loaded) -> Result<()> {
