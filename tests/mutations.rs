@@ -15,6 +15,8 @@ enum Stage {
     Fit,
     /// A study file of these cases (name, chair height in m), then `predict --table-4-1`.
     Predict(&'static [(&'static str, f64)]),
+    /// A sweep of Chapter 4 with this `[[axis]]` table, then `sweep --dry-run`.
+    Sweep(&'static str),
 }
 
 /// What must happen.
@@ -436,6 +438,18 @@ const MUTATIONS: &[Mutation] = &[
         edit: |_| {},
         expect: Expect::UserError(&["study.toml", "name '../../x'", "letters, digits"]),
     },
+    Mutation {
+        name: "feet placed 1 m ahead of the hip",
+        stage: Stage::Sweep("parameter = \"foot_ap_m\"\nvalues = [0.3, 1.0]"),
+        edit: |_| {},
+        expect: Expect::UserError(&["sweep.toml", "foot_ap_m = 1", "[0, 0.6]"]),
+    },
+    Mutation {
+        name: "a seat friction of 30",
+        stage: Stage::Sweep("parameter = \"seat_friction\"\nvalues = [30.0]"),
+        edit: |_| {},
+        expect: Expect::UserError(&["sweep.toml", "seat_friction = 30", "[0, 1.5]"]),
+    },
 ];
 
 /// A file of a previous run in every mutation's output folder, before the mutated run.
@@ -508,6 +522,13 @@ fn every_mutation_has_its_outcome() {
                     &out_s,
                     "--quiet",
                 ])
+            }
+            Stage::Sweep(axis) => {
+                let sweep = dir.join("sweep.toml");
+                let text = format!("name = \"m\"\nbase_study = \"chapter4\"\n[[axis]]\n{axis}\n");
+                std::fs::write(&sweep, text).unwrap();
+                let s = sweep.to_str().unwrap();
+                sts(&["sweep", s, "--out", &out_s, "--table-4-1", "--dry-run", "--quiet"])
             }
             Stage::Predict(cases) => {
                 std::fs::create_dir_all(&dir).unwrap();

@@ -52,6 +52,13 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     );
     assert!(rows[1].starts_with("0.460000,chair_height_m-0p46,") && rows[2].starts_with("0.500000,"));
     assert!(a.join("results.parquet").exists());
+    for column in ["capacity_ratio_knee", "solver_status", "evaluations"] {
+        assert!(rows[0].split(',').any(|c| c == column), "{column} in {}", rows[0]);
+    }
+    let timings = std::fs::read_to_string(a.join("timings.csv")).unwrap();
+    let t: Vec<&str> = timings.lines().collect();
+    assert_eq!(t[0], "case,wall_time_s,solve_time_s");
+    assert!(t.len() == 3 && t[1].starts_with("chair_height_m-0p46,"), "{timings}");
 
     let reports = dir.join("reports");
     let analysis = dir.join("analysis");
@@ -69,7 +76,7 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     assert!(index.contains("<h3>Sweep chairs</h3>") && index.contains("lowest chair risen from"));
 
     let again = ok(&sweep(&file, &a, &[]));
-    assert!(again.contains("2 of 2 cases handled (2 reused)"), "{again}");
+    assert!(again.contains("2 of 2 cases handled (2 reused) in "), "{again}");
     assert_eq!(std::fs::read_to_string(a.join("results.csv")).unwrap(), results);
 
     let b = dir.join("b");

@@ -96,6 +96,12 @@ pub struct CaseOutcome {
     pub rmse_deg: Option<[f64; 3]>,
     /// Chapter 5: the three most loaded muscles (mean F/F_max event0-event5), most loaded first.
     pub top_muscles: Vec<String>,
+    /// Peak active moment over the muscles' capacity per joint (ankle, knee, hip), dimensionless.
+    pub capacity_ratio: [f64; 3],
+    /// Why the routine's last stage stopped.
+    pub solver_status: String,
+    /// Whole-motion evaluations over every stage.
+    pub evaluations: usize,
 }
 
 /// One run's outcome: the stages it ran itself (not reused), its fit and its cases (`study/case`).
@@ -134,12 +140,17 @@ pub(crate) fn case_cells(p: &str, o: Option<&CaseOutcome>, out: &mut Vec<(String
         out.push(n(&format!("peak_{joint}_nm"), o.map(|c| c.peak_active_nm[j])));
     }
     for (j, joint) in JOINTS.iter().enumerate() {
+        out.push(n(&format!("capacity_ratio_{joint}"), o.map(|c| c.capacity_ratio[j])));
+    }
+    for (j, joint) in JOINTS.iter().enumerate() {
         out.push(n(
             &format!("rmse_{joint}_deg"),
             o.and_then(|c| c.rmse_deg).map(|r| r[j]),
         ));
     }
     out.push(t("top_muscles", o.map_or(String::new(), |c| c.top_muscles.join(" "))));
+    out.push(t("solver_status", o.map_or(String::new(), |c| c.solver_status.clone())));
+    out.push(t("evaluations", o.map_or(String::new(), |c| c.evaluations.to_string())));
 }
 
 /// Every run's row as named cells, all rows with the same names: the union of the fitted
@@ -324,6 +335,9 @@ mod tests {
             peak_active_nm: [10.0, 70.0, 40.0],
             rmse_deg: Some([3.0, 5.0, 7.0]),
             top_muscles: vec![],
+            capacity_ratio: [0.2, 0.6, 0.4],
+            solver_status: "settled".into(),
+            evaluations: 900,
         }
     }
 

@@ -452,8 +452,26 @@ fn run_feasibility(
         .with_patience((s.max_evaluations / (n + 1)).max(1))
         .minimize(problem);
     let found = controls.with_params(problem.params.as_slice(), model);
-    let run = (report.number_of_evaluations, format!("{:?}", report.termination));
+    let run = (report.number_of_evaluations, lm_status(&report.termination));
     logged(model, (Stage::Feasibility, found), run, history)
+}
+
+/// Why Levenberg-Marquardt stopped, in words without commas (a cell of the results tables).
+fn lm_status(t: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason as T;
+    match t {
+        T::Converged { ftol, xtol } => {
+            let by: Vec<&str> = [(*ftol, "ftol"), (*xtol, "xtol")]
+                .into_iter()
+                .filter_map(|(hit, name)| hit.then_some(name))
+                .collect();
+            format!("converged ({})", by.join(" and "))
+        }
+        T::ResidualsZero => "residuals zero".into(),
+        T::Orthogonal => "gradient orthogonal (gtol)".into(),
+        T::LostPatience => "evaluations".into(),
+        other => format!("{other:?}").to_lowercase().replace(',', ";"),
+    }
 }
 
 /// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot

@@ -200,6 +200,13 @@ pub(crate) fn case_outcome(r: &CaseResult, normative: &super::validate::Normativ
         peak_active_nm: r.peak_active_nm(),
         rmse_deg: v.rmse_deg.ok(),
         top_muscles,
+        capacity_ratio: v.capacity_ratio,
+        solver_status: r
+            .prediction
+            .history
+            .last()
+            .map_or(String::new(), |h| h.termination.clone()),
+        evaluations: r.prediction.history.iter().map(|h| h.evaluations).sum(),
     })
 }
 

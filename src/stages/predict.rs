@@ -87,6 +87,11 @@ pub struct Case {
     pub strength_scales: Vec<(String, f64)>,
     /// The subject (sex, stature m, mass kg) when not the model's reference female.
     pub subject: Option<(crate::anatomy::Sex, f64, f64)>,
+    /// Foot placement: the ankle this far (m) anterior of the sitting hip joint centre, when not
+    /// the initial paths' `sitting_hip_x_m` (src/data/predict_model.toml).
+    pub foot_ap_m: Option<f64>,
+    /// The seat's friction coefficient when not the model's (after the study's departures).
+    pub seat_friction: Option<f64>,
 }
 
 /// A study file.
@@ -143,6 +148,8 @@ impl Study {
                 buttocks: c.buttocks.clone().unwrap_or_else(|| s.buttocks.clone()),
                 strength_scales: Vec::new(),
                 subject: None,
+                foot_ap_m: None,
+                seat_friction: None,
             })
             .collect();
         if s.cases.is_empty() {
@@ -469,9 +476,9 @@ fn checks(
     ]
 }
 
-/// Predict one case of `study` with the buttocks `b` and the routine `settings` (the study's
-/// departures applied), with its events, checks and, with muscles, forces and geometry.
-pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
+/// The model of one case of `study` with the buttocks `b`: the subject, the muscles and their
+/// strengths, the study's departures, then the case's foot placement and seat friction.
+pub fn case_model(study: &Study, case: &Case, b: &Buttocks) -> Result<PredictModel> {
     let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
     if let Some((sex, stature_m, mass_kg)) = case.subject {
         model = model.with_subject(sex, stature_m, mass_kg)?;
@@ -481,6 +488,19 @@ pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSett
     }
     scale_strengths(&mut model, &case.strength_scales)?;
     model.apply_departures(&study.departures)?;
+    if let Some(x) = case.foot_ap_m {
+        model.initial_paths.sitting_hip_x_m = -x; // the paths' hip x is relative to the ankle
+    }
+    if let Some(mu) = case.seat_friction {
+        model.seat_friction = mu;
+    }
+    Ok(model)
+}
+
+/// Predict one case of `study` with the buttocks `b` and the routine `settings` (the study's
+/// departures applied), with its events, checks and, with muscles, forces and geometry.
+pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
+    let model = case_model(study, case, b)?;
     let settings = &settings.with_departures(&study.departures)?;
     let window = crate::data::prediction_window()?;
     let initial = initial_controls(&model, window);

@@ -13,6 +13,7 @@ pub struct Progress {
     what: String,
     n: u64,
     done: AtomicU64,
+    failed: AtomicU64,
 }
 
 impl Progress {
@@ -27,7 +28,9 @@ impl Progress {
                 ProgressDrawTarget::stderr()
             },
         );
-        if let Ok(style) = ProgressStyle::with_template("{prefix:>8} [{bar:30}] {pos}/{len} {msg} ({elapsed})") {
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix:>8} [{bar:30}] {pos}/{len} {msg} ({elapsed}, eta {eta})")
+        {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_prefix(what.to_string());
@@ -37,20 +40,32 @@ impl Progress {
             what: what.to_string(),
             n,
             done: AtomicU64::new(0),
+            failed: AtomicU64::new(0),
         }
     }
 
     /// One item done.
     pub fn tick(&self, msg: &str) {
-        self.bar.set_message(msg.to_string());
+        self.finished(msg, false);
+    }
+
+    /// One item done, `failed` or not; the count of failures shows beside the item once there is one.
+    pub fn finished(&self, msg: &str, failed: bool) {
+        let failures = self.failed.fetch_add(u64::from(failed), Ordering::SeqCst) + u64::from(failed);
+        let msg = match failures {
+            0 => msg.to_string(),
+            f => format!("{msg} [{f} failed]"),
+        };
+        self.bar.set_message(msg.clone());
         self.bar.inc(1);
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
         if self.lines {
             eprintln!(
-                "{} {done}/{} {msg} ({:.0} s)",
+                "{} {done}/{} {msg} ({:.0} s, eta {:.0} s)",
                 self.what,
                 self.n,
-                self.bar.elapsed().as_secs_f64()
+                self.bar.elapsed().as_secs_f64(),
+                self.bar.eta().as_secs_f64()
             );
         }
     }

@@ -59,11 +59,17 @@ pub struct SweepSummary {
     /// The results table, when every case has its row.
     pub table: Option<PathBuf>,
     pub missing: Vec<String>,
+    /// Wall time of this run, s.
+    pub wall_time_s: f64,
 }
 
 /// The file a finished case leaves last: its results row (header and one line) with its identity.
 const ROW: &str = "row.csv";
 const IDENTITY: &str = "identity.txt";
+/// A case's wall time (the whole case, outputs included) and the routine's solve time, s: kept
+/// apart from the row, so that the results table is the same whatever machine and order ran it.
+const TIMING: &str = "timing.csv";
+const TIMING_HEADER: &str = "case,wall_time_s,solve_time_s";
 
 /// Parse `K/N` (1 ≤ K ≤ N).
 ///
@@ -86,9 +92,35 @@ fn applied(sweep: &Sweep, base: &Study, k: usize, b: &Buttocks, values: &[Value]
     let mut study = base.clone();
     let mut case: Case = base.cases[k].clone();
     let mut b = b.clone();
-    for (axis, v) in sweep.axes.iter().zip(values) {
+    // the model first: the other buttocks axes act on its parameters, whatever the axis order
+    let mut ordered: Vec<(&crate::sweep::Axis, &Value)> = sweep.axes.iter().zip(values).collect();
+    ordered.sort_by_key(|(a, _)| a.parameter != "buttocks.model");
+    for (axis, v) in ordered {
         match (axis.parameter.as_str(), v) {
+            ("buttocks.model", v) => {
+                let model = crate::sweep::buttocks_model(&v.text())
+                    .map_err(|e| Error::input(Location::file(&sweep.file), e))?;
+                b = Buttocks::table_4_1(model)?; // Table 4.1's parameters with the thesis' own L
+            }
+            (p, Value::Number(x)) if p.starts_with("buttocks.") => {
+                let name = &p["buttocks.".len()..];
+                let names = b.model.parameter_names();
+                let k = names.iter().position(|n| *n == name).ok_or_else(|| {
+                    Error::input(
+                        Location::file(&sweep.file),
+                        format!(
+                            "axis {p}: the {} buttocks have the parameters {}",
+                            b.model.label(),
+                            names.join(", ")
+                        ),
+                    )
+                })?;
+                b.params[k] = *x;
+                b.source = format!("{} with {name} = {}", b.source, v.text());
+            }
             ("chair_height_m", Value::Number(x)) => case.chair_height_m = *x,
+            ("foot_ap_m", Value::Number(x)) => case.foot_ap_m = Some(*x),
+            ("seat_friction", Value::Number(x)) => case.seat_friction = Some(*x),
             ("subject", v) => case.subject = Some(crate::sweep::subject(&v.text(), &sweep.participants)?),
             ("stiffness_scale", Value::Number(x)) => {
                 // every spring parameter; the damping c (the last) stays
@@ -203,6 +235,7 @@ fn run_one(
     normative: &super::validate::Normative,
     experiment: &Path,
 ) -> Result<std::result::Result<(), String>> {
+    let started = std::time::Instant::now();
     let out = crate::io::OutputDir::begin(dir)?;
     let case = &c.study.cases[0];
     let result = run_case(&c.study, case, &c.buttocks, settings).map_err(|e| e.to_string());
@@ -220,8 +253,26 @@ fn run_one(
     };
     write_atomic(&out.path().join(IDENTITY), format!("{}\n", c.identity).as_bytes())?;
     write_atomic(&out.path().join(ROW), cells_csv(&[row(sweep, c, &outcome)]).as_bytes())?;
+    let solve_s = result.as_ref().map_or(f64::NAN, |r| r.solve_time_s);
+    let timing = format!(
+        "{TIMING_HEADER}\n{},{:.3},{:.3}\n",
+        c.name,
+        started.elapsed().as_secs_f64(),
+        solve_s
+    );
+    write_atomic(&out.path().join(TIMING), timing.as_bytes())?;
     out.commit()?;
     Ok(rose)
+}
+
+/// Every finished case's timing line, in plan order (`timings.csv`).
+fn timings(cases_dir: &Path, cases: &[PlannedCase]) -> String {
+    let lines: Vec<String> = cases
+        .iter()
+        .filter_map(|c| std::fs::read_to_string(cases_dir.join(&c.name).join(TIMING)).ok())
+        .filter_map(|t| t.lines().nth(1).map(String::from))
+        .collect();
+    format!("{TIMING_HEADER}\n{}\n", lines.join("\n"))
 }
 
 /// The results table from every case's row, in plan order; `None` with the names of the cases
@@ -248,6 +299,7 @@ fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String,
 
 /// Run `sts-lab sweep`.
 pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
+    let started = std::time::Instant::now();
     let sweep = Sweep::read(&opts.file)?;
     let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
     let settings = loaded.experiment.predict.routine.clone();
@@ -267,6 +319,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         handled: Vec::new(),
         table: None,
         missing: Vec::new(),
+        wall_time_s: 0.0,
     };
     if opts.dry_run {
         return Ok(summary);
@@ -287,11 +340,12 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
                     _ => run_one(&sweep, c, &dir, &settings, &normative, &loaded.source)
                         .map(|rose| (c.name.clone(), "ran", rose)),
                 };
-                progress.tick(&c.name);
+                progress.finished(&c.name, !matches!(r, Ok((_, _, Ok(())))));
                 r
             })
             .collect::<Result<Vec<_>>>()?;
         progress.finish();
+        summary.wall_time_s = started.elapsed().as_secs_f64();
         if opts.shard.is_some() {
             return Ok(summary);
         }
@@ -301,6 +355,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
             write_atomic(&out.join("results.csv"), csv.as_bytes())?;
             let rows = parsed_rows(&csv, &sweep, &out.join("results.csv"))?;
             write_atomic(&out.join("results.parquet"), &cells_parquet(&rows)?)?;
+            write_atomic(&out.join("timings.csv"), timings(&cases_dir, &summary.cases).as_bytes())?;
             summary.table = Some(out.join("results.csv"));
         }
         Err(missing) if opts.merge => {
@@ -323,7 +378,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
 fn parsed_rows(csv: &str, sweep: &Sweep, path: &Path) -> Result<Vec<Vec<(String, Cell)>>> {
     let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
     let t = CsvInput::parse(csv, path, &header)?;
-    let text_columns: Vec<&str> = ["case", "rose", "why_not", "top_muscles"]
+    let text_columns: Vec<&str> = ["case", "rose", "why_not", "top_muscles", "solver_status"]
         .into_iter()
         .chain(
             sweep
@@ -380,13 +435,15 @@ pub fn report(s: &SweepSummary, dry_run: bool) -> String {
     }
     let reused = s.handled.iter().filter(|h| h.1 == "reused").count();
     out += &format!(
-        "sweep {}: {} of {} cases handled ({} reused), {} rose, {} did not\n",
+        "sweep {}: {} of {} cases handled ({} reused) in {:.1} s, {} rose, {} did not{}\n",
         s.name,
         s.handled.len(),
         s.cases.len(),
         reused,
+        s.wall_time_s,
         rose,
-        s.handled.len() - rose
+        s.handled.len() - rose,
+        why_not_counts(&s.handled)
     );
     match (&s.table, s.missing.first()) {
         (Some(t), _) => out += &format!("sweep {}: results {}\n", s.name, t.display()),
@@ -400,6 +457,19 @@ pub fn report(s: &SweepSummary, dry_run: bool) -> String {
         (None, None) => out += &format!("sweep {}: shard done; `--merge` writes the table\n", s.name),
     }
     out
+}
+
+/// The reasons cases did not rise, each with its count: ` (2: no seat-off; 1: ...)`, or nothing.
+fn why_not_counts(handled: &[(String, &'static str, std::result::Result<(), String>)]) -> String {
+    let mut counts: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for why in handled.iter().filter_map(|h| h.2.as_ref().err()) {
+        *counts.entry(why.as_str()).or_default() += 1;
+    }
+    if counts.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = counts.iter().map(|(why, n)| format!("{n}: {why}")).collect();
+    format!(" ({})", parts.join("; "))
 }
 
 /// `sts-lab sweep --slurm`: the job array's shape and where it runs.
@@ -609,6 +679,29 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// A model axis takes Table 4.1's parameters of each model, a parameter axis then sets one of
+    /// them, whatever the axis order; a parameter the model lacks is an error naming the sweep file.
+    #[test]
+    fn buttocks_axes_choose_the_model_then_its_parameters() {
+        let s = sweep("[[axis]]\nparameter = \"buttocks.mu1\"\nvalues = [300.0]\n[[axis]]\nparameter = \"buttocks.model\"\nvalues = [\"mooney_rivlin\", \"ogden\"]\n");
+        let cases = planned(&s, "chapter3", Model::Linear).unwrap();
+        let t = crate::data::table_4_1().unwrap();
+        assert_eq!(cases[0].buttocks.model, Model::MooneyRivlin);
+        assert_eq!(
+            cases[0].buttocks.params,
+            vec![300.0, t.mooney_rivlin.mu2_n, t.mooney_rivlin.c_ns_per_m]
+        );
+        assert_eq!(cases[1].buttocks.model, Model::Ogden);
+        assert_eq!(cases[1].buttocks.params[0], 300.0);
+        assert_eq!(cases[1].buttocks.params[3], t.ogden.alpha);
+        let bad = sweep("[[axis]]\nparameter = \"buttocks.k\"\nvalues = [1.0e4]\n[[axis]]\nparameter = \"buttocks.model\"\nvalues = [\"ogden\"]\n");
+        let e = planned(&bad, "chapter3", Model::Linear).unwrap_err().to_string();
+        assert!(
+            e.contains("s.toml") && e.contains("the Ogden buttocks have the parameters mu1, mu2, mu3, alpha, c"),
+            "{e}"
+        );
+    }
+
     /// A departure axis sets the case's alternative; the identity follows it.
     #[test]
     fn a_departure_axis_sets_the_alternative() {
@@ -617,5 +710,28 @@ mod tests {
         assert_eq!(cases[1].study.departures.get("seat_friction"), "frictionless");
         assert_eq!(cases[1].name, "seat_friction-frictionless");
         assert_ne!(cases[0].identity, cases[1].identity);
+    }
+
+    /// Foot placement and seat friction axes reach the case's model: the ankle 0.25 m ahead of
+    /// the sitting hip is a sitting hip x of -0.25 m; the friction replaces the model's 0.25; a
+    /// departure `frictionless` stays where no axis sets it.
+    #[test]
+    fn foot_and_friction_axes_set_the_model() {
+        let s = sweep("[[axis]]\nparameter = \"foot_ap_m\"\nvalues = [0.25]\n[[axis]]\nparameter = \"seat_friction\"\nvalues = [0.3]\n");
+        let cases = planned(&s, "chapter3", Model::Linear).unwrap();
+        let c = &cases[0];
+        let m = predict::case_model(&c.study, &c.study.cases[0], &c.buttocks).unwrap();
+        assert_eq!(m.initial_paths.sitting_hip_x_m, -0.25);
+        assert_eq!(m.seat_friction, 0.3);
+        assert_eq!(c.name, "foot_ap_m-0p25_seat_friction-0p3");
+        let base = planned(
+            &sweep("[[axis]]\nparameter = \"departures.seat_friction\"\nvalues = [\"frictionless\"]\n"),
+            "chapter3",
+            Model::Linear,
+        )
+        .unwrap();
+        let b = &base[0];
+        let m = predict::case_model(&b.study, &b.study.cases[0], &b.buttocks).unwrap();
+        assert_eq!((m.seat_friction, m.initial_paths.sitting_hip_x_m), (0.0, -0.30));
     }
 }

@@ -297,6 +297,34 @@ pub struct CaseValidation {
     pub events: std::result::Result<Vec<EventComparison>, String>,
     pub rmse_deg: std::result::Result<[f64; 3], String>,
     pub checks: Vec<Check>,
+    /// Per joint (ankle, knee, hip), the largest share of the muscles' capacity in its own
+    /// direction that the active moment takes at any sample (1: at capacity; infinite where a
+    /// moment needs a direction the muscles cannot act in).
+    pub capacity_ratio: [f64; 3],
+}
+
+/// Per joint, the largest ratio of the active moment to the capacity in the moment's direction
+/// over `samples`, each with its `[[min, max]; 3]` capacity (N m per leg).
+///
+/// ```
+/// let ratio = sts_lab::stages::validate::peak_capacity_ratio(&[[30.0, -20.0, 0.0]], &[[[-60.0, 60.0], [-40.0, 100.0], [-1.0, 1.0]]]);
+/// assert_eq!(ratio, [0.5, 0.5, 0.0]);
+/// ```
+pub fn peak_capacity_ratio(active_nm: &[[f64; 3]], capacity_nm: &[[[f64; 2]; 3]]) -> [f64; 3] {
+    std::array::from_fn(|j| {
+        active_nm
+            .iter()
+            .zip(capacity_nm)
+            .map(|(a, c)| {
+                let limit = if a[j] >= 0.0 { c[j][1] } else { c[j][0] };
+                match (limit == 0.0, a[j] == 0.0) {
+                    (_, true) => 0.0,
+                    (true, false) => f64::INFINITY,
+                    (false, false) => a[j] / limit,
+                }
+            })
+            .fold(0.0, f64::max)
+    })
 }
 
 /// The thesis' RMSEs (hip, knee, ankle order in the thesis; here ankle, knee, hip) for a case, when
@@ -354,11 +382,13 @@ pub fn validate_case(r: &CaseResult, n: &Normative, window: crate::motion::Windo
             }
         })
         .collect();
+    let active: Vec<[f64; 3]> = samples.iter().map(|s| s.active_nm).collect();
     Ok(CaseValidation {
         key: r.key(),
         events,
         rmse_deg,
         checks,
+        capacity_ratio: peak_capacity_ratio(&active, &cap),
     })
 }
 

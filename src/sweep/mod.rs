@@ -8,9 +8,13 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The parameters an axis can sweep.
-pub const PARAMETERS: [&str; 7] = [
+pub const PARAMETERS: [&str; 11] = [
     "chair_height_m",
+    "foot_ap_m",
+    "seat_friction",
     "subject",
+    "buttocks.model",
+    "buttocks.<parameter>",
     "stiffness_scale",
     "strength_scale",
     "strength_scale.knee_extensors",
@@ -119,6 +123,8 @@ struct SweepFile {
 /// file), the base case (the study's first when not named) and its axes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
+    /// The sweep file (errors name it).
+    pub file: PathBuf,
     pub name: String,
     pub title: String,
     pub base_study: PathBuf,
@@ -246,6 +252,7 @@ impl Sweep {
             _ => base.to_path_buf(),
         };
         Ok(Sweep {
+            file: path.to_path_buf(),
             name: f.name,
             title: f.title,
             base_study,
@@ -317,6 +324,22 @@ pub fn case_name(parameters: &[String], values: &[Value]) -> String {
         .join("_")
 }
 
+/// The buttocks model of a `buttocks.model` value (`linear`, `neo_hookean`, `mooney_rivlin`,
+/// `ogden`).
+///
+/// ```
+/// use sts_lab::contact::fit::Model;
+/// assert_eq!(sts_lab::sweep::buttocks_model("ogden"), Ok(Model::Ogden));
+/// assert!(sts_lab::sweep::buttocks_model("foam").is_err());
+/// ```
+pub fn buttocks_model(key: &str) -> std::result::Result<crate::contact::fit::Model, String> {
+    use crate::contact::fit::Model;
+    Model::ALL.into_iter().find(|m| m.key() == key).ok_or_else(|| {
+        let keys: Vec<&str> = Model::ALL.iter().map(|m| m.key()).collect();
+        format!("'{key}': expected a buttocks model, one of {}", keys.join(", "))
+    })
+}
+
 /// An axis' parameter and values, checked: a known parameter, numbers in range, departures known.
 fn check_axis(
     parameter: &str,
@@ -333,11 +356,32 @@ fn check_axis(
             .collect()
     };
     match parameter {
+        "buttocks.model" => values.iter().try_for_each(|v| buttocks_model(&v.text()).map(|_| ())),
+        p if p.starts_with("buttocks.") => {
+            let name = &p["buttocks.".len()..];
+            let known: Vec<&str> = crate::contact::fit::Model::ALL
+                .iter()
+                .flat_map(|m| m.parameter_names().iter().copied())
+                .collect();
+            if !known.contains(&name) {
+                return Err(format!(
+                    "unknown buttocks parameter: expected buttocks.model or one of {}",
+                    known
+                        .iter()
+                        .map(|k| format!("buttocks.{k}"))
+                        .collect::<std::collections::BTreeSet<_>>()
+                        .into_iter()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            numbers().map(|_| ())
+        }
         "subject" => values
             .iter()
             .try_for_each(|v| subject(&v.text(), participants).map(|_| ()).map_err(|e| e.to_string())),
-        "chair_height_m" => {
-            let gate = crate::plausibility::gate("chair_height_m").map_err(|e| e.to_string())?;
+        "chair_height_m" | "foot_ap_m" | "seat_friction" => {
+            let gate = crate::plausibility::gate(parameter).map_err(|e| e.to_string())?;
             numbers()?.into_iter().try_for_each(|x| gate.check(x))
         }
         p if p == "stiffness_scale" || p.starts_with("strength_scale") => {

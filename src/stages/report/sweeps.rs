@@ -9,12 +9,15 @@ use crate::plot::{Chart, Series};
 use std::path::{Path, PathBuf};
 
 /// The outputs charted against the axes: (column, label with unit).
-const OUTPUTS: [(&str, &str); 5] = [
+const OUTPUTS: [(&str, &str); 8] = [
     ("cost_torque_n2m2s", "cost_torque (N² m² s)"),
     ("duration_s", "duration event0-event5 (s)"),
     ("peak_ankle_nm", "peak active ankle moment (N m)"),
     ("peak_knee_nm", "peak active knee moment (N m)"),
     ("peak_hip_nm", "peak active hip moment (N m)"),
+    ("capacity_ratio_ankle", "peak ankle moment / muscles' capacity"),
+    ("capacity_ratio_knee", "peak knee moment / muscles' capacity"),
+    ("capacity_ratio_hip", "peak hip moment / muscles' capacity"),
 ];
 
 /// One sweep's results as the report uses them.
@@ -210,6 +213,8 @@ impl SweepResults {
                 *k < self.axes.len()
                     || ["case", "rose", "why_not", "cost_torque_n2m2s", "duration_s"].contains(&c.as_str())
                     || c.starts_with("peak_")
+                    || c.starts_with("capacity_ratio_")
+                    || *c == "solver_status"
             })
             .map(|(k, _)| k)
             .collect();
