@@ -81,7 +81,8 @@ pub struct FitOutcome {
 /// What one prediction case gave.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseOutcome {
-    /// Rose: ends standing with zero cost_error; otherwise why not.
+    /// Rose: ends standing with zero cost_error and, muscle-driven, eq 5.9 solvable at every
+    /// sample (the muscles produce the moments); otherwise why not (the failed checks).
     pub rose: bool,
     pub why_not: String,
     /// eq 3.15 (as the run reads it), eq 3.14, eq 3.16 (eq 5.13), N² m² s.

@@ -173,12 +173,14 @@ pub(crate) fn case_outcome(r: &CaseResult, normative: &super::validate::Normativ
     let window = crate::data::prediction_window()?;
     let v = super::validate::validate_case(r, normative, window)?;
     let e = &r.prediction.evaluation;
+    // rose: ends standing with zero cost_error and, muscle-driven, the muscles produce the moments
     let failed: Vec<String> = r
         .checks
         .iter()
-        .take(1)
-        .filter(|c| !c.pass)
-        .map(|c| c.detail.clone())
+        .enumerate()
+        .filter(|(k, c)| *k == 0 || c.name == super::predict_muscles::MOMENTS_PRODUCIBLE)
+        .filter(|(_, c)| !c.pass)
+        .map(|(_, c)| format!("{}: {}", c.name, c.detail))
         .collect();
     let top_muscles = match (&r.model.muscles, &r.muscles) {
         (Some(m), Some((forces, _))) => {

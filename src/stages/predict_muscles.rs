@@ -77,6 +77,10 @@ pub fn most_loaded(m: &Musculature, e: &Evaluation, forces: &[SampleForces], spa
     order[..3].iter().map(|&i| MUSCLE_ORDER[i]).collect()
 }
 
+/// The check that the muscles produce the active moments: eq 5.9 solvable within the force bounds
+/// at every sample. A muscle-driven case rises only when it passes.
+pub const MOMENTS_PRODUCIBLE: &str = "eq 5.9 has a solution at every sample (section 5.2.3)";
+
 /// The thesis' statements on the muscles (section 5.3): eq 5.9 solvable throughout; iliopsoas and
 /// the vasti the most influential; tibialis anterior the main ankle muscle; rectus femoris, flexor
 /// digitorum longus and tibialis posterior (nearly) inactive. Loads are mean F/F_max from event0 to
@@ -113,7 +117,7 @@ pub fn muscle_checks(m: &Musculature, e: &Evaluation, forces: &[SampleForces], s
     };
     vec![
         check(
-            "eq 5.9 has a solution at every sample (section 5.2.3)",
+            MOMENTS_PRODUCIBLE,
             solved == forces.len(),
             format!("{solved} of {} samples", forces.len()),
         ),

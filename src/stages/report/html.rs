@@ -480,7 +480,7 @@ pub(super) fn index_html(ix: &Index) -> String {
         None => h += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
     }
     if !ix.sweeps.0.is_empty() {
-        h += "<h2>Sweeps</h2>\n<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair risen from (chair-height sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n";
+        h += "<h2>Sweeps</h2>\n<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair or strength risen from (chair-height and strength sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n";
         h += &ix.sweeps.0;
         inputs.extend(ix.sweeps.1.iter().cloned());
     }

@@ -1,6 +1,6 @@
 //! The design charts of every sweep (`analysis/sweeps/<name>/results.csv`, written by `sts-lab
 //! sweep`): each output against each numeric axis (one line per value of a second axis), the
-//! feasibility map, the boundary of a chair-height sweep, and the results table.
+//! feasibility map, the boundary of a chair-height or strength sweep, and the results table.
 
 use super::html::table as html_table;
 use crate::error::Result;
@@ -155,11 +155,27 @@ impl SweepResults {
         out
     }
 
-    /// The boundary of a chair-height sweep: per value of the other axis, the lowest chair the
-    /// subject rose from, and the chairs it did not rise from.
+    /// The boundary of a chair-height or strength sweep: per value of the other axis, the lowest
+    /// chair (or strength) the subject rose from, and those it did not rise from.
     fn boundary(&self) -> Option<String> {
-        self.column("chair_height_m")?;
-        let by = self.axes.iter().find(|a| *a != "chair_height_m");
+        let (axis, what, shown): (&str, &str, fn(f64) -> String) = self.axes.iter().find_map(|a| {
+            if a == "chair_height_m" {
+                Some((
+                    a.as_str(),
+                    "chair",
+                    (|x| format!("{:.0} cm", 100.0 * x)) as fn(f64) -> String,
+                ))
+            } else if a.starts_with("strength_scale") {
+                Some((
+                    a.as_str(),
+                    "strength",
+                    (|x| format!("{:.0} %", 100.0 * x)) as fn(f64) -> String,
+                ))
+            } else {
+                None
+            }
+        })?;
+        let by = self.axes.iter().find(|a| *a != axis);
         let groups: Vec<Option<String>> = match by {
             Some(b) => self.values(b).into_iter().map(Some).collect(),
             None => vec![None],
@@ -173,17 +189,24 @@ impl SweepResults {
                         _ => true,
                     })
                     .collect();
-                let chair = |r: &usize| self.numbers(*r, "chair_height_m").unwrap_or(f64::NAN);
-                let cm = |x: f64| format!("{:.0} cm", 100.0 * x);
+                let value = |r: &usize| self.numbers(*r, axis).unwrap_or(f64::NAN);
                 let lowest = mine
                     .iter()
                     .filter(|r| self.rose(**r))
-                    .map(chair)
+                    .map(value)
                     .fold(f64::INFINITY, f64::min);
-                let failed: Vec<String> = mine.iter().filter(|r| !self.rose(**r)).map(|r| cm(chair(r))).collect();
+                let failed: Vec<String> = mine
+                    .iter()
+                    .filter(|r| !self.rose(**r))
+                    .map(|r| shown(value(r)))
+                    .collect();
                 vec![
                     g.as_deref().map_or("all cases".to_string(), trimmed),
-                    if lowest.is_finite() { cm(lowest) } else { "none".into() },
+                    if lowest.is_finite() {
+                        shown(lowest)
+                    } else {
+                        "none".into()
+                    },
                     if failed.is_empty() {
                         "—".into()
                     } else {
@@ -193,10 +216,8 @@ impl SweepResults {
             })
             .collect();
         let first = by.map_or("cases".to_string(), |b| b.clone());
-        Some(html_table(
-            &[first.as_str(), "lowest chair risen from", "chairs not risen from"],
-            &rows,
-        ))
+        let (lowest, not) = (format!("lowest {what} risen from"), format!("{what} not risen from"));
+        Some(html_table(&[first.as_str(), lowest.as_str(), not.as_str()], &rows))
     }
 
     /// The section's HTML: the boundary (chair sweeps) and the results table.
@@ -332,6 +353,27 @@ mod tests {
         assert_eq!(cost.series[1].points, vec![(0.46, 1950.0)]);
         let (_, map) = &figures[0];
         assert_eq!(map.dots[1].points, vec![(0.42, 2.0)]);
+    }
+
+    /// A strength sweep's boundary: the lowest strength risen from, in per cent.
+    #[test]
+    fn the_boundary_of_a_strength_sweep_is_the_lowest_strength_risen_from() {
+        let row = |scale: &str, rose: &str| vec![scale.to_string(), "c".into(), rose.into(), String::new()];
+        let r = SweepResults {
+            name: "w".into(),
+            axes: vec!["strength_scale.knee_extensors".into()],
+            columns: ["strength_scale.knee_extensors", "case", "rose", "why_not"]
+                .map(String::from)
+                .to_vec(),
+            rows: vec![
+                row("1.000000", "true"),
+                row("0.500000", "true"),
+                row("0.400000", "false"),
+            ],
+        };
+        let html = r.boundary().unwrap();
+        assert!(html.contains("lowest strength risen from"), "{html}");
+        assert!(html.contains("<td>all cases</td><td>50 %</td><td>40 %</td>"), "{html}");
     }
 
     #[test]
