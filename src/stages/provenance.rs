@@ -17,22 +17,21 @@ pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
     format!("{:x}", Sha256::digest(bytes))
 }
 
-/// The sidecar text for outputs of `stage` run with `config` (a TOML table body) on `sources`.
+/// The sidecar text for outputs of `stage` run with `config` (a TOML table body, which may hold
+/// subtables) on `sources`: version and stage, `[config]`, then one `[[inputs]]` table per source
+/// with its path and SHA-256.
 pub(crate) fn provenance(stage: &str, config: &str, sources: &[PathBuf]) -> String {
-    let hashes: Vec<String> = sources
+    let inputs: Vec<String> = sources
         .par_iter()
         .map(|p| {
-            format!(
-                "  {{ path = {:?}, sha256 = \"{}\" }},",
-                p.display().to_string(),
-                sha256(p)
-            )
+            let path = toml::Value::String(p.display().to_string());
+            format!("[[inputs]]\npath = {path}\nsha256 = \"{}\"\n", sha256(p))
         })
         .collect();
     format!(
-        "# Provenance of an sts-lab {stage} output.\nsts_lab_version = \"{}\"\nstage = \"{stage}\"\n\n[config]\n{config}\ninputs = [\n{}\n]\n",
+        "# Provenance of an sts-lab {stage} output.\nsts_lab_version = \"{}\"\nstage = \"{stage}\"\n\n[config]\n{config}\n{}",
         env!("CARGO_PKG_VERSION"),
-        hashes.join("\n")
+        inputs.join("\n")
     )
 }
 
@@ -47,4 +46,34 @@ pub(crate) fn write_with_provenance(path: &Path, bytes: &[u8], provenance: &str)
         &path.with_file_name(format!("{name}.provenance.toml")),
         provenance.as_bytes(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sidecar is TOML whose `inputs` are top-level tables, even after a config with a
+    /// subtable; the hash of "abc" is FIPS 180-2's example.
+    #[test]
+    fn inputs_are_their_own_tables() {
+        let dir = std::env::temp_dir().join(format!("sts_lab_provenance_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("a \"quoted\" name.txt");
+        std::fs::write(&file, "abc").unwrap();
+        let text = provenance(
+            "ingest",
+            "cutoff_hz = 6.0\n[config.filter]\norder = 4\n",
+            std::slice::from_ref(&file),
+        );
+        let t: toml::Table = text.parse().unwrap();
+        assert_eq!(t["config"]["filter"]["order"].as_integer(), Some(4));
+        assert!(t["config"].get("inputs").is_none());
+        let input = &t["inputs"].as_array().unwrap()[0];
+        assert_eq!(input["path"].as_str(), Some(file.display().to_string().as_str()));
+        assert_eq!(
+            input["sha256"].as_str(),
+            Some("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -90,9 +90,7 @@ fn synthetic_cohort(provenance_path: &Path) -> bool {
     let Ok(table) = text.parse::<toml::Table>() else {
         return false;
     };
-    // the provenance writes `inputs` after the stage's [config] table, so it lands inside it
-    let inputs = table.get("inputs").or_else(|| table.get("config")?.get("inputs"));
-    let lab = inputs.and_then(|i| i.as_array()).and_then(|inputs| {
+    let lab = table.get("inputs").and_then(|i| i.as_array()).and_then(|inputs| {
         inputs
             .iter()
             .filter_map(|i| i.get("path")?.as_str())
