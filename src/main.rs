@@ -307,7 +307,10 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             };
             if !quiet {
                 print!("{}", predict::report(&r));
-                table.iter().for_each(|t| print!("{t}"));
+                if let Some(t) = &table {
+                    print!("{}", t.text);
+                    println!("predict: {}", validate::count_all(&r, t));
+                }
             }
         }
         Command::Report { analysis, out } => {
@@ -402,13 +405,14 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 print!("{}", ingest::report(&s.ingest)?);
                 print!("{}", fit_buttocks::report(&s.buttocks)?);
                 print!("{}", predict::report(&s.predictions));
-                print!("{}", s.validation);
+                print!("{}", s.validation.text);
                 println!(
                     "all: report with {} figures ({} skipped): {}",
                     s.report.figures.len(),
                     s.report.skipped.len(),
                     s.report.index.display()
                 );
+                println!("all: {}", validate::count_all(&s.predictions, &s.validation));
             }
             if timings {
                 for st in s.timings {

@@ -179,6 +179,13 @@ fn validate_reports_without_a_cohort() {
     let none = dir.join("no_ingest");
     let (out, stdout) = predict_with(&dir, STUDY, 4, &[], &["--validate", "--ingest", none.to_str().unwrap()]);
     assert!(stdout.contains("validate:") && stdout.contains("note:"), "{stdout}");
+    // the last line counts every check printed above it
+    let (pass, fail) = (stdout.matches("[PASS]").count(), stdout.matches("[FAIL]").count());
+    let last = stdout.trim_end().lines().last().unwrap_or("");
+    assert!(
+        last.starts_with(&format!("predict: checks: {pass} passed, {fail} failed")),
+        "{last}"
+    );
     let v: toml::Table = std::fs::read_to_string(out.join("short/validation.toml"))
         .unwrap()
         .parse()

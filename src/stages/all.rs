@@ -31,8 +31,8 @@ pub struct AllSummary {
     pub ingest: IngestSummary,
     pub buttocks: FitSummary,
     pub predictions: Vec<CaseResult>,
-    /// The printed validation table (`predict --validate`).
-    pub validation: String,
+    /// The validation (`predict --validate`): its printed table and checks.
+    pub validation: super::validate::Validated,
     pub report: super::report::ReportSummary,
     pub timings: Vec<StageTiming>,
 }

@@ -522,11 +522,12 @@ fn study_toml(study: &str, cases: &[CaseValidation], chairs: &[Check], n: &Norma
 
 /// Validate every case of `results` against the normative data in `ingest_dir`, write
 /// `out/<study>/validation.toml`, and return the printed table.
-pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<String> {
+pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Validated> {
     let n = normative(ingest_dir)?;
     let window = crate::data::prediction_window()?;
     let mut studies: Vec<&str> = results.iter().map(|r| r.study.as_str()).collect();
     studies.dedup();
+    let mut checks = Vec::new();
     let mut text = format!(
         "validate: events (event1-event5 from event0) within 1 SD / within range of each source; joint angles against the ingested cohort{}\n",
         if n.synthetic { " (SYNTHETIC cohort from sts-lab synth)" } else { "" }
@@ -583,8 +584,46 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Stri
             study_toml(study, &validations, &chairs, &n).as_bytes(),
             &prov,
         )?;
+        checks.extend(validations.into_iter().flat_map(|v| v.checks));
+        checks.extend(chairs);
     }
-    Ok(text)
+    Ok(Validated { text, checks })
+}
+
+/// What a validation printed, and its checks (each case's, then each study's across chairs).
+#[derive(Debug, Clone)]
+pub struct Validated {
+    pub text: String,
+    pub checks: Vec<Check>,
+}
+
+/// The one-line count of every check of `results`' predictions and of their validation `v`.
+pub fn count_all(results: &[CaseResult], v: &Validated) -> String {
+    let mut checks: Vec<Check> = results.iter().flat_map(|r| r.checks.iter().cloned()).collect();
+    checks.extend(v.checks.iter().cloned());
+    count_line(&checks)
+}
+
+/// The one-line count of `checks` that passed and failed, naming the failed ones' count per name.
+///
+/// ```
+/// use sts_lab::stages::predict::Check;
+/// let c = |name: &str, pass| Check { name: name.into(), pass, detail: String::new() };
+/// let line = sts_lab::stages::validate::count_line(&[c("a", true), c("b", false), c("b", false)]);
+/// assert_eq!(line, "checks: 1 passed, 2 failed (2 x b)");
+/// ```
+pub fn count_line(checks: &[Check]) -> String {
+    let passed = checks.iter().filter(|c| c.pass).count();
+    let mut failed: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for c in checks.iter().filter(|c| !c.pass) {
+        *failed.entry(c.name.as_str()).or_default() += 1;
+    }
+    let n: usize = failed.values().sum();
+    let named: Vec<String> = failed.iter().map(|(name, k)| format!("{k} x {name}")).collect();
+    match n {
+        0 => format!("checks: {passed} passed, 0 failed"),
+        _ => format!("checks: {passed} passed, {n} failed ({})", named.join("; ")),
+    }
 }
 
 #[cfg(test)]
