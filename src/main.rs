@@ -201,6 +201,9 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Print docs/performance.md (the table with the date, commit and cores).
+        #[arg(long, conflicts_with = "json")]
+        markdown: bool,
         /// Only the prediction figures (no cohort needed: seconds instead of minutes).
         #[arg(long)]
         predict_only: bool,
@@ -423,6 +426,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
         Command::Bench {
             dir,
             json,
+            markdown,
             predict_only,
         } => {
             let results = if predict_only {
@@ -430,6 +434,15 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             } else {
                 bench::run(&dir, quiet)?
             };
+            if markdown {
+                let command = if predict_only {
+                    "sts-lab bench --predict-only"
+                } else {
+                    "sts-lab bench"
+                };
+                print!("{}", bench::markdown(&results, &bench::BenchContext::here(), command));
+                return Ok(());
+            }
             for r in results {
                 if json {
                     println!(

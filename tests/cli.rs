@@ -52,6 +52,33 @@ fn docs_departures_md_is_the_registry() {
     );
 }
 
+/// docs/performance.md is `sts-lab bench --markdown`'s output: its header and table columns are
+/// the generator's (its figures are measurements, so only the form is compared).
+#[test]
+fn docs_performance_md_is_generated() {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/performance.md")).unwrap();
+    let c = sts_lab::stages::bench::BenchContext {
+        date: String::new(),
+        commit: String::new(),
+        cores: 0,
+        version: String::new(),
+    };
+    let empty = sts_lab::stages::bench::markdown(&[], &c, "sts-lab bench");
+    assert!(
+        docs.starts_with("# Performance\n\nMeasured by `sts-lab bench` on 20"),
+        "{docs}"
+    );
+    let header = empty.lines().find(|l| l.starts_with("| what")).unwrap();
+    assert!(
+        docs.lines().any(|l| l == header),
+        "regenerate with `sts-lab bench --markdown > docs/performance.md`"
+    );
+    assert!(
+        docs.lines().filter(|l| l.starts_with("| predict: ")).count() >= 2,
+        "{docs}"
+    );
+}
+
 /// Errors that say what to do next: per command line, the strings its one-line error must hold.
 /// Each runs in an empty folder, so nothing of a previous run is found.
 #[test]

@@ -442,7 +442,12 @@ fn run_feasibility(
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> (Controls, bool, f64) {
-    let tight = tight_model(model, s);
+    // cost_error (eq 3.14) does not depend on the muscles: the stage works without them, and the
+    // motion it finds is evaluated (and logged) with them
+    let tight = PredictModel {
+        muscles: None,
+        ..tight_model(model, s)
+    };
     let problem = StsProblem::new(&tight, controls, s.fd_step);
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()

@@ -18,6 +18,23 @@ pub struct BenchResult {
 }
 
 impl BenchResult {
+    /// One row of the Markdown table of [`markdown`].
+    pub fn markdown_row(&self) -> String {
+        let rate = |x: f64| if self.seconds > 0.0 { x / self.seconds } else { f64::NAN };
+        let mb = self.bytes as f64 / 1e6;
+        let (size, throughput) = match self.bytes {
+            0 => ("".to_string(), "".to_string()),
+            _ => (format!("{mb:.1}"), format!("{:.1}", rate(mb))),
+        };
+        format!(
+            "| {} | {:.3} | {} | {:.1} | {size} | {throughput} |",
+            self.name.replace('|', "/"),
+            self.seconds,
+            self.items,
+            rate(self.items as f64)
+        )
+    }
+
     /// One line for the terminal.
     pub fn line(&self) -> String {
         format!(
@@ -30,6 +47,73 @@ impl BenchResult {
             self.items as f64 / self.seconds
         )
     }
+}
+
+/// Where and when a benchmark ran, for [`markdown`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchContext {
+    /// UTC date, `YYYY-MM-DD`.
+    pub date: String,
+    /// The commit of the working folder (`git rev-parse --short HEAD`), or `unknown`.
+    pub commit: String,
+    pub cores: usize,
+    pub version: String,
+}
+
+impl BenchContext {
+    /// Today (UTC), the working folder's commit and this machine's cores.
+    pub fn here() -> BenchContext {
+        let secs = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        let commit = std::process::Command::new("git")
+            .args(["rev-parse", "--short", "HEAD"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_else(|| "unknown".into());
+        BenchContext {
+            date: utc_date(secs as i64),
+            commit,
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+}
+
+/// The UTC date `YYYY-MM-DD` of `secs` since 1970-01-01 00:00 UTC.
+///
+/// ```
+/// use sts_lab::stages::bench::utc_date;
+/// assert_eq!(utc_date(0), "1970-01-01");
+/// assert_eq!(utc_date(951_782_400), "2000-02-29");
+/// ```
+pub fn utc_date(secs: i64) -> String {
+    chrono::DateTime::from_timestamp(secs, 0).map_or_else(|| "unknown".into(), |d| d.format("%Y-%m-%d").to_string())
+}
+
+/// `docs/performance.md` from `results` measured in `context` by `command`.
+pub fn markdown(results: &[BenchResult], context: &BenchContext, command: &str) -> String {
+    let rows: Vec<String> = results.iter().map(BenchResult::markdown_row).collect();
+    format!(
+        "# Performance\n\n\
+         Measured by `{command}` on {date}, sts-lab {version} at commit {commit}, on {cores} cores.\n\
+         Regenerate this file with `{command} --markdown > docs/performance.md`. The figures are\n\
+         measurements, never pass/fail; machines are shared, so compare medians of paired runs.\n\n\
+         | what | wall time (s) | items | items/s | MB | MB/s |\n\
+         |---|---|---|---|---|---|\n\
+         {}\n\n\
+         Items: trials for synth and ingest, frames for fit-buttocks, evaluations for a prediction\n\
+         (whole-motion evaluations over every stage), repetitions for the micro-benchmarks. Other\n\
+         measurements (the build, `.ci/run`, `all`, `departures`, sweeps, ingest against the twin's\n\
+         truth) are in [measurements.md](measurements.md).\n",
+        rows.join("\n"),
+        date = context.date,
+        version = context.version,
+        commit = context.commit,
+        cores = context.cores,
+    )
 }
 
 /// Run the benchmarks in `dir` (a scratch directory, removed afterwards): synth writes the default
@@ -289,4 +373,40 @@ fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
         items: p.history.iter().map(|r| r.evaluations).sum(),
         bytes: 0,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row by hand: 10 MB in 2 s is 5 MB/s, 40 items in 2 s 20 items/s; no bytes, no MB cells.
+    #[test]
+    fn markdown_rows_by_hand() {
+        let r = |bytes| BenchResult {
+            name: "a | b".into(),
+            seconds: 2.0,
+            items: 40,
+            bytes,
+        };
+        assert_eq!(
+            r(10_000_000).markdown_row(),
+            "| a / b | 2.000 | 40 | 20.0 | 10.0 | 5.0 |"
+        );
+        assert_eq!(r(0).markdown_row(), "| a / b | 2.000 | 40 | 20.0 |  |  |");
+        let c = BenchContext {
+            date: "2026-12-17".into(),
+            commit: "abc1234".into(),
+            cores: 2,
+            version: "0.1.0".into(),
+        };
+        let md = markdown(&[r(0)], &c, "sts-lab bench");
+        assert!(
+            md.contains("on 2026-12-17, sts-lab 0.1.0 at commit abc1234, on 2 cores"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| what | wall time (s) |") && md.contains("| a / b | 2.000 |"),
+            "{md}"
+        );
+    }
 }
