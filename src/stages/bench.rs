@@ -104,8 +104,9 @@ pub fn markdown(results: &[BenchResult], context: &BenchContext, command: &str) 
          | what | wall time (s) | items | items/s | MB | MB/s |\n\
          |---|---|---|---|---|---|\n\
          {}\n\n\
-         Items: trials for synth and ingest, frames for fit-buttocks, evaluations for a prediction\n\
-         (whole-motion evaluations over every stage), repetitions for the micro-benchmarks. Other\n\
+         Items: trials for synth and ingest, frames for fit-buttocks, samples for the evaluation of a\n\
+         motion, whole-motion evaluations over every stage for a prediction case, repetitions for the\n\
+         muscle micro-benchmarks. Other\n\
          measurements (the build, `.ci/run`, `all`, `departures`, sweeps, ingest against the twin's\n\
          truth) are in [measurements.md](measurements.md).\n",
         rows.join("\n"),
