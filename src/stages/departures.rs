@@ -318,7 +318,6 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
         .into_par_iter()
         .map(|(key, (study, k, b))| {
             let case = &study.cases[*k];
-            let r = run_case(study, case, b, settings).map_err(|e| e.to_string());
             let flipped: Vec<String> = study
                 .departures
                 .explicit()
@@ -330,7 +329,10 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             } else {
                 flipped.join(", ")
             };
-            progress.tick(&format!("{}/{} ({with})", study.name, case.name));
+            let name = format!("{}/{} ({with})", study.name, case.name);
+            progress.start(&name);
+            let r = run_case(study, case, b, settings).map_err(|e| e.to_string());
+            progress.tick(&name);
             (key.clone(), r)
         })
         .collect();

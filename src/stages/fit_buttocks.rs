@@ -112,6 +112,7 @@ pub fn fit(contact_path: &Path, config: FitButtocksConfig, quiet: bool) -> Resul
     let fits: Vec<ModelFit> = Model::ALL
         .iter()
         .map(|&m| {
+            progress.start(m.label());
             let f = fit_model(m, &frames, &config.fit);
             progress.tick(m.label());
             f

@@ -651,9 +651,11 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     let results: Vec<CaseResult> = jobs
         .par_iter()
         .map(|(s, c, b)| {
+            let name = format!("{}/{}", s.name, c.name);
+            progress.start(&name);
             let r = run_case(s, c, b, &settings)?;
             write_case(&staging(s).join(&r.case), s, b, &r, &settings, &loaded.source)?;
-            progress.tick(&format!("{}/{}", s.name, c.name));
+            progress.tick(&name);
             Ok(r)
         })
         .collect::<Result<Vec<_>>>()?;

@@ -1,9 +1,10 @@
-//! Progress of long stages (hidden with --quiet): a bar on a terminal, whose message is the current
-//! item; otherwise (a log, a pipe, a batch job) one line per finished item on stderr.
+//! Progress of long stages (hidden with --quiet): a bar on a terminal, whose message names the items
+//! running now; otherwise (a log, a pipe, a batch job) one line per finished item on stderr.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 
 /// Progress over a known number of items.
 pub struct Progress {
@@ -14,6 +15,8 @@ pub struct Progress {
     n: u64,
     done: AtomicU64,
     failed: AtomicU64,
+    /// The items started and not yet finished, in start order.
+    running: Mutex<Vec<String>>,
 }
 
 impl Progress {
@@ -41,36 +44,80 @@ impl Progress {
             n,
             done: AtomicU64::new(0),
             failed: AtomicU64::new(0),
+            running: Mutex::new(Vec::new()),
         }
     }
 
-    /// One item done.
-    pub fn tick(&self, msg: &str) {
-        self.finished(msg, false);
+    /// Item `name` starts: the bar names it until it finishes.
+    pub fn start(&self, name: &str) {
+        let mut running = self.running.lock().unwrap_or_else(|e| e.into_inner());
+        running.push(name.to_string());
+        self.bar.set_message(self.message(&running));
     }
 
-    /// One item done, `failed` or not; the count of failures shows beside the item once there is one.
-    pub fn finished(&self, msg: &str, failed: bool) {
-        let failures = self.failed.fetch_add(u64::from(failed), Ordering::SeqCst) + u64::from(failed);
-        let msg = match failures {
-            0 => msg.to_string(),
-            f => format!("{msg} [{f} failed]"),
-        };
-        self.bar.set_message(msg.clone());
+    /// Item `name` done.
+    pub fn tick(&self, name: &str) {
+        self.finished(name, false);
+    }
+
+    /// Item `name` done, `failed` or not; the count of failures shows once there is one.
+    pub fn finished(&self, name: &str, failed: bool) {
+        self.failed.fetch_add(u64::from(failed), Ordering::SeqCst);
+        {
+            let mut running = self.running.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(k) = running.iter().position(|r| r == name) {
+                running.remove(k);
+            }
+            self.bar.set_message(self.message(&running));
+        }
         self.bar.inc(1);
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
         if self.lines {
             eprintln!(
-                "{} {done}/{} {msg} ({:.0} s, eta {:.0} s)",
+                "{} {done}/{} {name}{} ({:.0} s, eta {:.0} s)",
                 self.what,
                 self.n,
+                self.failures(),
                 self.bar.elapsed().as_secs_f64(),
                 self.bar.eta().as_secs_f64()
             );
         }
     }
 
+    /// The bar's message: the running items and the failures so far.
+    fn message(&self, running: &[String]) -> String {
+        format!("{}{}", running.join(", "), self.failures()).trim_start().to_string()
+    }
+
+    fn failures(&self) -> String {
+        match self.failed.load(Ordering::SeqCst) {
+            0 => String::new(),
+            f => format!(" [{f} failed]"),
+        }
+    }
+
     pub fn finish(&self) {
         self.bar.finish_and_clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bar names the items running now, not the last finished, and counts failures.
+    #[test]
+    fn the_bar_names_the_running_items() {
+        let p = Progress::new(3, "t", true);
+        p.start("a");
+        p.start("b");
+        assert_eq!(p.bar.message(), "a, b");
+        p.tick("a");
+        assert_eq!(p.bar.message(), "b");
+        p.finished("b", true);
+        p.start("c");
+        assert_eq!(p.bar.message(), "c [1 failed]");
+        p.tick("c");
+        assert_eq!((p.bar.position(), p.bar.message()), (3, "[1 failed]".to_string()));
     }
 }

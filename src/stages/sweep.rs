@@ -332,6 +332,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         summary.handled = mine
             .par_iter()
             .map(|c| {
+                progress.start(&c.name);
                 let dir = cases_dir.join(&c.name);
                 let r = match finished(&dir, c) {
                     Some(text) if !opts.force => {

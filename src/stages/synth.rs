@@ -66,13 +66,11 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
     let results: Vec<Result<(TrialData, u64)>> = specs
         .par_iter()
         .map(|spec| {
+            let name = format!("{} {}", subjects[spec.subject].participant.id, spec.trial_id());
+            progress.start(&name);
             let data = synth::synth_trial(&subjects, cfg, &lab, spec)?;
             let bytes = write_trial(out, &subjects[spec.subject], spec, &data)?;
-            progress.tick(&format!(
-                "{} {}",
-                subjects[spec.subject].participant.id,
-                spec.trial_id()
-            ));
+            progress.tick(&name);
             Ok((data, bytes))
         })
         .collect();

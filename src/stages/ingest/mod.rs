@@ -252,11 +252,13 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     let per_trial: Vec<(TrialInput, Vec<std::result::Result<Accepted, String>>)> = inputs
         .into_par_iter()
         .map(|input| {
+            let name = format!("{} {}", input.participant_id, input.trial);
+            progress.start(&name);
             let results = match trial::measure(&ctx, &input) {
                 Ok(m) => conventions.iter().map(|&c| trial::finish(&ctx, &m, c)).collect(),
                 Err(e) => vec![Err(e); conventions.len()],
             };
-            progress.tick(&format!("{} {}", input.participant_id, input.trial));
+            progress.tick(&name);
             (input, results)
         })
         .collect();
