@@ -50,6 +50,8 @@ pub struct Chart {
     /// Names of the x positions 1, 2, ... (the groups of a box plot): the x axis is labelled with
     /// them instead of numbers.
     pub x_categories: Vec<String>,
+    /// The x axis counts (events 0-5): ticks at whole numbers only.
+    pub x_integer: bool,
 }
 
 /// The tick label at `x` of an axis whose positions 1, 2, ... are `categories`: the name at a whole
@@ -67,6 +69,32 @@ pub fn category_label(categories: &[String], x: f64) -> String {
         return String::new();
     }
     categories.get(k as usize - 1).cloned().unwrap_or_default()
+}
+
+/// A numeric tick label: at most 6 significant digits, no trailing zeros or point, and no "-0".
+///
+/// ```
+/// use sts_lab::plot::tick_label;
+/// assert_eq!(tick_label(600.0), "600");
+/// assert_eq!(tick_label(-0.0), "0");
+/// assert_eq!(tick_label(0.25), "0.25");
+/// assert_eq!(tick_label(-1.5), "-1.5");
+/// assert_eq!(tick_label(12_700.0), "12700");
+/// assert_eq!(tick_label(2.0e-17), "0"); // a float sum that should be 0
+/// assert_eq!(tick_label(1.0e-6), "0.000001");
+/// ```
+pub fn tick_label(v: f64) -> String {
+    if v.abs() < 1e-9 {
+        return "0".into();
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        text.as_str()
+    };
+    text.to_string()
 }
 
 /// Plot area of a figure whose caption has `lines` lines, px (the figure less margins, axis-label
@@ -309,10 +337,20 @@ pub fn svg(c: &Chart) -> Result<String> {
             .build_cartesian_2d(xr, yr)
             .map_err(bug)?;
         let names = |x: &f64| category_label(&c.x_categories, *x);
+        let number = |v: &f64| tick_label(*v);
+        let whole = |v: &f64| {
+            if (v - v.round()).abs() < 1e-9 {
+                tick_label(*v)
+            } else {
+                String::new()
+            }
+        };
         let mut mesh = chart.configure_mesh();
         mesh.x_desc(c.x_label.as_str())
             .y_desc(c.y_label.as_str())
-            .label_style(("sans-serif", 13));
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(if c.x_integer { &whole } else { &number })
+            .y_label_formatter(&number);
         if !c.x_categories.is_empty() {
             // whole positions only (plotters picks round numbers; the formatter blanks the rest)
             mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&names);

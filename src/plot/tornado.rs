@@ -98,6 +98,7 @@ pub fn svg(t: &Tornado) -> Result<String> {
         chart
             .configure_mesh()
             .x_desc(t.x_label.as_str())
+            .x_label_formatter(&|v: &f64| super::tick_label(*v))
             .y_labels(2 * n + 1)
             .y_label_formatter(&name)
             .disable_y_mesh()

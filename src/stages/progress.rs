@@ -86,7 +86,9 @@ impl Progress {
 
     /// The bar's message: the running items and the failures so far.
     fn message(&self, running: &[String]) -> String {
-        format!("{}{}", running.join(", "), self.failures()).trim_start().to_string()
+        format!("{}{}", running.join(", "), self.failures())
+            .trim_start()
+            .to_string()
     }
 
     fn failures(&self) -> String {

@@ -432,6 +432,7 @@ pub(super) fn normative_timing(n: &Normative) -> Chart {
         y_label: "time from event0 (s)".into(),
         series: mean_lines(&sources, false),
         bands: sd_bands(&sources),
+        x_integer: true,
         ..Chart::default()
     }
 }
