@@ -475,6 +475,7 @@ mod tests {
             }],
             equal_aspect: false,
             x_categories: Vec::new(),
+            x_integer: false,
         };
         let s = svg(&c).unwrap();
         assert!(s.contains("Test figure") && s.contains("moment (N m)"));
