@@ -71,6 +71,24 @@ pub fn category_label(categories: &[String], x: f64) -> String {
     categories.get(k as usize - 1).cloned().unwrap_or_default()
 }
 
+/// The Okabe-Ito palette (Okabe & Ito 2008, "Color universal design"), safe for the common colour
+/// vision deficiencies, ordered so that the first colours contrast most on white (its yellow last).
+pub const OKABE_ITO: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),   // blue
+    RGBColor(213, 94, 0),    // vermillion
+    RGBColor(0, 158, 115),   // bluish green
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(0, 0, 0),       // black
+    RGBColor(240, 228, 66),  // yellow
+];
+
+/// The `k`-th colour of a figure's series (the palette repeats after eight).
+pub fn colour(k: usize) -> RGBColor {
+    OKABE_ITO[k % OKABE_ITO.len()]
+}
+
 /// A numeric tick label: at most 6 significant digits, no trailing zeros or point, and no "-0".
 ///
 /// ```
@@ -357,20 +375,27 @@ pub fn svg(c: &Chart) -> Result<String> {
         }
         mesh.draw().map_err(bug)?;
         for (i, b) in c.bands.iter().enumerate() {
-            let colour = Palette99::pick(i + 5).mix(0.25);
-            let mut outline: Vec<(f64, f64)> = b.x.iter().copied().zip(b.upper.iter().copied()).collect();
-            outline.extend(b.x.iter().copied().zip(b.lower.iter().copied()).rev());
+            // a light fill with its bounds outlined, so that overlapping bands stay apart
+            let (fill, edge) = (colour(i).mix(0.18), colour(i).mix(0.9).stroke_width(1));
+            let upper: Vec<(f64, f64)> = b.x.iter().copied().zip(b.upper.iter().copied()).collect();
+            let lower: Vec<(f64, f64)> = b.x.iter().copied().zip(b.lower.iter().copied()).collect();
+            let outline: Vec<(f64, f64)> = upper.iter().chain(lower.iter().rev()).copied().collect();
             chart
-                .draw_series(std::iter::once(Polygon::new(outline, colour.filled())))
+                .draw_series(std::iter::once(Polygon::new(outline, fill.filled())))
                 .map_err(bug)?
                 .label(b.label.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.filled()));
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], fill.filled()));
+            for bound in [upper, lower] {
+                chart
+                    .draw_series(DashedLineSeries::new(bound, 2, 3, edge))
+                    .map_err(bug)?;
+            }
         }
         for (i, s) in c.dots.iter().enumerate() {
             let colour = if s.label.is_empty() {
                 BLACK.filled()
             } else {
-                Palette99::pick(i + 10).filled()
+                colour(i + c.bands.len()).filled()
             };
             let drawn = chart
                 .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, colour)))
@@ -387,10 +412,16 @@ pub fn svg(c: &Chart) -> Result<String> {
             let seen = labels.iter().position(|l| *l == s.label);
             let colour = match seen {
                 _ if s.label.is_empty() => BLACK.stroke_width(1),
-                Some(k) => Palette99::pick(k).stroke_width(2),
-                None => Palette99::pick(labels.len()).stroke_width(2),
+                Some(k) => self::colour(k).stroke_width(2),
+                None => self::colour(labels.len()).stroke_width(2),
             };
-            let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], colour);
+            // the legend's sample in the series' own style: two dashes, or one line in two halves
+            let gap = if s.dashed { 6 } else { 0 };
+            let legend = move |(x, y): (i32, i32)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (10 - gap / 2, 0)], colour)
+                    + PathElement::new(vec![(10 + gap / 2, 0), (20, 0)], colour)
+            };
             let drawn = if s.dashed {
                 chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, colour))
             } else {
@@ -441,6 +472,22 @@ pub fn png_has_content(bytes: &[u8]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The palette is Okabe & Ito's published hex codes, every one, and repeats after eight.
+    #[test]
+    fn the_palette_is_okabe_ito() {
+        let hex: Vec<String> = OKABE_ITO
+            .iter()
+            .map(|c| format!("{:02X}{:02X}{:02X}", c.0, c.1, c.2))
+            .collect();
+        let mut sorted = hex.clone();
+        sorted.sort();
+        assert_eq!(
+            sorted,
+            ["000000", "0072B2", "009E73", "56B4E9", "CC79A7", "D55E00", "E69F00", "F0E442"]
+        );
+        assert_eq!(colour(8), colour(0));
+    }
 
     /// A chart with a line, a dashed line and a band renders to a non-blank PNG whose text came from
     /// the embedded font (resvg has no other font loaded).

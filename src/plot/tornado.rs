@@ -114,7 +114,7 @@ pub fn svg(t: &Tornado) -> Result<String> {
         let g = t.groups.len().max(1) as f64;
         let height = 0.8 / g;
         for (j, (label, values)) in t.groups.iter().enumerate() {
-            let colour = Palette99::pick(j).filled();
+            let colour = super::colour(j).filled();
             let bars = order.iter().enumerate().filter_map(|(k, &i)| {
                 let v = values.get(i).copied().flatten()?;
                 let top = (n - 1 - k) as f64 + 0.4 - j as f64 * height;
