@@ -359,20 +359,16 @@ fn check_axis(
         "buttocks.model" => values.iter().try_for_each(|v| buttocks_model(&v.text()).map(|_| ())),
         p if p.starts_with("buttocks.") => {
             let name = &p["buttocks.".len()..];
-            let known: Vec<&str> = crate::contact::fit::Model::ALL
+            // every model's parameter names, once each, sorted
+            let known: std::collections::BTreeSet<&str> = crate::contact::fit::Model::ALL
                 .iter()
                 .flat_map(|m| m.parameter_names().iter().copied())
                 .collect();
-            if !known.contains(&name) {
+            if !known.contains(name) {
+                let listed: Vec<String> = known.iter().map(|k| format!("buttocks.{k}")).collect();
                 return Err(format!(
                     "unknown buttocks parameter: expected buttocks.model or one of {}",
-                    known
-                        .iter()
-                        .map(|k| format!("buttocks.{k}"))
-                        .collect::<std::collections::BTreeSet<_>>()
-                        .into_iter()
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    listed.join(", ")
                 ));
             }
             numbers().map(|_| ())
