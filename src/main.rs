@@ -103,6 +103,16 @@ enum Command {
         #[arg(long, default_value = "analysis/ingest")]
         ingest: PathBuf,
     },
+    /// Validate the predictions in analysis/predict/ against normative STS from files alone (each
+    /// case rebuilt from its case.toml); writes the same validation.toml as `predict --validate`.
+    Validate {
+        /// The predict outputs (<study>/<case>/case.toml).
+        #[arg(long, default_value = "analysis/predict")]
+        predict: PathBuf,
+        /// The ingest outputs the validation compares with (normative.toml, kinematics.parquet).
+        #[arg(long, default_value = "analysis/ingest")]
+        ingest: PathBuf,
+    },
     /// Regenerate the figures (SVG and PNG) and reports/index.html from analysis/ only.
     Report {
         /// The analysis folder (ingest/, buttocks/, predict/).
@@ -314,6 +324,14 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                     print!("{}", t.text);
                     println!("predict: {}", validate::count_all(&r, t));
                 }
+            }
+        }
+        Command::Validate { predict, ingest } => {
+            let results = validate::replayed(&predict)?;
+            let table = validate::run(&results, &ingest, &predict)?;
+            if !quiet {
+                print!("{}", table.text);
+                println!("validate: {}", validate::count_all(&results, &table));
             }
         }
         Command::Report { analysis, out } => {

@@ -16,6 +16,9 @@ fn help_for_every_subcommand() {
         "all",
         "bench",
         "departures",
+        "validate",
+        "sweep",
+        "report",
     ] {
         let out = sts().args([sub, "--help"]).output().unwrap();
         assert_eq!(out.status.code(), Some(0), "{sub}");
@@ -105,6 +108,14 @@ fn errors_say_what_to_do_next() {
             &["/nonexistent", "expected the lab's export folder (lab.toml"],
         ),
         (&["report"], &["nothing to draw", "run `sts-lab ingest RAW`"]),
+        (
+            &["validate"],
+            &[
+                "analysis/predict",
+                "<study>/<case>/case.toml",
+                "run `sts-lab predict` first",
+            ],
+        ),
         (
             &["all", "--root", "/nonexistent/x"],
             &["--root", "parent folder does not exist"],

@@ -3,7 +3,7 @@
 //! and the file). Nothing passes silently, nothing hangs. A new case is one row of `MUTATIONS`.
 
 mod common;
-use common::{fit, fresh_dir, ingested, sts};
+use common::{copy_tree, fit, fresh_dir, ingested, sts};
 use std::path::Path;
 
 /// Where a mutation is applied and which command then runs.
@@ -471,19 +471,6 @@ fn check(m: &Mutation, o: &std::process::Output, rejected: impl Fn() -> String) 
             for p in parts {
                 assert!(r.contains(p), "{}: {p:?} not in {r}", m.name);
             }
-        }
-    }
-}
-
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let p = e.unwrap().path();
-        let target = to.join(p.file_name().unwrap());
-        if p.is_dir() {
-            copy_tree(&p, &target);
-        } else {
-            std::fs::copy(&p, target).unwrap();
         }
     }
 }

@@ -124,7 +124,17 @@ fn a_muscle_driven_case_shares_its_torques_among_the_muscles() {
     use sts_lab::body::JointAngles;
     use sts_lab::muscles::{Musculature, MUSCLE_ORDER};
     let study = STUDY.replace("w_t_n2 = 1300.0", "w_t_n2 = 1300.0\nmuscles = true");
-    let case = run_study(&tmp("muscles"), &study, 4);
+    let dir = tmp("muscles");
+    let none = dir.join("no_ingest");
+    let (out, _) = predict_with(
+        &dir,
+        &study,
+        4,
+        &["--quiet"],
+        &["--validate", "--ingest", none.to_str().unwrap()],
+    );
+    validate_replays(&out, &none);
+    let case = out.join("short/chair_46cm");
     let muscles = rows(&case.join("muscles.csv"));
     let (paths, torques) = (rows(&case.join("paths.csv")), rows(&case.join("torques.csv")));
     assert_eq!(muscles.len(), 501);
@@ -186,6 +196,9 @@ fn validate_reports_without_a_cohort() {
         last.starts_with(&format!("predict: checks: {pass} passed, {fail} failed")),
         "{last}"
     );
+    let replayed = validate_replays(&out, &none);
+    let replayed_last = replayed.trim_end().lines().last().unwrap_or("");
+    assert_eq!(replayed_last.strip_prefix("validate: "), last.strip_prefix("predict: "));
     let v: toml::Table = std::fs::read_to_string(out.join("short/validation.toml"))
         .unwrap()
         .parse()
@@ -202,6 +215,45 @@ fn validate_reports_without_a_cohort() {
     } else {
         assert!(case["events_not_found"].is_str());
     }
+}
+
+/// `sts-lab validate` on a copy of the predictions in `out` without their validation files, with
+/// the ingest outputs `ingest`: it writes every file `predict --validate` wrote, byte for byte. Its
+/// stdout.
+fn validate_replays(out: &Path, ingest: &Path) -> String {
+    let copy = out.with_file_name("replayed");
+    let mut validation = Vec::new();
+    for study in std::fs::read_dir(out).unwrap() {
+        let study = study.unwrap().path();
+        for f in std::fs::read_dir(&study).unwrap() {
+            let f = f.unwrap().path();
+            let to = copy.join(study.file_name().unwrap()).join(f.file_name().unwrap());
+            if f.is_dir() {
+                common::copy_tree(&f, &to);
+            } else {
+                validation.push(f.strip_prefix(out).unwrap().to_path_buf());
+            }
+        }
+    }
+    assert!(
+        validation.len() == 2,
+        "validation.toml and its provenance: {validation:?}"
+    );
+    let o = sts(&[
+        "validate",
+        "--predict",
+        copy.to_str().unwrap(),
+        "--ingest",
+        ingest.to_str().unwrap(),
+    ]);
+    let stdout = common::ok(&o);
+    for v in validation {
+        assert!(
+            std::fs::read(out.join(&v)).unwrap() == std::fs::read(copy.join(&v)).unwrap(),
+            "{v:?} differs"
+        );
+    }
+    stdout
 }
 
 /// Run `sts-lab predict` with `args`, expecting a user error (exit 1); its stderr.

@@ -2,7 +2,7 @@
 //! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named.
 
 mod common;
-use common::{fresh_dir, ok, sts, sweep};
+use common::{copy_tree, fresh_dir, ok, sts, sweep};
 
 const STUDY: &str = "name = \"one\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = 0.46\n";
 
@@ -55,10 +55,13 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     for column in ["capacity_ratio_knee", "solver_status", "evaluations"] {
         assert!(rows[0].split(',').any(|c| c == column), "{column} in {}", rows[0]);
     }
-    let timings = std::fs::read_to_string(a.join("timings.csv")).unwrap();
-    let t: Vec<&str> = timings.lines().collect();
-    assert_eq!(t[0], "case,wall_time_s,solve_time_s");
-    assert!(t.len() == 3 && t[1].starts_with("chair_height_m-0p46,"), "{timings}");
+    assert!(
+        rows[0].ends_with(",evaluations,wall_time_s,solve_time_s"),
+        "{}",
+        rows[0]
+    );
+    let wall_s: f64 = rows[1].rsplit(',').nth(1).unwrap().parse().unwrap();
+    assert!(wall_s > 0.0, "{}", rows[1]);
 
     let reports = dir.join("reports");
     let analysis = dir.join("analysis");
@@ -87,12 +90,26 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("1 of 2 cases have no results yet"));
     ok(&sweep(&file, &b, &["--shard", "1/2"]));
     ok(&sweep(&file, &b, &["--merge"]));
-    assert_eq!(std::fs::read_to_string(b.join("results.csv")).unwrap(), results);
+    let merged = std::fs::read_to_string(b.join("results.csv")).unwrap();
+    assert_eq!(untimed(&merged), untimed(&results), "sharded and unsharded differ");
+
+    // the table is a function of the cases' folders alone, timings included
+    let c = dir.join("c");
+    copy_tree(&a.join("cases"), &c.join("cases"));
+    ok(&sweep(&file, &c, &["--merge"]));
+    assert_eq!(std::fs::read_to_string(c.join("results.csv")).unwrap(), results);
     assert_eq!(
-        std::fs::read(b.join("results.parquet")).unwrap(),
+        std::fs::read(c.join("results.parquet")).unwrap(),
         std::fs::read(a.join("results.parquet")).unwrap()
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A results table without its last two columns (`wall_time_s,solve_time_s`).
+fn untimed(csv: &str) -> Vec<String> {
+    csv.lines()
+        .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or_default().to_string())
+        .collect()
 }
 
 #[test]

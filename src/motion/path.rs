@@ -20,7 +20,7 @@ pub const FLOOR_SHARE: f64 = 0.1;
 
 /// The time window of a prediction, s: `window_s` in all (5 s), of which the first and last
 /// `rest_s` (0.5 s each) are quiet sitting and quiet standing (section 3.2.1).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Window {
     pub window_s: f64,
     pub rest_s: f64,
@@ -34,7 +34,7 @@ impl Window {
 }
 
 /// One coordinate's path (hip X or Y in m, or HAT inclination in rad).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Path {
     pub window: Window,
     /// Quiet-sitting value (eq 3.9: the value during the whole sitting component).

@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
 /// The three paths: hip X, hip Y (m, relative to the ankle) and HAT inclination (rad).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Controls {
     pub paths: [Path; 3],
 }

@@ -11,9 +11,12 @@ use crate::io::tables::{num, CsvTable};
 use crate::predict::routine::{initial_controls, predict, Controls, Prediction, RoutineSettings};
 use crate::predict::{Evaluation, PredictModel};
 use rayon::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+mod record;
+pub use record::{CaseRecord, CASE_RECORD};
 
 /// The embedded studies (path relative to `experiments/`, text).
 pub(crate) const STUDIES: [(&str, &str); 3] = [
@@ -32,7 +35,7 @@ pub(crate) const STUDIES: [(&str, &str); 3] = [
 ];
 
 /// Where a study's buttocks come from.
-#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ButtocksSource {
     /// The thesis' Table 4.1 parameters of `model` (κ = 1).
@@ -43,7 +46,7 @@ pub enum ButtocksSource {
 }
 
 /// A study's `[buttocks]`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyButtocks {
     pub source: ButtocksSource,
@@ -71,7 +74,7 @@ struct CaseFile {
 }
 
 /// One case of a study: the study's settings with the case's own on top.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Case {
     pub name: String,
     /// Seat height above the floor, m.
@@ -229,7 +232,7 @@ pub struct PredictOptions {
 }
 
 /// The buttocks a case uses: model, parameters (model order), thickness factor κ, and whence.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Buttocks {
     pub model: Model,
     pub params: Vec<f64>,
@@ -507,6 +510,20 @@ pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSett
     let t = Instant::now();
     let prediction = predict(&model, &initial, settings);
     let solve_time_s = t.elapsed().as_secs_f64();
+    assess(study, case, model, initial, prediction, solve_time_s)
+}
+
+/// A case's result from its model, initial paths and prediction: the predicted events, the checks and, with
+/// muscles, the forces and geometry.
+fn assess(
+    study: &Study,
+    case: &Case,
+    model: PredictModel,
+    initial: Controls,
+    prediction: Prediction,
+    solve_time_s: f64,
+) -> Result<CaseResult> {
+    let window = crate::data::prediction_window()?;
     let events = predicted_events(&model, &prediction.evaluation, window.rest_s);
     let mut checks = checks(&prediction, &events, case.thesis_duration_s, window, model.dt_s);
     let muscles = match &model.muscles {
@@ -666,7 +683,7 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     Ok(results)
 }
 
-/// paths.csv, torques.csv, reactions.csv and summary.toml of one case into the folder `dir`, each
+/// paths.csv, torques.csv, reactions.csv, summary.toml and case.toml of one case into the folder `dir`, each
 /// with provenance.
 pub(crate) fn write_case(
     dir: &Path,
@@ -710,7 +727,14 @@ pub(crate) fn write_case(
         &dir.join("summary.toml"),
         summary_toml(model, b, r, settings, &study.departures).as_bytes(),
         &prov,
-    )
+    )?;
+    let case = study
+        .cases
+        .iter()
+        .find(|c| c.name == r.case)
+        .ok_or_else(|| Error::Bug(format!("write_case: {} is not a case of {}", r.case, study.name)))?;
+    let record = CaseRecord::new(study, case, b, r).to_toml()?;
+    write_with_provenance(&dir.join(CASE_RECORD), record.as_bytes(), &prov)
 }
 
 /// The names of the three paths, in [`Controls::paths`] order, with their units.

@@ -66,10 +66,11 @@ pub struct SweepSummary {
 /// The file a finished case leaves last: its results row (header and one line) with its identity.
 const ROW: &str = "row.csv";
 const IDENTITY: &str = "identity.txt";
-/// A case's wall time (the whole case, outputs included) and the routine's solve time, s: kept
-/// apart from the row, so that the results table is the same whatever machine and order ran it.
+/// A case's wall time (the whole case, outputs included) and the routine's solve time, s, as
+/// measured when it ran: the results table's last two columns. They are kept apart from the row,
+/// so that every other column is the same whatever machine, order or sharding ran the case.
 const TIMING: &str = "timing.csv";
-const TIMING_HEADER: &str = "case,wall_time_s,solve_time_s";
+const TIMING_COLUMNS: &str = "wall_time_s,solve_time_s";
 
 /// Parse `K/N` (1 ≤ K ≤ N).
 ///
@@ -255,8 +256,7 @@ fn run_one(
     write_atomic(&out.path().join(ROW), cells_csv(&[row(sweep, c, &outcome)]).as_bytes())?;
     let solve_s = result.as_ref().map_or(f64::NAN, |r| r.solve_time_s);
     let timing = format!(
-        "{TIMING_HEADER}\n{},{:.3},{:.3}\n",
-        c.name,
+        "{TIMING_COLUMNS}\n{:.3},{:.3}\n",
         started.elapsed().as_secs_f64(),
         solve_s
     );
@@ -265,18 +265,8 @@ fn run_one(
     Ok(rose)
 }
 
-/// Every finished case's timing line, in plan order (`timings.csv`).
-fn timings(cases_dir: &Path, cases: &[PlannedCase]) -> String {
-    let lines: Vec<String> = cases
-        .iter()
-        .filter_map(|c| std::fs::read_to_string(cases_dir.join(&c.name).join(TIMING)).ok())
-        .filter_map(|t| t.lines().nth(1).map(String::from))
-        .collect();
-    format!("{TIMING_HEADER}\n{}\n", lines.join("\n"))
-}
-
-/// The results table from every case's row, in plan order; `None` with the names of the cases
-/// that have none yet.
+/// The results table from every case's row and timing, in plan order; `None` with the names of
+/// the cases that have no row yet.
 fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String, Vec<String>> {
     let mut header = None;
     let mut lines = Vec::new();
@@ -285,8 +275,9 @@ fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String,
         match finished(&cases_dir.join(&c.name), c) {
             Some(text) => {
                 let mut l = text.lines();
-                header = header.or(l.next().map(String::from));
-                lines.extend(l.map(String::from));
+                header = header.or(l.next().map(|h| format!("{h},{TIMING_COLUMNS}")));
+                let timing = timing_cells(&cases_dir.join(&c.name));
+                lines.extend(l.map(|r| format!("{r},{timing}")));
             }
             None => missing.push(c.name.clone()),
         }
@@ -295,6 +286,14 @@ fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String,
         return Err(missing);
     }
     Ok(format!("{}\n{}\n", header.unwrap_or_default(), lines.join("\n")))
+}
+
+/// A finished case's `wall_time_s,solve_time_s` cells (empty when it kept none).
+fn timing_cells(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join(TIMING))
+        .ok()
+        .and_then(|t| t.lines().nth(1).map(String::from))
+        .unwrap_or_else(|| ",".into())
 }
 
 /// Run `sts-lab sweep`.
@@ -356,7 +355,6 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
             write_atomic(&out.join("results.csv"), csv.as_bytes())?;
             let rows = parsed_rows(&csv, &sweep, &out.join("results.csv"))?;
             write_atomic(&out.join("results.parquet"), &cells_parquet(&rows)?)?;
-            write_atomic(&out.join("timings.csv"), timings(&cases_dir, &summary.cases).as_bytes())?;
             summary.table = Some(out.join("results.csv"));
         }
         Err(missing) if opts.merge => {

@@ -3,13 +3,15 @@
 //! cohort (`analysis/ingest/normative.toml`); joint angles against the cohort's curves
 //! (`analysis/ingest/kinematics.parquet`, mean ± SD over % STS) with seat-off aligned at 47 % as in
 //! Figure 3.8; peak active moments against joint strength; the chair-height findings of section 3.5.
-//! Writes `validation.toml` per study; never fails on a failed check.
+//! Writes `validation.toml` per study; never fails on a failed check. `sts-lab validate` does the
+//! same from the files `predict` wrote alone (each case rebuilt from its `case.toml`).
 
-use super::predict::{CaseResult, Check};
+use super::predict::{CaseRecord, CaseResult, Check, CASE_RECORD};
 use super::provenance::{provenance, write_with_provenance};
 use crate::data::EventStats;
 use crate::error::{Error, Location, Result};
 use crate::muscles::Musculature;
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Where the prediction's seat-off sits on the % STS axis (Figure 3.8: "Seat-off of all
@@ -469,7 +471,7 @@ pub fn chair_checks(cases: &[&CaseResult]) -> Vec<Check> {
 /// `validation.toml` of one study.
 fn study_toml(study: &str, cases: &[CaseValidation], chairs: &[Check], n: &Normative) -> String {
     let mut out = format!(
-        "# sts-lab predict --validate: {study}{}\n",
+        "# sts-lab validate (or predict --validate): {study}{}\n",
         if n.synthetic {
             " (normative cohort: SYNTHETIC, from sts-lab synth)"
         } else {
@@ -578,7 +580,7 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Vali
             .map(|f| ingest_dir.join(f))
             .filter(|p| p.exists())
             .collect();
-        let prov = provenance("predict --validate", &format!("study = {study:?}\n"), &sources);
+        let prov = provenance("validate", &format!("study = {study:?}\n"), &sources);
         write_with_provenance(
             &out.join(study).join("validation.toml"),
             study_toml(study, &validations, &chairs, &n).as_bytes(),
@@ -588,6 +590,39 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Vali
         checks.extend(chairs);
     }
     Ok(Validated { text, checks })
+}
+
+/// Every case predicted into `predict_dir` (`<study>/<case>/case.toml`), rebuilt from its record:
+/// studies by name, each study's cases in study order.
+pub fn replayed(predict_dir: &Path) -> Result<Vec<CaseResult>> {
+    let missing = |what: &str| {
+        Error::input(
+            Location::file(predict_dir),
+            format!("{what}; expected <study>/<case>/{CASE_RECORD} as `sts-lab predict` writes them (run `sts-lab predict` first)"),
+        )
+    };
+    let mut records = Vec::new();
+    for study in sorted_dirs(predict_dir).map_err(|e| missing(&e.to_string()))? {
+        for case in sorted_dirs(&study).map_err(|e| missing(&e.to_string()))? {
+            let path = case.join(CASE_RECORD);
+            records.push((CaseRecord::read(&path)?, path));
+        }
+    }
+    if records.is_empty() {
+        return Err(missing("no predicted cases"));
+    }
+    records.sort_by(|a, b| (&a.0.study, a.0.case_order).cmp(&(&b.0.study, b.0.case_order)));
+    records.par_iter().map(|(r, path)| r.replay(path)).collect()
+}
+
+/// The sub-folders of `dir`, by name.
+fn sorted_dirs(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    Ok(dirs)
 }
 
 /// What a validation printed, and its checks (each case's, then each study's across chairs).

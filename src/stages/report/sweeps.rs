@@ -235,7 +235,7 @@ impl SweepResults {
                     || ["case", "rose", "why_not", "cost_torque_n2m2s", "duration_s"].contains(&c.as_str())
                     || c.starts_with("peak_")
                     || c.starts_with("capacity_ratio_")
-                    || *c == "solver_status"
+                    || ["solver_status", "wall_time_s"].contains(&c.as_str())
             })
             .map(|(k, _)| k)
             .collect();

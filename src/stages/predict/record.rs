@@ -1,0 +1,162 @@
+//! `case.toml`: what a case was predicted from (the case, its buttocks and departures) and the
+//! controls the routine ended at, in full precision, so that its results can be rebuilt from files
+//! alone: `sts-lab validate` evaluates the motion at the recorded controls instead of predicting
+//! again.
+
+use super::{assess, case_model, Buttocks, Case, CaseResult, Study};
+use crate::departures::Choices;
+use crate::error::{Error, Location, Result};
+use crate::predict::evaluate;
+use crate::predict::routine::{initial_controls, Controls, Prediction};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The file name of a case's record, in its output folder.
+pub const CASE_RECORD: &str = "case.toml";
+
+/// One case's inputs and final controls.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseRecord {
+    /// The study's name (its output folder).
+    pub study: String,
+    /// The case's position in its study: validation lists the cases in study order.
+    pub case_order: usize,
+    /// The study's cross-check targets ([`Study::peaks_lower_than`], [`Study::torque_cost_lower_than`]).
+    pub peaks_lower_than: Option<String>,
+    pub torque_cost_lower_than: Option<String>,
+    /// Whether the routine found a motion with zero cost_error.
+    pub feasible: bool,
+    pub case: Case,
+    pub buttocks: Buttocks,
+    /// Every departure's alternative, as the case ran.
+    pub departures: BTreeMap<String, String>,
+    /// The controls the routine ended at.
+    pub controls: Controls,
+}
+
+impl CaseRecord {
+    /// The record of `r`, the result of `study`'s `case` with the buttocks `b`.
+    pub fn new(study: &Study, case: &Case, b: &Buttocks, r: &CaseResult) -> CaseRecord {
+        CaseRecord {
+            study: study.name.clone(),
+            case_order: study.cases.iter().position(|c| c.name == case.name).unwrap_or(0),
+            peaks_lower_than: study.peaks_lower_than.clone(),
+            torque_cost_lower_than: study.torque_cost_lower_than.clone(),
+            feasible: r.prediction.feasible,
+            case: case.clone(),
+            buttocks: b.clone(),
+            departures: study.departures.all().clone(),
+            controls: r.prediction.controls.clone(),
+        }
+    }
+
+    /// The record as TOML (every number in its shortest exact form).
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::Bug(format!("{CASE_RECORD}: {e}")))
+    }
+
+    /// Read a record; errors name the file and the line.
+    pub fn read(path: &Path) -> Result<CaseRecord> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::input(
+                Location::file(path),
+                format!("{e}; run `sts-lab predict` to write the case's {CASE_RECORD}"),
+            )
+        })?;
+        toml::from_str(&text).map_err(|e| Error::input(Location::file(path), e.to_string()))
+    }
+
+    /// The case's results rebuilt from the record: its model from the inputs, the motion evaluated
+    /// at the recorded controls, then the events, checks and muscle forces as `predict` derives
+    /// them. The routine's history and solve time are not recorded (empty and NaN). `path` names
+    /// the record in errors.
+    pub fn replay(&self, path: &Path) -> Result<CaseResult> {
+        let departures = self.departures.iter().try_fold(Choices::default(), |c, (k, v)| {
+            c.choosing(k, v).map_err(|_| {
+                Error::input(
+                    Location::file(path),
+                    format!("departures: no alternative {k} = \"{v}\""),
+                )
+            })
+        })?;
+        let study = Study {
+            name: self.study.clone(),
+            title: String::new(),
+            w_t_n2: self.case.w_t_n2,
+            thesis_duration_s: self.case.thesis_duration_s,
+            peaks_lower_than: self.peaks_lower_than.clone(),
+            torque_cost_lower_than: self.torque_cost_lower_than.clone(),
+            muscles: self.case.muscles,
+            buttocks: self.case.buttocks.clone(),
+            case_files: Vec::new(),
+            cases: vec![self.case.clone()],
+            departures_table: toml::Table::new(),
+            departures,
+        };
+        let model = case_model(&study, &self.case, &self.buttocks)?;
+        let initial = initial_controls(&model, crate::data::prediction_window()?);
+        let prediction = Prediction {
+            evaluation: evaluate(&model, &self.controls.paths),
+            controls: self.controls.clone(),
+            history: Vec::new(),
+            feasible: self.feasible,
+        };
+        assess(&study, &self.case, model, initial, prediction, f64::NAN)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::fit::Model;
+
+    /// Every number comes back bit for bit, the awkward ones included.
+    #[test]
+    fn a_record_round_trips_exactly() {
+        let study = Study::embedded().unwrap().remove(1);
+        let case = study.cases[0].clone();
+        let b = Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
+        let model = case_model(&study, &case, &b).unwrap();
+        let mut controls = initial_controls(&model, crate::data::prediction_window().unwrap());
+        let awkward = [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            -0.0,
+            1e-300,
+            f64::MIN_POSITIVE / 3.0,
+            -123456.789e-5,
+        ];
+        controls.paths[1].time_logits = awkward.to_vec();
+        controls.paths[2].interior_values = awkward.iter().map(|x| -x * std::f64::consts::PI).collect();
+        let record = CaseRecord {
+            study: study.name.clone(),
+            case_order: 0,
+            peaks_lower_than: None,
+            torque_cost_lower_than: Some("chapter3/chair_46cm".into()),
+            feasible: true,
+            case,
+            buttocks: b,
+            departures: study.departures.all().clone(),
+            controls,
+        };
+        let back: CaseRecord = toml::from_str(&record.to_toml().unwrap()).unwrap();
+        let bits = |r: &CaseRecord| -> Vec<u64> {
+            r.controls
+                .paths
+                .iter()
+                .flat_map(|p| {
+                    [p.sit, p.stand]
+                        .into_iter()
+                        .chain(p.time_logits.clone())
+                        .chain(p.interior_values.clone())
+                })
+                .chain(r.buttocks.params.clone())
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&back), bits(&record));
+        assert_eq!(back, record);
+    }
+}
