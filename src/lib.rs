@@ -1,11 +1,13 @@
 //! sts-lab: predictive simulation of healthy sit-to-stand, from a lab's exports to fitted buttocks
 //! models and STS predictions (after a University of Waterloo 2019 PhD thesis; see README.md and docs/).
 //!
-//! Physics and numerics (`anatomy`, `body`, `contact`, `events`, `signal`, `synth`) never touch files
-//! or the terminal; `io` reads and writes formats; `stages` glue them into the commands.
+//! Physics and numerics (`anatomy`, `body`, `contact`, `events`, `signal`, `predict`, `synth`) never
+//! touch the terminal; `study` holds the study files, `io` reads and writes formats; `stages` glue
+//! them into the commands: each reads its inputs, calls the library, writes and prints.
 
 pub mod anatomy;
 pub mod body;
+pub mod check;
 pub mod contact;
 pub mod data;
 pub mod departures;
@@ -22,7 +24,9 @@ pub mod processing;
 pub mod signal;
 pub mod stages;
 pub mod stats;
+pub mod study;
 pub mod sweep;
 pub mod synth;
+pub mod validation;
 
 pub use error::{Error, Result};

@@ -344,7 +344,7 @@ mod tests {
     #[test]
     fn thesis_exact_sets_the_thesis_alternatives() {
         let text = include_str!("../../experiments/studies/thesis_exact.toml");
-        let study = crate::stages::predict::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
+        let study = crate::study::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
         for d in registry().unwrap().iter().filter(|d| d.set_in == "study") {
             let want = d.thesis_alternative.as_deref().unwrap_or(&d.default);
             assert_eq!(study.departures.get(&d.key), want, "{}", d.key);

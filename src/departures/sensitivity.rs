@@ -9,6 +9,8 @@
 use super::{registry, Choices};
 use crate::error::Result;
 use crate::io::tables::{num, CsvTable, ParquetColumn};
+use crate::predict::case::CaseResult;
+use crate::predict::muscle_forces::{most_loaded, MOMENTS_PRODUCIBLE};
 
 /// One run of the study: every default (`departure` `None`), or one departure at one alternative.
 #[derive(Debug, Clone, PartialEq)]
@@ -319,6 +321,49 @@ pub fn changes_csv(outcomes: &[RunOutcome]) -> String {
         }
     }
     t.to_csv()
+}
+
+/// One case's outcome from its prediction, validated against `normative` (the joint-angle RMSE
+/// against the cohort's curves when ingested). It rose when it ends standing with zero cost_error
+/// and, muscle-driven, the muscles produce the moments at every sample.
+pub fn case_outcome(r: &CaseResult, normative: &crate::validation::Normative) -> Result<CaseOutcome> {
+    let window = crate::data::prediction_window()?;
+    let v = crate::validation::validate_case(r, normative, window)?;
+    let e = &r.prediction.evaluation;
+    // rose: ends standing with zero cost_error and, muscle-driven, the muscles produce the moments
+    let failed: Vec<String> = r
+        .checks
+        .iter()
+        .enumerate()
+        .filter(|(k, c)| *k == 0 || c.name == MOMENTS_PRODUCIBLE)
+        .filter(|(_, c)| !c.pass)
+        .map(|(_, c)| format!("{}: {}", c.name, c.detail))
+        .collect();
+    let top_muscles = match (&r.model.muscles, &r.muscles) {
+        (Some(m), Some((forces, _))) => {
+            let span = r.events.as_ref().map_or((0.0, window.window_s), |ev| (ev[0], ev[5]));
+            most_loaded(m, e, forces, span).into_iter().map(String::from).collect()
+        }
+        _ => Vec::new(),
+    };
+    Ok(CaseOutcome {
+        rose: failed.is_empty(),
+        why_not: failed.join("; "),
+        cost_torque: e.cost_torque,
+        cost_error: e.cost_error,
+        cost: e.cost,
+        events_s: r.events.as_ref().ok().copied(),
+        peak_active_nm: r.peak_active_nm(),
+        rmse_deg: v.rmse_deg.ok(),
+        top_muscles,
+        capacity_ratio: v.capacity_ratio,
+        solver_status: r
+            .prediction
+            .history
+            .last()
+            .map_or(String::new(), |h| h.termination.clone()),
+        evaluations: r.prediction.history.iter().map(|h| h.evaluations).sum(),
+    })
 }
 
 #[cfg(test)]

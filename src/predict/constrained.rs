@@ -13,8 +13,8 @@
 //! margins), so that motion is strictly feasible for the true one. J and G by the chain rule
 //! through the path values ([`jacobians`]), in parallel (deterministic).
 
+use super::controls::Controls;
 use super::evaluate::{evaluate, grid, objective_terms, sample, PathValue, Sample, MAX_OBJECTIVE};
-use super::routine::Controls;
 use super::PredictModel;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
@@ -419,7 +419,7 @@ pub fn minimise(
 mod tests {
     use super::*;
     use crate::motion::Window;
-    use crate::predict::routine::initial_controls;
+    use crate::predict::controls::initial_controls;
 
     /// min ½|δ|² − (1, 1)·δ subject to c + δ1 + δ2 ≤ 0, by hand (KKT): unconstrained optimum (1, 1);
     /// with c = −0.02 the constraint binds, δ = (0.01, 0.01) with multiplier z = 1 − δ_i = 0.99;

@@ -1,11 +1,15 @@
-//! The torque-driven prediction engine (Chapters 3-4): the model assembled from data, the
-//! evaluation of one candidate motion into its cost terms and residuals (the problem), and the
-//! routine of Figure 3.4 (feasibility stage, degree-elevation loop). Not yet a command: the
-//! `predict` stage (studies, outputs, plausibility checks) is the next step.
+//! The prediction engine (Chapters 3-5): the model assembled from data, the controls (Bézier paths)
+//! and their initial values, the evaluation of one candidate motion into its cost terms and
+//! residuals (the problem), and the routine of Figure 3.4 (feasibility stage, constrained stage,
+//! degree elevation). `sts-lab predict` runs it per study case.
 
+pub mod case;
 pub mod constrained;
+pub mod controls;
 pub mod evaluate;
 pub mod model;
+pub mod muscle_forces;
+pub mod record;
 pub mod routine;
 
 pub use evaluate::{evaluate, Evaluation, Sample};

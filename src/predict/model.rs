@@ -46,7 +46,7 @@ pub struct InitialPaths {
     /// Sitting hip AP position relative to the ankle, m.
     pub sitting_hip_x_m: f64,
     /// Range (rad) searched for the relaxed sitting HAT inclination, the one at which quiet sitting
-    /// needs no active hip moment ([`crate::predict::routine::relaxed_sitting_hat_rad`]).
+    /// needs no active hip moment ([`crate::predict::controls::relaxed_sitting_hat_rad`]).
     pub sitting_hat_range_rad: [f64; 2],
     /// A fixed sitting HAT inclination (rad) instead of the relaxed one (`[departures] sitting_hat
     /// = "fixed"`); `None`: the relaxed HAT.

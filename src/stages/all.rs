@@ -3,9 +3,10 @@
 
 use super::fit_buttocks::{self, FitOptions, FitSummary};
 use super::ingest::{self, IngestOptions, IngestSummary};
-use super::predict::{self, CaseResult, PredictOptions};
+use super::predict::{self, PredictOptions};
 use super::synth::{self, SynthOptions, SynthSummary};
 use crate::error::Result;
+use crate::predict::case::CaseResult;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -315,8 +315,8 @@ const EVALUATIONS: usize = 200;
 
 /// The case of the embedded study `name` with its buttocks model's Table 4.1 parameters (the
 /// thesis' own L, κ = 1; muscles when the study has them), and its initial paths.
-fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predict::routine::Controls)> {
-    use super::predict::{Buttocks, Study};
+fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predict::controls::Controls)> {
+    use crate::study::{Buttocks, Study};
     let study = Study::embedded()?
         .into_iter()
         .find(|s| s.name == name)
@@ -326,7 +326,7 @@ fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predic
     if case.muscles {
         model = model.with_muscles()?;
     }
-    let initial = crate::predict::routine::initial_controls(&model, crate::data::prediction_window()?);
+    let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
     Ok((model, initial))
 }
 

@@ -9,16 +9,17 @@
 
 use super::fit_buttocks;
 use super::ingest::{self, IngestConfig, IngestOptions};
-use super::predict::{run_case, Buttocks, CaseResult, Study};
 use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::contact::fit::Model;
 use crate::departures::sensitivity::{
-    case_identity, changes_csv, plan, results_csv, results_parquet, CaseOutcome, FitOutcome, Run, RunOutcome,
+    case_identity, case_outcome, changes_csv, plan, results_csv, results_parquet, FitOutcome, Run, RunOutcome,
 };
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
+use crate::predict::case::{run_case, CaseResult};
+use crate::study::{Buttocks, ButtocksSource, Study};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -106,8 +107,8 @@ fn case_buttocks(
 ) -> std::result::Result<Buttocks, String> {
     let wanted = &study.cases[k].buttocks;
     match wanted.source {
-        super::predict::ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model).map_err(|e| e.to_string()),
-        super::predict::ButtocksSource::Chosen => fit.clone(),
+        ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model).map_err(|e| e.to_string()),
+        ButtocksSource::Chosen => fit.clone(),
     }
 }
 
@@ -165,50 +166,6 @@ fn chosen(summary: &fit_buttocks::FitSummary) -> std::result::Result<Buttocks, S
         params: f.params.clone(),
         thickness_factor: f.thickness_factor,
         source: "fit-buttocks".into(),
-    })
-}
-
-/// One case's outcome from its prediction, with the RMSE against the cohort of `ingest`.
-pub(crate) fn case_outcome(r: &CaseResult, normative: &super::validate::Normative) -> Result<CaseOutcome> {
-    let window = crate::data::prediction_window()?;
-    let v = super::validate::validate_case(r, normative, window)?;
-    let e = &r.prediction.evaluation;
-    // rose: ends standing with zero cost_error and, muscle-driven, the muscles produce the moments
-    let failed: Vec<String> = r
-        .checks
-        .iter()
-        .enumerate()
-        .filter(|(k, c)| *k == 0 || c.name == super::predict_muscles::MOMENTS_PRODUCIBLE)
-        .filter(|(_, c)| !c.pass)
-        .map(|(_, c)| format!("{}: {}", c.name, c.detail))
-        .collect();
-    let top_muscles = match (&r.model.muscles, &r.muscles) {
-        (Some(m), Some((forces, _))) => {
-            let span = r.events.as_ref().map_or((0.0, window.window_s), |ev| (ev[0], ev[5]));
-            super::predict_muscles::most_loaded(m, e, forces, span)
-                .into_iter()
-                .map(String::from)
-                .collect()
-        }
-        _ => Vec::new(),
-    };
-    Ok(CaseOutcome {
-        rose: failed.is_empty(),
-        why_not: failed.join("; "),
-        cost_torque: e.cost_torque,
-        cost_error: e.cost_error,
-        cost: e.cost,
-        events_s: r.events.as_ref().ok().copied(),
-        peak_active_nm: r.peak_active_nm(),
-        rmse_deg: v.rmse_deg.ok(),
-        top_muscles,
-        capacity_ratio: v.capacity_ratio,
-        solver_status: r
-            .prediction
-            .history
-            .last()
-            .map_or(String::new(), |h| h.termination.clone()),
-        evaluations: r.prediction.history.iter().map(|h| h.evaluations).sum(),
     })
 }
 
@@ -339,7 +296,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     progress.finish();
     let mut normatives = BTreeMap::new();
     for (c, dir) in &ingest_dirs {
-        normatives.insert(c.clone(), super::validate::normative(dir)?);
+        normatives.insert(c.clone(), crate::validation::normative(dir)?);
     }
     let mut seen_ingest = Vec::new();
     let mut seen_fit = Vec::new();

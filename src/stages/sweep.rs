@@ -1,14 +1,15 @@
 //! `sts-lab sweep FILE`: every case of a sweep predicted (or reused when its inputs are unchanged),
 //! its full outputs in `cases/<case>/`, and one results table over all cases.
 
-use super::departures::case_outcome;
-use super::predict::{self, run_case, Buttocks, Case, Study};
+use super::predict;
 use super::progress::Progress;
-use crate::departures::sensitivity::{case_cells, case_identity, cells_csv, cells_parquet, Cell};
+use crate::departures::sensitivity::{case_cells, case_identity, case_outcome, cells_csv, cells_parquet, Cell};
 use crate::error::{Error, Location, Result};
 use crate::io::tables::CsvInput;
 use crate::io::write_atomic;
+use crate::predict::case::run_case;
 use crate::predict::routine::RoutineSettings;
+use crate::study::{self, Buttocks, Case, Study};
 use crate::sweep::{case_name, SlurmJob, Sweep, Value};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -233,7 +234,7 @@ fn run_one(
     c: &PlannedCase,
     dir: &Path,
     settings: &RoutineSettings,
-    normative: &super::validate::Normative,
+    normative: &crate::validation::Normative,
     experiment: &Path,
 ) -> Result<std::result::Result<(), String>> {
     let started = std::time::Instant::now();
@@ -304,7 +305,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     let settings = loaded.experiment.predict.routine.clone();
     let mut base = Study::load(&sweep.base_study)?;
     base.departures = loaded.experiment.departures.overlaid(&base.departures);
-    let b = predict::buttocks(&base.cases[0].buttocks, &opts.buttocks, opts.table_4_1)?;
+    let b = study::buttocks(&base.cases[0].buttocks, &opts.buttocks, opts.table_4_1)?;
     let cases = plan(&sweep, &base, &b, &settings)?;
     let out = opts
         .out
@@ -324,7 +325,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         return Ok(summary);
     }
     if !opts.merge {
-        let normative = super::validate::normative(&opts.ingest)?;
+        let normative = crate::validation::normative(&opts.ingest)?;
         let (k, n) = opts.shard.unwrap_or((1, 1));
         let mine: Vec<&PlannedCase> = summary.cases.iter().skip(k - 1).step_by(n).collect();
         let progress = Progress::new(mine.len() as u64, "sweep", opts.quiet);
@@ -719,7 +720,7 @@ mod tests {
         let s = sweep("[[axis]]\nparameter = \"foot_ap_m\"\nvalues = [0.25]\n[[axis]]\nparameter = \"seat_friction\"\nvalues = [0.3]\n");
         let cases = planned(&s, "chapter3", Model::Linear).unwrap();
         let c = &cases[0];
-        let m = predict::case_model(&c.study, &c.study.cases[0], &c.buttocks).unwrap();
+        let m = crate::predict::case::case_model(&c.study, &c.study.cases[0], &c.buttocks).unwrap();
         assert_eq!(m.initial_paths.sitting_hip_x_m, -0.25);
         assert_eq!(m.seat_friction, 0.3);
         assert_eq!(c.name, "foot_ap_m-0p25_seat_friction-0p3");
@@ -730,7 +731,7 @@ mod tests {
         )
         .unwrap();
         let b = &base[0];
-        let m = predict::case_model(&b.study, &b.study.cases[0], &b.buttocks).unwrap();
+        let m = crate::predict::case::case_model(&b.study, &b.study.cases[0], &b.buttocks).unwrap();
         assert_eq!((m.seat_friction, m.initial_paths.sitting_hip_x_m), (0.0, -0.30));
     }
 }

@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::io::tables::CsvInput;
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use crate::plot::{Band, Chart, Series};
-use crate::stages::validate::{self, Curves, Normative};
+use crate::validation::{self, Curves, Normative};
 use std::path::{Path, PathBuf};
 
 /// The kinds of per-case figure that each chapter of the thesis has.
@@ -195,7 +195,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
     let r = case.columns("reactions.csv", &["t_s", "seat_fy_n"])?;
     let seat_off = r[0].iter().zip(&r[1]).find(|(_, f)| **f == 0.0).map(|(t, _)| *t);
     let anchors =
-        validate::anchors_s(events.as_ref(), seat_off, crate::data::prediction_window()?).ok_or_else(|| {
+        validation::anchors_s(events.as_ref(), seat_off, crate::data::prediction_window()?).ok_or_else(|| {
             missing(
                 &case.dir.join("reactions.csv"),
                 "a sample without seat force (seat-off)",
@@ -203,7 +203,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
         })?;
     let [t0, _, t5] = anchors;
     let p = case.columns("paths.csv", &["t_s", "ankle_deg", "knee_deg", "hip_deg"])?;
-    let pct = |t: f64| validate::percent_at(t, anchors);
+    let pct = |t: f64| validation::percent_at(t, anchors);
     let mut series = Vec::new();
     let mut bands = Vec::new();
     let x: Vec<f64> = (0..=100).map(f64::from).collect();

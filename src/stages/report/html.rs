@@ -6,7 +6,7 @@
 use super::{Case, Figure};
 use crate::contact::fit::Model;
 use crate::data::EventStats;
-use crate::stages::validate::Normative;
+use crate::validation::Normative;
 use std::path::{Path, PathBuf};
 
 /// What the index is built from.
@@ -397,7 +397,7 @@ fn assumed_section() -> String {
     let mut files: Vec<(&str, &str)> = crate::data::TABLES.to_vec();
     let experiments = crate::stages::experiment::EMBEDDED
         .iter()
-        .chain(&crate::stages::predict::STUDIES)
+        .chain(&crate::study::STUDIES)
         .filter(|(name, _)| name.ends_with(".toml") && !name.contains("calibration"));
     // the experiment files are named as in the repository
     let named: Vec<(String, &str)> = experiments.map(|(n, t)| (format!("experiments/{n}"), *t)).collect();

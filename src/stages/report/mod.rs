@@ -12,11 +12,11 @@ mod html;
 mod sensitivity;
 mod sweeps;
 
-use super::validate::Normative;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::io::tables::CsvInput;
 use crate::plot::{png, svg, Chart};
+use crate::validation::Normative;
 use cases::Case;
 use std::path::{Path, PathBuf};
 
@@ -231,7 +231,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         skipped: Vec::new(),
     };
     let ingest = opts.analysis.join("ingest");
-    let normative = super::validate::normative(&ingest)?;
+    let normative = crate::validation::normative(&ingest)?;
     let predict = opts.analysis.join("predict");
     let found = cases::cases(&predict, &mut c.skipped);
     if found.is_empty() {

@@ -3,11 +3,13 @@
 //! alone: `sts-lab validate` evaluates the motion at the recorded controls instead of predicting
 //! again.
 
-use super::{assess, case_model, Buttocks, Case, CaseResult, Study};
+use super::case::{assess, case_model, CaseResult};
+use super::controls::{initial_controls, Controls};
+use super::evaluate;
+use super::routine::Prediction;
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
-use crate::predict::evaluate;
-use crate::predict::routine::{initial_controls, Controls, Prediction};
+use crate::study::{Buttocks, Case, Study};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -81,20 +83,13 @@ impl CaseRecord {
                 )
             })
         })?;
-        let study = Study {
-            name: self.study.clone(),
-            title: String::new(),
-            w_t_n2: self.case.w_t_n2,
-            thesis_duration_s: self.case.thesis_duration_s,
-            peaks_lower_than: self.peaks_lower_than.clone(),
-            torque_cost_lower_than: self.torque_cost_lower_than.clone(),
-            muscles: self.case.muscles,
-            buttocks: self.case.buttocks.clone(),
-            case_files: Vec::new(),
-            cases: vec![self.case.clone()],
-            departures_table: toml::Table::new(),
+        let study = Study::of_case(
+            &self.study,
+            self.case.clone(),
             departures,
-        };
+            self.peaks_lower_than.clone(),
+            self.torque_cost_lower_than.clone(),
+        );
         let model = case_model(&study, &self.case, &self.buttocks)?;
         let initial = initial_controls(&model, crate::data::prediction_window()?);
         let prediction = Prediction {
