@@ -13,6 +13,7 @@ pub mod data;
 pub mod departures;
 pub mod error;
 pub mod events;
+pub mod experiment;
 pub mod io;
 pub mod motion;
 pub mod muscles;

@@ -187,7 +187,7 @@ fn study(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
 }
 
 fn experiment(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
-    sts_lab::synth::config::Experiment::parse(&decode(bytes, path)?, path).map(|_| ())
+    sts_lab::experiment::Experiment::parse(&decode(bytes, path)?, path).map(|_| ())
 }
 
 fn c3d(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::io::{amti, participants, Lab, Participant};
 use crate::signal::PlateCalibration;
-use crate::synth::Experiment;
+use crate::experiment::Experiment;
 use std::path::{Path, PathBuf};
 
 /// The embedded default experiment: (path relative to `experiments/`, text).

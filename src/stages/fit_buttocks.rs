@@ -13,7 +13,7 @@ use crate::error::{Error, Location, Result};
 use crate::io::seat_contact::{read_seat_contact, ContactTrial, RejectedTrial};
 use crate::io::tables::{num, CsvTable};
 use crate::stats::{dunn, kruskal_wallis, tukey_kramer, Adjustment, KruskalWallis, Pairwise};
-use crate::synth::FitButtocksConfig;
+use crate::experiment::FitButtocksConfig;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

@@ -6,7 +6,8 @@ use super::progress::Progress;
 use crate::error::{Error, Result};
 use crate::io::tables::{num, CsvTable};
 use crate::io::{amti, lab::Lab, participants::participants_csv, write_atomic, OutputDir, MISSING_NDI};
-use crate::synth::{self, config::DefectKind, Subject, TrialData, TrialSpec};
+use crate::experiment::DefectKind;
+use crate::synth::{self, Subject, TrialData, TrialSpec};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! with individual variation) and buttocks (Kelvin-Voigt, Mooney-Rivlin, scattered around the
 //! population truth of Table 4.1).
 
-use super::config::SynthConfig;
+use crate::experiment::SynthConfig;
 use super::random::{lognormal, normal};
 use crate::anatomy::{pelvis_type, scale_body, Body, Pelvis, PelvisType, Sex};
 use crate::contact::{KelvinVoigt, Spring};

@@ -4,7 +4,6 @@
 //! `stages::synth` command writes the files.
 
 pub mod cohort;
-pub mod config;
 pub mod dynamics;
 pub mod motion;
 pub mod plan;
@@ -12,11 +11,11 @@ pub mod random;
 pub mod trial;
 
 pub use cohort::{draw_subject, Subject};
-pub use config::{DefectKind, Experiment, FitButtocksConfig, SynthConfig};
 pub use plan::Layout;
 pub use trial::{generate_trial, SynthLab, SynthPlate, TrialData, TrialTruth};
 
 use crate::error::{Error, Result};
+use crate::experiment::{DefectKind, SynthConfig};
 use crate::io::{lab::REQUIRED_LANDMARKS, Lab, Participant};
 use crate::signal::PlateCalibration;
 use rand::seq::index::sample;

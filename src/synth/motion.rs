@@ -2,7 +2,7 @@
 //! primitives are timed by planned Kralj events, quiet standing. Every primitive is a C3-smooth
 //! transition, so forces (second derivatives) and their rates are continuous.
 
-use super::config::DefectKind;
+use crate::experiment::DefectKind;
 use crate::anatomy::Body;
 use crate::body::{along, leg_ik, rotate_forward, SegmentAngles, Vec2};
 

@@ -2,7 +2,7 @@
 //! physically consistent centre of pressure, sway and defects.
 
 use super::cohort::MIN_SITTING_STRETCH;
-use super::config::{DefectKind, SynthConfig};
+use crate::experiment::{DefectKind, SynthConfig};
 use super::dynamics::{mass_points, seat_demand, state_at};
 use super::motion::{com_positions, com_x, ramp, Geometry, Plan, Sine, Spline, State};
 use super::random::{lognormal, normal, uniform};

@@ -1,7 +1,7 @@
 //! One synthetic trial: kinematics sampled at the analog rate, the planted buttocks force, the feet
 //! reaction from whole-body Newton-Euler, plate volts, markers, and the noise-free truth.
 
-use super::config::{DefectKind, SynthConfig};
+use crate::experiment::{DefectKind, SynthConfig};
 use super::dynamics::{kinetics, state_at, Kinetics};
 use super::motion::{Geometry, Plan, State};
 use super::plan::Layout;

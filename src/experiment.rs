@@ -1,4 +1,6 @@
-//! The experiment definition (`experiments/*.toml`) as far as the digital twin needs it.
+//! The experiment definition (`experiments/*.toml`): the digital twin's cohort and lab (`[synth]`),
+//! the fit's settings (`[fit_buttocks]`), the routine's (`[predict]`) and the `[departures]` every
+//! stage runs with. The stages read it once; fit-buttocks and predict never depend on the twin.
 
 use crate::departures::{Choices, Scope};
 use crate::error::{Error, Location, Result};
