@@ -14,6 +14,7 @@ pub mod departures;
 pub mod error;
 pub mod events;
 pub mod experiment;
+pub mod ingest;
 pub mod io;
 pub mod motion;
 pub mod muscles;

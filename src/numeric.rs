@@ -1,5 +1,6 @@
-//! Scalar root finding shared by the twin and the prediction (a bracketing bisection: the functions
-//! are cheap, and a guaranteed bracket matters more than speed).
+//! Scalar numerics shared by the twin, ingest, the prediction and validation: root finding (a
+//! bracketing bisection: the functions are cheap, and a guaranteed bracket matters more than speed)
+//! and linear interpolation of sampled signals.
 
 /// A root of a monotone `f` on [`lo`, `hi`] by bisection to machine precision; `None` without a
 /// sign change.
@@ -24,4 +25,35 @@ pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> Option<f64> {
         }
     }
     Some(0.5 * (lo + hi))
+}
+
+/// Linear interpolation of the samples `v` at the increasing times `t` (s), at `at` (s; clamped to
+/// the ends).
+///
+/// ```
+/// assert_eq!(sts_lab::numeric::interpolate(&[0.0, 1.0, 2.0], &[0.0, 10.0, 30.0], 1.5), 20.0);
+/// assert_eq!(sts_lab::numeric::interpolate(&[0.0, 1.0], &[4.0, 6.0], 9.0), 6.0);
+/// ```
+pub fn interpolate(t: &[f64], v: &[f64], at: f64) -> f64 {
+    let k = t.partition_point(|x| *x < at).clamp(1, t.len() - 1);
+    let (t0, t1) = (t[k - 1], t[k]);
+    let w = if t1 > t0 {
+        ((at - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    v[k - 1] + w * (v[k] - v[k - 1])
+}
+
+/// Linear interpolation of `x`, sampled at `rate_hz` (Hz) from t = 0, at time `t_s` (s; clamped to
+/// the ends).
+///
+/// ```
+/// assert_eq!(sts_lab::numeric::interpolate_uniform(&[0.0, 10.0, 30.0], 100.0, 0.015), 20.0);
+/// ```
+pub fn interpolate_uniform(x: &[f64], rate_hz: f64, t_s: f64) -> f64 {
+    let u = (t_s * rate_hz).clamp(0.0, (x.len() - 1) as f64);
+    let i = (u.floor() as usize).min(x.len().saturating_sub(2));
+    let w = u - i as f64;
+    x[i] * (1.0 - w) + x[(i + 1).min(x.len() - 1)] * w
 }

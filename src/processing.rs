@@ -51,4 +51,19 @@ impl IngestConfig {
         }
         Ok(())
     }
+
+    /// Contact loss: the first sample at or after `from` at which the seat's vertical force
+    /// `seat_fy_n` (N) falls below [`IngestConfig::contact_loss_fraction`] of `bodyweight_n` (N);
+    /// `None` when it never does.
+    ///
+    /// ```
+    /// let c = sts_lab::processing::IngestConfig::default(); // 1 % of body weight
+    /// let seat = [600.0, 300.0, 20.0, 5.0, 0.0];
+    /// assert_eq!(c.contact_loss(&seat, 0, 600.0), Some(3)); // 5 N < 6 N
+    /// assert_eq!(c.contact_loss(&seat[..3], 0, 600.0), None);
+    /// ```
+    pub fn contact_loss(&self, seat_fy_n: &[f64], from: usize, bodyweight_n: f64) -> Option<usize> {
+        let limit_n = self.contact_loss_fraction * bodyweight_n;
+        (from..seat_fy_n.len()).find(|&i| seat_fy_n[i] < limit_n)
+    }
 }

@@ -211,18 +211,6 @@ pub fn percent_at(t_s: f64, anchors_s: [f64; 3]) -> f64 {
     }
 }
 
-/// Linear interpolation of samples `(t_s, v)` at `t` (clamped to the ends).
-fn interpolate(t: &[f64], v: &[f64], at: f64) -> f64 {
-    let k = t.partition_point(|x| *x < at).clamp(1, t.len() - 1);
-    let (t0, t1) = (t[k - 1], t[k]);
-    let w = if t1 > t0 {
-        ((at - t0) / (t1 - t0)).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    v[k - 1] + w * (v[k] - v[k - 1])
-}
-
 /// RMSE (deg) per joint (ankle, knee, hip) of the prediction's joint angles against the cohort's
 /// mean curves over 0-100 % STS, with the anchors (event0, seat-off, event5, s).
 pub fn angle_rmse(r: &CaseResult, curves: &Curves, anchors_s: [f64; 3]) -> [f64; 3] {
@@ -241,7 +229,7 @@ pub fn angle_rmse(r: &CaseResult, curves: &Curves, anchors_s: [f64; 3]) -> [f64;
         let sq: f64 = (0..=100)
             .map(|k| {
                 let at = time_at(k as f64, anchors_s);
-                (interpolate(&t, &angles[j], at) - curves.mean_deg[j][k]).powi(2)
+                (crate::numeric::interpolate(&t, &angles[j], at) - curves.mean_deg[j][k]).powi(2)
             })
             .sum();
         (sq / 101.0).sqrt()
@@ -501,6 +489,5 @@ mod tests {
         assert_eq!(time_at(100.0, a), 3.0);
         assert!((time_at(23.5, a) - 1.5).abs() < 1e-12);
         assert!((time_at(73.5, a) - 2.5).abs() < 1e-12);
-        assert!((interpolate(&[0.0, 1.0, 2.0], &[0.0, 10.0, 30.0], 1.5) - 20.0).abs() < 1e-12);
     }
 }

@@ -4,7 +4,7 @@
 //! daemons it started, whatever the test's outcome.
 
 mod common;
-use common::{fresh_dir, ok, sweep};
+use common::{fresh_dir, ok, parquet_untimed, sweep, untimed};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -69,12 +69,16 @@ fn a_sweep_as_a_slurm_job_array_equals_the_local_run() {
         std::thread::sleep(Duration::from_millis(500));
     }
     std::thread::sleep(Duration::from_millis(500));
-    for f in ["results.csv", "results.parquet"] {
-        assert!(
-            std::fs::read(local.join(f)).unwrap() == std::fs::read(remote.join(f)).unwrap(),
-            "{f}: the job array's table differs from the local run's"
-        );
-    }
+    let csv = |d: &Path| untimed(&std::fs::read_to_string(d.join("results.csv")).unwrap());
+    assert!(
+        csv(&local) == csv(&remote),
+        "results.csv: the job array's table differs from the local run's"
+    );
+    assert!(
+        parquet_untimed(&local.join("results.parquet"))
+            .equals_missing(&parquet_untimed(&remote.join("results.parquet"))),
+        "results.parquet: the job array's table differs from the local run's"
+    );
     let logs = std::fs::read_dir(remote.join("slurm"))
         .unwrap()
         .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".out"))

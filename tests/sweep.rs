@@ -2,7 +2,7 @@
 //! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named.
 
 mod common;
-use common::{copy_tree, fresh_dir, ok, sts, sweep};
+use common::{copy_tree, fresh_dir, ok, parquet_untimed, sts, sweep, untimed};
 
 const STUDY: &str = "name = \"one\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = 0.46\n";
 
@@ -92,6 +92,11 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     ok(&sweep(&file, &b, &["--merge"]));
     let merged = std::fs::read_to_string(b.join("results.csv")).unwrap();
     assert_eq!(untimed(&merged), untimed(&results), "sharded and unsharded differ");
+    let parquet = |d: &std::path::Path| parquet_untimed(&d.join("results.parquet"));
+    assert!(
+        parquet(&b).equals_missing(&parquet(&a)),
+        "sharded and unsharded Parquet differ"
+    );
 
     // the table is a function of the cases' folders alone, timings included
     let c = dir.join("c");
@@ -103,13 +108,6 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
         std::fs::read(a.join("results.parquet")).unwrap()
     );
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A results table without its last two columns (`wall_time_s,solve_time_s`).
-fn untimed(csv: &str) -> Vec<String> {
-    csv.lines()
-        .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or_default().to_string())
-        .collect()
 }
 
 #[test]

@@ -2,9 +2,9 @@
 //! the copy embedded in the binary (`experiments/default.toml` and the files it names).
 
 use crate::error::{Error, Result};
+use crate::experiment::Experiment;
 use crate::io::{amti, participants, Lab, Participant};
 use crate::signal::PlateCalibration;
-use crate::experiment::Experiment;
 use std::path::{Path, PathBuf};
 
 /// The embedded default experiment: (path relative to `experiments/`, text).

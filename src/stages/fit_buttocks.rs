@@ -10,10 +10,10 @@ use crate::contact::choice::{choose, monotone_over, Candidate, Choice};
 use crate::contact::fit::{fit_model, predict, sse_n2, Frame, Model, ModelFit};
 use crate::data::table_4_1;
 use crate::error::{Error, Location, Result};
+use crate::experiment::FitButtocksConfig;
 use crate::io::seat_contact::{read_seat_contact, ContactTrial, RejectedTrial};
 use crate::io::tables::{num, CsvTable};
 use crate::stats::{dunn, kruskal_wallis, tukey_kramer, Adjustment, KruskalWallis, Pairwise};
-use crate::experiment::FitButtocksConfig;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

@@ -2,11 +2,11 @@
 //! with individual variation) and buttocks (Kelvin-Voigt, Mooney-Rivlin, scattered around the
 //! population truth of Table 4.1).
 
-use crate::experiment::SynthConfig;
 use super::random::{lognormal, normal};
 use crate::anatomy::{pelvis_type, scale_body, Body, Pelvis, PelvisType, Sex};
 use crate::contact::{KelvinVoigt, Spring};
 use crate::error::{Error, Result};
+use crate::experiment::SynthConfig;
 use crate::io::Participant;
 use rand_chacha::ChaCha8Rng;
 

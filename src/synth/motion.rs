@@ -2,9 +2,9 @@
 //! primitives are timed by planned Kralj events, quiet standing. Every primitive is a C3-smooth
 //! transition, so forces (second derivatives) and their rates are continuous.
 
-use crate::experiment::DefectKind;
 use crate::anatomy::Body;
 use crate::body::{along, leg_ik, rotate_forward, SegmentAngles, Vec2};
+use crate::experiment::DefectKind;
 
 /// C3 "septic" smoothstep: 0 for τ ≤ 0, 1 for τ ≥ 1, zero first to third derivatives at both ends.
 ///

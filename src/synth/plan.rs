@@ -2,13 +2,13 @@
 //! physically consistent centre of pressure, sway and defects.
 
 use super::cohort::MIN_SITTING_STRETCH;
-use crate::experiment::{DefectKind, SynthConfig};
 use super::dynamics::{mass_points, seat_demand, state_at};
 use super::motion::{com_positions, com_x, ramp, Geometry, Plan, Sine, Spline, State};
 use super::random::{lognormal, normal, uniform};
 use super::Subject;
 use crate::body::{along, ground_reaction, rotate_forward, MassPoint, Reaction, SegmentAngles};
 use crate::error::{Error, Result};
+use crate::experiment::{DefectKind, SynthConfig};
 use crate::numeric::bisect;
 use rand_chacha::ChaCha8Rng;
 

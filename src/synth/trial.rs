@@ -1,7 +1,6 @@
 //! One synthetic trial: kinematics sampled at the analog rate, the planted buttocks force, the feet
 //! reaction from whole-body Newton-Euler, plate volts, markers, and the noise-free truth.
 
-use crate::experiment::{DefectKind, SynthConfig};
 use super::dynamics::{kinetics, state_at, Kinetics};
 use super::motion::{Geometry, Plan, State};
 use super::plan::Layout;
@@ -10,6 +9,7 @@ use super::Subject;
 use crate::body::{along, knee_from_landmarks, rotate_forward, Vec2};
 use crate::error::{Error, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules, TrialEvents};
+use crate::experiment::{DefectKind, SynthConfig};
 use crate::io::lab::REQUIRED_LANDMARKS;
 use crate::io::NdiTable;
 use crate::processing::IngestConfig;
@@ -306,8 +306,8 @@ pub fn generate_trial(
     let i0 = (e0 * lab.analog_hz).ceil() as usize;
     let seat_f = fa.filtfilt(&kin.iter().map(|k| k.seat_n[1]).collect::<Vec<f64>>())?;
     let bw = events.as_ref().map_or(weight, |e| e.bodyweight_n);
-    let cl = (i0..n_a)
-        .find(|&i| seat_f[i] < proc.contact_loss_fraction * bw)
+    let cl = proc
+        .contact_loss(&seat_f, i0, bw)
         .ok_or_else(|| Error::Bug("no contact loss".into()))?;
     let max_def = kin
         .iter()

@@ -194,3 +194,17 @@ pub fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
     args.extend(more);
     sts(&args)
 }
+
+/// A results table without its last two columns (`wall_time_s,solve_time_s`).
+pub fn untimed(csv: &str) -> Vec<String> {
+    csv.lines()
+        .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or_default().to_string())
+        .collect()
+}
+
+/// A sweep's `results.parquet` without the timing columns (`wall_time_s`, `solve_time_s`).
+pub fn parquet_untimed(path: &Path) -> polars::prelude::DataFrame {
+    use polars::prelude::{ParquetReader, SerReader};
+    let df = ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap();
+    df.drop_many(["wall_time_s", "solve_time_s"])
+}

@@ -11,6 +11,7 @@ use crate::io::c3d::C3dTrial;
 use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
 use crate::io::ndi::{HeaderLines, LENGTH_UNITS, VOLTAGE_UNITS};
 use crate::io::{NdiTable, Participant};
+use crate::numeric::interpolate_uniform;
 use crate::processing::IngestConfig;
 use crate::signal::filter::{butter2_lowpass, winter_corrected_cutoff_hz, Iir};
 use crate::signal::gaps::fill_gaps;
@@ -392,14 +393,6 @@ fn read_c3d(ctx: &Context, path: &Path) -> Result<Recording, String> {
     })
 }
 
-/// Linear interpolation of `x` (sampled at `rate_hz`) at time `t_s`.
-fn interp(x: &[f64], rate_hz: f64, t_s: f64) -> f64 {
-    let u = (t_s * rate_hz).clamp(0.0, (x.len() - 1) as f64);
-    let i = (u.floor() as usize).min(x.len().saturating_sub(2));
-    let w = u - i as f64;
-    x[i] * (1.0 - w) + x[(i + 1).min(x.len() - 1)] * w
-}
-
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -565,8 +558,9 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
     let events_original = detect(&sig, &rules, Definition::Original).ok();
     let bw = events.bodyweight_n;
     let i0 = (events.times_s[0] * analog_hz).ceil() as usize;
-    let cl = (i0..seat_force.len())
-        .find(|&i| seat_force[i] < ctx.config.contact_loss_fraction * bw)
+    let cl = ctx
+        .config
+        .contact_loss(seat_force, i0, bw)
         .ok_or("no contact loss: the seat force never falls below 1 % of body weight")?;
     let t_cl = cl as f64 / analog_hz;
     let l = measured
@@ -574,7 +568,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         .get_or_init(|| it_heights(ctx, &measured.participant, lm))
         .as_ref()
         .map_err(Clone::clone)?;
-    let l0 = interp(l, marker_hz, t_cl);
+    let l0 = interpolate_uniform(l, marker_hz, t_cl);
     if l0.is_nan() || l0 <= 0.0 {
         return Err(format!(
             "ischial tuberosities {:.1} mm above the seat at contact loss: expected above it",
@@ -593,7 +587,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
             ContactRow {
                 t_s: t,
                 t_rel_contact_loss_s: t - t_cl,
-                seat_force_n: interp(seat_force, analog_hz, t),
+                seat_force_n: interpolate_uniform(seat_force, analog_hz, t),
                 it_height_m: l[k],
                 deformation_m: l[k] - l0, // eq 4.2
                 deformation_rate_m_per_s: rate,

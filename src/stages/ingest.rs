@@ -1,21 +1,20 @@
 //! `sts-lab ingest RAW`: a lab's exports to Kralj events, ischial tuberosities and buttocks
 //! deformation (docs/data-contract.md), written to `analysis/ingest/`.
 
-pub mod trial;
-
 use super::event_cells;
 use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
 use crate::events::{choose_seat_off, SeatOff, SeatOffChoice, SeatOffRule};
+use crate::ingest::trial;
+pub use crate::ingest::{Accepted, Context, IngestPlate, TrialFiles, TrialInput};
 use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
 use crate::io::{amti, participants, Lab};
 pub use crate::processing::IngestConfig;
 use crate::signal::PlateCalibration;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-pub use trial::{Accepted, Context, IngestPlate, TrialFiles, TrialInput};
 
 /// Standard gravity used to remove the chair's weight, m/s² (assumed, as in the twin).
 const GRAVITY_M_S2: f64 = 9.81;
