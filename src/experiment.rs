@@ -264,3 +264,34 @@ impl Experiment {
         Ok(e)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DEFAULT: &str = include_str!("../experiments/default.toml");
+
+    /// A bad value in a section read into several structs is named at its own line, column and
+    /// key, the line found by hand in the text.
+    #[test]
+    fn bad_values_are_named_at_their_key() {
+        for (key, bad, table) in [
+            ("max_degree", "\"ten\"", "[predict]"),
+            ("significance", "true", "[fit_buttocks]"),
+        ] {
+            let (k, line) = DEFAULT
+                .lines()
+                .enumerate()
+                .find(|(_, l)| l.starts_with(&format!("{key} =")))
+                .unwrap();
+            let value = line.split('=').nth(1).unwrap().split('#').next().unwrap().trim();
+            let text = DEFAULT.replace(line, &line.replacen(value, bad, 1));
+            let e = Experiment::parse(&text, Path::new("e.toml")).unwrap_err().to_string();
+            let column = line.find(value).unwrap() + 1;
+            assert!(
+                e.starts_with(&format!("e.toml:{}:{column}: {table} {key}: invalid type", k + 1)),
+                "{e}"
+            );
+        }
+    }
+}

@@ -275,20 +275,76 @@ impl PlateDef {
     }
 }
 
-/// A TOML error with the line and column TOML reports.
+/// A TOML error at the line, column and key of the offending value. TOML reports a span; where it
+/// covers a whole table (tables read into several structs report the table, not the value), the
+/// value the message quotes is looked up inside that table.
 pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> Error {
-    let (line, col) = e.span().map_or((0, 0), |s| {
-        let before = &text[..s.start.min(text.len())];
+    let at = e.span().map(|s| match toml_key_at(text, s.start) {
+        Some(_) => s.start,
+        None => quoted_value_in(text, table_body(text, s.clone()), e.message()).unwrap_or(s.start),
+    });
+    let (line, col) = at.map_or((0, 0), |at| {
+        let before = &text[..at.min(text.len())];
         (
             before.matches('\n').count() + 1,
             before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
         )
     });
-    let key = e
-        .span()
-        .and_then(|s| toml_key_at(text, s.start))
+    let key = at
+        .and_then(|at| toml_key_at(text, at))
         .map_or(String::new(), |k| format!("{k}: "));
     Error::input(Location::at(path, line, col), format!("{key}{}", e.message()))
+}
+
+/// `span` of TOML `text` widened, when it starts on a table's header, to the table's body (up to
+/// the next header).
+fn table_body(text: &str, span: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let start = span.start.min(text.len());
+    if !text.is_char_boundary(start) {
+        return span;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    if !text[line_start..].trim_start().starts_with('[') {
+        return span;
+    }
+    let body = text[start..].find('\n').map_or(text.len(), |i| start + i + 1);
+    let end = text[body..].find("\n[").map_or(text.len(), |i| body + i + 1);
+    start..end.max(span.end.min(text.len()))
+}
+
+/// The byte offset, inside `span` of TOML `text`, of the one `key = value` whose value is the one
+/// serde's `message` quotes (`invalid type: string "ten", expected usize`); `None` when the message
+/// quotes none or no single line holds it.
+///
+/// ```
+/// let text = "[predict]\nmax_degree = \"ten\"  # highest\nsettle = 2\n";
+/// let e = "invalid type: string \"ten\", expected usize";
+/// let at = sts_lab::io::lab::quoted_value_in(text, 0..text.len(), e).unwrap();
+/// assert_eq!(&text[at..at + 5], "\"ten\"");
+/// ```
+pub fn quoted_value_in(text: &str, span: std::ops::Range<usize>, message: &str) -> Option<usize> {
+    let quoted = message
+        .strip_prefix("invalid type: ")
+        .or(message.strip_prefix("invalid value: "))?;
+    let literal = match quoted.split_once(' ')? {
+        ("string", rest) => rest.rsplit_once(", expected")?.0,
+        (_, rest) => rest.split('`').nth(1)?,
+    };
+    let span = span.start.min(text.len())..span.end.min(text.len());
+    if span.start > span.end || !text.is_char_boundary(span.start) || !text.is_char_boundary(span.end) {
+        return None;
+    }
+    let mut offset = span.start;
+    let mut hits = Vec::new();
+    for line in text[span].split_inclusive('\n') {
+        if let Some((key, value)) = line.split_once('=') {
+            if value.split(" #").next().unwrap_or("").trim() == literal {
+                hits.push(offset + key.len() + 1 + value.len() - value.trim_start().len());
+            }
+        }
+        offset += line.len();
+    }
+    (hits.len() == 1).then(|| hits[0])
 }
 
 /// The key (with its `[table]`) whose value starts on the line of byte `at` of TOML `text`, e.g.
