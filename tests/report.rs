@@ -22,6 +22,32 @@ fn report(analysis: &Path, out: &Path) -> std::process::Output {
     )
 }
 
+/// `results.md` holds the thesis' tables beside the run's, in the form of docs/results.md (which
+/// `sts-lab report` wrote for the default experiment): the same headings and table headers.
+fn results_md_has_the_form_of_docs(md: &str) {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/results.md")).unwrap();
+    let form = |text: &str| -> Vec<String> {
+        let lines: Vec<&str> = text.lines().collect();
+        (0..lines.len())
+            .filter(|&k| lines[k].starts_with('#') || lines.get(k + 1).is_some_and(|n| n.starts_with("| ---")))
+            .map(|k| lines[k].to_string())
+            .collect()
+    };
+    assert_eq!(
+        form(md),
+        form(&docs),
+        "regenerate docs/results.md with `sts-lab all` (reports/results.md)"
+    );
+    for table in [
+        "Table 4.1",
+        "Table 4.2",
+        "| Mooney-Rivlin | mu1 (N) |",
+        "| short/chair_46cm |",
+    ] {
+        assert!(md.contains(table), "{table} not in results.md:\n{md}");
+    }
+}
+
 #[test]
 fn report_links_resolve_and_pngs_have_content() {
     let dir = fresh_dir("report", "links");
@@ -37,6 +63,7 @@ fn report_links_resolve_and_pngs_have_content() {
     let o = report(&analysis, &reports);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
+    results_md_has_the_form_of_docs(&std::fs::read_to_string(reports.join("results.md")).unwrap());
     let links: Vec<&str> = html
         .split(['"'])
         .filter(|s| s.ends_with(".png") || s.ends_with(".svg"))

@@ -41,14 +41,14 @@ pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
 }
 
 /// A TOML file of the analysis, if readable (its path is recorded as an input).
-fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
+pub(super) fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
     let t = super::toml_table(path)?;
     inputs.push(path.to_path_buf());
     Some(t)
 }
 
 /// A TOML value as table text: numbers to 4 significant digits, strings bare.
-fn cell(v: Option<&toml::Value>) -> String {
+pub(super) fn cell(v: Option<&toml::Value>) -> String {
     match v {
         Some(toml::Value::Float(x)) => significant(*x),
         Some(toml::Value::Integer(x)) => x.to_string(),
@@ -75,11 +75,18 @@ fn significant(x: f64) -> String {
     }
 }
 
-/// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
-fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>) -> String {
-    let Some(fits) = read_toml(&buttocks.join("fits.toml"), inputs) else {
-        return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
-    };
+/// The columns of [`buttocks_rows`].
+pub(super) const BUTTOCKS_HEADER: [&str; 5] = [
+    "model",
+    "parameter",
+    "identified",
+    "95 % interval (bootstrap over participants)",
+    "Table 4.1",
+];
+
+/// Table 4.1 beside the identified parameters of every model (fits.toml), with κ, the RMSE and
+/// whether the fit converged ([`BUTTOCKS_HEADER`]).
+pub(super) fn buttocks_rows(fits: &toml::Table) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for m in Model::ALL {
         let f = fits.get(m.key());
@@ -106,20 +113,20 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
             ]);
         }
     }
+    rows
+}
+
+/// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
+fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>) -> String {
+    let Some(fits) = read_toml(&buttocks.join("fits.toml"), inputs) else {
+        return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
+    };
+    let rows = buttocks_rows(&fits);
     let mut h = format!(
         "<h3>Identified parameters beside Table 4.1{}</h3>\n",
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
-    h += &table(
-        &[
-            "model",
-            "parameter",
-            "identified",
-            "95 % interval (bootstrap over participants)",
-            "Table 4.1",
-        ],
-        &rows,
-    );
+    h += &table(&BUTTOCKS_HEADER, &rows);
     if let Some(chosen) = read_toml(&buttocks.join("chosen.toml"), inputs) {
         h += &format!(
             "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
@@ -192,8 +199,8 @@ fn event_cell(s: &EventStats, k: usize) -> String {
     format!("{:.2} ± {:.2} [{:.2}, {:.2}]", s.mean[k], s.sd[k], s.min[k], s.max[k])
 }
 
-/// The cohort's event timing beside Table 4.2's two rows.
-fn events_section(n: &Normative) -> String {
+/// The cohort's event timing beside Table 4.2's two rows: header and rows (event1..event5).
+pub(super) fn events_rows(n: &Normative) -> (Vec<&str>, Vec<Vec<String>>) {
     let mut header = vec!["event", "Kralj et al. 1990", "thesis experiment (Table 4.2)"];
     let cohort = match &n.cohort_events {
         Ok(c) => {
@@ -213,6 +220,12 @@ fn events_section(n: &Normative) -> String {
             r
         })
         .collect();
+    (header, rows)
+}
+
+/// The cohort's event timing beside Table 4.2's two rows.
+fn events_section(n: &Normative) -> String {
+    let (header, rows) = events_rows(n);
     let mut h = "<h3>Event timing beside Table 4.2 (s from event0: mean ± SD [min, max])</h3>\n".to_string();
     h += &table(&header, &rows);
     if let Err(e) = &n.cohort_events {
@@ -457,6 +470,7 @@ pub(super) fn index_html(ix: &Index) -> String {
         }
         h += "</ul>\n";
     }
+    h += "<p>The thesis' tables beside these results, in Markdown: <a href=\"results.md\">results.md</a>.</p>\n";
     h += "<h2>Buttocks (Chapter 4)</h2>\n";
     let buttocks = ix.analysis.join("buttocks");
     h += &buttocks_section(&buttocks, ix.normative.synthetic, &mut inputs);

@@ -9,6 +9,7 @@
 mod cases;
 mod cohort;
 mod html;
+mod results;
 mod sensitivity;
 mod sweeps;
 
@@ -250,17 +251,20 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         }
     }
     let sweeps_html: String = sweeps.iter().map(sweeps::SweepResults::html).collect();
+    let date = report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?;
     let text = html::index_html(&html::Index {
         figures: &c.figures,
         skipped: &c.skipped,
         cases: &found,
         normative: &normative,
         analysis: &opts.analysis,
-        date: report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?,
+        date: date.clone(),
         sensitivity,
         sweeps: (sweeps_html, sweep_inputs),
     });
     write_atomic(&out.path().join("index.html"), text.as_bytes())?;
+    let md = results::results_md(&opts.analysis, &found, &normative, &date);
+    write_atomic(&out.path().join("results.md"), md.as_bytes())?;
     let (figures, skipped) = (c.figures, c.skipped);
     out.commit()?;
     Ok(ReportSummary {

@@ -1,0 +1,132 @@
+//! `reports/results.md`: the thesis' tables beside sts-lab's, in Markdown, from the analysis files
+//! alone. `docs/results.md` is this file for the default experiment (`sts-lab all`).
+
+use super::cases::Case;
+use super::html::{buttocks_rows, cell, events_rows, read_toml, BUTTOCKS_HEADER};
+use crate::validation::Normative;
+use std::path::{Path, PathBuf};
+
+/// The columns of the predictions table.
+const PREDICTIONS_HEADER: [&str; 6] = [
+    "case",
+    "cost_torque (N² m² s)",
+    "duration (s)",
+    "thesis duration (s)",
+    "joint-angle RMSE ankle/knee/hip (deg)",
+    "thesis RMSE vs Nuzik et al. (deg)",
+];
+
+/// A Markdown table (`|` in cells escaped).
+fn md_table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+    let line = |cells: Vec<&str>| {
+        format!(
+            "| {} |\n",
+            cells
+                .iter()
+                .map(|c| c.replace('|', "\\|"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        )
+    };
+    let mut t = line(header.to_vec());
+    t += &line(vec!["---"; header.len()]);
+    for r in rows {
+        t += &line(r.iter().map(AsRef::as_ref).collect());
+    }
+    t
+}
+
+/// Three numbers as `a/b/c` to one decimal.
+fn triple(v: [f64; 3]) -> String {
+    format!("{:.1}/{:.1}/{:.1}", v[0], v[1], v[2])
+}
+
+/// A case's row: its cost_torque and duration beside the thesis' duration, and its joint-angle
+/// RMSE (from its study's validation.toml) beside the thesis' where it reports one.
+fn prediction_row(c: &Case, validation: Option<&toml::Table>) -> Vec<String> {
+    let record = crate::predict::record::CaseRecord::read(&c.dir.join(crate::predict::record::CASE_RECORD)).ok();
+    let thesis_s = record
+        .as_ref()
+        .map_or("—".into(), |r| format!("{:.2}", r.case.thesis_duration_s));
+    let thesis_rmse = record
+        .as_ref()
+        .and_then(|r| crate::validation::thesis_rmse(&c.study, (100.0 * r.case.chair_height_m).round() as u32))
+        .map_or("—".into(), triple);
+    let rmse = validation
+        .and_then(|v| {
+            v.get("case")?
+                .as_array()?
+                .iter()
+                .find(|k| cell(k.get("key")) == c.key())
+                .cloned()
+        })
+        .and_then(|k| {
+            let r = k.get("rmse_deg")?;
+            let j = |n: &str| r.get(n).and_then(toml::Value::as_float);
+            Some(triple([j("ankle")?, j("knee")?, j("hip")?]))
+        })
+        .unwrap_or_else(|| "—".into());
+    vec![
+        c.key(),
+        cell(c.summary.get("cost_torque")),
+        c.summary
+            .get("duration_s")
+            .and_then(toml::Value::as_float)
+            .map_or("—".into(), |d| format!("{d:.2}")),
+        thesis_s,
+        rmse,
+        thesis_rmse,
+    ]
+}
+
+/// `results.md` of the analysis in `analysis` (its cases `cases`, its normative data `n`) on `date`.
+pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &str) -> String {
+    let mut inputs: Vec<PathBuf> = Vec::new();
+    let mut md = format!(
+        "# Results beside the thesis\n\nsts-lab {} — generated from `{}` by `sts-lab report` on {date}.{}\n",
+        env!("CARGO_PKG_VERSION"),
+        analysis.display(),
+        if n.synthetic {
+            " The cohort is SYNTHETIC (written by `sts-lab synth`): what derives from it is not measured data."
+        } else {
+            ""
+        }
+    );
+    md += "\n## Buttocks beside Table 4.1\n\n";
+    match read_toml(&analysis.join("buttocks/fits.toml"), &mut inputs) {
+        Some(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(&fits)),
+        None => md += "No buttocks fits (run `sts-lab fit-buttocks`).\n",
+    }
+    if let Some(chosen) = read_toml(&analysis.join("buttocks/chosen.toml"), &mut inputs) {
+        md += &format!("\nChosen: **{}**.\n", cell(chosen.get("model")));
+    }
+    md += "\n## Event timing beside Table 4.2\n\ns from event0: mean ± SD [min, max].\n\n";
+    let (header, rows) = events_rows(n);
+    md += &md_table(&header, &rows);
+    md += "\n## Predictions beside the thesis\n\n";
+    if cases.is_empty() {
+        md += "No predictions (run `sts-lab predict --validate`).\n";
+    } else {
+        let rows: Vec<Vec<String>> = cases
+            .iter()
+            .map(|c| {
+                let study = c.dir.parent().map(|d| d.join("validation.toml"));
+                prediction_row(c, study.and_then(|p| read_toml(&p, &mut inputs)).as_ref())
+            })
+            .collect();
+        md += &md_table(&PREDICTIONS_HEADER, &rows);
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Worked by hand: header, the separator, a row with a `|` escaped.
+    #[test]
+    fn markdown_tables_escape_bars() {
+        let t = md_table(&["a", "b"], &[vec!["1", "x|y"]]);
+        assert_eq!(t, "| a | b |\n| --- | --- |\n| 1 | x\\|y |\n");
+    }
+}
