@@ -2,7 +2,8 @@
 //! muscle-driven prediction: every link of reports/index.html resolves, every PNG has content, the
 //! cohort figures and tables say the cohort is synthetic, the tables carry Table 4.1 and Table 4.2
 //! beside the results, the index is byte-identical between runs with SOURCE_DATE_EPOCH, skipped
-//! figures are listed, and a missing analysis folder is a report of nothing, not a crash.
+//! figures are listed, the report works in headless Chromium offline, and a missing analysis
+//! folder is a report of nothing, not a crash.
 
 mod common;
 use common::{fit, fresh_dir, ingested, predict_with, sts, sts_env, STUDY};
@@ -46,6 +47,55 @@ fn results_md_has_the_form_of_docs(md: &str) {
     ] {
         assert!(md.contains(table), "{table} not in results.md:\n{md}");
     }
+}
+
+/// The report in headless Chromium, offline (`scripts/chromium-check.sh`, as root: it installs
+/// Debian's chromium if missing): every one of the `figures` images loads, every link resolves
+/// (the contents' anchors included), nothing refers to another host, and the console stays empty.
+/// The first screen's screenshot is left in the tests' scratch folder.
+fn opens_in_chromium(reports: &Path, figures: usize) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report_in_chromium");
+    let (found, console) = chromium_check(reports, &out);
+    for empty in ["\"loaded\":true", "\"broken\":[]", "\"dead\":[]", "\"external\":[]"] {
+        assert!(found.contains(empty), "{empty} not in {found}");
+    }
+    assert!(
+        found.contains(&format!("\"images\":{figures},")),
+        "{figures} images expected: {found}"
+    );
+    assert!(console.is_empty(), "console messages: {console}");
+    let shot = std::fs::read(out.join("first_screen.png")).unwrap();
+    assert!(sts_lab::plot::png_has_content(&shot), "blank screenshot");
+    // the check sees what is wrong: the index alone (no images) with a planted console error
+    let bare = out.with_file_name("report_bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
+    let planted = html.replace("</body>", "<script>console.error(\"planted\")</script></body>");
+    std::fs::write(bare.join("index.html"), planted).unwrap();
+    let (found, console) = chromium_check(&bare, &bare.with_file_name("report_bare_check"));
+    assert!(
+        !found.contains("\"broken\":[]") && !found.contains("\"dead\":[]"),
+        "{found}"
+    );
+    assert!(console.contains("planted"), "{console}");
+}
+
+/// `scripts/chromium-check.sh REPORT OUT`: what it found (result.json) and the console's messages.
+fn chromium_check(report: &Path, out: &Path) -> (String, String) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/chromium-check.sh");
+    let o = std::process::Command::new("bash")
+        .arg(script)
+        .arg(report)
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "chromium-check.sh (needs root): {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    (read("result.json"), read("console.txt"))
 }
 
 #[test]
@@ -102,7 +152,9 @@ fn report_links_resolve_and_pngs_have_content() {
         "<td>213.0</td>",
         "<td>1.51 ± 0.62 [0.62, 3.50]</td>",
         "Seat-off (event2, eq 2.3, the maximum of F_X): <code>applied</code> (lab.toml <code>[events] seat_off_fx = \"auto\"</code>)",
-        "<h2>Departures from the thesis</h2>",
+        "<h2 id=\"departures\">Departures from the thesis</h2>",
+        "<li><a href=\"#validation\">Validation</a></li>",
+        "<li><a href=\"#figures-1\">Chapter 2</a></li>",
         "<td>thickness_factor</td>",
         "Kruskal-Wallis",
         "<td>tukey_kramer</td>",
@@ -123,6 +175,7 @@ fn report_links_resolve_and_pngs_have_content() {
             "{l} differs"
         );
     }
+    opens_in_chromium(&reports, figures);
     // the short case: the angles figure needs found events; whatever is skipped is listed with why
     let stdout = String::from_utf8_lossy(&o.stdout);
     for line in stdout.lines().filter(|l| l.contains("skipped")) {

@@ -405,6 +405,54 @@ fn check_row(key: &str, k: &toml::Value) -> Vec<String> {
     ]
 }
 
+/// The figures in groups, in order of first appearance: per predicted case (`study/case: ...`),
+/// per study (`study: ...`), else per thesis chapter or appendix of the figure the caption names
+/// (`thesis Figure 4.11`), else "Other figures".
+fn figure_groups<'a>(ix: &Index<'a>) -> Vec<(String, Vec<&'a Figure>)> {
+    let group = |caption: &str| -> String {
+        if let Some(c) = ix.cases.iter().find(|c| caption.starts_with(&format!("{}: ", c.key()))) {
+            return format!("Case {}", c.key());
+        }
+        if let Some(c) = ix.cases.iter().find(|c| caption.starts_with(&format!("{}: ", c.study))) {
+            return format!("Study {}", c.study);
+        }
+        let chapter = caption
+            .split_once("Figure ")
+            .and_then(|(_, rest)| rest.split(['.', ' ']).next())
+            .filter(|c| !c.is_empty() && c.chars().all(|x| x.is_ascii_alphanumeric()));
+        match chapter {
+            Some(c) if c.chars().all(|x| x.is_ascii_digit()) => format!("Chapter {c}"),
+            Some(c) => format!("Appendix {c}"),
+            None => "Other figures".into(),
+        }
+    };
+    let mut groups: Vec<(String, Vec<&Figure>)> = Vec::new();
+    for f in ix.figures {
+        let g = group(&f.caption);
+        match groups.iter_mut().find(|(name, _)| *name == g) {
+            Some((_, list)) => list.push(f),
+            None => groups.push((g, vec![f])),
+        }
+    }
+    groups
+}
+
+/// The figures, grouped ([`figure_groups`]), each group under its own heading.
+fn figures_section(ix: &Index) -> String {
+    let mut h = String::new();
+    for (k, (group, figures)) in figure_groups(ix).into_iter().enumerate() {
+        h += &format!("<h3 id=\"figures-{}\">{}</h3>\n", k + 1, escape(&group));
+        for f in figures {
+            h += &format!(
+                "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
+                f.stem,
+                escape(&f.caption)
+            );
+        }
+    }
+    h
+}
+
 /// Every assumed value of the embedded tables and experiment: the file, its table, the line.
 fn assumed_section() -> String {
     let mut files: Vec<(&str, &str)> = crate::data::TABLES.to_vec();
@@ -455,53 +503,56 @@ pub(super) fn index_html(ix: &Index) -> String {
     if ix.normative.synthetic {
         h += "<p><strong>The cohort is SYNTHETIC</strong> (written by <code>sts-lab synth</code>): figures and tables derived from it are not measured data.</p>\n";
     }
-    h += "<h2>Figures</h2>\n";
-    for f in ix.figures {
-        h += &format!(
-            "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
-            f.stem,
-            escape(&f.caption)
-        );
-    }
+    let mut sections: Vec<(&str, &str, String)> = vec![("figures", "Figures", figures_section(ix))];
     if !ix.skipped.is_empty() {
-        h += "<h2>Skipped</h2>\n<ul>\n";
-        for s in ix.skipped {
-            h += &format!("<li>{}</li>\n", escape(s));
-        }
-        h += "</ul>\n";
+        let items: String = ix.skipped.iter().map(|s| format!("<li>{}</li>\n", escape(s))).collect();
+        sections.push(("skipped", "Skipped", format!("<ul>\n{items}</ul>\n")));
     }
-    h += "<p>The thesis' tables beside these results, in Markdown: <a href=\"results.md\">results.md</a>.</p>\n";
-    h += "<h2>Buttocks (Chapter 4)</h2>\n";
     let buttocks = ix.analysis.join("buttocks");
-    h += &buttocks_section(&buttocks, ix.normative.synthetic, &mut inputs);
-    h += &statistics_section(&buttocks, &mut inputs);
-    h += "<h2>Normative event timing</h2>\n";
-    h += &events_section(ix.normative);
-    h += &seat_off_section(&ix.analysis.join("ingest").join("normative.toml"));
-    h += "<h2>Predictions</h2>\n";
-    h += &cases_section(ix.cases, &mut inputs);
-    h += "<h2>Validation</h2>\n";
-    h += &validation_section(ix.cases, &mut inputs);
-    h += "<h2>Departures from the thesis</h2>\n";
-    h += &departures_section();
-    h += "<h3>What each departure changes</h3>\n";
+    let mut b = buttocks_section(&buttocks, ix.normative.synthetic, &mut inputs);
+    b += &statistics_section(&buttocks, &mut inputs);
+    sections.push(("buttocks", "Buttocks (Chapter 4)", b));
+    let events = events_section(ix.normative) + &seat_off_section(&ix.analysis.join("ingest").join("normative.toml"));
+    sections.push(("events", "Normative event timing", events));
+    sections.push(("predictions", "Predictions", cases_section(ix.cases, &mut inputs)));
+    sections.push(("validation", "Validation", validation_section(ix.cases, &mut inputs)));
+    let mut d = departures_section();
+    d += "<h3>What each departure changes</h3>\n";
     match &ix.sensitivity {
         Some((table, read)) => {
-            h += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the five event intervals, the peak moments, the RMSEs and the fit; for a muscle-driven case the second table names its most loaded muscles (mean F/F<sub>max</sub> event0-event5) per run. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
-            h += table;
+            d += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the five event intervals, the peak moments, the RMSEs and the fit; for a muscle-driven case the second table names its most loaded muscles (mean F/F<sub>max</sub> event0-event5) per run. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
+            d += table;
             inputs.extend(read.iter().cloned());
         }
-        None => h += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
+        None => d += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
     }
+    sections.push(("departures", "Departures from the thesis", d));
     if !ix.sweeps.0.is_empty() {
-        h += "<h2>Sweeps</h2>\n<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair or strength risen from (chair-height and strength sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n";
-        h += &ix.sweeps.0;
+        let sw = "<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair or strength risen from (chair-height and strength sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n".to_string() + &ix.sweeps.0;
         inputs.extend(ix.sweeps.1.iter().cloned());
+        sections.push(("sweeps", "Sweeps", sw));
     }
-    h += "<h2>Assumed values</h2>\n";
-    h += &assumed_section();
-    h += "<h2>Provenance</h2>\n";
-    h += &provenance_section(&inputs);
+    sections.push(("assumed", "Assumed values", assumed_section()));
+    sections.push(("provenance", "Provenance", provenance_section(&inputs)));
+    h += "<nav>\n<h2>Contents</h2>\n<ul>\n";
+    for (id, title, _) in &sections {
+        h += &format!("<li><a href=\"#{id}\">{title}</a>");
+        if *id == "figures" {
+            h += &format!(
+                "\n<ul>\n{}</ul>\n",
+                figure_groups(ix)
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (g, _))| format!("<li><a href=\"#figures-{}\">{}</a></li>\n", k + 1, escape(g)))
+                    .collect::<String>()
+            );
+        }
+        h += "</li>\n";
+    }
+    h += "</ul>\n</nav>\n";
+    for (id, title, body) in sections {
+        h += &format!("<h2 id=\"{id}\">{title}</h2>\n{body}");
+    }
     h += "</body></html>\n";
     h
 }
