@@ -121,6 +121,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "reports")]
         out: PathBuf,
+        /// Also write report.html: the index with every figure embedded, one file to mail.
+        #[arg(long)]
+        single_file: bool,
     },
     /// The departures from the thesis: run the sensitivity study (the default pipeline, then once
     /// per departure at each other alternative; analysis/departures/), or print the registry.
@@ -334,8 +337,16 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 println!("validate: {}", validate::count_all(&results, &table));
             }
         }
-        Command::Report { analysis, out } => {
-            let r = report::run(&report::ReportOptions { analysis, out })?;
+        Command::Report {
+            analysis,
+            out,
+            single_file,
+        } => {
+            let r = report::run(&report::ReportOptions {
+                analysis,
+                out,
+                single_file,
+            })?;
             if !quiet {
                 for s in &r.skipped {
                     println!("report: skipped {s}");

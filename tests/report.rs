@@ -80,6 +80,23 @@ fn opens_in_chromium(reports: &Path, figures: usize) {
     assert!(console.contains("planted"), "{console}");
 }
 
+/// `report --single-file`'s report.html embeds the `figures` PNGs and refers to no other file.
+fn one_file_holds_every_figure(analysis: &Path, out: &Path, figures: usize) {
+    let o = sts(&[
+        "report",
+        "--analysis",
+        analysis.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--single-file",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let one = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(one.matches("<img src=\"data:image/png;base64,iVBOR").count(), figures);
+    let refs: Vec<&str> = one.split(" href=\"").skip(1).filter(|r| !r.starts_with('#')).collect();
+    assert!(refs.is_empty(), "report.html refers to other files: {refs:?}");
+}
+
 /// `scripts/chromium-check.sh REPORT OUT`: what it found (result.json) and the console's messages.
 fn chromium_check(report: &Path, out: &Path) -> (String, String) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/chromium-check.sh");
@@ -154,6 +171,7 @@ fn report_links_resolve_and_pngs_have_content() {
         "Seat-off (event2, eq 2.3, the maximum of F_X): <code>applied</code> (lab.toml <code>[events] seat_off_fx = \"auto\"</code>)",
         "<h2 id=\"departures\">Departures from the thesis</h2>",
         "<li><a href=\"#validation\">Validation</a></li>",
+        "<a href=\"results.md\">results.md</a>",
         "<li><a href=\"#figures-1\">Chapter 2</a></li>",
         "<td>thickness_factor</td>",
         "Kruskal-Wallis",
@@ -176,6 +194,7 @@ fn report_links_resolve_and_pngs_have_content() {
         );
     }
     opens_in_chromium(&reports, figures);
+    one_file_holds_every_figure(&analysis, &dir.join("reports_single"), figures);
     // the short case: the angles figure needs found events; whatever is skipped is listed with why
     let stdout = String::from_utf8_lossy(&o.stdout);
     for line in stdout.lines().filter(|l| l.contains("skipped")) {

@@ -109,6 +109,7 @@ fn run_in_root(quiet: bool) -> Result<AllSummary> {
     let t_validate = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let report = super::report::run(&super::report::ReportOptions {
+        single_file: false,
         analysis: opts.root.join("analysis"),
         out: opts.root.join("reports"),
     })?;

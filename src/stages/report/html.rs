@@ -22,6 +22,9 @@ pub(super) struct Index<'a> {
     pub sensitivity: Option<(String, Vec<PathBuf>)>,
     /// The sweeps' tables (empty without sweeps) and the files they were read from.
     pub sweeps: (String, Vec<PathBuf>),
+    /// The folder of the figures' PNGs to embed as data URIs (one self-contained file, without
+    /// links to the figure files or results.md); `None`: link the files.
+    pub embed: Option<&'a Path>,
 }
 
 fn escape(s: &str) -> String {
@@ -437,17 +440,33 @@ fn figure_groups<'a>(ix: &Index<'a>) -> Vec<(String, Vec<&'a Figure>)> {
     groups
 }
 
+/// A PNG file as a `data:` URI (empty when unreadable: the figure was just written).
+fn png_data_uri(path: &Path) -> String {
+    use base64::Engine;
+    let bytes = std::fs::read(path).unwrap_or_default();
+    format!(
+        "data:image/png;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
 /// The figures, grouped ([`figure_groups`]), each group under its own heading.
 fn figures_section(ix: &Index) -> String {
     let mut h = String::new();
     for (k, (group, figures)) in figure_groups(ix).into_iter().enumerate() {
         h += &format!("<h3 id=\"figures-{}\">{}</h3>\n", k + 1, escape(&group));
         for f in figures {
-            h += &format!(
-                "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
-                f.stem,
-                escape(&f.caption)
-            );
+            let caption = escape(&f.caption);
+            h += &match ix.embed {
+                None => format!(
+                    "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
+                    f.stem, caption
+                ),
+                Some(dir) => format!(
+                    "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>\n",
+                    png_data_uri(&dir.join(format!("{}.png", f.stem)))
+                ),
+            };
         }
     }
     h
@@ -502,6 +521,9 @@ pub(super) fn index_html(ix: &Index) -> String {
     );
     if ix.normative.synthetic {
         h += "<p><strong>The cohort is SYNTHETIC</strong> (written by <code>sts-lab synth</code>): figures and tables derived from it are not measured data.</p>\n";
+    }
+    if ix.embed.is_none() {
+        h += "<p>The thesis' tables beside these results, in Markdown: <a href=\"results.md\">results.md</a>.</p>\n";
     }
     let mut sections: Vec<(&str, &str, String)> = vec![("figures", "Figures", figures_section(ix))];
     if !ix.skipped.is_empty() {

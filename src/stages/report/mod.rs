@@ -28,6 +28,8 @@ pub struct ReportOptions {
     pub analysis: PathBuf,
     /// Output folder (figures and index.html).
     pub out: PathBuf,
+    /// Also write `report.html`: the index with every figure embedded, one file to mail.
+    pub single_file: bool,
 }
 
 /// One figure written: file stem, caption.
@@ -252,7 +254,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
     }
     let sweeps_html: String = sweeps.iter().map(sweeps::SweepResults::html).collect();
     let date = report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?;
-    let text = html::index_html(&html::Index {
+    let index = html::Index {
         figures: &c.figures,
         skipped: &c.skipped,
         cases: &found,
@@ -261,8 +263,17 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         date: date.clone(),
         sensitivity,
         sweeps: (sweeps_html, sweep_inputs),
-    });
+        embed: None,
+    };
+    let text = html::index_html(&index);
     write_atomic(&out.path().join("index.html"), text.as_bytes())?;
+    if opts.single_file {
+        let single = html::index_html(&html::Index {
+            embed: Some(out.path()),
+            ..index
+        });
+        write_atomic(&out.path().join("report.html"), single.as_bytes())?;
+    }
     let md = results::results_md(&opts.analysis, &found, &normative, &date);
     write_atomic(&out.path().join("results.md"), md.as_bytes())?;
     let (figures, skipped) = (c.figures, c.skipped);
