@@ -16,6 +16,26 @@ pub fn along(phi_rad: f64) -> Vec2 {
     [phi_rad.sin(), phi_rad.cos()]
 }
 
+/// The chain's points at segment angles `phi_rad` (leg, thigh, HAT; rad from vertical, the
+/// proximal end anterior positive) with segment lengths `lengths_m` (m): the ankle (the origin),
+/// knee, hip and the HAT's end, m.
+///
+/// ```
+/// // worked by hand: leg vertical, thigh horizontal backwards (φ = −90°), HAT vertical, unit lengths
+/// let p = sts_lab::body::kinematics::chain_points([1.0, 1.0, 1.0], [0.0, -std::f64::consts::FRAC_PI_2, 0.0]);
+/// for (a, b) in p.iter().zip([[0.0, 0.0], [0.0, 1.0], [-1.0, 1.0], [-1.0, 2.0]]) {
+///     assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15, "{p:?}");
+/// }
+/// ```
+pub fn chain_points(lengths_m: [f64; 3], phi_rad: [f64; 3]) -> [Vec2; 4] {
+    let mut p = [[0.0; 2]; 4];
+    for k in 0..3 {
+        let u = along(phi_rad[k]);
+        p[k + 1] = [p[k][0] + lengths_m[k] * u[0], p[k][1] + lengths_m[k] * u[1]];
+    }
+    p
+}
+
 /// Rotate `v` forward (the sense of a positive segment angle) by `theta_rad`: up turns anterior.
 pub fn rotate_forward(v: Vec2, theta_rad: f64) -> Vec2 {
     let (s, c) = theta_rad.sin_cos();

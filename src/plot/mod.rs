@@ -52,6 +52,8 @@ pub struct Chart {
     pub x_categories: Vec<String>,
     /// The x axis counts (events 0-5): ticks at whole numbers only.
     pub x_integer: bool,
+    /// Text centred under its point (data coordinates): the time under each stick figure.
+    pub notes: Vec<((f64, f64), String)>,
 }
 
 /// The tick label at `x` of an axis whose positions 1, 2, ... are `categories`: the name at a whole
@@ -245,7 +247,13 @@ fn bug(e: impl std::fmt::Display) -> Error {
 
 /// The x and y ranges of everything in `c`, padded by 5 % (a flat range by ±1).
 fn ranges(c: &Chart, area: (f64, f64)) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let lines = || c.series.iter().chain(&c.dots).flat_map(|s| s.points.iter());
+    let lines = || {
+        c.series
+            .iter()
+            .chain(&c.dots)
+            .flat_map(|s| s.points.iter())
+            .chain(c.notes.iter().map(|(p, _)| p))
+    };
     let xs = lines()
         .map(|p| p.0)
         .chain(c.bands.iter().flat_map(|b| b.x.iter().copied()));
@@ -286,16 +294,35 @@ fn equal_scale(
     (about(x, area.0), about(y, area.1))
 }
 
+/// Points per line segment at which [`legend_corner`] counts a line.
+const LEGEND_STEPS: usize = 8;
+
+/// The point a share `f` of the way from `a` to `b`.
+fn lerp(a: (f64, f64), b: (f64, f64), f: f64) -> (f64, f64) {
+    (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))
+}
+
 /// Share of each axis range a legend corner is taken to cover.
 const LEGEND_SHARE: (f64, f64) = (0.35, 0.35);
 
 /// The corner for the legend: the one with the fewest drawn points under it (upper right on a tie).
 fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> SeriesLabelPosition {
+    // lines count along their length, not only at their vertices
+    let along = |s: &Series| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = s
+            .points
+            .windows(2)
+            .flat_map(|w| (0..LEGEND_STEPS).map(move |k| lerp(w[0], w[1], k as f64 / LEGEND_STEPS as f64)))
+            .collect();
+        v.extend(s.points.last().copied());
+        v
+    };
     let points: Vec<(f64, f64)> = c
         .series
         .iter()
-        .chain(&c.dots)
-        .flat_map(|s| s.points.iter().copied())
+        .flat_map(along)
+        .chain(c.dots.iter().flat_map(|s| s.points.iter().copied()))
+        .chain(c.notes.iter().map(|(p, _)| *p))
         .chain(c.bands.iter().flat_map(|b| {
             b.x.iter()
                 .zip(&b.upper)
@@ -314,8 +341,15 @@ fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) 
             y.start..y.start + h,
         ),
     ];
+    // how much of a corner is drawn on: its cells (of a 10 x 10 grid) holding any point
     let under = |cx: &std::ops::Range<f64>, cy: &std::ops::Range<f64>| {
-        points.iter().filter(|(a, b)| cx.contains(a) && cy.contains(b)).count()
+        let cell = |v: f64, r: &std::ops::Range<f64>| ((v - r.start) / (r.end - r.start) * 10.0) as usize;
+        let cells: std::collections::BTreeSet<(usize, usize)> = points
+            .iter()
+            .filter(|(a, b)| cx.contains(a) && cy.contains(b))
+            .map(|(a, b)| (cell(*a, cx), cell(*b, cy)))
+            .collect();
+        cells.len()
     };
     corners
         .into_iter()
@@ -433,6 +467,14 @@ pub fn svg(c: &Chart) -> Result<String> {
                 labels.push(&s.label);
             }
         }
+        let note_style = TextStyle::from(("sans-serif", 12).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+        chart
+            .draw_series(
+                c.notes
+                    .iter()
+                    .map(|(p, t)| Text::new(t.clone(), *p, note_style.clone())),
+            )
+            .map_err(bug)?;
         let legend = !c.bands.is_empty() || !labels.is_empty() || c.dots.iter().any(|d| !d.label.is_empty());
         if legend {
             chart
@@ -523,9 +565,10 @@ mod tests {
             equal_aspect: false,
             x_categories: Vec::new(),
             x_integer: false,
+            notes: vec![((25.0, 0.0), "note 1.00 s".into())],
         };
         let s = svg(&c).unwrap();
-        assert!(s.contains("Test figure") && s.contains("moment (N m)"));
+        assert!(s.contains("Test figure") && s.contains("moment (N m)") && s.contains("note 1.00 s"));
         let bytes = png(&s).unwrap();
         assert!(png_has_content(&bytes));
         // text alone: drawn with the embedded font, nothing without it (no system fonts are loaded)

@@ -475,22 +475,12 @@ const SNAPSHOT_SPACING_M: f64 = 0.9;
 /// Drawing only: the seat drawn from this far behind to this far in front of the sitting IT, m
 /// (the model's chair is a horizontal surface without edges).
 const SEAT_DRAWN_M: (f64, f64) = (0.2, 0.25);
-/// Points on the drawn outline of the buttocks.
+/// Points on the drawn outline of the buttocks and the head.
 const OUTLINE_POINTS: usize = 24;
-
-/// The body at one instant, relative to the ankle (x anterior, y up, m): ankle, knee, hip, HAT top,
-/// and the mean IT point.
-fn stick(lengths_m: [f64; 3], phi_rad: [f64; 3]) -> [(f64, f64); 4] {
-    let mut p = [(0.0, 0.0); 4];
-    for k in 0..3 {
-        // segment angles from vertical, the proximal end anterior positive
-        p[k + 1] = (
-            p[k].0 + lengths_m[k] * phi_rad[k].sin(),
-            p[k].1 + lengths_m[k] * phi_rad[k].cos(),
-        );
-    }
-    p
-}
+/// Drawing only: the head's radius, m, a circle inside the HAT's end.
+const HEAD_RADIUS_M: f64 = 0.1;
+/// Drawing only: the times sit this far below the floor, m.
+const TIME_BELOW_FLOOR_M: f64 = 0.04;
 
 /// The buttocks around the IT (m): a circle of the undeformed thickness `l0_m`, its lower half
 /// flattened to the seat at `seat_y_m` when compressed.
@@ -535,6 +525,7 @@ pub(super) fn snapshots(case: &Case) -> Result<Chart> {
             (toe + SNAPSHOT_SPACING_M * (SNAPSHOTS - 1) as f64, -ankle_y),
         ],
     )];
+    let mut notes = Vec::new();
     for (k, t) in times.iter().enumerate() {
         // the sample nearest t
         let r = (0..p[0].len())
@@ -560,8 +551,20 @@ pub(super) fn snapshots(case: &Case) -> Result<Chart> {
             "foot",
             shift(vec![(-heel, -ankle_y), (toe, -ankle_y), (0.0, 0.0), (-heel, -ankle_y)]),
         ));
-        let body = stick(lengths, [p[1][r], p[2][r], p[3][r]]);
-        series.push(line("leg, thigh, HAT", shift(body.to_vec())));
+        let phi = [p[1][r], p[2][r], p[3][r]];
+        let body = crate::body::kinematics::chain_points(lengths, phi);
+        series.push(line(
+            "leg, thigh, HAT",
+            shift(body.iter().map(|q| (q[0], q[1])).collect()),
+        ));
+        let down = crate::body::along(phi[2]).map(|u| -HEAD_RADIUS_M * u);
+        let centre = (body[3][0] + down[0], body[3][1] + down[1]);
+        let head = (0..=OUTLINE_POINTS).map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / OUTLINE_POINTS as f64;
+            (centre.0 + HEAD_RADIUS_M * a.cos(), centre.1 + HEAD_RADIUS_M * a.sin())
+        });
+        series.push(line("leg, thigh, HAT", shift(head.collect())));
+        notes.push(((dx, -ankle_y - TIME_BELOW_FLOOR_M), format!("{t:.2} s")));
     }
     let at: Vec<String> = times.iter().map(|t| format!("{t:.2}")).collect();
     Ok(Chart {
@@ -569,6 +572,7 @@ pub(super) fn snapshots(case: &Case) -> Result<Chart> {
         x_label: "anterior position (m; snapshots 0.9 m apart)".into(),
         y_label: "height above the ankle (m)".into(),
         series,
+        notes,
         equal_aspect: true,
         ..Chart::default()
     })
@@ -619,17 +623,6 @@ pub(super) fn initial_paths(case: &Case) -> Result<Chart> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A posture worked by hand: leg vertical, thigh horizontal backwards (φ = −90°), HAT vertical,
-    /// unit lengths: knee (0, 1), hip (−1, 1), HAT top (−1, 2).
-    #[test]
-    fn stick_figure_by_hand() {
-        let p = stick([1.0, 1.0, 1.0], [0.0, -std::f64::consts::FRAC_PI_2, 0.0]);
-        let want = [(0.0, 0.0), (0.0, 1.0), (-1.0, 1.0), (-1.0, 2.0)];
-        for (a, b) in p.iter().zip(want) {
-            assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15, "{p:?}");
-        }
-    }
 
     /// A case whose events were not found is drawn from the end of sitting (0.5 s, 0 %) through
     /// seat-off (the first sample without seat force, 2.0 s, 47 %) to the start of standing (4.5 s,
