@@ -140,8 +140,12 @@ pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
     out
 }
 
-/// Figure 3.5 / 4.15 / 5.12: active moments per leg over time with the muscles' isometric capacity
-/// in the direction of each joint's peak (dashed).
+/// Figure 3.5 / 4.15 / 5.12: active moments per leg over time, each inside the muscles' isometric
+/// capacity at the predicted posture, both bounds (the most flexing and the most extending moment
+/// eq 5.10 allows, shaded in the joint's colour). The knee's capacity steps where flexion crosses
+/// 90°: eq 5.5 switches from Y_B2 to Y_B1 there, so the patella moves on continuously but turns a
+/// corner, and the rectus femoris' and vasti's moment arms jump (3.4 to 3.9 cm and 3.6 to 4.0 cm on
+/// the reference female).
 pub(super) fn torques(case: &Case) -> Result<Chart> {
     let c = case.columns(
         "torques.csv",
@@ -161,29 +165,30 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
         })
         .collect();
     let mut series = Vec::new();
+    let mut bands = Vec::new();
     for (j, joint) in ["ankle", "knee", "hip"].iter().enumerate() {
-        let active = &c[j + 1];
         series.push(Series {
             label: format!("{joint} active"),
-            points: c[0].iter().copied().zip(active.iter().copied()).collect(),
+            points: c[0].iter().copied().zip(c[j + 1].iter().copied()).collect(),
             dashed: false,
         });
-        let peak = active
-            .iter()
-            .copied()
-            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
-        let side = usize::from(peak >= 0.0); // the capacity in the direction of the peak
-        series.push(Series {
+        bands.push(Band {
             label: format!("{joint} capacity"),
-            points: c[0].iter().zip(&capacity).map(|(t, cap)| (*t, cap[j][side])).collect(),
-            dashed: true,
+            x: c[0].clone(),
+            lower: capacity.iter().map(|cap| cap[j][0]).collect(),
+            upper: capacity.iter().map(|cap| cap[j][1]).collect(),
         });
     }
     Ok(Chart {
-        title: caption(case, "active joint moments", Kind::Torques),
+        title: caption(
+            case,
+            "active joint moments inside the muscles' capacity (the knee's steps at 90° flexion, where eq 5.5 switches branch and the quadriceps' moment arms jump)",
+            Kind::Torques,
+        ),
         x_label: "time (s)".into(),
         y_label: "moment per leg (N m)".into(),
         series,
+        bands,
         ..Chart::default()
     })
 }
