@@ -54,6 +54,9 @@ pub struct Chart {
     pub x_integer: bool,
     /// Text centred under its point (data coordinates): the time under each stick figure.
     pub notes: Vec<((f64, f64), String)>,
+    /// The y axis is logarithmic (values spanning decades, the error box plots): labelled at the
+    /// powers of ten; values ≤ 0 are not drawn.
+    pub y_log10: bool,
 }
 
 /// The tick label at `x` of an axis whose positions 1, 2, ... are `categories`: the name at a whole
@@ -89,6 +92,55 @@ pub const OKABE_ITO: [RGBColor; 8] = [
 /// The `k`-th colour of a figure's series (the palette repeats after eight).
 pub fn colour(k: usize) -> RGBColor {
     OKABE_ITO[k % OKABE_ITO.len()]
+}
+
+/// The label of a logarithmic axis' tick at `v` = log10(value): the value at a power of ten,
+/// nothing between.
+///
+/// ```
+/// use sts_lab::plot::decade_label;
+/// assert_eq!((decade_label(3.0), decade_label(-2.0), decade_label(2.5)), ("1000".into(), "0.01".into(), String::new()));
+/// ```
+pub fn decade_label(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        tick_label(10f64.powi(v.round() as i32))
+    } else {
+        String::new()
+    }
+}
+
+/// `c` with every y value as its log10, for a logarithmic axis (values ≤ 0 dropped).
+fn logged(c: &Chart) -> Chart {
+    let points = |s: &Series| Series {
+        points: s
+            .points
+            .iter()
+            .filter(|p| p.1 > 0.0)
+            .map(|&(x, y)| (x, y.log10()))
+            .collect(),
+        ..s.clone()
+    };
+    let log = |v: &[f64]| v.iter().map(|y| if *y > 0.0 { y.log10() } else { f64::NAN }).collect();
+    Chart {
+        series: c.series.iter().map(points).collect(),
+        dots: c.dots.iter().map(points).collect(),
+        bands: c
+            .bands
+            .iter()
+            .map(|b| Band {
+                lower: log(&b.lower),
+                upper: log(&b.upper),
+                ..b.clone()
+            })
+            .collect(),
+        notes: c
+            .notes
+            .iter()
+            .filter(|(p, _)| p.1 > 0.0)
+            .map(|((x, y), t)| ((*x, y.log10()), t.clone()))
+            .collect(),
+        ..c.clone()
+    }
 }
 
 /// A numeric tick label: at most 6 significant digits, no trailing zeros or point, and no "-0".
@@ -367,6 +419,13 @@ fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) 
 /// assert!(svg(&c).unwrap().contains("<svg"));
 /// ```
 pub fn svg(c: &Chart) -> Result<String> {
+    let logged_chart;
+    let c = if c.y_log10 {
+        logged_chart = logged(c);
+        &logged_chart
+    } else {
+        c
+    };
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
@@ -390,6 +449,7 @@ pub fn svg(c: &Chart) -> Result<String> {
             .map_err(bug)?;
         let names = |x: &f64| category_label(&c.x_categories, *x);
         let number = |v: &f64| tick_label(*v);
+        let decade = |v: &f64| decade_label(*v);
         let whole = |v: &f64| {
             if (v - v.round()).abs() < 1e-9 {
                 tick_label(*v)
@@ -402,7 +462,7 @@ pub fn svg(c: &Chart) -> Result<String> {
             .y_desc(c.y_label.as_str())
             .label_style(("sans-serif", 13))
             .x_label_formatter(if c.x_integer { &whole } else { &number })
-            .y_label_formatter(&number);
+            .y_label_formatter(if c.y_log10 { &decade } else { &number });
         if !c.x_categories.is_empty() {
             // whole positions only (plotters picks round numbers; the formatter blanks the rest)
             mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&names);
@@ -531,6 +591,27 @@ mod tests {
         assert_eq!(colour(8), colour(0));
     }
 
+    /// A logarithmic axis: a line from 1 to 1000 is labelled at the decades 1, 10, 100 and 1000
+    /// and at nothing between; a value ≤ 0 is left out.
+    #[test]
+    fn log_axes_are_labelled_at_decades() {
+        let c = Chart {
+            series: vec![Series {
+                label: "a".into(),
+                points: vec![(0.0, 1.0), (1.0, 1000.0), (2.0, 0.0)],
+                dashed: false,
+            }],
+            y_log10: true,
+            ..Chart::default()
+        };
+        let s = svg(&c).unwrap().replace('\n', "");
+        for decade in [">1<", ">10<", ">100<", ">1000<"] {
+            assert!(s.contains(decade), "{decade}");
+        }
+        assert!(!s.contains(">500<") && !s.contains(">2.5<"));
+        assert_eq!(logged(&c).series[0].points, vec![(0.0, 0.0), (1.0, 3.0)]);
+    }
+
     /// A chart with a line, a dashed line and a band renders to a non-blank PNG whose text came from
     /// the embedded font (resvg has no other font loaded).
     #[test]
@@ -566,6 +647,7 @@ mod tests {
             x_categories: Vec::new(),
             x_integer: false,
             notes: vec![((25.0, 0.0), "note 1.00 s".into())],
+            y_log10: false,
         };
         let s = svg(&c).unwrap();
         assert!(s.contains("Test figure") && s.contains("moment (N m)") && s.contains("note 1.00 s"));

@@ -311,9 +311,10 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
         x_label: "model".into(),
         // box i is at x = i + 1
         x_categories: Model::ALL.iter().map(|m| m.label().to_string()).collect(),
-        y_label: "SSE per frame, participant mean (N²)".into(),
+        y_label: "SSE per frame, participant mean (N², log scale)".into(),
         series,
         dots,
+        y_log10: true,
         ..Chart::default()
     })
 }
