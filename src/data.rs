@@ -183,6 +183,51 @@ pub fn table_4_2() -> Result<EventTimingTable> {
     Ok(parse::<ThesisTables>("thesis_tables.toml", THESIS_TOML)?.table_4_2_event_timings_s)
 }
 
+/// The thesis' reported predictions ([reported_predictions]): per chapter the joint-angle RMSE
+/// against Nuzik et al. (deg; hip, knee, ankle as printed).
+#[derive(serde::Deserialize)]
+struct ReportedPredictions {
+    reported_predictions: Reported,
+}
+
+#[derive(serde::Deserialize)]
+struct Reported {
+    ch3_linear_buttocks: ReportedChapter3,
+    ch4_mooney_rivlin: ReportedAt46,
+    ch5_muscles: ReportedAt46,
+}
+
+#[derive(serde::Deserialize)]
+struct ReportedChapter3 {
+    rmse_deg_51cm: [f64; 3],
+    rmse_deg_46cm: [f64; 3],
+    rmse_deg_42cm: [f64; 3],
+}
+
+#[derive(serde::Deserialize)]
+struct ReportedAt46 {
+    rmse_deg: [f64; 3],
+}
+
+/// The thesis' joint-angle RMSE against Nuzik et al. (deg; hip, knee, ankle as printed) of the
+/// embedded study `study`'s case on the `chair_cm` chair, when it reports one.
+///
+/// ```
+/// assert_eq!(sts_lab::data::reported_rmse_deg("chapter4", 46).unwrap(), Some([8.9, 8.0, 4.8]));
+/// assert_eq!(sts_lab::data::reported_rmse_deg("chapter4", 51).unwrap(), None);
+/// ```
+pub fn reported_rmse_deg(study: &str, chair_cm: u32) -> Result<Option<[f64; 3]>> {
+    let r = parse::<ReportedPredictions>("thesis_tables.toml", THESIS_TOML)?.reported_predictions;
+    Ok(match (study, chair_cm) {
+        ("chapter3", 51) => Some(r.ch3_linear_buttocks.rmse_deg_51cm),
+        ("chapter3", 46) => Some(r.ch3_linear_buttocks.rmse_deg_46cm),
+        ("chapter3", 42) => Some(r.ch3_linear_buttocks.rmse_deg_42cm),
+        ("chapter4", 46) => Some(r.ch4_mooney_rivlin.rmse_deg),
+        ("chapter5", 46) => Some(r.ch5_muscles.rmse_deg),
+        _ => None,
+    })
+}
+
 /// Table 4.1 of the thesis: the population-identified buttocks parameters (total seat force).
 #[derive(Debug, Clone, serde::Deserialize)]
 pub struct ButtocksTable {

@@ -315,16 +315,8 @@ pub fn peak_capacity_ratio(active_nm: &[[f64; 3]], capacity_nm: &[[[f64; 2]; 3]]
 
 /// The thesis' RMSEs (hip, knee, ankle order in the thesis; here ankle, knee, hip) for a case, when
 /// it reports them (thesis_tables.toml [reported_predictions]).
-pub fn thesis_rmse(study: &str, chair_cm: u32) -> Option<[f64; 3]> {
-    let hka: [f64; 3] = match (study, chair_cm) {
-        ("chapter3", 51) => [14.3, 9.7, 4.2],
-        ("chapter3", 46) => [12.9, 15.0, 3.5],
-        ("chapter3", 42) => [11.6, 17.2, 4.9],
-        ("chapter4", 46) => [8.9, 8.0, 4.8],
-        ("chapter5", 46) => [8.0, 11.6, 6.2],
-        _ => return None,
-    };
-    Some([hka[2], hka[1], hka[0]])
+pub fn thesis_rmse(study: &str, chair_cm: u32) -> Result<Option<[f64; 3]>> {
+    Ok(crate::data::reported_rmse_deg(study, chair_cm)?.map(|hka| [hka[2], hka[1], hka[0]]))
 }
 
 /// Validate one case against `n`.

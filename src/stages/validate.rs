@@ -107,7 +107,7 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Vali
                 }
                 Err(e) => text += &format!("      events not found: {e}\n"),
             }
-            let thesis = thesis_rmse(&r.study, (100.0 * r.chair_height_m).round() as u32);
+            let thesis = thesis_rmse(&r.study, (100.0 * r.chair_height_m).round() as u32)?;
             match (&v.rmse_deg, thesis) {
                 (Ok(x), Some(t)) => text += &format!("      joint-angle RMSE ankle/knee/hip {:.1}/{:.1}/{:.1} deg (thesis vs Nuzik: {:.1}/{:.1}/{:.1})\n", x[0], x[1], x[2], t[0], t[1], t[2]),
                 (Ok(x), None) => text += &format!("      joint-angle RMSE ankle/knee/hip {:.1}/{:.1}/{:.1} deg\n", x[0], x[1], x[2]),

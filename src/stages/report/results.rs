@@ -50,7 +50,7 @@ fn prediction_row(c: &Case, validation: Option<&toml::Table>) -> Vec<String> {
         .map_or("—".into(), |r| format!("{:.2}", r.case.thesis_duration_s));
     let thesis_rmse = record
         .as_ref()
-        .and_then(|r| crate::validation::thesis_rmse(&c.study, (100.0 * r.case.chair_height_m).round() as u32))
+        .and_then(|r| crate::validation::thesis_rmse(&c.study, (100.0 * r.case.chair_height_m).round() as u32).ok()?)
         .map_or("—".into(), triple);
     let rmse = validation
         .and_then(|v| {
