@@ -405,12 +405,23 @@ fn mean_lines(sources: &[(&str, &crate::data::EventStats)], dashed: bool) -> Vec
 pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
     let ev = case.events()?;
     let sources = n.sources();
-    let mut series = vec![Series {
+    // the means first, in their bands' colours; the prediction after them
+    let mut series = mean_lines(&sources, true);
+    series.push(Series {
         label: "predicted".into(),
         points: (0..6).map(|k| (k as f64, ev[k] - ev[0])).collect(),
         dashed: false,
-    }];
-    series.extend(mean_lines(&sources, true));
+    });
+    // the thesis' own predicted duration of the case, a reference mark at event5
+    let record = crate::predict::record::CaseRecord::read(&case.dir.join(crate::predict::record::CASE_RECORD));
+    let dots = record
+        .map(|r| Series {
+            label: format!("thesis' predicted duration ({:.2} s)", r.case.thesis_duration_s),
+            points: vec![(5.0, r.case.thesis_duration_s)],
+            dashed: false,
+        })
+        .into_iter()
+        .collect();
     Ok(Chart {
         title: format!(
             "{}{}",
@@ -421,6 +432,8 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
         y_label: "time from event0 (s)".into(),
         series,
         bands: sd_bands(&sources),
+        dots,
+        x_integer: true,
         ..Chart::default()
     })
 }
