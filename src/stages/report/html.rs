@@ -44,7 +44,7 @@ pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
 }
 
 /// A TOML file of the analysis, if readable (its path is recorded as an input).
-pub(super) fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
+fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
     let t = super::toml_table(path)?;
     inputs.push(path.to_path_buf());
     Some(t)
@@ -450,14 +450,15 @@ fn png_data_uri(path: &Path) -> String {
     )
 }
 
-/// The figures, grouped ([`figure_groups`]), each group under its own heading.
-fn figures_section(ix: &Index) -> String {
+/// The figures in their `groups` ([`figure_groups`]), each under its own heading; the PNGs
+/// embedded from `embed` when given.
+fn figures_section(embed: Option<&Path>, groups: &[(String, Vec<&Figure>)]) -> String {
     let mut h = String::new();
-    for (k, (group, figures)) in figure_groups(ix).into_iter().enumerate() {
-        h += &format!("<h3 id=\"figures-{}\">{}</h3>\n", k + 1, escape(&group));
+    for (k, (group, figures)) in groups.iter().enumerate() {
+        h += &format!("<h3 id=\"figures-{}\">{}</h3>\n", k + 1, escape(group));
         for f in figures {
             let caption = escape(&f.caption);
-            h += &match ix.embed {
+            h += &match embed {
                 None => format!(
                     "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
                     f.stem, caption
@@ -525,7 +526,8 @@ pub(super) fn index_html(ix: &Index) -> String {
     if ix.embed.is_none() {
         h += "<p>The thesis' tables beside these results, in Markdown: <a href=\"results.md\">results.md</a>.</p>\n";
     }
-    let mut sections: Vec<(&str, &str, String)> = vec![("figures", "Figures", figures_section(ix))];
+    let groups = figure_groups(ix);
+    let mut sections: Vec<(&str, &str, String)> = vec![("figures", "Figures", figures_section(ix.embed, &groups))];
     if !ix.skipped.is_empty() {
         let items: String = ix.skipped.iter().map(|s| format!("<li>{}</li>\n", escape(s))).collect();
         sections.push(("skipped", "Skipped", format!("<ul>\n{items}</ul>\n")));
@@ -562,7 +564,7 @@ pub(super) fn index_html(ix: &Index) -> String {
         if *id == "figures" {
             h += &format!(
                 "\n<ul>\n{}</ul>\n",
-                figure_groups(ix)
+                groups
                     .iter()
                     .enumerate()
                     .map(|(k, (g, _))| format!("<li><a href=\"#figures-{}\">{}</a></li>\n", k + 1, escape(g)))

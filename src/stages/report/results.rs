@@ -2,8 +2,10 @@
 //! alone. `docs/results.md` is this file for the default experiment (`sts-lab all`).
 
 use super::cases::Case;
-use super::html::{buttocks_rows, cell, events_rows, read_toml, BUTTOCKS_HEADER};
+use super::html::{buttocks_rows, cell, events_rows, BUTTOCKS_HEADER};
+use super::toml_table;
 use crate::validation::Normative;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The columns of the predictions table.
@@ -81,7 +83,6 @@ fn prediction_row(c: &Case, validation: Option<&toml::Table>) -> Vec<String> {
 
 /// `results.md` of the analysis in `analysis` (its cases `cases`, its normative data `n`) on `date`.
 pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &str) -> String {
-    let mut inputs: Vec<PathBuf> = Vec::new();
     let mut md = format!(
         "# Results beside the thesis\n\nsts-lab {} — generated from `{}` by `sts-lab report` on {date}.{}\n",
         env!("CARGO_PKG_VERSION"),
@@ -93,11 +94,11 @@ pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &
         }
     );
     md += "\n## Buttocks beside Table 4.1\n\n";
-    match read_toml(&analysis.join("buttocks/fits.toml"), &mut inputs) {
+    match toml_table(&analysis.join("buttocks/fits.toml")) {
         Some(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(&fits)),
         None => md += "No buttocks fits (run `sts-lab fit-buttocks`).\n",
     }
-    if let Some(chosen) = read_toml(&analysis.join("buttocks/chosen.toml"), &mut inputs) {
+    if let Some(chosen) = toml_table(&analysis.join("buttocks/chosen.toml")) {
         md += &format!("\nChosen: **{}**.\n", cell(chosen.get("model")));
     }
     md += "\n## Event timing beside Table 4.2\n\ns from event0: mean ± SD [min, max].\n\n";
@@ -107,11 +108,14 @@ pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &
     if cases.is_empty() {
         md += "No predictions (run `sts-lab predict --validate`).\n";
     } else {
+        // each study's validation.toml, read once
+        let mut validations: BTreeMap<PathBuf, Option<toml::Table>> = BTreeMap::new();
         let rows: Vec<Vec<String>> = cases
             .iter()
             .map(|c| {
-                let study = c.dir.parent().map(|d| d.join("validation.toml"));
-                prediction_row(c, study.and_then(|p| read_toml(&p, &mut inputs)).as_ref())
+                let path = c.dir.parent().map(|d| d.join("validation.toml")).unwrap_or_default();
+                let v = validations.entry(path).or_insert_with_key(|p| toml_table(p));
+                prediction_row(c, v.as_ref())
             })
             .collect();
         md += &md_table(&PREDICTIONS_HEADER, &rows);
