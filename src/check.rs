@@ -3,7 +3,7 @@
 
 /// One plausibility check (section 3.4): a statement of the thesis, whether a result meets it, and
 /// the numbers behind the verdict.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Check {
     pub name: String,
     pub pass: bool,

@@ -165,7 +165,7 @@ pub struct EventTimingTable {
 }
 
 /// Mean, SD, max and min of event0..event5 (s from event0).
-#[derive(Debug, Clone, serde::Deserialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct EventStats {
     pub mean: [f64; 6],
     pub sd: [f64; 6],

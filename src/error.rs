@@ -43,7 +43,7 @@ impl std::fmt::Display for Location {
     }
 }
 
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum Error {
     /// Malformed or inconsistent input: the user can fix it.
     #[error("{location}: {message}")]
@@ -53,7 +53,15 @@ pub enum Error {
     Usage(String),
     /// An I/O failure on a named file.
     #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::sync::Arc<std::io::Error>,
+    },
+    /// Well-formed input that a method cannot answer for, with the reason: an event not found or
+    /// not discernible, a quality gate a trial fails, a case without a solution. The input is set
+    /// aside with this reason; the others go on.
+    #[error("{0}")]
+    Rejected(String),
     /// An internal invariant failed: a bug in sts-lab.
     #[error("internal error: {0}")]
     Bug(String),
@@ -67,11 +75,15 @@ impl Error {
             message: message.into(),
         }
     }
+    /// A rejection with its reason.
+    pub fn rejected(reason: impl Into<String>) -> Self {
+        Error::Rejected(reason.into())
+    }
     /// An I/O error on a path.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
         Error::Io {
             path: path.to_path_buf(),
-            source,
+            source: std::sync::Arc::new(source),
         }
     }
     /// Process exit code: 1 for user errors, 2 for bugs.
@@ -80,6 +92,13 @@ impl Error {
             Error::Bug(_) => 2,
             _ => 1,
         }
+    }
+}
+
+/// Two errors are equal when they are of the same kind and say the same.
+impl PartialEq for Error {
+    fn eq(&self, other: &Self) -> bool {
+        std::mem::discriminant(self) == std::mem::discriminant(other) && self.to_string() == other.to_string()
     }
 }
 

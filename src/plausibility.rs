@@ -38,18 +38,14 @@ struct Gates {
     gate: Vec<Gate>,
 }
 
-fn parsed() -> &'static std::result::Result<Vec<Gate>, String> {
-    static GATES: OnceLock<std::result::Result<Vec<Gate>, String>> = OnceLock::new();
-    GATES.get_or_init(|| {
-        crate::data::parse::<Gates>("plausibility.toml", PLAUSIBILITY_TOML)
-            .map(|g| g.gate)
-            .map_err(|e| e.to_string())
-    })
+fn parsed() -> &'static Result<Vec<Gate>> {
+    static GATES: OnceLock<Result<Vec<Gate>>> = OnceLock::new();
+    GATES.get_or_init(|| crate::data::parse::<Gates>("plausibility.toml", PLAUSIBILITY_TOML).map(|g| g.gate))
 }
 
 /// Every gate.
 pub fn gates() -> Result<&'static [Gate]> {
-    parsed().as_deref().map_err(|e| Error::Bug(e.clone()))
+    parsed().as_deref().map_err(Clone::clone)
 }
 
 /// The gate of `quantity`.
@@ -58,6 +54,7 @@ pub fn gates() -> Result<&'static [Gate]> {
 /// let g = sts_lab::plausibility::gate("undeformed_thickness_m").unwrap();
 /// assert!(g.check(0.08).is_ok());
 /// let e = g.check(538.0).unwrap_err(); // "Units: m" on millimetre data
+/// let e = e.to_string();
 /// assert!(e.contains("538") && e.contains("[0.02, 0.2]"), "{e}");
 /// ```
 pub fn gate(quantity: &str) -> Result<&'static Gate> {
@@ -70,15 +67,15 @@ pub fn gate(quantity: &str) -> Result<&'static Gate> {
 impl Gate {
     /// `Ok` when `value` lies in the range (a non-finite value never does); otherwise the sentence
     /// that says so: quantity, value, range and what the quantity is.
-    pub fn check(&self, value: f64) -> std::result::Result<(), String> {
+    pub fn check(&self, value: f64) -> Result<()> {
         let [lo, hi] = self.range;
         if (lo..=hi).contains(&value) {
             return Ok(());
         }
-        Err(format!(
+        Err(Error::rejected(format!(
             "{} = {value:.4} outside the plausible range [{lo}, {hi}] ({}; {})",
             self.quantity, self.what, self.defined_in
-        ))
+        )))
     }
 
     /// This gate with a lab's own range, defined in `file`.
@@ -87,7 +84,7 @@ impl Gate {
     /// let g = sts_lab::plausibility::gate("marker_speed_m_s").unwrap();
     /// let fast = g.with_range([0.0, 8.0], "lab.toml [plausibility]");
     /// assert!(g.check(6.0).is_err() && fast.check(6.0).is_ok());
-    /// assert!(fast.check(9.0).unwrap_err().contains("lab.toml [plausibility]"));
+    /// assert!(fast.check(9.0).unwrap_err().to_string().contains("lab.toml [plausibility]"));
     /// ```
     pub fn with_range(&self, range: [f64; 2], file: &str) -> Gate {
         Gate {

@@ -264,13 +264,6 @@ impl Buttocks {
     }
 }
 
-#[derive(Deserialize)]
-struct ChosenFile {
-    model: Model,
-    parameters: std::collections::BTreeMap<String, f64>,
-    thickness_factor: f64,
-}
-
 /// The buttocks `wanted` (a study's or a case's): Table 4.1's, or fit-buttocks' choice in `dir`
 /// (Table 4.1's of the wanted model when `table_4_1` and the file is missing).
 pub fn buttocks(wanted: &StudyButtocks, dir: &Path, table_4_1: bool) -> Result<Buttocks> {
@@ -285,13 +278,14 @@ pub fn buttocks(wanted: &StudyButtocks, dir: &Path, table_4_1: bool) -> Result<B
                     format!("cannot read ({e}): run `sts-lab fit-buttocks` first, or pass --table-4-1"),
                 )
             })?;
-            let c: ChosenFile = toml::from_str(&text).map_err(|e| crate::io::lab::toml_error(&path, &text, &e))?;
+            let c: crate::contact::files::Chosen =
+                toml::from_str(&text).map_err(|e| crate::io::lab::toml_error(&path, &text, &e))?;
             let params = c
                 .model
                 .parameter_names()
                 .iter()
                 .map(|k| {
-                    c.parameters.get(*k).copied().ok_or_else(|| {
+                    c.parameters.get(k).copied().ok_or_else(|| {
                         Error::input(Location::file(&path), format!("[parameters] {k}: expected a number"))
                     })
                 })

@@ -227,7 +227,8 @@ fn a_damaged_c3d_rejects_its_trial_with_the_file_named() {
         .iter()
         .find(|o| o.input.trial == "T01")
         .and_then(|o| o.result.as_ref().err())
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(r.contains("P13_T01.c3d") && r.contains("C3D"), "{r}");
     assert!(s.outcomes.iter().any(|o| o.input.trial == "T02" && o.result.is_ok()));
     let _ = std::fs::remove_dir_all(&raw);

@@ -200,7 +200,7 @@ fn unknown_units_name_file_and_line() {
         s.outcomes
             .iter()
             .find(|o| o.input.participant_id == "P13" && o.input.trial == trial)
-            .and_then(|o| o.result.as_ref().err().cloned())
+            .and_then(|o| o.result.as_ref().err().map(ToString::to_string))
             .unwrap_or_default()
     };
     let r = reason("T01");
@@ -257,7 +257,7 @@ fn a_bad_cell_in_a_crlf_tsv_file_is_located_exactly() {
         .outcomes
         .iter()
         .find(|o| o.input.participant_id == "P13" && o.input.trial == "T01")
-        .and_then(|o| o.result.as_ref().err().cloned())
+        .and_then(|o| o.result.as_ref().err().map(ToString::to_string))
         .unwrap_or_default();
     assert!(r.contains("P13_T01_analog.csv:8:4") && r.contains("'1.2.3'"), "{r}");
     let _ = std::fs::remove_dir_all(&raw);

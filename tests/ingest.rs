@@ -161,7 +161,7 @@ fn broken_trial(
         .iter()
         .find(|o| o.input.participant_id == pid && o.input.trial == trial)
         .unwrap();
-    let reason = o.result.as_ref().err().cloned().unwrap_or_default();
+    let reason = o.result.as_ref().err().map(ToString::to_string).unwrap_or_default();
     let _ = std::fs::remove_dir_all(&raw);
     let _ = std::fs::remove_dir_all(&out);
     (reason, s.accepted())

@@ -25,12 +25,12 @@ impl Sex {
 }
 
 impl std::str::FromStr for Sex {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
         match s.trim().to_ascii_lowercase().as_str() {
             "female" | "f" => Ok(Sex::Female),
             "male" | "m" => Ok(Sex::Male),
-            other => Err(format!("expected 'female' or 'male', found '{other}'")),
+            other => Err(Error::rejected(format!("expected 'female' or 'male', found '{other}'"))),
         }
     }
 }
@@ -63,7 +63,7 @@ struct BodyAssumed {
 }
 
 /// One rigid link of the sagittal model.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
     /// Mass, kg (per leg for the leg and thigh).
     pub mass_kg: f64,

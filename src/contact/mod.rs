@@ -3,6 +3,7 @@
 
 pub mod bootstrap;
 pub mod choice;
+pub mod files;
 pub mod fit;
 pub mod kelvin_voigt;
 pub mod springs;

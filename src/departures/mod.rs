@@ -75,11 +75,8 @@ struct Registry {
 /// assert!(!kappa.departs()); // the fit is eq 4.2 as printed by default
 /// ```
 pub fn registry() -> Result<&'static [Departure]> {
-    static REGISTRY: OnceLock<std::result::Result<Vec<Departure>, String>> = OnceLock::new();
-    REGISTRY
-        .get_or_init(|| checked().map_err(|e| e.to_string()))
-        .as_deref()
-        .map_err(|e| Error::Bug(e.clone()))
+    static REGISTRY: OnceLock<Result<Vec<Departure>>> = OnceLock::new();
+    REGISTRY.get_or_init(checked).as_deref().map_err(Clone::clone)
 }
 
 fn checked() -> Result<Vec<Departure>> {

@@ -112,8 +112,8 @@ pub struct CaseOutcome {
 pub struct RunOutcome {
     pub run: Run,
     pub reran: String,
-    pub fit: std::result::Result<FitOutcome, String>,
-    pub cases: Vec<(String, std::result::Result<CaseOutcome, String>)>,
+    pub fit: Result<FitOutcome>,
+    pub cases: Vec<(String, Result<CaseOutcome>)>,
 }
 
 /// A cell of a results table.
@@ -210,7 +210,7 @@ fn rows(outcomes: &[RunOutcome]) -> Vec<Vec<(String, Cell)>> {
                 let start = row.len();
                 case_cells(&prefix, c, &mut row);
                 if let Some(e) = why {
-                    row[start + 1].1 = Cell::Text(e.clone());
+                    row[start + 1].1 = Cell::Text(e.to_string());
                 }
             }
             row
@@ -480,7 +480,7 @@ mod tests {
     #[test]
     fn a_failed_case_keeps_its_reason() {
         let mut bad = outcome(Run { departure: None }, 1.0, 1.0);
-        bad.cases[0].1 = Err("no feasible motion".into());
+        bad.cases[0].1 = Err(crate::Error::rejected("no feasible motion"));
         let csv = results_csv(&[outcome(Run { departure: None }, 1.0, 1.0), bad]);
         let rows: Vec<&str> = csv.lines().collect();
         assert_eq!(rows[1].split(',').count(), rows[2].split(',').count());

@@ -13,6 +13,8 @@
 //! started). Quiet standing is required: the knee must stay within the event4 tolerance of its standing
 //! value over the whole standing window.
 
+use crate::error::{Error, Result};
+
 /// The two sets of definitions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Definition {
@@ -101,6 +103,28 @@ pub struct KraljSignals<'a> {
     pub knee_rad: &'a [f64],
 }
 
+impl<'a> KraljSignals<'a> {
+    /// The signals of a feet reaction `feet` (F_X and F_Y in N, M_Z in N m) at `analog_hz` (Hz) and
+    /// a knee flexion `knee_rad` (rad) at `marker_hz` (Hz).
+    ///
+    /// ```
+    /// let (f, k) = (vec![0.0; 4], vec![0.0; 2]);
+    /// let s = sts_lab::events::KraljSignals::new(1000.0, [&f, &f, &f], 100.0, &k);
+    /// assert_eq!((s.fy_n.len(), s.knee_rad.len()), (4, 2));
+    /// ```
+    pub fn new(analog_hz: f64, feet: [&'a [f64]; 3], marker_hz: f64, knee_rad: &'a [f64]) -> Self {
+        let [fx_n, fy_n, mz_nm] = feet;
+        KraljSignals {
+            analog_hz,
+            fx_n,
+            fy_n,
+            mz_nm,
+            marker_hz,
+            knee_rad,
+        }
+    }
+}
+
 /// Event times (s from the start of the recording) and the body weight (N) they used.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrialEvents {
@@ -139,18 +163,18 @@ fn window(n: usize, rate: f64, edge_s: f64) -> Option<(usize, usize)> {
 }
 
 /// First index in `from..=last` where `cond` holds; an onset: `Err` if it already holds at `from`.
-fn onset(from: usize, last: usize, cond: impl Fn(usize) -> bool, what: &str) -> Result<usize, String> {
+fn onset(from: usize, last: usize, cond: impl Fn(usize) -> bool, what: &str) -> Result<usize> {
     if from > last {
-        return Err(format!("{what}: nothing left to search"));
+        return Err(Error::rejected(format!("{what}: nothing left to search")));
     }
     if cond(from) {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "{what} not discernible: condition already met when the search starts"
-        ));
+        )));
     }
     (from..=last)
         .find(|&i| cond(i))
-        .ok_or_else(|| format!("{what} not found"))
+        .ok_or_else(|| Error::rejected(format!("{what} not found")))
 }
 
 fn argext(x: &[f64], from: usize, last: usize, max: bool) -> usize {
@@ -172,14 +196,15 @@ fn argext(x: &[f64], from: usize, last: usize, max: bool) -> usize {
 ///                        marker_hz: 100.0, knee_rad: &[0.0; 10] };
 /// assert!(detect(&s, &Rules::default(), Definition::Modified).is_err());   // too short
 /// ```
-pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialEvents, String> {
+pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialEvents> {
     let n = s.fy_n.len();
     if s.fx_n.len() != n || s.mz_nm.len() != n {
-        return Err("feet force channels differ in length".into());
+        return Err(Error::rejected("feet force channels differ in length"));
     }
-    let (first, last) = window(n, s.analog_hz, rules.edge_s).ok_or("recording too short for the event search")?;
-    let (kfirst, klast) =
-        window(s.knee_rad.len(), s.marker_hz, rules.edge_s).ok_or("knee angle too short for the event search")?;
+    let (first, last) = window(n, s.analog_hz, rules.edge_s)
+        .ok_or_else(|| Error::rejected("recording too short for the event search"))?;
+    let (kfirst, klast) = window(s.knee_rad.len(), s.marker_hz, rules.edge_s)
+        .ok_or_else(|| Error::rejected("knee angle too short for the event search"))?;
     let t = |i: usize| i as f64 / s.analog_hz;
     let dfx = derivative(s.fx_n, s.analog_hz);
     let dfy = derivative(s.fy_n, s.analog_hz);
@@ -196,12 +221,12 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
         .map(|k| (k - knee_standing).abs())
         .fold(0.0, f64::max);
     if knee_spread > rules.knee_tolerance_rad {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "standing not quiet: knee angle varies by {:.1} deg (> {:.1} deg) in the last {:.1} s",
             knee_spread.to_degrees(),
             rules.knee_tolerance_rad.to_degrees(),
             rules.standing_window_s
-        ));
+        )));
     }
     // eq 4.12 (and the M_Z half of eq 2.1)
     let e0_mz = onset(
@@ -233,22 +258,24 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
     )?; // eq 2.2
     let e2 = rules.seat_off.index(s.fx_n, first, last); // eq 2.3
     if e2 <= e1 {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "events out of order: seat-off (event2, max F_X {}) at {:.3} s is not after event1 at {:.3} s",
             rules.seat_off.key(),
             t(e2),
             t(e1)
-        ));
+        )));
     }
     if e2 >= last {
-        return Err("event3 not found: seat-off at the end of the search".into());
+        return Err(Error::rejected("event3 not found: seat-off at the end of the search"));
     }
     let e3 = argext(&dfy, e2 + 1, last, false); // eq 2.4
     let t3 = t(e3);
     let k_from = ((t3 * s.marker_hz).floor() as usize + 1).max(kfirst);
     let e4 = (k_from..=klast)
         .find(|&k| (s.knee_rad[k] - knee_standing).abs() <= rules.knee_tolerance_rad) // eq 2.5
-        .ok_or("event4 not found: the knee never comes within tolerance of its standing angle")?;
+        .ok_or_else(|| {
+            Error::rejected("event4 not found: the knee never comes within tolerance of its standing angle")
+        })?;
     let t4 = e4 as f64 / s.marker_hz;
     let i_from = ((t4 * s.analog_hz).floor() as usize + 1).max(e3 + 1);
     let e5_cond = |i: usize| match def {
@@ -257,7 +284,7 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
     };
     let e5 = (i_from..=last)
         .find(|&i| e5_cond(i))
-        .ok_or("event5 not found: F_Y never reaches body weight")?;
+        .ok_or_else(|| Error::rejected("event5 not found: F_Y never reaches body weight"))?;
     Ok(TrialEvents {
         times_s: [t(e0), t(e1), t(e2), t3, t4, t(e5)],
         bodyweight_n,
@@ -324,14 +351,7 @@ mod tests {
 
     /// The analytic trial's signals: analog at 1000 Hz, knee at 100 Hz.
     fn signals<'a>(fx: &'a [f64], fy: &'a [f64], mz: &'a [f64], knee: &'a [f64]) -> KraljSignals<'a> {
-        KraljSignals {
-            analog_hz: 1000.0,
-            fx_n: fx,
-            fy_n: fy,
-            mz_nm: mz,
-            marker_hz: 100.0,
-            knee_rad: knee,
-        }
+        KraljSignals::new(1000.0, [fx, fy, mz], 100.0, knee)
     }
 
     #[test]
@@ -411,14 +431,7 @@ mod tests {
             .collect();
         let peak = (0..n).max_by(|&i, &j| (-fx[i]).total_cmp(&-fx[j])).unwrap();
         assert!((2.9..=3.5).contains(&t(peak)), "braking peak at {} s", t(peak));
-        let s = KraljSignals {
-            analog_hz: hz,
-            fx_n: &fx,
-            fy_n: &fy,
-            mz_nm: &mz,
-            marker_hz: 100.0,
-            knee_rad: &knee,
-        };
+        let s = KraljSignals::new(hz, [&fx, &fy, &mz], 100.0, &knee);
         let e = detect(&s, &Rules::default(), Definition::Modified).unwrap();
         assert!((e.times_s[2] - t(peak)).abs() <= 1.0 / hz, "{:?}", e.times_s);
         assert!(
@@ -432,7 +445,10 @@ mod tests {
         };
         match detect(&s, &reaction, Definition::Modified) {
             Ok(r) => assert!(!(2.9..=3.5).contains(&r.times_s[2]), "{:?}", r.times_s),
-            Err(reason) => assert!(reason.contains("out of order") || reason.contains("event3"), "{reason}"),
+            Err(reason) => {
+                let reason = reason.to_string();
+                assert!(reason.contains("out of order") || reason.contains("event3"), "{reason}")
+            }
         }
     }
 
@@ -453,20 +469,26 @@ mod tests {
             *v += 0.5 * ((i as f64 / 1000.0 - 0.25) * 6.0).sin(); // movement while sitting, fastest at 0.25 s
         }
         let s = signals(&fx, &fy, &mz, &knee);
-        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        let r = detect(&s, &Rules::default(), Definition::Modified)
+            .unwrap_err()
+            .to_string();
         assert!(r.contains("event0") && r.contains("not discernible"), "{r}");
 
         let (mut fx, fy, mz, knee) = synthetic(5.0);
         fx[2600] = -80.0; // the feet push the plate forward before event1: max F_X out of order
         let s = signals(&fx, &fy, &mz, &knee);
-        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        let r = detect(&s, &Rules::default(), Definition::Modified)
+            .unwrap_err()
+            .to_string();
         assert!(r.contains("out of order"), "{r}");
 
         let (fx, fy, mz, mut knee) = synthetic(5.0);
         let n = knee.len();
         knee[n - 50] = 10f64.to_radians();
         let s = signals(&fx, &fy, &mz, &knee);
-        let r = detect(&s, &Rules::default(), Definition::Modified).unwrap_err();
+        let r = detect(&s, &Rules::default(), Definition::Modified)
+            .unwrap_err()
+            .to_string();
         assert!(r.contains("standing not quiet"), "{r}");
     }
 }

@@ -6,6 +6,7 @@ use crate::anatomy::pelvis::{asis_psis_m, dist, mid};
 use crate::anatomy::registration::register;
 use crate::anatomy::{pelvis_type, Pelvis};
 use crate::body::{knee_from_landmarks, segment_angle, Vec2};
+use crate::error::{Error, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules, SeatOff, TrialEvents};
 use crate::io::c3d::C3dTrial;
 use crate::io::lab::{Lab, REQUIRED_LANDMARKS};
@@ -104,25 +105,25 @@ pub struct Accepted {
     pub bytes: u64,
 }
 
-fn read(path: &Path) -> Result<(NdiTable, u64), String> {
-    let text = crate::io::text::read_text(path).map_err(|e| e.to_string())?;
-    let t = NdiTable::parse(&text, path).map_err(|e| e.to_string())?;
+fn read(path: &Path) -> Result<(NdiTable, u64)> {
+    let text = crate::io::text::read_text(path)?;
+    let t = NdiTable::parse(&text, path)?;
     Ok((t, text.len() as u64))
 }
 
-fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<(), String> {
+fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<()> {
     if (t.frequency_hz - expected).abs() > 1e-9 * expected {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "{}: the file's rate is {} Hz, lab.toml says {what} = {expected} Hz",
             HeaderLines::at(t.lines.frequency, path),
             t.frequency_hz
-        ));
+        )));
     }
     Ok(())
 }
 
-fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>, String> {
-    f.filtfilt(x).map_err(|e| format!("{what}: {e}"))
+fn filter(f: &Iir, x: &[f64], what: &str) -> Result<Vec<f64>> {
+    f.filtfilt(x).map_err(|e| Error::rejected(format!("{what}: {e}")))
 }
 
 /// Landmark tracks in the sagittal frame (m), gap-filled and filtered, in REQUIRED_LANDMARKS order.
@@ -137,7 +138,7 @@ fn check_motion(
     rate_hz: f64,
     scale: f64,
     path: &Path,
-) -> Result<(), String> {
+) -> Result<()> {
     let n = axes.first().map_or(0, Vec::len);
     let step = |k: usize| {
         (0..3)
@@ -149,11 +150,14 @@ fn check_motion(
     let (fastest, at) = (1..n)
         .map(|k| (step(k) * rate_hz, k))
         .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
-    let where_ = |m: String| format!("{}: {name} at {:.2} s: {m}", path.display(), at as f64 / rate_hz);
-    lab.gate("marker_speed_m_s")
-        .map_err(|e| e.to_string())?
-        .check(fastest)
-        .map_err(where_)?;
+    let where_ = |m: Error| {
+        Error::rejected(format!(
+            "{}: {name} at {:.2} s: {m}",
+            path.display(),
+            at as f64 / rate_hz
+        ))
+    };
+    lab.gate("marker_speed_m_s")?.check(fastest).map_err(where_)?;
     if landmark == "R_GT" {
         let travel = (0..3)
             .map(|a| {
@@ -164,15 +168,14 @@ fn check_motion(
             })
             .sum::<f64>()
             .sqrt();
-        lab.gate("hip_travel_m")
-            .map_err(|e| e.to_string())?
+        lab.gate("hip_travel_m")?
             .check(travel)
-            .map_err(|m| format!("{}: {name}: {m}", path.display()))?;
+            .map_err(|m| Error::rejected(format!("{}: {name}: {m}", path.display())))?;
     }
     Ok(())
 }
 
-fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>, String> {
+fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Vec<[f64; 3]>>> {
     let scale = unit_factor(&ctx.lab, t, path, "markers")?;
     let at = ctx.sagittal_to_lab.transpose();
     let mut out = Vec::with_capacity(REQUIRED_LANDMARKS.len());
@@ -182,25 +185,22 @@ fn landmarks(ctx: &Context, t: &NdiTable, path: &Path, f: &Iir) -> Result<Vec<Ve
         for axis in ["x", "y", "z"] {
             let col = format!("{name} {axis}");
             let j = t.column(&col).ok_or_else(|| {
-                format!(
+                Error::rejected(format!(
                     "{}: expected a column '{col}' for the required landmark {lm}",
                     HeaderLines::at(t.lines.columns, path)
-                )
+                ))
             })?;
             let mut v = t.data[j].clone();
             fill_gaps(&mut v, t.frequency_hz, ctx.config.max_gap_s).map_err(|g| {
-                format!(
+                Error::rejected(format!(
                     "gap longer than max_gap_s ({} s) in {name}: {:.2} s from {:.2} s",
                     ctx.config.max_gap_s, g.duration_s, g.start_s
-                )
+                ))
             })?;
             cols.push(v);
         }
         check_motion(&ctx.lab, lm, name, &cols, t.frequency_hz, scale, path)?;
-        let cols = cols
-            .iter()
-            .map(|v| filter(f, v, name))
-            .collect::<Result<Vec<_>, String>>()?;
+        let cols = cols.iter().map(|v| filter(f, v, name)).collect::<Result<Vec<_>>>()?;
         out.push(
             (0..t.frames())
                 .map(|k| (at * Vector3::new(cols[0][k], cols[1][k], cols[2][k]) * scale).into())
@@ -226,21 +226,21 @@ fn calibrated_loads(
     samples: usize,
     volts: impl Fn(usize, usize) -> f64,
     path: &Path,
-) -> Result<PlateLoads, String> {
+) -> Result<PlateLoads> {
     let loads = (0..samples)
         .map(|k| {
             let v: [f64; 6] = std::array::from_fn(|i| volts(i, k));
             match v.iter().position(|x| x.is_nan()) {
-                Some(i) => Err(format!(
+                Some(i) => Err(Error::rejected(format!(
                     "{}: sample {}: channel '{}' has no value",
                     path.display(),
                     k + 1,
                     p.channels[i]
-                )),
+                ))),
                 None => Ok(p.calibration.volts_to_loads(&p.c, v)),
             }
         })
-        .collect::<Result<Vec<Loads>, String>>()?;
+        .collect::<Result<Vec<Loads>>>()?;
     Ok(PlateLoads {
         loads,
         geometry: p.geometry,
@@ -249,36 +249,36 @@ fn calibrated_loads(
 }
 
 /// Loads of plate `p` from an NDI analog export (channels named in lab.toml).
-fn ndi_plate_loads(p: &IngestPlate, t: &NdiTable, path: &Path) -> Result<PlateLoads, String> {
+fn ndi_plate_loads(p: &IngestPlate, t: &NdiTable, path: &Path) -> Result<PlateLoads> {
     let idx: Vec<usize> = p
         .channels
         .iter()
         .map(|ch| {
             t.column(ch).ok_or_else(|| {
-                format!(
+                Error::rejected(format!(
                     "{}: expected the analog channel '{ch}' named in lab.toml",
                     HeaderLines::at(t.lines.columns, path)
-                )
+                ))
             })
         })
-        .collect::<Result<_, _>>()?;
-    let volts_per_unit = t.si_factor(path, &VOLTAGE_UNITS).map_err(|e| e.to_string())?;
+        .collect::<Result<_>>()?;
+    let volts_per_unit = t.si_factor(path, &VOLTAGE_UNITS)?;
     calibrated_loads(p, t.frames(), |i, k| t.data[idx[i]][k] * volts_per_unit, path)
 }
 
 /// Loads of plate `p` from a C3D trial: its FORCE_PLATFORM when lab.toml names one
 /// (`c3d_platform`), else its analog channels by label through the AMTI calibration.
-fn c3d_plate_loads(p: &IngestPlate, c: &C3dTrial, path: &Path) -> Result<PlateLoads, String> {
+fn c3d_plate_loads(p: &IngestPlate, c: &C3dTrial, path: &Path) -> Result<PlateLoads> {
     if let Some(k) = p.c3d_platform {
         let platform = c.platforms.get(k - 1).ok_or_else(|| {
-            format!(
+            Error::rejected(format!(
                 "{}: lab.toml names FORCE_PLATFORM {k}, the file has {}",
                 path.display(),
                 c.platforms.len()
-            )
+            ))
         })?;
         return Ok(PlateLoads {
-            loads: c.platform_loads(k - 1, path).map_err(|e| e.to_string())?,
+            loads: c.platform_loads(k - 1, path)?,
             geometry: platform.geometry,
             origin_m: platform.transducer_origin_m,
         });
@@ -288,30 +288,30 @@ fn c3d_plate_loads(p: &IngestPlate, c: &C3dTrial, path: &Path) -> Result<PlateLo
         .iter()
         .map(|ch| {
             let a = c.channel(ch).ok_or_else(|| {
-                format!(
+                Error::rejected(format!(
                     "{}: expected the analog channel '{ch}' named in lab.toml",
                     path.display()
-                )
+                ))
             })?;
             let factor = VOLTAGE_UNITS
                 .iter()
                 .find(|(u, _)| u.eq_ignore_ascii_case(&a.units))
                 .map(|&(_, f)| f)
                 .ok_or_else(|| {
-                    format!(
+                    Error::rejected(format!(
                         "{}: channel '{ch}': ANALOG:UNITS '{}', expected V or mV",
                         path.display(),
                         a.units
-                    )
+                    ))
                 })?;
             Ok((&a.samples, factor))
         })
-        .collect::<Result<Vec<_>, String>>()?;
+        .collect::<Result<Vec<_>>>()?;
     calibrated_loads(p, channels[0].0.len(), |i, k| channels[i].0[k] * channels[i].1, path)
 }
 
 /// Sagittal reaction [F_X, F_Y, M_Z] series of one plate at the analog rate, filtered.
-fn reaction(ctx: &Context, p: &PlateLoads, f: &Iir) -> Result<[Vec<f64>; 3], String> {
+fn reaction(ctx: &Context, p: &PlateLoads, f: &Iir) -> Result<[Vec<f64>; 3]> {
     let mut out = [
         Vec::with_capacity(p.loads.len()),
         Vec::with_capacity(p.loads.len()),
@@ -340,20 +340,20 @@ struct Recording {
 
 /// SI units per unit of a file's declared unit (`kind`: markers, m; analog, V), when it is one sts-lab
 /// reads and the one lab.toml `[units]` declares.
-fn unit_factor(lab: &Lab, t: &NdiTable, path: &Path, kind: &str) -> Result<f64, String> {
+fn unit_factor(lab: &Lab, t: &NdiTable, path: &Path, kind: &str) -> Result<f64> {
     let known: &[(&str, f64)] = if kind == "markers" {
         &LENGTH_UNITS
     } else {
         &VOLTAGE_UNITS
     };
-    let factor = t.si_factor(path, known).map_err(|e| e.to_string())?;
+    let factor = t.si_factor(path, known)?;
     lab.units
         .check(kind, &t.units)
-        .map_err(|m| format!("{}: {m}", HeaderLines::at(t.lines.units, path)))?;
+        .map_err(|m| Error::rejected(format!("{}: {m}", HeaderLines::at(t.lines.units, path))))?;
     Ok(factor)
 }
 
-fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recording, String> {
+fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recording> {
     let (m, mb) = read(markers)?;
     check_rate(&m, ctx.lab.streams.markers_hz, markers, "markers_hz")?;
     let (a, ab) = read(analog)?;
@@ -370,17 +370,17 @@ fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recordi
     })
 }
 
-fn read_c3d(ctx: &Context, path: &Path) -> Result<Recording, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let c = C3dTrial::parse(&bytes, path).map_err(|e| e.to_string())?;
+fn read_c3d(ctx: &Context, path: &Path) -> Result<Recording> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let c = C3dTrial::parse(&bytes, path)?;
     check_rate(&c.markers, ctx.lab.streams.markers_hz, path, "markers_hz")?;
     if (c.analog_hz - ctx.lab.streams.analog_hz).abs() > 1e-9 * ctx.lab.streams.analog_hz {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "{}: ANALOG:RATE is {} Hz, lab.toml says analog_hz = {} Hz",
             path.display(),
             c.analog_hz,
             ctx.lab.streams.analog_hz
-        ));
+        )));
     }
     Ok(Recording {
         feet: c3d_plate_loads(&ctx.feet, &c, path)?,
@@ -401,8 +401,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Mean IT height above the seat surface per frame (m): the participant's reference pelvis (eq 4.1
 /// type), scaled AP/SI by the median mid-ASIS to mid-PSIS distance and ML by the median inter-ASIS
 /// distance, rigidly registered to the four tracked spines in every frame.
-fn it_heights(ctx: &Context, p: &Participant, lm: &[Vec<[f64; 3]>]) -> Result<Vec<f64>, String> {
-    let reference = Pelvis::reference(pelvis_type(p.sex, p.height_m, p.mass_kg)).map_err(|e| e.to_string())?;
+fn it_heights(ctx: &Context, p: &Participant, lm: &[Vec<[f64; 3]>]) -> Result<Vec<f64>> {
+    let reference = Pelvis::reference(pelvis_type(p.sex, p.height_m, p.mass_kg))?;
     // REQUIRED_LANDMARKS order: R_GT, R_LFE, R_MFE, R_MM, R_ASIS, L_ASIS, R_PSIS, L_PSIS
     let (ra, la, rp, lp) = (&lm[4], &lm[5], &lm[6], &lm[7]);
     let n = ra.len();
@@ -417,7 +417,8 @@ fn it_heights(ctx: &Context, p: &Participant, lm: &[Vec<[f64; 3]>]) -> Result<Ve
     (0..n)
         .map(|k| {
             let q: Vec<Vector3<f64>> = [ra[k], la[k], rp[k], lp[k]].iter().map(|v| Vector3::from(*v)).collect();
-            let g = register(&refs, &q).map_err(|e| format!("pelvis registration at frame {}: {e:?}", k + 1))?;
+            let g = register(&refs, &q)
+                .map_err(|e| Error::rejected(format!("pelvis registration at frame {}: {e:?}", k + 1)))?;
             Ok(0.5 * (g.apply(&rit)[1] + g.apply(&lit)[1]) - ctx.lab.chair.height_m)
         })
         .collect()
@@ -440,7 +441,7 @@ pub struct Measured {
     seat_force_n: Vec<f64>,
     knee_rad: Vec<f64>,
     /// Mean IT height above the seat, m, computed when first needed.
-    it_heights_m: std::cell::OnceCell<Result<Vec<f64>, String>>,
+    it_heights_m: std::cell::OnceCell<Result<Vec<f64>>>,
     bytes: u64,
     /// The markers' and the analog file (one C3D file for both).
     markers_path: PathBuf,
@@ -449,11 +450,13 @@ pub struct Measured {
 
 /// Read, check, fill, filter and convert one trial: the part that does not depend on the seat-off
 /// convention.
-pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
-    let p = input
-        .participant
-        .as_ref()
-        .ok_or_else(|| format!("participant {} is not in participants.csv", input.participant_id))?;
+pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured> {
+    let p = input.participant.as_ref().ok_or_else(|| {
+        Error::rejected(format!(
+            "participant {} is not in participants.csv",
+            input.participant_id
+        ))
+    })?;
     let rec = match &input.files {
         TrialFiles::Ndi { markers, analog } => read_ndi_pair(ctx, markers, analog)?,
         TrialFiles::C3d(path) => read_c3d(ctx, path)?,
@@ -464,10 +467,10 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
         rec.seat.loads.len().min(rec.feet.loads.len()) as f64 / rec.analog_hz,
     );
     if ta + 1e-9 < tm {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "{}: analog lasts {ta:.3} s, shorter than the markers' {tm:.3} s",
             rec.analog_path.display()
-        ));
+        )));
     }
     let passes = 2;
     let cutoff = if ctx.config.winter_correction {
@@ -475,8 +478,8 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
     } else {
         ctx.config.cutoff_hz
     };
-    let fm = butter2_lowpass(cutoff, m.frequency_hz).map_err(|e| e.to_string())?;
-    let fa = butter2_lowpass(cutoff, rec.analog_hz).map_err(|e| e.to_string())?;
+    let fm = butter2_lowpass(cutoff, m.frequency_hz)?;
+    let fa = butter2_lowpass(cutoff, rec.analog_hz)?;
     let lm = landmarks(ctx, m, &rec.markers_path, &fm)?;
     let feet = reaction(ctx, &rec.feet, &fa)?;
     let seat = reaction(ctx, &rec.seat, &fa)?;
@@ -502,22 +505,23 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured, String> {
 
 /// `value` of `quantity` through its plausibility gate (the lab's range where it sets one), the
 /// trial's `file` named when it fails.
-fn gated(lab: &Lab, quantity: &str, value: f64, file: &Path) -> Result<(), String> {
-    let gate = lab.gate(quantity).map_err(|e| e.to_string())?;
-    gate.check(value).map_err(|m| format!("{}: {m}", file.display()))
+fn gated(lab: &Lab, quantity: &str, value: f64, file: &Path) -> Result<()> {
+    let gate = lab.gate(quantity)?;
+    gate.check(value)
+        .map_err(|m| Error::rejected(format!("{}: {m}", file.display())))
 }
 
 /// Every frame's joint angles through the Table 2.2 range-of-motion gates: the first frame outside
 /// a range names the joint, the time and the file.
-fn gate_joint_angles(lab: &Lab, rows: &[KinematicsRow], file: &Path) -> Result<(), String> {
+fn gate_joint_angles(lab: &Lab, rows: &[KinematicsRow], file: &Path) -> Result<()> {
     for (j, quantity) in ["hip_flexion_deg", "knee_flexion_deg", "ankle_dorsiflexion_deg"]
         .iter()
         .enumerate()
     {
-        let gate = lab.gate(quantity).map_err(|e| e.to_string())?;
+        let gate = lab.gate(quantity)?;
         for r in rows {
             gate.check([r.hip_deg, r.knee_deg, r.ankle_deg][j])
-                .map_err(|m| format!("{} at {:.2} s: {m}", file.display(), r.t_s))?;
+                .map_err(|m| Error::rejected(format!("{} at {:.2} s: {m}", file.display(), r.t_s)))?;
         }
     }
     Ok(())
@@ -532,7 +536,7 @@ fn sorted(v: &[f64]) -> Vec<f64> {
 /// Events, contact loss, ischial tuberosities and deformation of a measured trial, with seat-off on
 /// the convention `seat_off`; the thickness, the compression and the seated load through their
 /// plausibility gates.
-pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<Accepted, String> {
+pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<Accepted> {
     let Measured {
         marker_hz,
         analog_hz,
@@ -542,14 +546,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         knee_rad: ref knee,
         ..
     } = *measured;
-    let sig = KraljSignals {
-        analog_hz,
-        fx_n: &feet[0],
-        fy_n: &feet[1],
-        mz_nm: &feet[2],
-        marker_hz,
-        knee_rad: knee,
-    };
+    let sig = KraljSignals::new(analog_hz, [&feet[0], &feet[1], &feet[2]], marker_hz, knee);
     let rules = Rules {
         seat_off,
         ..Rules::default()
@@ -561,7 +558,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
     let cl = ctx
         .config
         .contact_loss(seat_force, i0, bw)
-        .ok_or("no contact loss: the seat force never falls below 1 % of body weight")?;
+        .ok_or_else(|| Error::rejected("no contact loss: the seat force never falls below 1 % of body weight"))?;
     let t_cl = cl as f64 / analog_hz;
     let l = measured
         .it_heights_m
@@ -570,10 +567,10 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         .map_err(Clone::clone)?;
     let l0 = interpolate_uniform(l, marker_hz, t_cl);
     if l0.is_nan() || l0 <= 0.0 {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "ischial tuberosities {:.1} mm above the seat at contact loss: expected above it",
             l0 * 1e3
-        ));
+        )));
     }
     let seated = crate::stats::median_sorted(&sorted(&seat_force[..i0.min(seat_force.len())])).unwrap_or(f64::NAN);
     gated(&ctx.lab, "seated_load_fraction", seated / bw, &measured.analog_path)?;

@@ -77,16 +77,16 @@ pub struct LabUnits {
 impl LabUnits {
     /// `Ok` when the lab declares no unit of this `kind` or declares `found` (any letter case);
     /// otherwise the sentence that says so.
-    pub fn check(&self, kind: &str, found: &str) -> std::result::Result<(), String> {
+    pub fn check(&self, kind: &str, found: &str) -> Result<()> {
         let declared = match kind {
             "markers" => &self.markers,
             _ => &self.analog,
         };
         match declared {
-            Some(d) if !d.eq_ignore_ascii_case(found.trim()) => Err(format!(
+            Some(d) if !d.eq_ignore_ascii_case(found.trim()) => Err(Error::rejected(format!(
                 "the file declares units '{}', but lab.toml [units] declares {kind} in {d}",
                 found.trim()
-            )),
+            ))),
             _ => Ok(()),
         }
     }

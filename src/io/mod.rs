@@ -42,3 +42,26 @@ pub fn made_by(path: &std::path::Path, command: &str) -> crate::Result<std::path
         format!("not found: run `{command}` first (it writes this file), or point the option to its outputs"),
     ))
 }
+
+/// Read the TOML file at `path` into `T`; a malformed file is an error naming the file, the line
+/// and the key.
+///
+/// ```
+/// let e = sts_lab::io::read_toml::<toml::Table>(std::path::Path::new("/nonexistent/x.toml")).unwrap_err();
+/// assert!(e.to_string().contains("/nonexistent/x.toml"));
+/// ```
+pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> crate::Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    toml::from_str(&text).map_err(|e| lab::toml_error(path, &text, &e))
+}
+
+/// `value` as TOML text after `header` (comment lines, each ending in a newline).
+///
+/// ```
+/// let text = sts_lab::io::toml_with_header("# units: m\n", &[("x_m", 1.5)].into_iter().collect::<std::collections::BTreeMap<_, _>>()).unwrap();
+/// assert_eq!(text, "# units: m\nx_m = 1.5\n");
+/// ```
+pub fn toml_with_header<T: serde::Serialize>(header: &str, value: &T) -> crate::Result<String> {
+    let body = toml::to_string(value).map_err(|e| crate::Error::Bug(format!("TOML serialisation: {e}")))?;
+    Ok(format!("{header}{body}"))
+}

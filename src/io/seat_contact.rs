@@ -64,7 +64,7 @@ fn frame(csv: &CsvInput, row: usize) -> Result<(f64, f64, Frame)> {
     for (quantity, value, k) in gated {
         crate::plausibility::gate(quantity)?
             .check(value)
-            .map_err(|m| csv.error(row, k, &m))?;
+            .map_err(|m| csv.error(row, k, &m.to_string()))?;
     }
     Ok((
         n(2)?,

@@ -22,7 +22,7 @@ pub struct CaseResult {
     pub model: PredictModel,
     pub prediction: Prediction,
     /// Modified Kralj events (eqs 4.12-4.13) from the predicted feet reaction, s from the window start.
-    pub events: std::result::Result<[f64; 6], String>,
+    pub events: Result<[f64; 6]>,
     pub solve_time_s: f64,
     pub checks: Vec<Check>,
     /// The initial paths the routine started from (Figure 3.3).
@@ -55,7 +55,7 @@ impl CaseResult {
 }
 
 /// event0 to event5 of found events, s.
-fn duration_s(events: &std::result::Result<[f64; 6], String>) -> Option<f64> {
+fn duration_s(events: &Result<[f64; 6]>) -> Option<f64> {
     events.as_ref().ok().map(|e| e[5] - e[0])
 }
 
@@ -74,20 +74,13 @@ pub fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
 /// The modified Kralj events of a prediction: the feet reaction and knee angle at the model's
 /// step, the event rules of docs/data-contract.md with the edges and the standing window shortened to the 0.5 s quiet
 /// components of the prediction window.
-fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> std::result::Result<[f64; 6], String> {
+fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> Result<[f64; 6]> {
     let feet: Vec<[f64; 4]> = e.samples.iter().map(|s| feet_reaction(m, s)).collect();
     let col = |i: usize| feet.iter().map(|r| r[i]).collect::<Vec<f64>>();
     let knee: Vec<f64> = e.samples.iter().map(|s| s.state.joints().knee).collect();
     let rate = 1.0 / m.dt_s;
     let (fx, fy, mz) = (col(0), col(1), col(2));
-    let signals = KraljSignals {
-        analog_hz: rate,
-        fx_n: &fx,
-        fy_n: &fy,
-        mz_nm: &mz,
-        marker_hz: rate,
-        knee_rad: &knee,
-    };
+    let signals = KraljSignals::new(rate, [&fx, &fy, &mz], rate, &knee);
     let rules = Rules {
         edge_s: rest_s / 2.0,
         standing_window_s: rest_s,
@@ -117,7 +110,7 @@ fn duration_detail(events: &[f64; 6], thesis_s: f64, window: crate::motion::Wind
 /// seat-off happens, and the duration is plausible.
 fn checks(
     p: &Prediction,
-    events: &std::result::Result<[f64; 6], String>,
+    events: &Result<[f64; 6]>,
     thesis_s: f64,
     window: crate::motion::Window,
     dt_s: f64,

@@ -11,6 +11,7 @@ pub mod model;
 pub mod muscle_forces;
 pub mod record;
 pub mod routine;
+pub mod summary;
 
 pub use evaluate::{evaluate, Evaluation, Sample};
 pub use model::{Effort, ErrorWeights, PredictModel};

@@ -7,7 +7,7 @@ use super::Evaluation;
 use crate::check::Check;
 use crate::error::Result;
 use crate::io::tables::{num, CsvTable};
-use crate::muscles::ranges::{check, curves, length_checks, natural_ranges, JOINTS};
+use crate::muscles::ranges::{check, curves, length_checks, natural_ranges, CurveCheck, LengthCheck, JOINTS};
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use rayon::prelude::*;
 
@@ -130,9 +130,30 @@ pub fn muscle_checks(m: &Musculature, e: &Evaluation, forces: &[SampleForces], s
 pub struct Geometry {
     pub moment_arms: CsvTable,
     pub patella: CsvTable,
-    pub toml: String,
+    pub file: GeometryFile,
     pub checks: Vec<Check>,
     pub lengths_line: String,
+}
+
+/// `geometry.toml`: the patellar pulley's assumed dimensions, every muscle-joint curve's Appendix C
+/// checks, and the lengths beside Arnold et al.'s.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct GeometryFile {
+    /// Assumed (src/data/muscles.toml), m.
+    pub condyle_radius_m: f64,
+    pub patella_thickness_m: f64,
+    pub curve: Vec<CurveCheck>,
+    pub length: Vec<LengthCheck>,
+}
+
+impl GeometryFile {
+    /// The file's text, after a header.
+    pub fn to_toml(&self) -> Result<String> {
+        crate::io::toml_with_header(
+            "# sts-lab predict: Chapter 5 muscle geometry (Table 5.1 on this body), natural ranges of Table 2.2, other joints at 0\n# condyle_radius_m is assumed (src/data/muscles.toml)\n",
+            self,
+        )
+    }
 }
 
 /// [`Geometry`] of the muscles `m`.
@@ -167,16 +188,6 @@ pub fn geometry(m: &Musculature) -> Result<Geometry> {
     }
     let curve_checks: Vec<_> = cs.iter().map(check).collect();
     let lengths = length_checks(&m.model, &cs)?;
-    let mut toml_text = format!(
-        "# sts-lab predict: Chapter 5 muscle geometry (Table 5.1 on this body), natural ranges of Table 2.2, other joints at 0\n# condyle_radius_m is assumed (src/data/muscles.toml)\ncondyle_radius_m = {}\npatella_thickness_m = {}\n",
-        m.model.pulley.condyle_radius_m, m.model.pulley.patella_thickness_m
-    );
-    for c in &curve_checks {
-        toml_text += &format!("\n[[curve]]\n{}", toml::to_string(c).unwrap_or_default());
-    }
-    for l in &lengths {
-        toml_text += &format!("\n[[length]]\n{}", toml::to_string(l).unwrap_or_default());
-    }
     let signs = curve_checks.iter().filter(|c| c.sign_kept).count();
     let continuous = curve_checks.iter().filter(|c| c.length_continuous).count();
     let n = curve_checks.len();
@@ -187,7 +198,12 @@ pub fn geometry(m: &Musculature) -> Result<Geometry> {
     Ok(Geometry {
         moment_arms: arms,
         patella,
-        toml: toml_text,
+        file: GeometryFile {
+            condyle_radius_m: m.model.pulley.condyle_radius_m,
+            patella_thickness_m: m.model.pulley.patella_thickness_m,
+            curve: curve_checks,
+            length: lengths,
+        },
         checks: vec![
             Check {
                 name: "moment arms keep their sign over the natural ranges (Appendix C)".into(),

@@ -35,7 +35,8 @@ use nalgebra::{DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
 /// Which cost a stage minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
@@ -44,17 +45,6 @@ pub enum Stage {
     Muscles,
     /// cost (eq 3.16, eq 5.13 with muscles) among motions with zero cost_error.
     Full,
-}
-
-impl Stage {
-    /// The stage's name in the output files.
-    pub fn key(self) -> &'static str {
-        match self {
-            Stage::Feasibility => "feasibility",
-            Stage::Muscles => "muscles",
-            Stage::Full => "full",
-        }
-    }
 }
 
 /// The feasibility stage at one degree as nonlinear least squares: with the trapezoidal weights
@@ -230,7 +220,7 @@ impl RoutineSettings {
 }
 
 /// One stage run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageReport {
     pub degree: usize,
     pub stage: Stage,

@@ -100,14 +100,10 @@ fn planned(runs: Vec<Run>, base: &Choices, lab: SeatOffRule) -> Result<Vec<Plann
 }
 
 /// The fitted buttocks a study of `source` uses: the fit's choice, or Table 4.1's.
-fn case_buttocks(
-    study: &Study,
-    k: usize,
-    fit: &std::result::Result<Buttocks, String>,
-) -> std::result::Result<Buttocks, String> {
+fn case_buttocks(study: &Study, k: usize, fit: &Result<Buttocks>) -> Result<Buttocks> {
     let wanted = &study.cases[k].buttocks;
     match wanted.source {
-        ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model).map_err(|e| e.to_string()),
+        ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model),
         ButtocksSource::Chosen => fit.clone(),
     }
 }
@@ -129,7 +125,7 @@ fn job_key(study: &Study, k: usize, b: &Buttocks) -> Result<String> {
 }
 
 /// The run's fitted buttocks as the results table holds them.
-fn fit_outcome(b: &std::result::Result<Buttocks, String>) -> std::result::Result<FitOutcome, String> {
+fn fit_outcome(b: &Result<Buttocks>) -> Result<FitOutcome> {
     let b = b.as_ref().map_err(Clone::clone)?;
     Ok(FitOutcome {
         model: b.model.key().to_string(),
@@ -154,13 +150,13 @@ fn with_unit(name: &str, unit: &str) -> String {
 }
 
 /// The buttocks fit-buttocks chooses from `summary`.
-fn chosen(summary: &fit_buttocks::FitSummary) -> std::result::Result<Buttocks, String> {
+fn chosen(summary: &fit_buttocks::FitSummary) -> Result<Buttocks> {
     let model: Model = summary.choice.model;
     let f = summary
         .fits
         .iter()
         .find(|f| f.model == model)
-        .ok_or_else(|| format!("no fit of the chosen model {}", model.key()))?;
+        .ok_or_else(|| Error::rejected(format!("no fit of the chosen model {}", model.key())))?;
     Ok(Buttocks {
         model,
         params: f.params.clone(),
@@ -233,7 +229,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let ingest_dirs = ingests(opts, out.path(), &conventions)?;
     // one fit per (seat_contact.csv bytes, thickness rule), without the bootstrap (the study compares
     // point estimates)
-    let mut fits: BTreeMap<(String, String), std::result::Result<Buttocks, String>> = BTreeMap::new();
+    let mut fits: BTreeMap<(String, String), Result<Buttocks>> = BTreeMap::new();
     let mut fit_of_run = Vec::new();
     for p in &planned {
         let contact = ingest_dirs[&p.convention].join("seat_contact.csv");
@@ -243,9 +239,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             let mut config = loaded.experiment.fit_buttocks.clone();
             config.fit.fit_thickness_factor = p.thickness == "fitted_kappa";
             config.bootstrap.bootstrap_resamples = 0;
-            let b = fit_buttocks::fit(&contact, config, true)
-                .map_err(|e| e.to_string())
-                .and_then(|s| chosen(&s));
+            let b = fit_buttocks::fit(&contact, config, true).and_then(|s| chosen(&s));
             fits.insert(key.clone(), b);
         }
         fit_of_run.push(key);
@@ -253,14 +247,14 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     // the distinct case predictions, each once
     let settings = &loaded.experiment.predict.routine;
     let mut jobs: BTreeMap<String, (Study, usize, Buttocks)> = BTreeMap::new();
-    let mut keys_of_run: Vec<Vec<std::result::Result<String, String>>> = Vec::new();
+    let mut keys_of_run: Vec<Vec<Result<String>>> = Vec::new();
     for (p, fit) in planned.iter().zip(&fit_of_run) {
         let keys = p
             .cases
             .iter()
             .map(|(_, study, k)| {
                 let b = case_buttocks(study, *k, &fits[fit])?;
-                let key = job_key(study, *k, &b).map_err(|e| e.to_string())?;
+                let key = job_key(study, *k, &b)?;
                 jobs.entry(key.clone()).or_insert_with(|| (study.clone(), *k, b));
                 Ok(key)
             })
@@ -271,7 +265,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     // the muscle-driven cases, the longest, first: the others fill the cores at the end
     let mut order: Vec<(&String, &(Study, usize, Buttocks))> = jobs.iter().collect();
     order.sort_by_key(|(_, (study, k, _))| !study.cases[*k].muscles);
-    let predicted: BTreeMap<String, std::result::Result<CaseResult, String>> = order
+    let predicted: BTreeMap<String, Result<CaseResult>> = order
         .into_par_iter()
         .map(|(key, (study, k, b))| {
             let case = &study.cases[*k];
@@ -288,7 +282,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             };
             let name = format!("{}/{} ({with})", study.name, case.name);
             progress.start(&name);
-            let r = run_case(study, case, b, settings).map_err(|e| e.to_string());
+            let r = run_case(study, case, b, settings);
             progress.tick(&name);
             (key.clone(), r)
         })
@@ -328,7 +322,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             .zip(keys)
             .map(|((name, _, _), key)| {
                 let outcome = key.clone().and_then(|k| match &predicted[&k] {
-                    Ok(r) => case_outcome(r, &normatives[&p.convention]).map_err(|e| e.to_string()),
+                    Ok(r) => case_outcome(r, &normatives[&p.convention]),
                     Err(e) => Err(e.clone()),
                 });
                 (name.clone(), outcome)
@@ -343,12 +337,13 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     }
     let mut sources = vec![lab_path];
     sources.extend(opts.experiment.clone());
-    let config = format!(
-        "runs = {}\nraw = {:?}\n",
-        outcomes.len(),
-        opts.raw.display().to_string()
-    );
-    let prov = provenance("departures", &config, &sources);
+    let config: toml::Table = [
+        ("runs".to_string(), toml::Value::from(outcomes.len() as i64)),
+        ("raw".to_string(), toml::Value::from(opts.raw.display().to_string())),
+    ]
+    .into_iter()
+    .collect();
+    let prov = provenance("departures", &config, &sources)?;
     write_with_provenance(
         &out.path().join("results.csv"),
         results_csv(&outcomes).as_bytes(),

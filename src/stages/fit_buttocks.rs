@@ -7,12 +7,16 @@ use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::contact::bootstrap::{bootstrap, Intervals};
 use crate::contact::choice::{choose, monotone_over, Candidate, Choice};
+use crate::contact::files::{
+    Chosen, Dropped, Fits, KruskalWallisFile, ModelFitFile, Ordered, PairwiseFile, Rule, StartFile, Stats,
+};
 use crate::contact::fit::{fit_model, predict, sse_n2, Frame, Model, ModelFit};
 use crate::data::table_4_1;
 use crate::error::{Error, Location, Result};
 use crate::experiment::FitButtocksConfig;
 use crate::io::seat_contact::{read_seat_contact, ContactTrial, RejectedTrial};
 use crate::io::tables::{num, CsvTable};
+use crate::io::toml_with_header;
 use crate::stats::{dunn, kruskal_wallis, tukey_kramer, Adjustment, KruskalWallis, Pairwise};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -245,156 +249,139 @@ fn per_participant(trials: &[ContactTrial], errors: &[Vec<f64>]) -> Vec<(String,
         .collect()
 }
 
-/// A float as TOML (Debug keeps the decimal point; non-finite values as TOML's nan).
-fn t(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:?}")
-    } else {
-        "nan".into()
-    }
-}
-
-fn inline_params(model: Model, p: &[f64]) -> String {
-    model
-        .named(p)
-        .iter()
-        .map(|(k, v)| format!("{k} = {}", t(*v)))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The `ci95` table of one model in fits.toml: [low, high] per parameter and κ.
-fn interval_toml(f: &ModelFit, iv: &Intervals) -> String {
-    let pair = |[lo, hi]: [f64; 2]| format!("[{}, {}]", t(lo), t(hi));
-    let mut cells: Vec<String> = f
-        .model
-        .named(&f.params)
-        .iter()
-        .zip(&iv.params)
-        .map(|((k, _), &b)| format!("{k} = {}", pair(b)))
-        .collect();
-    cells.push(format!("thickness_factor = {}", pair(iv.thickness_factor)));
-    format!("ci95 = {{ {} }}\n", cells.join(", "))
-}
-
-fn fits_toml(s: &FitSummary) -> Result<String> {
+/// `fits.toml` of `s`: every model's fit beside Table 4.1.
+fn fits_file(s: &FitSummary) -> Result<Fits> {
     let thesis = table_4_1()?;
-    let mut out = format!(
-        "# Population-identified buttocks parameters (eq 4.11 summed over every frame of every accepted\n\
-         # trial); total seat force of both buttocks. Units: k N/m, mu* N, alpha dimensionless, c N s/m;\n\
-         # sse N², rmse_n N; thickness_factor: element L / measured L. `thesis` is Table 4.1. force_stretch.csv holds the springs alone (N, negative\n\
-         # in compression) over [stretch_min, 1], the linear one at mean_undeformed_thickness_m.\n\
-         trials = {}\nframes = {}\ndamping_min_ns_per_m = {}\nstretch_min = {}\nmean_undeformed_thickness_m = {}\n",
-        s.trials.len(),
-        s.fits.first().map_or(0, |f| f.frames),
-        t(s.config.fit.damping_min_ns_per_m),
-        t(s.stretch_min),
-        t(s.mean_thickness_m)
-    );
-    out += &format!(
-        "# ci95: each parameter's 95 % interval, bootstrap over participants ({} resamples, seed {})\n",
-        s.config.bootstrap.bootstrap_resamples, s.config.bootstrap.bootstrap_seed
-    );
-    for (f, iv) in s.fits.iter().zip(&s.intervals) {
-        let best = &f.starts[f.best_start];
-        out += &format!("\n[{}]\n", f.model.key());
-        for (k, v) in f.model.named(&f.params) {
-            out += &format!("{k} = {}\n", t(v));
-        }
-        out += &format!("thickness_factor = {}\n", t(f.thickness_factor));
-        out += &interval_toml(f, iv);
-        out += &format!(
-            "sse = {}\nrmse_n = {}\nconverged = {}\niterations = {}\ntermination = {:?}\nthesis = {{ {} }}\n",
-            t(f.sse_n2),
-            t(f.rmse_n),
-            best.converged,
-            best.iterations,
-            best.termination,
-            inline_params(f.model, &thesis.params(f.model))
-        );
-        if f.starts.len() > 1 {
-            for st in &f.starts {
-                out += &format!(
-                    "[[{}.starts]]\ninitial = {{ {} }}\nfinal = {{ {} }}\nsse = {}\niterations = {}\nconverged = {}\ntermination = {:?}\n",
-                    f.model.key(),
-                    inline_params(f.model, &st.initial),
-                    inline_params(f.model, &st.params),
-                    t(st.sse_n2),
-                    st.iterations,
-                    st.converged,
-                    st.termination
-                );
-            }
-        }
-    }
-    Ok(out)
+    let models = s
+        .fits
+        .iter()
+        .zip(&s.intervals)
+        .map(|(f, iv)| {
+            let best = &f.starts[f.best_start];
+            let mut ci95 = Ordered::of(f.model, &iv.params);
+            ci95.0.push(("thickness_factor".into(), iv.thickness_factor));
+            let starts = if f.starts.len() > 1 {
+                f.starts
+                    .iter()
+                    .map(|st| StartFile {
+                        initial: Ordered::of(f.model, &st.initial),
+                        end: Ordered::of(f.model, &st.params),
+                        sse: st.sse_n2,
+                        iterations: st.iterations,
+                        converged: st.converged,
+                        termination: st.termination.clone(),
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let entry = ModelFitFile {
+                parameters: Ordered::of(f.model, &f.params),
+                thickness_factor: f.thickness_factor,
+                ci95,
+                sse: f.sse_n2,
+                rmse_n: f.rmse_n,
+                converged: best.converged,
+                iterations: best.iterations,
+                termination: best.termination.clone(),
+                thesis: Ordered::of(f.model, &thesis.params(f.model)),
+                starts,
+            };
+            (f.model.key().to_string(), entry)
+        })
+        .collect();
+    Ok(Fits {
+        trials: s.trials.len(),
+        frames: s.fits.first().map_or(0, |f| f.frames),
+        damping_min_ns_per_m: s.config.fit.damping_min_ns_per_m,
+        stretch_min: s.stretch_min,
+        mean_undeformed_thickness_m: s.mean_thickness_m,
+        bootstrap_resamples: s.config.bootstrap.bootstrap_resamples,
+        bootstrap_seed: s.config.bootstrap.bootstrap_seed,
+        models: Ordered(models),
+    })
 }
 
-fn stats_toml(s: &FitSummary) -> String {
+/// `stats.toml` of `s`: Kruskal-Wallis and every pairwise comparison.
+fn stats_file(s: &FitSummary) -> Stats {
     let kw = &s.kruskal_wallis;
-    let keys: Vec<String> = Model::ALL.iter().map(|m| format!("{:?}", m.key())).collect();
-    let list = |v: &[f64]| v.iter().map(|x| t(*x)).collect::<Vec<_>>().join(", ");
-    let mut out = format!(
-        "# Errors per participant-model pair (SSE per frame, N², averaged over the participant's trials)\n\
-         # compared across models: Kruskal-Wallis (tie-corrected H, chi-squared p) and multiple comparison\n\
-         # of mean ranks (Tukey-Kramer at df = inf as MATLAB multcompare; Dunn z with Bonferroni and Holm).\n\
-         groups = [{}]\nparticipants = {}\nsignificance = {}\n\n[kruskal_wallis]\nh = {}\ndf = {}\np = {}\nmean_ranks = [{}]\ntie_sum = {}\n",
-        keys.join(", "),
-        s.participant_errors.len(),
-        t(s.config.choice.significance),
-        t(kw.h),
-        t(kw.df),
-        t(kw.p),
-        list(&kw.mean_ranks),
-        t(kw.tie_sum)
-    );
-    for (method, pairs) in METHODS.iter().zip(&s.pairwise) {
-        for p in pairs {
-            out += &format!(
-                "\n[[pairwise]]\nmethod = \"{method}\"\na = {}\nb = {}\nmean_rank_diff = {}\nlower = {}\nupper = {}\np = {}\nsignificant = {}\n",
-                keys[p.a],
-                keys[p.b],
-                t(p.mean_rank_diff),
-                t(p.lower),
-                t(p.upper),
-                t(p.p),
-                p.significant()
-            );
-        }
+    let key = |i: usize| Model::ALL[i].key().to_string();
+    let pairwise = METHODS
+        .iter()
+        .zip(&s.pairwise)
+        .flat_map(|(method, pairs)| {
+            pairs.iter().map(move |p| PairwiseFile {
+                method: method.to_string(),
+                a: key(p.a),
+                b: key(p.b),
+                mean_rank_diff: p.mean_rank_diff,
+                lower: p.lower,
+                upper: p.upper,
+                p: p.p,
+                significant: p.significant(),
+            })
+        })
+        .collect();
+    Stats {
+        groups: Model::ALL.iter().map(|m| m.key().to_string()).collect(),
+        participants: s.participant_errors.len(),
+        significance: s.config.choice.significance,
+        kruskal_wallis: KruskalWallisFile {
+            h: kw.h,
+            df: kw.df,
+            p: kw.p,
+            mean_ranks: kw.mean_ranks.clone(),
+            tie_sum: kw.tie_sum,
+        },
+        pairwise,
     }
-    out
 }
 
-fn chosen_toml(s: &FitSummary) -> String {
+/// `chosen.toml` of `s`: the model the prediction engine uses, and why.
+fn chosen_file(s: &FitSummary) -> Chosen {
     let f = s.fit(s.choice.model);
     let c = &s.config.choice;
-    let mut out = format!(
-        "# The buttocks model the prediction engine uses (docs/data-contract.md rule). Units: k N/m, mu* N, alpha -, c N s/m.\n\
-         model = \"{}\"\n# the element's undeformed thickness is thickness_factor x the L measured at contact loss\n\
-         thickness_factor = {}\nwhy = [\n{}\n]\n\n[parameters]\n",
-        f.model.key(),
-        t(f.thickness_factor),
-        s.choice
-            .why
+    Chosen {
+        model: f.model,
+        thickness_factor: f.thickness_factor,
+        why: s.choice.why.clone(),
+        parameters: Ordered::of(f.model, &f.params),
+        rule: Rule {
+            significance: c.significance,
+            error_ratio_max: c.error_ratio_max,
+            stretch_range: [s.stretch_min, 1.0],
+        },
+        dropped: s
+            .choice
+            .dropped
             .iter()
-            .map(|w| format!("  {w:?},"))
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
-    for (k, v) in f.model.named(&f.params) {
-        out += &format!("{k} = {}\n", t(v));
+            .map(|(model, reason)| Dropped {
+                model: *model,
+                reason: reason.clone(),
+            })
+            .collect(),
     }
-    out += &format!(
-        "\n[rule]\nsignificance = {}\nerror_ratio_max = {}\nstretch_range = [{}, 1.0]\n",
-        t(c.significance),
-        t(c.error_ratio_max),
-        t(s.stretch_min)
-    );
-    for (m, reason) in &s.choice.dropped {
-        out += &format!("\n[[dropped]]\nmodel = \"{}\"\nreason = {reason:?}\n", m.key());
-    }
-    out
 }
+
+/// The header of fits.toml.
+const FITS_HEADER: &str =
+    "# Population-identified buttocks parameters (eq 4.11 summed over every frame of every accepted\n\
+# trial); total seat force of both buttocks. Units: k N/m, mu* N, alpha dimensionless, c N s/m;\n\
+# sse N², rmse_n N; thickness_factor: element L / measured L. `thesis` is Table 4.1; ci95: each\n\
+# parameter's 95 % interval, bootstrap over participants. force_stretch.csv holds the springs alone\n\
+# (N, negative in compression) over [stretch_min, 1], the linear one at mean_undeformed_thickness_m.\n";
+
+/// The header of stats.toml.
+const STATS_HEADER: &str =
+    "# Errors per participant-model pair (SSE per frame, N², averaged over the participant's trials)\n\
+# compared across models: Kruskal-Wallis (tie-corrected H, chi-squared p) and multiple comparison\n\
+# of mean ranks (Tukey-Kramer at df = inf as MATLAB multcompare; Dunn z with Bonferroni and Holm).\n";
+
+/// The header of chosen.toml.
+const CHOSEN_HEADER: &str =
+    "# The buttocks model the prediction engine uses (docs/data-contract.md rule). Units: k N/m, mu* N,\n\
+# alpha -, c N s/m. The element's undeformed thickness is thickness_factor x the L measured at\n\
+# contact loss.\n";
 
 fn errors_csv(s: &FitSummary) -> String {
     let mut table = CsvTable::new(&["participant", "trial", "model", "sse_per_frame"]);
@@ -476,12 +463,11 @@ fn force_stretch_csv(s: &FitSummary) -> String {
 }
 
 fn write_outputs(out: &Path, s: &FitSummary, sources: &[PathBuf]) -> Result<()> {
-    let config = toml::to_string(&s.config).map_err(|e| Error::Bug(e.to_string()))?;
-    let prov = provenance("fit-buttocks", &config, sources);
+    let prov = provenance("fit-buttocks", &s.config, sources)?;
     let files: [(&str, String); 9] = [
-        ("fits.toml", fits_toml(s)?),
-        ("stats.toml", stats_toml(s)),
-        ("chosen.toml", chosen_toml(s)),
+        ("fits.toml", toml_with_header(FITS_HEADER, &fits_file(s)?)?),
+        ("stats.toml", toml_with_header(STATS_HEADER, &stats_file(s))?),
+        ("chosen.toml", toml_with_header(CHOSEN_HEADER, &chosen_file(s))?),
         ("errors.csv", errors_csv(s)),
         ("participant_errors.csv", participant_errors_csv(s)),
         ("simulated_force.csv", simulated_force_csv(s)),

@@ -7,6 +7,7 @@ use super::provenance::{provenance, write_with_provenance};
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
 use crate::events::{choose_seat_off, SeatOff, SeatOffChoice, SeatOffRule};
+use crate::ingest::normative::NormativeFile;
 use crate::ingest::trial;
 pub use crate::ingest::{Accepted, Context, IngestPlate, TrialFiles, TrialInput};
 use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
@@ -40,7 +41,7 @@ pub struct Skipped {
 #[derive(Debug, Clone)]
 pub struct Outcome {
     pub input: TrialInput,
-    pub result: std::result::Result<Accepted, String>,
+    pub result: Result<Accepted>,
 }
 
 /// What a run did.
@@ -248,7 +249,7 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         None => SeatOff::ALL.to_vec(),
     };
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
-    let per_trial: Vec<(TrialInput, Vec<std::result::Result<Accepted, String>>)> = inputs
+    let per_trial: Vec<(TrialInput, Vec<Result<Accepted>>)> = inputs
         .into_par_iter()
         .map(|input| {
             let name = format!("{} {}", input.participant_id, input.trial);
@@ -307,10 +308,7 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
 
 /// The cohort's seat-off convention: the declared one, or under `auto` the one nearer contact loss
 /// over the trials accepted with both.
-fn seat_off_choice(
-    rule: SeatOffRule,
-    per_trial: &[(TrialInput, Vec<std::result::Result<Accepted, String>>)],
-) -> SeatOffChoice {
+fn seat_off_choice(rule: SeatOffRule, per_trial: &[(TrialInput, Vec<Result<Accepted>>)]) -> SeatOffChoice {
     let offsets: Vec<[f64; 2]> = per_trial
         .iter()
         .filter_map(|(_, r)| match r.as_slice() {
@@ -425,11 +423,7 @@ fn series_csv<'a, R: 'a>(s: &'a IngestSummary, rows: impl Fn(&'a Accepted) -> &'
 }
 
 fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &IngestConfig) -> Result<()> {
-    let provenance = provenance(
-        "ingest",
-        &toml::to_string(config).map_err(|e| Error::Bug(e.to_string()))?,
-        sources,
-    );
+    let provenance = provenance("ingest", config, sources)?;
     let mut header: Vec<String> = [
         "participant",
         "sex",
@@ -465,7 +459,7 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
                 ]);
             }
             Err(reason) => {
-                row.extend([String::from("false"), reason.clone(), String::new()]);
+                row.extend([String::from("false"), reason.to_string(), String::new()]);
                 row.extend(vec![String::new(); 15]);
             }
         }
@@ -511,19 +505,11 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     )?;
     write_text(
         &out.join("normative.toml"),
-        &normative_toml(stats.as_ref(), s.accepted(), &s.seat_off),
+        &NormativeFile::new(stats.as_ref(), s.accepted(), &s.seat_off).to_toml()?,
         &provenance,
     )
 }
 
-const EVENT_NAMES: [&str; 6] = [
-    "event0",
-    "event1",
-    "event2_seat_off",
-    "event3",
-    "event4",
-    "event5_standing_on",
-];
 const PHASES: [(&str, usize, usize); 5] = [
     ("initiation", 0, 1),
     ("seat_unloading", 1, 2),
@@ -535,7 +521,7 @@ const PHASES: [(&str, usize, usize); 5] = [
 fn events_summary_csv(stats: Option<&EventStats>) -> String {
     let mut t = CsvTable::new(&["quantity", "mean_s", "sd_s", "max_s", "min_s"]);
     if let Some(st) = stats {
-        for (k, name) in EVENT_NAMES.iter().enumerate() {
+        for (k, name) in crate::events::EVENT_NAMES.iter().enumerate() {
             t.push(vec![
                 name.to_string(),
                 num(st.mean[k], 4),
@@ -555,40 +541,6 @@ fn events_summary_csv(stats: Option<&EventStats>) -> String {
         }
     }
     t.to_csv()
-}
-
-fn normative_toml(stats: Option<&EventStats>, n: usize, seat_off: &SeatOffChoice) -> String {
-    let arr = |v: &[f64; 6]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
-    let mut s = format!(
-        "# Event timing of the ingested cohort (s from event0), the normative timing predict compares with.\nevents = {:?}\ntrials = {n}\n",
-        EVENT_NAMES
-    );
-    if let Some(st) = stats {
-        s += &format!(
-            "mean = [{}]\nsd = [{}]\nmax = [{}]\nmin = [{}]\n",
-            arr(&st.mean),
-            arr(&st.sd),
-            arr(&st.max),
-            arr(&st.min)
-        );
-    }
-    s + &seat_off_toml(seat_off)
-}
-
-/// normative.toml's `[seat_off]` table: the rule, the convention chosen, and both medians.
-fn seat_off_toml(c: &SeatOffChoice) -> String {
-    let mut s = format!(
-        "\n# seat-off (event2, eq 2.3): the convention and, per convention, the median |event2 - contact loss|\n# over the trials accepted with both\n[seat_off]\nrule = \"{}\"\nchosen = \"{}\"\ntrials = {}\n",
-        c.rule.key(),
-        c.chosen.key(),
-        c.trials
-    );
-    for (conv, m) in SeatOff::ALL.iter().zip(c.median_abs_s) {
-        if let Some(m) = m {
-            s += &format!("median_abs_event2_minus_contact_loss_s_{} = {m:.4}\n", conv.key());
-        }
-    }
-    s
 }
 
 /// The console line of the seat-off convention.

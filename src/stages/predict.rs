@@ -10,6 +10,7 @@ use crate::predict::case::{cross_checks, feet_reaction, run_case, CaseResult};
 use crate::predict::controls::Controls;
 use crate::predict::record::{CaseRecord, CASE_RECORD};
 use crate::predict::routine::RoutineSettings;
+use crate::predict::summary::Summary;
 use crate::predict::{Evaluation, PredictModel};
 use crate::study::{buttocks, Buttocks, Case, Study};
 use rayon::prelude::*;
@@ -105,18 +106,20 @@ pub(crate) fn write_case(
     experiment: &Path,
 ) -> Result<()> {
     let model = &r.model;
-    let config = format!(
-        "study = {:?}\ncase = {:?}\nbuttocks = {:?}\nexperiment = {:?}\n",
-        study.name,
-        r.case,
-        b.source,
-        experiment.display().to_string()
-    );
+    let config: toml::Table = [
+        ("study", study.name.clone()),
+        ("case", r.case.clone()),
+        ("buttocks", b.source.clone()),
+        ("experiment", experiment.display().to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), toml::Value::from(v)))
+    .collect();
     let mut sources = vec![experiment.to_path_buf()];
     if Path::new(&b.source).exists() {
         sources.push(PathBuf::from(&b.source));
     }
-    let prov = provenance("predict", &config, &sources);
+    let prov = provenance("predict", &config, &sources)?;
     let e = &r.prediction.evaluation;
     write_with_provenance(&dir.join("paths.csv"), paths_table(e).to_csv().as_bytes(), &prov)?;
     write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
@@ -136,7 +139,9 @@ pub(crate) fn write_case(
     }
     write_with_provenance(
         &dir.join("summary.toml"),
-        summary_toml(model, b, r, settings, &study.departures).as_bytes(),
+        Summary::new(model, b, r, settings, &study.departures)
+            .to_toml(&r.study, &r.case)?
+            .as_bytes(),
         &prov,
     )?;
     let case = study
@@ -257,117 +262,6 @@ fn reactions_table(m: &PredictModel, e: &Evaluation) -> CsvTable {
         t.push(row);
     }
     t
-}
-
-/// The `[departures]` table of a summary: every key of the registry with the alternative used.
-fn departures_toml(d: &crate::departures::Choices) -> String {
-    let mut s = String::from("\n[departures]\n# the alternatives of src/data/departures.toml this case ran with\n");
-    for (k, v) in d.all() {
-        s += &format!("{k} = {v:?}\n");
-    }
-    s
-}
-
-fn summary_toml(
-    m: &PredictModel,
-    b: &Buttocks,
-    r: &CaseResult,
-    settings: &RoutineSettings,
-    departures: &crate::departures::Choices,
-) -> String {
-    let p = &r.prediction;
-    let e = &p.evaluation;
-    let mut out = format!(
-        "# sts-lab predict: {} / {} (units: N^2 m^2 s for costs, s for times)\nfeasible = {}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\ncost = {:?}\ndegree = {}\n# quiet sitting: the HAT inclination (the relaxed one, no active hip moment at the initial compression, unless [departures] sitting_hat = \"fixed\"), rad\nsitting_hat_rad = {:?}\n",
-        r.study,
-        r.case,
-        p.feasible,
-        e.cost_torque,
-        e.cost_error,
-        e.cost_muscles,
-        e.cost,
-        p.controls.paths[0].degree(),
-        p.controls.paths[2].sit
-    );
-    match &r.events {
-        Ok(ev) => {
-            out += &format!(
-                "duration_s = {}\n\n[events]\n# modified Kralj events (eqs 4.12-4.13) from the predicted feet reaction, s from the window start\ntimes_s = [{}]\n",
-                ev[5] - ev[0],
-                ev.map(|t| num(t, 3)).join(", ")
-            );
-        }
-        Err(reason) => out += &format!("\n[events]\nnot_found = {reason:?}\n"),
-    }
-    out += &departures_toml(departures);
-    for c in &r.checks {
-        out += &format!(
-            "\n[[check]]\nname = {:?}\npass = {}\ndetail = {:?}\n",
-            c.name, c.pass, c.detail
-        );
-    }
-    for h in &p.history {
-        out += &format!(
-            "\n[[history]]\ndegree = {}\nstage = \"{}\"\nevaluations = {}\ntermination = {:?}\ncost_torque = {:?}\ncost_error = {:?}\ncost_muscles = {:?}\n",
-            h.degree,
-            h.stage.key(),
-            h.evaluations,
-            h.termination,
-            h.cost_torque,
-            h.cost_error,
-            h.cost_muscles
-        );
-    }
-    out += &model_toml(m, b);
-    out += &format!(
-        "\n[routine]\n{}",
-        toml::to_string(settings).unwrap_or_else(|e| format!("# unserialisable: {e}\n"))
-    );
-    out
-}
-
-/// `[model]`: every parameter the case used (docs/data-contract.md).
-fn model_toml(m: &PredictModel, b: &Buttocks) -> String {
-    let seg = |name: &str, s: &crate::anatomy::Segment| {
-        format!(
-            "\n[model.{name}]\nmass_kg = {}\nlength_m = {}\ncom_m = {}\ninertia_kgm2 = {}\n",
-            s.mass_kg, s.length_m, s.com_m, s.inertia_kgm2
-        )
-    };
-    let f = &m.foot;
-    let params: Vec<String> = b
-        .model
-        .named(&b.params)
-        .iter()
-        .map(|(k, v)| format!("{k} = {v}"))
-        .collect();
-    format!(
-        "\n[model]\ngravity_m_s2 = {}\nchair_height_m = {}\nit_in_hat_m = [{}, {}]\nseat_friction = {}\nseat_friction_velocity_m_s = {}\nweights = {{ w_h_n2 = {}, w_t_n2 = {}, w_l_m2 = {}, w_s_m2 = {} }}\ndt_s = {}\n{}{}{}\n[model.foot]\nmass_kg = {}\nheel_m = {}\ntoe_m = {}\nankle_height_m = {}\nfriction = {}\n\n[model.contact]\nmodel = \"{}\"\nsource = {:?}\nthickness_factor = {}\nundeformed_thickness_m = {}\n{}\n",
-        m.chain.gravity_m_s2,
-        m.chair_height_m,
-        m.it_in_hat_m[0],
-        m.it_in_hat_m[1],
-        m.seat_friction,
-        m.seat_friction_velocity_m_s,
-        m.weights.hip,
-        m.weights.tip,
-        m.weights.lift,
-        m.weights.slip,
-        m.dt_s,
-        seg("leg", &m.chain.leg),
-        seg("thigh", &m.chain.thigh),
-        seg("hat", &m.chain.hat),
-        m.body.foot.mass_kg,
-        f.heel_m,
-        f.toe_m,
-        f.ankle_height_m,
-        f.friction,
-        b.model.key(),
-        b.source,
-        b.thickness_factor,
-        m.buttocks.undeformed_thickness_m,
-        params.join("\n")
-    )
 }
 
 /// The terminal summary: per case the cost terms, duration beside the thesis, peak active moments

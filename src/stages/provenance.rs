@@ -17,22 +17,39 @@ pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
     format!("{:x}", Sha256::digest(bytes))
 }
 
-/// The sidecar text for outputs of `stage` run with `config` (a TOML table body, which may hold
-/// subtables) on `sources`: version and stage, `[config]`, then one `[[inputs]]` table per source
-/// with its path and SHA-256.
-pub(crate) fn provenance(stage: &str, config: &str, sources: &[PathBuf]) -> String {
-    let inputs: Vec<String> = sources
+/// A provenance sidecar: version and stage, the stage's `[config]`, then one `[[inputs]]` table
+/// per source with its path and SHA-256.
+#[derive(serde::Serialize)]
+struct Sidecar<'a, C> {
+    sts_lab_version: &'a str,
+    stage: &'a str,
+    config: &'a C,
+    inputs: Vec<Input>,
+}
+
+/// One input of an output.
+#[derive(serde::Serialize)]
+struct Input {
+    path: String,
+    sha256: String,
+}
+
+/// The sidecar text for outputs of `stage` run with `config` on `sources`.
+pub(crate) fn provenance<C: serde::Serialize>(stage: &str, config: &C, sources: &[PathBuf]) -> Result<String> {
+    let inputs: Vec<Input> = sources
         .par_iter()
-        .map(|p| {
-            let path = toml::Value::String(p.display().to_string());
-            format!("[[inputs]]\npath = {path}\nsha256 = \"{}\"\n", sha256(p))
+        .map(|p| Input {
+            path: p.display().to_string(),
+            sha256: sha256(p),
         })
         .collect();
-    format!(
-        "# Provenance of an sts-lab {stage} output.\nsts_lab_version = \"{}\"\nstage = \"{stage}\"\n\n[config]\n{config}\n{}",
-        env!("CARGO_PKG_VERSION"),
-        inputs.join("\n")
-    )
+    let sidecar = Sidecar {
+        sts_lab_version: env!("CARGO_PKG_VERSION"),
+        stage,
+        config,
+        inputs,
+    };
+    crate::io::toml_with_header(&format!("# Provenance of an sts-lab {stage} output.\n"), &sidecar)
 }
 
 /// Write `bytes` to `path` and `provenance` to `path.provenance.toml`, both atomically.
@@ -60,11 +77,8 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("a \"quoted\" name.txt");
         std::fs::write(&file, "abc").unwrap();
-        let text = provenance(
-            "ingest",
-            "cutoff_hz = 6.0\n[config.filter]\norder = 4\n",
-            std::slice::from_ref(&file),
-        );
+        let config: toml::Table = "cutoff_hz = 6.0\n[filter]\norder = 4\n".parse().unwrap();
+        let text = provenance("ingest", &config, std::slice::from_ref(&file)).unwrap();
         let t: toml::Table = text.parse().unwrap();
         assert_eq!(t["config"]["filter"]["order"].as_integer(), Some(4));
         assert!(t["config"].get("inputs").is_none());

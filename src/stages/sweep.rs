@@ -56,7 +56,7 @@ pub struct SweepSummary {
     pub out: PathBuf,
     pub cases: Vec<PlannedCase>,
     /// Per case this run handled: name, `ran` / `reused`, and rose or why not.
-    pub handled: Vec<(String, &'static str, std::result::Result<(), String>)>,
+    pub handled: Vec<(String, &'static str, Result<()>)>,
     /// The results table, when every case has its row.
     pub table: Option<PathBuf>,
     pub missing: Vec<String>,
@@ -79,8 +79,8 @@ const TIMING_COLUMNS: &str = "wall_time_s,solve_time_s";
 /// assert_eq!(sts_lab::stages::sweep::shard("2/3"), Ok((2, 3)));
 /// assert!(sts_lab::stages::sweep::shard("4/3").is_err());
 /// ```
-pub fn shard(text: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("--shard {text}: expected K/N with 1 <= K <= N");
+pub fn shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || Error::Usage(format!("--shard {text}: expected K/N with 1 <= K <= N"));
     let (k, n) = text.split_once('/').ok_or_else(bad)?;
     let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
     if k == 0 || k > n {
@@ -101,7 +101,7 @@ fn applied(sweep: &Sweep, base: &Study, k: usize, b: &Buttocks, values: &[Value]
         match (axis.parameter.as_str(), v) {
             ("buttocks.model", v) => {
                 let model = crate::sweep::buttocks_model(&v.text())
-                    .map_err(|e| Error::input(Location::file(&sweep.file), e))?;
+                    .map_err(|e| Error::input(Location::file(&sweep.file), e.to_string()))?;
                 b = Buttocks::table_4_1(model)?; // Table 4.1's parameters with the thesis' own L
             }
             (p, Value::Number(x)) if p.starts_with("buttocks.") => {
@@ -205,7 +205,7 @@ fn finished(dir: &Path, c: &PlannedCase) -> Option<String> {
 fn row(
     sweep: &Sweep,
     c: &PlannedCase,
-    outcome: &std::result::Result<crate::departures::sensitivity::CaseOutcome, String>,
+    outcome: &Result<crate::departures::sensitivity::CaseOutcome>,
 ) -> Vec<(String, Cell)> {
     let mut cells: Vec<(String, Cell)> = sweep
         .axes
@@ -223,7 +223,7 @@ fn row(
     let start = cells.len();
     case_cells("", outcome.as_ref().ok(), &mut cells);
     if let Err(e) = outcome {
-        cells[start + 1].1 = Cell::Text(e.clone());
+        cells[start + 1].1 = Cell::Text(e.to_string());
     }
     cells
 }
@@ -236,21 +236,21 @@ fn run_one(
     settings: &RoutineSettings,
     normative: &crate::validation::Normative,
     experiment: &Path,
-) -> Result<std::result::Result<(), String>> {
+) -> Result<Result<()>> {
     let started = std::time::Instant::now();
     let out = crate::io::OutputDir::begin(dir)?;
     let case = &c.study.cases[0];
-    let result = run_case(&c.study, case, &c.buttocks, settings).map_err(|e| e.to_string());
+    let result = run_case(&c.study, case, &c.buttocks, settings);
     let outcome = match &result {
         Ok(r) => {
             predict::write_case(out.path(), &c.study, &c.buttocks, r, settings, experiment)?;
-            case_outcome(r, normative).map_err(|e| e.to_string())
+            case_outcome(r, normative)
         }
         Err(e) => Err(e.clone()),
     };
     let rose = match &outcome {
         Ok(o) if o.rose => Ok(()),
-        Ok(o) => Err(o.why_not.clone()),
+        Ok(o) => Err(Error::rejected(o.why_not.clone())),
         Err(e) => Err(e.clone()),
     };
     write_atomic(&out.path().join(IDENTITY), format!("{}\n", c.identity).as_bytes())?;
@@ -408,11 +408,11 @@ fn parsed_rows(csv: &str, sweep: &Sweep, path: &Path) -> Result<Vec<Vec<(String,
 }
 
 /// Whether a finished case's row says it rose, or why not.
-fn row_rose(text: &str, path: &Path) -> Result<std::result::Result<(), String>> {
+fn row_rose(text: &str, path: &Path) -> Result<Result<()>> {
     let t = CsvInput::parse(text, path, &["rose", "why_not"])?;
     Ok(match t.text(0, 0) {
         "true" => Ok(()),
-        _ => Err(t.text(0, 1).to_string()),
+        _ => Err(Error::rejected(t.text(0, 1))),
     })
 }
 
@@ -460,10 +460,10 @@ pub fn report(s: &SweepSummary, dry_run: bool) -> String {
 }
 
 /// The reasons cases did not rise, each with its count: ` (2: no seat-off; 1: ...)`, or nothing.
-fn why_not_counts(handled: &[(String, &'static str, std::result::Result<(), String>)]) -> String {
-    let mut counts: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+fn why_not_counts(handled: &[(String, &'static str, Result<()>)]) -> String {
+    let mut counts: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
     for why in handled.iter().filter_map(|h| h.2.as_ref().err()) {
-        *counts.entry(why.as_str()).or_default() += 1;
+        *counts.entry(why.to_string()).or_default() += 1;
     }
     if counts.is_empty() {
         return String::new();

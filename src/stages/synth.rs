@@ -95,6 +95,21 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
 
 /// The entries of the output folder that synth did not write (a lab's README, the committed
 /// sample): they are carried into the new folder. A folder holding a lab's own exports (a
+/// `_truth/population.toml`: the planted population buttocks (N, N s/m) and the cohort's size.
+#[derive(serde::Serialize)]
+struct Population {
+    source: &'static str,
+    model: crate::contact::fit::Model,
+    mu1_n: f64,
+    mu2_n: f64,
+    c_ns_per_m: f64,
+    /// Coefficient of variation of the participants' scatter about the population values.
+    scatter_cv: f64,
+    seed: u64,
+    trials: usize,
+    defective: usize,
+}
+
 /// lab.toml without `synthetic = true`, or a participant folder synth would write without its
 /// truth) is refused before any work, so that synth never replaces a lab's data.
 fn foreign_entries(out: &Path, loaded: &Loaded, subjects: &[Subject]) -> Result<Vec<String>> {
@@ -305,18 +320,25 @@ fn write_truth_tables(
     write_atomic(&dir.join("trials.csv"), tab.to_csv().as_bytes())?;
     write_atomic(&dir.join("participants.csv"), subjects_csv(subjects).as_bytes())?;
     let b = &loaded.experiment.synth.buttocks;
-    let population = format!(
-        "# Population truth planted by sts-lab synth (experiment '{}').\n# Kelvin-Voigt with a Mooney-Rivlin spring and elastogap, total seat force of both buttocks.\nsource = \"thesis Table 4.1\"\nmodel = \"mooney_rivlin\"\nmu1_n = {}\nmu2_n = {}\nc_ns_per_m = {}\nscatter_cv = {}\nseed = {}\ntrials = {}\ndefective = {}\n",
-        loaded.experiment.name,
-        b.mu1_n,
-        b.mu2_n,
-        b.c_ns_per_m,
-        b.scatter_cv,
-        loaded.experiment.synth.seed,
-        specs.len(),
-        specs.iter().filter(|s| s.defect != DefectKind::None).count()
+    let population = Population {
+        source: "thesis Table 4.1",
+        model: crate::contact::fit::Model::MooneyRivlin,
+        mu1_n: b.mu1_n,
+        mu2_n: b.mu2_n,
+        c_ns_per_m: b.c_ns_per_m,
+        scatter_cv: b.scatter_cv,
+        seed: loaded.experiment.synth.seed,
+        trials: specs.len(),
+        defective: specs.iter().filter(|s| s.defect != DefectKind::None).count(),
+    };
+    let header = format!(
+        "# Population truth planted by sts-lab synth (experiment '{}').\n# Kelvin-Voigt with a Mooney-Rivlin spring and elastogap, total seat force of both buttocks.\n",
+        loaded.experiment.name
     );
-    write_atomic(&dir.join("population.toml"), population.as_bytes())?;
+    write_atomic(
+        &dir.join("population.toml"),
+        crate::io::toml_with_header(&header, &population)?.as_bytes(),
+    )?;
     write_atomic(&dir.join("README.md"), TRUTH_README.as_bytes())
 }
 

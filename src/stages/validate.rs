@@ -8,63 +8,9 @@ use crate::check::{count_line, Check};
 use crate::error::{Error, Location, Result};
 use crate::predict::case::CaseResult;
 use crate::predict::record::{CaseRecord, CASE_RECORD};
-use crate::validation::{chair_checks, chair_series, normative, thesis_rmse, validate_case, CaseValidation, Normative};
+use crate::validation::{chair_checks, chair_series, normative, thesis_rmse, validate_case, StudyValidation};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-
-/// `validation.toml` of one study.
-fn study_toml(study: &str, cases: &[CaseValidation], chairs: &[Check], n: &Normative) -> String {
-    let mut out = format!(
-        "# sts-lab validate (or predict --validate): {study}{}\n",
-        if n.synthetic {
-            " (normative cohort: SYNTHETIC, from sts-lab synth)"
-        } else {
-            ""
-        }
-    );
-    out += &format!("synthetic_cohort = {}\n", n.synthetic);
-    let check_toml = |c: &Check| {
-        format!(
-            "\n[[case.check]]\nname = {:?}\npass = {}\ndetail = {:?}\n",
-            c.name, c.pass, c.detail
-        )
-    };
-    for c in cases {
-        out += &format!("\n[[case]]\nkey = {:?}\n", c.key);
-        match &c.rmse_deg {
-            Ok(r) => {
-                out += &format!(
-                    "rmse_deg = {{ ankle = {:.2}, knee = {:.2}, hip = {:.2} }}\n",
-                    r[0], r[1], r[2]
-                )
-            }
-            Err(e) => out += &format!("rmse_not_computed = {e:?}\n"),
-        }
-        match &c.events {
-            Ok(list) => {
-                for e in list {
-                    out += &format!(
-                        "\n[[case.events]]\nsource = {:?}\nwithin_sd = {:?}\nwithin_range = {:?}\nwithin_sd_count = {}\nwithin_range_count = {}\n",
-                        e.source,
-                        e.within_sd,
-                        e.within_range,
-                        e.within_sd.iter().filter(|b| **b).count(),
-                        e.within_range.iter().filter(|b| **b).count()
-                    );
-                }
-            }
-            Err(e) => out += &format!("events_not_found = {e:?}\n"),
-        }
-        c.checks.iter().for_each(|k| out += &check_toml(k));
-    }
-    for c in chairs {
-        out += &format!(
-            "\n[[chair_check]]\nname = {:?}\npass = {}\ndetail = {:?}\n",
-            c.name, c.pass, c.detail
-        );
-    }
-    out
-}
 
 /// Validate every case of `results` against the normative data in `ingest_dir`, write
 /// `out/<study>/validation.toml`, and return the printed table.
@@ -124,10 +70,13 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Vali
             .map(|f| ingest_dir.join(f))
             .filter(|p| p.exists())
             .collect();
-        let prov = provenance("validate", &format!("study = {study:?}\n"), &sources);
+        let config: toml::Table = [("study".to_string(), toml::Value::from(study))].into_iter().collect();
+        let prov = provenance("validate", &config, &sources)?;
         write_with_provenance(
             &out.join(study).join("validation.toml"),
-            study_toml(study, &validations, &chairs, &n).as_bytes(),
+            StudyValidation::new(&validations, &chairs, &n)
+                .to_toml(study)?
+                .as_bytes(),
             &prov,
         )?;
         checks.extend(validations.into_iter().flat_map(|v| v.checks));

@@ -181,12 +181,12 @@ pub fn subject(value: &str, participants: &[crate::io::Participant]) -> Result<(
 /// assert_eq!(v.len(), 4);
 /// assert!((v[3] - 0.44).abs() < 1e-12);
 /// ```
-pub fn range_values([first, last, step]: [f64; 3]) -> std::result::Result<Vec<f64>, String> {
+pub fn range_values([first, last, step]: [f64; 3]) -> Result<Vec<f64>> {
     let n = (last - first) / step;
     if !(step.is_finite() && step != 0.0 && (-1e-9..=10_000.0).contains(&n)) {
-        return Err(format!(
+        return Err(Error::rejected(format!(
             "range = [{first}, {last}, {step}]: expected a step that goes from first to last in at most 10 000 steps"
-        ));
+        )));
     }
     let steps = (n + 1e-9).floor() as usize;
     Ok((0..=steps).map(|k| first + k as f64 * step).collect())
@@ -332,26 +332,25 @@ pub fn case_name(parameters: &[String], values: &[Value]) -> String {
 /// assert_eq!(sts_lab::sweep::buttocks_model("ogden"), Ok(Model::Ogden));
 /// assert!(sts_lab::sweep::buttocks_model("foam").is_err());
 /// ```
-pub fn buttocks_model(key: &str) -> std::result::Result<crate::contact::fit::Model, String> {
+pub fn buttocks_model(key: &str) -> Result<crate::contact::fit::Model> {
     use crate::contact::fit::Model;
     Model::ALL.into_iter().find(|m| m.key() == key).ok_or_else(|| {
         let keys: Vec<&str> = Model::ALL.iter().map(|m| m.key()).collect();
-        format!("'{key}': expected a buttocks model, one of {}", keys.join(", "))
+        Error::rejected(format!(
+            "'{key}': expected a buttocks model, one of {}",
+            keys.join(", ")
+        ))
     })
 }
 
 /// An axis' parameter and values, checked: a known parameter, numbers in range, departures known.
-fn check_axis(
-    parameter: &str,
-    values: &[Value],
-    participants: &[crate::io::Participant],
-) -> std::result::Result<(), String> {
-    let numbers = || -> std::result::Result<Vec<f64>, String> {
+fn check_axis(parameter: &str, values: &[Value], participants: &[crate::io::Participant]) -> Result<()> {
+    let numbers = || -> Result<Vec<f64>> {
         values
             .iter()
             .map(|v| match v {
                 Value::Number(x) if x.is_finite() => Ok(*x),
-                _ => Err(format!("expected numbers, found {}", v.text())),
+                _ => Err(Error::rejected(format!("expected numbers, found {}", v.text()))),
             })
             .collect()
     };
@@ -366,47 +365,52 @@ fn check_axis(
                 .collect();
             if !known.contains(name) {
                 let listed: Vec<String> = known.iter().map(|k| format!("buttocks.{k}")).collect();
-                return Err(format!(
+                return Err(Error::rejected(format!(
                     "unknown buttocks parameter: expected buttocks.model or one of {}",
                     listed.join(", ")
-                ));
+                )));
             }
             numbers().map(|_| ())
         }
         "subject" => values
             .iter()
-            .try_for_each(|v| subject(&v.text(), participants).map(|_| ()).map_err(|e| e.to_string())),
+            .try_for_each(|v| subject(&v.text(), participants).map(|_| ())),
         "chair_height_m" | "foot_ap_m" | "seat_friction" => {
-            let gate = crate::plausibility::gate(parameter).map_err(|e| e.to_string())?;
+            let gate = crate::plausibility::gate(parameter)?;
             numbers()?.into_iter().try_for_each(|x| gate.check(x))
         }
         p if p == "stiffness_scale" || p.starts_with("strength_scale") => {
-            if p != "stiffness_scale" && scaled_muscles(p).map_err(|e| e.to_string())?.is_none() {
-                let names = muscle_names().map_err(|e| e.to_string())?;
-                return Err(format!(
+            if p != "stiffness_scale" && scaled_muscles(p)?.is_none() {
+                let names = muscle_names()?;
+                return Err(Error::rejected(format!(
                     "unknown muscle group: expected strength_scale, strength_scale.knee_extensors or strength_scale.<muscle> with one of {}",
                     names.join(", ")
-                ));
+                )));
             }
             match numbers()?.into_iter().find(|x| !(*x > 0.0 && *x <= 100.0)) {
-                Some(x) => Err(format!("{x}: expected a scale in (0, 100]")),
+                Some(x) => Err(Error::rejected(format!("{x}: expected a scale in (0, 100]"))),
                 None => Ok(()),
             }
         }
         p => {
-            let key = p
-                .strip_prefix("departures.")
-                .ok_or_else(|| format!("unknown parameter: expected one of {}", PARAMETERS.join(", ")))?;
-            let d = registry()
-                .map_err(|e| e.to_string())?
+            let key = p.strip_prefix("departures.").ok_or_else(|| {
+                Error::rejected(format!("unknown parameter: expected one of {}", PARAMETERS.join(", ")))
+            })?;
+            let d = registry()?
                 .iter()
                 .find(|d| d.key == key && d.set_in == "study")
                 .ok_or_else(|| {
-                    format!("'{key}' is no departure a prediction sets (see `sts-lab departures --list`)")
+                    Error::rejected(format!(
+                        "'{key}' is no departure a prediction sets (see `sts-lab departures --list`)"
+                    ))
                 })?;
             let names = d.names();
             match values.iter().find(|v| !names.contains(&v.text().as_str())) {
-                Some(v) => Err(format!("'{}': expected one of {}", v.text(), names.join(", "))),
+                Some(v) => Err(Error::rejected(format!(
+                    "'{}': expected one of {}",
+                    v.text(),
+                    names.join(", ")
+                ))),
                 None => Ok(()),
             }
         }

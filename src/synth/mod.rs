@@ -146,7 +146,7 @@ pub fn draw_subjects(participants: &[Participant], cfg: &SynthConfig) -> Result<
 
 /// Whether the noise-free truth of a trial is what its label asks for.
 fn as_labelled(t: &TrialTruth) -> bool {
-    let err = |needle: &str| t.events.as_ref().err().is_some_and(|r| r.contains(needle));
+    let err = |needle: &str| t.events.as_ref().err().is_some_and(|r| r.to_string().contains(needle));
     match t.defect {
         DefectKind::None | DefectKind::LongGap => t.events.is_ok() && t.events_original.is_ok(),
         DefectKind::SittingMovement => err("event0"),

@@ -53,8 +53,8 @@ pub struct TrialTruth {
     pub defect: DefectKind,
     pub planned_s: [f64; 6],
     /// Kralj events on the noise-free signals (modified and original definitions), or the reason.
-    pub events: std::result::Result<TrialEvents, String>,
-    pub events_original: std::result::Result<TrialEvents, String>,
+    pub events: Result<TrialEvents>,
+    pub events_original: Result<TrialEvents>,
     /// Whether ingest should accept the trial, and why not.
     pub expect_accepted: bool,
     pub expect_reason: String,
@@ -291,14 +291,7 @@ pub fn generate_trial(
     let knee_rad: Vec<f64> = (0..n_m)
         .map(|k| knee_from_landmarks([gx[k], gy[k]], [kx[k], ky[k]], [mx[k], my[k]]))
         .collect();
-    let sig = KraljSignals {
-        analog_hz: lab.analog_hz,
-        fx_n: &fx,
-        fy_n: &fy,
-        mz_nm: &mz,
-        marker_hz: lab.markers_hz,
-        knee_rad: &knee_rad,
-    };
+    let sig = KraljSignals::new(lab.analog_hz, [&fx, &fy, &mz], lab.markers_hz, &knee_rad);
     let rules = Rules::default();
     let events = detect(&sig, &rules, Definition::Modified);
     let events_original = detect(&sig, &rules, Definition::Original);
@@ -320,7 +313,7 @@ pub fn generate_trial(
     let (expect_accepted, expect_reason) = match (&events, plan.defect) {
         (Ok(_), DefectKind::LongGap) => (false, format!("gap longer than max_gap_s in {}", markers.1)),
         (Ok(_), _) => (true, String::new()),
-        (Err(r), _) => (false, r.clone()),
+        (Err(r), _) => (false, r.to_string()),
     };
     Ok(TrialData {
         markers: markers.0,

@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::io::tables::CsvInput;
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use crate::plot::{Band, Chart, Series};
+use crate::predict::summary::Summary;
 use crate::validation::{self, Curves, Normative};
 use std::path::{Path, PathBuf};
 
@@ -25,13 +26,7 @@ pub(super) enum Kind {
 /// 3 with the linear buttocks, Chapter 4 with a hyperelastic one.
 fn figure_number(case: &Case, kind: Kind) -> &'static str {
     let muscles = case.dir.join("muscles.csv").exists();
-    let linear = case
-        .summary
-        .get("model")
-        .and_then(|m| m.get("contact"))
-        .and_then(|c| c.get("model"))
-        .and_then(|m| m.as_str())
-        == Some("linear");
+    let linear = case.summary.model.contact.model == "linear";
     let row = if muscles {
         ["5.12", "5.14", "5.11", "5.15", "5.10"]
     } else if linear {
@@ -53,7 +48,7 @@ pub(super) struct Case {
     pub study: String,
     pub name: String,
     pub dir: PathBuf,
-    pub summary: toml::Table,
+    pub summary: Summary,
 }
 
 impl Case {
@@ -67,36 +62,9 @@ impl Case {
         format!("{}_{}", self.study, self.name)
     }
 
-    /// A number of the summary at `path` (e.g. `["model", "leg", "length_m"]`), or an error naming
-    /// the file and the key expected.
-    pub fn number(&self, path: &[&str]) -> Result<f64> {
-        let mut v = self.summary.get(path[0]);
-        for k in &path[1..] {
-            v = v.and_then(|x| x.get(k));
-        }
-        v.and_then(|x| x.as_float()).ok_or_else(|| {
-            let (table, key) = path.split_at(path.len() - 1);
-            missing(
-                &self.dir.join("summary.toml"),
-                &format!("[{}] {}, a number", table.join("."), key[0]),
-            )
-        })
-    }
-
     /// The predicted events (event0..event5, s), or an error saying they were not found.
     pub fn events(&self) -> Result<[f64; 6]> {
-        let times: Option<Vec<f64>> = self
-            .summary
-            .get("events")
-            .and_then(|e| e.get("times_s"))
-            .and_then(|v| v.as_array())
-            .map(|v| v.iter().filter_map(|x| x.as_float()).collect());
-        times.and_then(|t| t.try_into().ok()).ok_or_else(|| {
-            missing(
-                &self.dir.join("summary.toml"),
-                "[events] times_s (the predicted Kralj events were not found)",
-            )
-        })
+        self.summary.event_times_s(&self.dir.join("summary.toml"))
     }
 
     /// A CSV of the case folder as columns of numbers.
@@ -123,17 +91,14 @@ pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
             if !path.exists() {
                 continue;
             }
-            match std::fs::read_to_string(&path)
-                .map_err(|e| e.to_string())
-                .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
-            {
+            match Summary::read(&path) {
                 Ok(summary) => out.push(Case {
                     study: name(&study),
                     name: name(&dir),
                     dir,
                     summary,
                 }),
-                Err(e) => skipped.push(format!("{}: unreadable ({e})", path.display())),
+                Err(e) => skipped.push(format!("unreadable: {e}")),
             }
         }
     }
@@ -152,9 +117,8 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
         &["t_s", "ankle_active_nm", "knee_active_nm", "hip_active_nm"],
     )?;
     let p = case.columns("paths.csv", &["ankle_deg", "knee_deg", "hip_deg"])?;
-    let leg = case.number(&["model", "leg", "length_m"])?;
-    let thigh = case.number(&["model", "thigh", "length_m"])?;
-    let m = Musculature::thesis(leg, thigh)?;
+    let model = &case.summary.model;
+    let m = Musculature::thesis(model.leg.length_m, model.thigh.length_m)?;
     let capacity: Vec<[[f64; 2]; 3]> = (0..c[0].len())
         .map(|k| {
             m.capacity_nm(crate::body::JointAngles {
@@ -460,7 +424,7 @@ pub(super) fn normative_timing(n: &Normative) -> Chart {
 pub(super) fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Chart> {
     let mut points = Vec::new();
     for case in found.iter().filter(|c| c.study == study) {
-        let chair = case.number(&["model", "chair_height_m"])?;
+        let chair = case.summary.model.chair_height_m;
         let c = case.columns("paths.csv", &["dphi_thigh_rad_s", "dphi_hat_rad_s"])?;
         let peak = c[0]
             .iter()
@@ -519,13 +483,11 @@ fn buttocks_outline(it: (f64, f64), l0_m: f64, seat_y_m: f64) -> Vec<(f64, f64)>
 pub(super) fn snapshots(case: &Case) -> Result<Chart> {
     let p = case.columns("paths.csv", &["t_s", "phi_leg_rad", "phi_thigh_rad", "phi_hat_rad"])?;
     let it = case.columns("reactions.csv", &["it_x_m", "it_y_m"])?;
-    let length = |s: &str| case.number(&["model", s, "length_m"]);
-    let lengths = [length("leg")?, length("thigh")?, length("hat")?];
-    let heel = case.number(&["model", "foot", "heel_m"])?;
-    let toe = case.number(&["model", "foot", "toe_m"])?;
-    let ankle_y = case.number(&["model", "foot", "ankle_height_m"])?;
-    let seat_y = case.number(&["model", "chair_height_m"])? - ankle_y;
-    let l0 = case.number(&["model", "contact", "undeformed_thickness_m"])?;
+    let model = &case.summary.model;
+    let lengths = [model.leg.length_m, model.thigh.length_m, model.hat.length_m];
+    let (heel, toe, ankle_y) = (model.foot.heel_m, model.foot.toe_m, model.foot.ankle_height_m);
+    let seat_y = model.chair_height_m - ankle_y;
+    let l0 = model.contact.undeformed_thickness_m;
     let (t0, t1) = case.events().map_or((p[0][0], p[0][p[0].len() - 1]), |e| (e[0], e[5]));
     let times: Vec<f64> = (0..SNAPSHOTS)
         .map(|k| t0 + (t1 - t0) * k as f64 / (SNAPSHOTS - 1) as f64)
@@ -645,6 +607,71 @@ mod tests {
     /// A case whose events were not found is drawn from the end of sitting (0.5 s, 0 %) through
     /// seat-off (the first sample without seat force, 2.0 s, 47 %) to the start of standing (4.5 s,
     /// 100 %), as validate compares it: 3.25 s is half-way from seat-off, 47 + 53 / 2 = 73.5 %.
+    /// A summary whose events were not found (every model number 0).
+    fn summary_without_events() -> Summary {
+        use crate::predict::summary::{Contact, Events, FootParameters, ModelParameters, Weights};
+        let text = include_str!("../../../experiments/default.toml");
+        let routine = crate::experiment::Experiment::parse(text, std::path::Path::new("default.toml"))
+            .unwrap()
+            .predict
+            .routine;
+        let segment = crate::anatomy::Segment {
+            mass_kg: 0.0,
+            length_m: 0.0,
+            com_m: 0.0,
+            inertia_kgm2: 0.0,
+        };
+        Summary {
+            feasible: false,
+            cost_torque: 0.0,
+            cost_error: 0.0,
+            cost_muscles: 0.0,
+            cost: 0.0,
+            degree: 3,
+            sitting_hat_rad: 0.0,
+            duration_s: None,
+            events: Events {
+                times_s: None,
+                not_found: Some("out of order".into()),
+            },
+            departures: Default::default(),
+            check: vec![],
+            history: vec![],
+            model: ModelParameters {
+                gravity_m_s2: 9.81,
+                chair_height_m: 0.0,
+                it_in_hat_m: [0.0; 2],
+                seat_friction: 0.0,
+                seat_friction_velocity_m_s: 0.0,
+                dt_s: 0.0,
+                weights: Weights {
+                    w_h_n2: 0.0,
+                    w_t_n2: 0.0,
+                    w_l_m2: 0.0,
+                    w_s_m2: 0.0,
+                },
+                leg: segment,
+                thigh: segment,
+                hat: segment,
+                foot: FootParameters {
+                    mass_kg: 0.0,
+                    heel_m: 0.0,
+                    toe_m: 0.0,
+                    ankle_height_m: 0.0,
+                    friction: 0.0,
+                },
+                contact: Contact {
+                    model: "linear".into(),
+                    source: String::new(),
+                    thickness_factor: 1.0,
+                    undeformed_thickness_m: 0.0,
+                    parameters: Default::default(),
+                },
+            },
+            routine,
+        }
+    }
+
     #[test]
     fn angles_without_events_use_the_rests_and_seat_off() {
         let dir = std::env::temp_dir().join(format!("sts_report_angles_{}", std::process::id()));
@@ -662,14 +689,14 @@ mod tests {
             study: "s".into(),
             name: "c".into(),
             dir: dir.clone(),
-            summary: "[events]\nnot_found = \"out of order\"\n".parse().unwrap(),
+            summary: summary_without_events(),
         };
         let t = crate::data::table_4_2().unwrap();
         let n = Normative {
             kralj_1990: t.kralj_1990,
             thesis_experiment: t.thesis_experiment,
-            cohort_events: Err("none".into()),
-            cohort_curves: Err("none".into()),
+            cohort_events: Err(crate::Error::rejected("none")),
+            cohort_curves: Err(crate::Error::rejected("none")),
             synthetic: true,
         };
         let flat = || std::array::from_fn(|_| vec![0.0; 101]);

@@ -5,6 +5,7 @@
 //! (B.1, B.2). Every figure drawn from the cohort says so when it is synthetic.
 
 use super::{columns, missing};
+use crate::contact::files::Fits;
 use crate::contact::fit::Model;
 use crate::contact::Spring;
 use crate::error::Result;
@@ -323,13 +324,12 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
 /// fits.toml.
 fn thickness_factors(buttocks: &Path) -> Result<Vec<f64>> {
     let path = buttocks.join("fits.toml");
-    let fits = super::toml_table(&path).ok_or_else(|| missing(&path, "a readable fits.toml"))?;
+    let fits = Fits::read(&path)?;
     Model::ALL
         .iter()
         .map(|m| {
-            fits.get(m.key())
-                .and_then(|f| f.get("thickness_factor"))
-                .and_then(|v| v.as_float())
+            fits.model(*m)
+                .map(|f| f.thickness_factor)
                 .ok_or_else(|| missing(&path, &format!("[{}] thickness_factor", m.key())))
         })
         .collect()

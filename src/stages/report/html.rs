@@ -4,9 +4,13 @@
 //! provenance (inputs with their SHA-256, version, date).
 
 use super::{Case, Figure};
+use crate::check::Check;
+use crate::contact::files::{Chosen, Fits, Stats};
 use crate::contact::fit::Model;
 use crate::data::EventStats;
-use crate::validation::Normative;
+use crate::ingest::normative::NormativeFile;
+use crate::validation::file::JointsDeg;
+use crate::validation::{Normative, StudyValidation};
 use std::path::{Path, PathBuf};
 
 /// What the index is built from.
@@ -44,27 +48,14 @@ pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
 }
 
 /// A TOML file of the analysis, if readable (its path is recorded as an input).
-fn read_toml(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<toml::Table> {
-    let t = super::toml_table(path)?;
+fn read_input<T: serde::de::DeserializeOwned>(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<T> {
+    let t = crate::io::read_toml(path).ok()?;
     inputs.push(path.to_path_buf());
     Some(t)
 }
 
-/// A TOML value as table text: numbers to 4 significant digits, strings bare.
-pub(super) fn cell(v: Option<&toml::Value>) -> String {
-    match v {
-        Some(toml::Value::Float(x)) => significant(*x),
-        Some(toml::Value::Integer(x)) => x.to_string(),
-        Some(toml::Value::Boolean(b)) => b.to_string(),
-        Some(toml::Value::String(s)) => s.clone(),
-        Some(toml::Value::Array(a)) => format!("[{}]", a.iter().map(|v| cell(Some(v))).collect::<Vec<_>>().join(", ")),
-        Some(other) => other.to_string(),
-        None => "—".into(),
-    }
-}
-
 /// `x` to 4 significant digits (scientific below 1e-3 and from 1e6).
-fn significant(x: f64) -> String {
+pub(super) fn significant(x: f64) -> String {
     let a = x.abs();
     if a != 0.0 && !(1e-3..1e6).contains(&a) {
         format!("{x:.3e}")
@@ -89,54 +80,58 @@ pub(super) const BUTTOCKS_HEADER: [&str; 5] = [
 
 /// Table 4.1 beside the identified parameters of every model (fits.toml), with κ, the RMSE and
 /// whether the fit converged ([`BUTTOCKS_HEADER`]).
-pub(super) fn buttocks_rows(fits: &toml::Table) -> Vec<Vec<String>> {
+pub(super) fn buttocks_rows(fits: &Fits) -> Vec<Vec<String>> {
+    let number = |x: Option<&f64>| x.map_or("—".into(), |x| significant(*x));
+    let interval = |x: Option<&[f64; 2]>| {
+        x.map_or("—".into(), |[lo, hi]| {
+            format!("[{}, {}]", significant(*lo), significant(*hi))
+        })
+    };
     let mut rows = Vec::new();
     for m in Model::ALL {
-        let f = fits.get(m.key());
+        let f = fits.model(m);
         for (name, unit) in m.parameter_names().iter().zip(m.parameter_units()) {
             rows.push(vec![
                 m.label().to_string(),
                 format!("{name} ({unit})"),
-                cell(f.and_then(|f| f.get(name))),
-                cell(f.and_then(|f| f.get("ci95")).and_then(|t| t.get(name))),
-                cell(f.and_then(|f| f.get("thesis")).and_then(|t| t.get(name))),
+                number(f.and_then(|f| f.parameters.get(name))),
+                interval(f.and_then(|f| f.ci95.get(name))),
+                number(f.and_then(|f| f.thesis.get(name))),
             ]);
         }
-        for (k, label) in [
-            ("thickness_factor", "κ (-)"),
-            ("rmse_n", "RMSE (N)"),
-            ("converged", "converged"),
-        ] {
-            rows.push(vec![
-                m.label().into(),
-                label.into(),
-                cell(f.and_then(|f| f.get(k))),
-                cell(f.and_then(|f| f.get("ci95")).and_then(|t| t.get(k))),
-                "".into(),
-            ]);
-        }
+        let row = |label: &str, value: String, ci: String| vec![m.label().into(), label.into(), value, ci, "".into()];
+        rows.push(row(
+            "κ (-)",
+            number(f.map(|f| &f.thickness_factor)),
+            interval(f.and_then(|f| f.ci95.get("thickness_factor"))),
+        ));
+        rows.push(row("RMSE (N)", number(f.map(|f| &f.rmse_n)), "—".into()));
+        rows.push(row(
+            "converged",
+            f.map_or("—".into(), |f| f.converged.to_string()),
+            "—".into(),
+        ));
     }
     rows
 }
 
 /// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
 fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>) -> String {
-    let Some(fits) = read_toml(&buttocks.join("fits.toml"), inputs) else {
+    let Some(fits) = read_input::<Fits>(&buttocks.join("fits.toml"), inputs) else {
         return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
     };
-    let rows = buttocks_rows(&fits);
     let mut h = format!(
         "<h3>Identified parameters beside Table 4.1{}</h3>\n",
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
-    h += &table(&BUTTOCKS_HEADER, &rows);
-    if let Some(chosen) = read_toml(&buttocks.join("chosen.toml"), inputs) {
+    h += &table(&BUTTOCKS_HEADER, &buttocks_rows(&fits));
+    if let Some(chosen) = read_input::<Chosen>(&buttocks.join("chosen.toml"), inputs) {
         h += &format!(
             "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
-            escape(&cell(chosen.get("model")))
+            escape(chosen.model.key())
         );
-        for w in chosen.get("why").and_then(|w| w.as_array()).into_iter().flatten() {
-            h += &format!("<li>{}</li>\n", escape(&cell(Some(w))));
+        for w in &chosen.why {
+            h += &format!("<li>{}</li>\n", escape(w));
         }
         h += "</ul>\n";
     }
@@ -145,40 +140,29 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
 
 /// Kruskal-Wallis and the pairwise comparisons (stats.toml).
 fn statistics_section(buttocks: &Path, inputs: &mut Vec<PathBuf>) -> String {
-    let Some(stats) = read_toml(&buttocks.join("stats.toml"), inputs) else {
+    let Some(stats) = read_input::<Stats>(&buttocks.join("stats.toml"), inputs) else {
         return String::new();
     };
-    let kw = stats.get("kruskal_wallis");
-    let get = |k: &str| cell(kw.and_then(|t| t.get(k)));
-    let ranks: Vec<String> = kw
-        .and_then(|t| t.get("mean_ranks"))
-        .and_then(|r| r.as_array())
-        .map(|r| r.iter().map(|v| cell(Some(v))).collect())
-        .unwrap_or_default();
+    let kw = &stats.kruskal_wallis;
+    let ranks: Vec<String> = kw.mean_ranks.iter().map(|r| significant(*r)).collect();
     let mut h = "<h3>Kruskal-Wallis (section 4.2.3)</h3>\n".to_string();
     h += &table(
         &["H", "df", "p", "mean ranks (linear, neo-Hookean, Mooney-Rivlin, Ogden)"],
-        &[vec![get("h"), get("df"), get("p"), ranks.join(", ")]],
+        &[vec![
+            significant(kw.h),
+            significant(kw.df),
+            significant(kw.p),
+            ranks.join(", "),
+        ]],
     );
     let rows: Vec<Vec<String>> = stats
-        .get("pairwise")
-        .and_then(|p| p.as_array())
-        .into_iter()
-        .flatten()
+        .pairwise
+        .iter()
         .map(|p| {
-            [
-                "method",
-                "a",
-                "b",
-                "mean_rank_diff",
-                "lower",
-                "upper",
-                "p",
-                "significant",
-            ]
-            .iter()
-            .map(|k| cell(p.get(k)))
-            .collect()
+            let mut row = vec![p.method.clone(), p.a.clone(), p.b.clone()];
+            row.extend([p.mean_rank_diff, p.lower, p.upper, p.p].map(significant));
+            row.push(p.significant.to_string());
+            row
         })
         .collect();
     h += "<h3>Pairwise comparisons</h3>\n";
@@ -232,7 +216,7 @@ fn events_section(n: &Normative) -> String {
     let mut h = "<h3>Event timing beside Table 4.2 (s from event0: mean ± SD [min, max])</h3>\n".to_string();
     h += &table(&header, &rows);
     if let Err(e) = &n.cohort_events {
-        h += &format!("<p>No cohort events: {}</p>\n", escape(e));
+        h += &format!("<p>No cohort events: {}</p>\n", escape(&e.to_string()));
     }
     h
 }
@@ -240,27 +224,23 @@ fn events_section(n: &Normative) -> String {
 /// The seat-off convention ingest used (normative.toml `[seat_off]`): one paragraph, or nothing
 /// when the file has none.
 fn seat_off_section(normative_toml: &Path) -> String {
-    let Some(t) = super::toml_table(normative_toml) else {
+    let Ok(n) = NormativeFile::read(normative_toml) else {
         return String::new();
     };
-    let Some(so) = t.get("seat_off").and_then(|v| v.as_table()) else {
-        return String::new();
-    };
-    let text = |k: &str| so.get(k).map(|v| v.as_str().map_or(v.to_string(), str::to_string));
-    let medians: Vec<String> = ["applied", "reaction"]
-        .iter()
-        .filter_map(|c| {
-            so.get(&format!("median_abs_event2_minus_contact_loss_s_{c}"))
-                .and_then(|v| v.as_float())
-                .map(|m| format!("{m:.3} s with <code>{c}</code>"))
-        })
-        .collect();
+    let so = &n.seat_off;
+    let medians: Vec<String> = [
+        ("applied", so.median_abs_event2_minus_contact_loss_s_applied),
+        ("reaction", so.median_abs_event2_minus_contact_loss_s_reaction),
+    ]
+    .iter()
+    .filter_map(|(c, m)| m.map(|m| format!("{m:.3} s with <code>{c}</code>")))
+    .collect();
     format!(
         "<p>Seat-off (event2, eq 2.3, the maximum of F_X): <code>{}</code> (lab.toml <code>[events] seat_off_fx = \"{}\"</code>); median |event2 − contact loss| {} over {} trials accepted with both conventions.</p>\n",
-        escape(&text("chosen").unwrap_or_default()),
-        escape(&text("rule").unwrap_or_default()),
+        escape(&so.chosen),
+        escape(&so.rule),
         if medians.is_empty() { String::from("not measured") } else { medians.join(", ") },
-        escape(&text("trials").unwrap_or_default())
+        so.trials
     )
 }
 
@@ -307,16 +287,14 @@ fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
         let s = &c.summary;
         rows.push(vec![
             c.key(),
-            cell(s.get("cost")),
-            cell(s.get("cost_torque")),
-            cell(s.get("cost_error")),
-            cell(s.get("cost_muscles")),
-            cell(s.get("duration_s")),
-            cell(s.get("degree")),
+            significant(s.cost),
+            significant(s.cost_torque),
+            significant(s.cost_error),
+            significant(s.cost_muscles),
+            s.duration_s.map_or("—".into(), significant),
+            s.degree.to_string(),
         ]);
-        for k in s.get("check").and_then(|v| v.as_array()).into_iter().flatten() {
-            checks.push(check_row(&c.key(), k));
-        }
+        checks.extend(s.check.iter().map(|k| check_row(&c.key(), k)));
     }
     let mut h = table(
         &[
@@ -345,42 +323,39 @@ fn validation_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
     }
     let mut h = String::new();
     for dir in studies {
-        let Some(v) = read_toml(&dir.join("validation.toml"), inputs) else {
+        let path = dir.join("validation.toml");
+        let Ok(v) = StudyValidation::read(&path) else {
             continue;
         };
+        inputs.push(path);
         let name = dir
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
             .unwrap_or_default();
         let (mut rmse, mut events, mut checks) = (Vec::new(), Vec::new(), Vec::new());
-        for c in v.get("case").and_then(|c| c.as_array()).into_iter().flatten() {
-            let key = cell(c.get("key"));
-            let r = c.get("rmse_deg");
+        for c in &v.case {
+            let joint = |f: fn(&JointsDeg) -> f64| c.rmse_deg.as_ref().map_or("—".into(), |r| significant(f(r)));
             rmse.push(vec![
-                key.clone(),
-                cell(r.and_then(|r| r.get("ankle"))),
-                cell(r.and_then(|r| r.get("knee"))),
-                cell(r.and_then(|r| r.get("hip"))),
-                cell(c.get("rmse_not_computed")),
+                c.key.clone(),
+                joint(|r| r.ankle),
+                joint(|r| r.knee),
+                joint(|r| r.hip),
+                c.rmse_not_computed.clone().unwrap_or_else(|| "—".into()),
             ]);
-            for e in c.get("events").and_then(|e| e.as_array()).into_iter().flatten() {
+            for e in &c.events {
                 events.push(vec![
-                    key.clone(),
-                    cell(e.get("source")),
-                    format!("{}/5", cell(e.get("within_sd_count"))),
-                    format!("{}/5", cell(e.get("within_range_count"))),
+                    c.key.clone(),
+                    e.source.clone(),
+                    format!("{}/5", e.within_sd_count),
+                    format!("{}/5", e.within_range_count),
                 ]);
             }
-            if let Some(why) = c.get("events_not_found") {
-                events.push(vec![key.clone(), "—".into(), "not found".into(), cell(Some(why))]);
+            if let Some(why) = &c.events_not_found {
+                events.push(vec![c.key.clone(), "—".into(), "not found".into(), why.clone()]);
             }
-            for k in c.get("check").and_then(|k| k.as_array()).into_iter().flatten() {
-                checks.push(check_row(&key, k));
-            }
+            checks.extend(c.check.iter().map(|k| check_row(&c.key, k)));
         }
-        for k in v.get("chair_check").and_then(|k| k.as_array()).into_iter().flatten() {
-            checks.push(check_row(&name, k));
-        }
+        checks.extend(v.chair_check.iter().map(|k| check_row(&name, k)));
         h += &format!(
             "<h3>{}</h3>\n<h4>Joint angles vs the cohort (RMSE, deg)</h4>\n",
             escape(&name)
@@ -397,14 +372,13 @@ fn validation_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
     h
 }
 
-/// A `[[check]]` table (summary.toml, validation.toml) as a row: key, PASS/FAIL, name, detail.
-fn check_row(key: &str, k: &toml::Value) -> Vec<String> {
-    let pass = k.get("pass").and_then(|p| p.as_bool()) == Some(true);
+/// A check (summary.toml, validation.toml) as a row: key, PASS/FAIL, name, detail.
+fn check_row(key: &str, k: &Check) -> Vec<String> {
     vec![
         key.to_string(),
-        if pass { "PASS" } else { "FAIL" }.into(),
-        cell(k.get("name")),
-        cell(k.get("detail")),
+        if k.pass { "PASS" } else { "FAIL" }.into(),
+        k.name.clone(),
+        k.detail.clone(),
     ]
 }
 

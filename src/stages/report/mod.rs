@@ -60,11 +60,6 @@ fn columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
         .collect()
 }
 
-/// A TOML file of the analysis as a table, if it is there and parses.
-fn toml_table(path: &Path) -> Option<toml::Table> {
-    std::fs::read_to_string(path).ok()?.parse().ok()
-}
-
 /// The entries of `dir` that pass `keep`, sorted (none when `dir` cannot be read).
 fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)

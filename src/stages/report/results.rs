@@ -2,9 +2,10 @@
 //! alone. `docs/results.md` is this file for the default experiment (`sts-lab all`).
 
 use super::cases::Case;
-use super::html::{buttocks_rows, cell, events_rows, BUTTOCKS_HEADER};
-use super::toml_table;
+use super::html::{buttocks_rows, events_rows, BUTTOCKS_HEADER};
+use crate::contact::files::{Chosen, Fits};
 use crate::validation::Normative;
+use crate::validation::StudyValidation;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -45,7 +46,7 @@ fn triple(v: [f64; 3]) -> String {
 
 /// A case's row: its cost_torque and duration beside the thesis' duration, and its joint-angle
 /// RMSE (from its study's validation.toml) beside the thesis' where it reports one.
-fn prediction_row(c: &Case, validation: Option<&toml::Table>) -> Vec<String> {
+fn prediction_row(c: &Case, validation: Option<&StudyValidation>) -> Vec<String> {
     let record = crate::predict::record::CaseRecord::read(&c.dir.join(crate::predict::record::CASE_RECORD)).ok();
     let thesis_s = record
         .as_ref()
@@ -55,26 +56,12 @@ fn prediction_row(c: &Case, validation: Option<&toml::Table>) -> Vec<String> {
         .and_then(|r| crate::validation::thesis_rmse(&c.study, (100.0 * r.case.chair_height_m).round() as u32).ok()?)
         .map_or("—".into(), triple);
     let rmse = validation
-        .and_then(|v| {
-            v.get("case")?
-                .as_array()?
-                .iter()
-                .find(|k| cell(k.get("key")) == c.key())
-                .cloned()
-        })
-        .and_then(|k| {
-            let r = k.get("rmse_deg")?;
-            let j = |n: &str| r.get(n).and_then(toml::Value::as_float);
-            Some(triple([j("ankle")?, j("knee")?, j("hip")?]))
-        })
-        .unwrap_or_else(|| "—".into());
+        .and_then(|v| v.case.iter().find(|k| k.key == c.key())?.rmse_deg)
+        .map_or("—".into(), |r| triple([r.ankle, r.knee, r.hip]));
     vec![
         c.key(),
-        cell(c.summary.get("cost_torque")),
-        c.summary
-            .get("duration_s")
-            .and_then(toml::Value::as_float)
-            .map_or("—".into(), |d| format!("{d:.2}")),
+        super::html::significant(c.summary.cost_torque),
+        c.summary.duration_s.map_or("—".into(), |d| format!("{d:.2}")),
         thesis_s,
         rmse,
         thesis_rmse,
@@ -94,12 +81,12 @@ pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &
         }
     );
     md += "\n## Buttocks beside Table 4.1\n\n";
-    match toml_table(&analysis.join("buttocks/fits.toml")) {
-        Some(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(&fits)),
-        None => md += "No buttocks fits (run `sts-lab fit-buttocks`).\n",
+    match Fits::read(&analysis.join("buttocks/fits.toml")) {
+        Ok(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(&fits)),
+        Err(_) => md += "No buttocks fits (run `sts-lab fit-buttocks`).\n",
     }
-    if let Some(chosen) = toml_table(&analysis.join("buttocks/chosen.toml")) {
-        md += &format!("\nChosen: **{}**.\n", cell(chosen.get("model")));
+    if let Ok(chosen) = Chosen::read(&analysis.join("buttocks/chosen.toml")) {
+        md += &format!("\nChosen: **{}**.\n", chosen.model.key());
     }
     md += "\n## Event timing beside Table 4.2\n\ns from event0: mean ± SD [min, max].\n\n";
     let (header, rows) = events_rows(n);
@@ -109,12 +96,14 @@ pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &
         md += "No predictions (run `sts-lab predict --validate`).\n";
     } else {
         // each study's validation.toml, read once
-        let mut validations: BTreeMap<PathBuf, Option<toml::Table>> = BTreeMap::new();
+        let mut validations: BTreeMap<PathBuf, Option<StudyValidation>> = BTreeMap::new();
         let rows: Vec<Vec<String>> = cases
             .iter()
             .map(|c| {
                 let path = c.dir.parent().map(|d| d.join("validation.toml")).unwrap_or_default();
-                let v = validations.entry(path).or_insert_with_key(|p| toml_table(p));
+                let v = validations
+                    .entry(path)
+                    .or_insert_with_key(|p| StudyValidation::read(p).ok());
                 prediction_row(c, v.as_ref())
             })
             .collect();

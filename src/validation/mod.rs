@@ -8,9 +8,13 @@
 use crate::check::Check;
 use crate::data::EventStats;
 use crate::error::{Error, Location, Result};
+use crate::ingest::normative::NormativeFile;
 use crate::muscles::Musculature;
 use crate::predict::case::CaseResult;
 use std::path::{Path, PathBuf};
+
+pub mod file;
+pub use file::StudyValidation;
 
 /// Where the prediction's seat-off sits on the % STS axis (Figure 3.8: "Seat-off of all
 /// predictions is aligned to 47 percent motion").
@@ -33,8 +37,8 @@ pub struct Curves {
 pub struct Normative {
     pub kralj_1990: EventStats,
     pub thesis_experiment: EventStats,
-    pub cohort_events: std::result::Result<EventStats, String>,
-    pub cohort_curves: std::result::Result<Curves, String>,
+    pub cohort_events: Result<EventStats>,
+    pub cohort_curves: Result<Curves>,
     /// Whether the cohort came from `synth` (its figures and tables must say so).
     pub synthetic: bool,
 }
@@ -66,11 +70,12 @@ impl Normative {
 pub fn normative(ingest_dir: &Path) -> Result<Normative> {
     let t = crate::data::table_4_2()?;
     let events_path = ingest_dir.join("normative.toml");
-    let cohort_events = std::fs::read_to_string(&events_path)
-        .map_err(|e| format!("{}: {e}", events_path.display()))
-        .and_then(|text| toml::from_str::<EventStats>(&text).map_err(|e| format!("{}: {e}", events_path.display())));
+    let cohort_events = NormativeFile::read(&events_path).and_then(|f| {
+        f.timing_s
+            .ok_or_else(|| Error::input(Location::file(&events_path), "no event timing: no trial was accepted"))
+    });
     let curves_path = ingest_dir.join("kinematics.parquet");
-    let cohort_curves = read_curves(&curves_path).map_err(|e| e.to_string());
+    let cohort_curves = read_curves(&curves_path);
     let synthetic = synthetic_cohort(&ingest_dir.join("normative.toml.provenance.toml"));
     Ok(Normative {
         kralj_1990: t.kralj_1990,
@@ -280,8 +285,8 @@ pub fn capacity_nm(m: &Musculature, r: &CaseResult) -> Vec<[[f64; 2]; 3]> {
 #[derive(Debug, Clone)]
 pub struct CaseValidation {
     pub key: String,
-    pub events: std::result::Result<Vec<EventComparison>, String>,
-    pub rmse_deg: std::result::Result<[f64; 3], String>,
+    pub events: Result<Vec<EventComparison>>,
+    pub rmse_deg: Result<[f64; 3]>,
     pub checks: Vec<Check>,
     /// Per joint (ankle, knee, hip), the largest share of the muscles' capacity in its own
     /// direction that the active moment takes at any sample (1: at capacity; infinite where a
@@ -329,8 +334,8 @@ pub fn validate_case(r: &CaseResult, n: &Normative, window: crate::motion::Windo
         .map_err(|e| e.clone());
     let rmse_deg = match (&n.cohort_curves, anchors(r, window)) {
         (Ok(c), Some(a)) => Ok(angle_rmse(r, c, a)),
-        (Err(e), _) => Err(format!("no cohort curves: {e}")),
-        (_, None) => Err("no seat-off".into()),
+        (Err(e), _) => Err(Error::rejected(format!("no cohort curves: {e}"))),
+        (_, None) => Err(Error::rejected("no seat-off")),
     };
     let m = match &r.model.muscles {
         Some(m) => m.clone(),
