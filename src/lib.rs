@@ -19,6 +19,7 @@ pub mod io;
 pub mod motion;
 pub mod muscles;
 pub mod numeric;
+pub mod opensim;
 pub mod plausibility;
 pub mod plot;
 pub mod predict;

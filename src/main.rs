@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sts_lab::stages::{all, bench, departures, fit_buttocks, ingest, predict, report, synth, validate};
+use sts_lab::stages::{all, bench, departures, export, fit_buttocks, ingest, predict, report, synth, validate};
 
 #[derive(Parser)]
 #[command(
@@ -113,6 +113,11 @@ enum Command {
         #[arg(long, default_value = "analysis/ingest")]
         ingest: PathBuf,
     },
+    /// Write results in other tools' formats.
+    Export {
+        #[command(subcommand)]
+        target: ExportTarget,
+    },
     /// Regenerate the figures (SVG and PNG) and reports/index.html from analysis/ only.
     Report {
         /// The analysis folder (ingest/, buttocks/, predict/).
@@ -220,6 +225,19 @@ enum Command {
         /// Only the prediction figures (no cohort needed: seconds instead of minutes).
         #[arg(long)]
         predict_only: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExportTarget {
+    /// A predicted case for OpenSim: model.osim, coordinates.mot, the external loads and an
+    /// InverseDynamicsTool setup (muscle_forces.sto with muscles).
+    Opensim {
+        /// The case folder (analysis/predict/<study>/<case>/, holding case.toml).
+        case: PathBuf,
+        /// Output folder; default: analysis/opensim/<study>/<case>/.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -335,6 +353,14 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             if !quiet {
                 print!("{}", table.text);
                 println!("validate: {}", validate::count_all(&results, &table));
+            }
+        }
+        Command::Export {
+            target: ExportTarget::Opensim { case, out },
+        } => {
+            let (dir, e) = export::opensim(&case, out.as_deref())?;
+            if !quiet {
+                print!("{}", export::report(&dir, &e));
             }
         }
         Command::Report {

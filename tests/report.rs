@@ -97,6 +97,43 @@ fn one_file_holds_every_figure(analysis: &Path, out: &Path, figures: usize) {
     assert!(refs.is_empty(), "report.html refers to other files: {refs:?}");
 }
 
+/// Every print version of a figure: its PNG 1004 px wide for 85 mm, 2067 px for 175 mm (300 dpi)
+/// and marked 300 dpi (pHYs: 11811 px/m), its SVG sized in mm with no text under 8 pt at that
+/// width.
+fn print_versions_are_journal_sized(reports: &Path, links: &[&str]) {
+    let number = |s: &str, key: &str| -> f64 {
+        let at = s.find(key).unwrap_or_else(|| panic!("{key} missing")) + key.len();
+        let end = at + s[at..].find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap();
+        s[at..end].parse().unwrap()
+    };
+    let print: Vec<&&str> = links.iter().filter(|l| l.starts_with("print/")).collect();
+    assert!(!print.is_empty());
+    for l in print {
+        let bytes = std::fs::read(reports.join(l)).unwrap();
+        let wide = if l.contains("_85mm.") {
+            (85.0, 1004)
+        } else {
+            (175.0, 2067)
+        };
+        if l.ends_with(".png") {
+            assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), wide.1, "{l}");
+            assert_eq!(&bytes[37..41], b"pHYs", "{l}");
+            assert_eq!(u32::from_be_bytes(bytes[41..45].try_into().unwrap()), 11811, "{l}");
+            continue;
+        }
+        let svg = String::from_utf8(bytes).unwrap();
+        assert_eq!(number(&svg, "width=\""), wide.0, "{l}");
+        let drawn_px = number(&svg, "viewBox=\"0 0 ");
+        let smallest_px = svg
+            .split("font-size=\"")
+            .skip(1)
+            .map(|s| number(s, ""))
+            .fold(f64::INFINITY, f64::min);
+        let pt = smallest_px * wide.0 / drawn_px / (25.4 / 72.0);
+        assert!(pt >= 8.0, "{l}: smallest text {pt:.2} pt");
+    }
+}
+
 /// `scripts/chromium-check.sh REPORT OUT`: what it found (result.json) and the console's messages.
 fn chromium_check(report: &Path, out: &Path) -> (String, String) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/chromium-check.sh");
@@ -136,7 +173,12 @@ fn report_links_resolve_and_pngs_have_content() {
         .filter(|s| s.ends_with(".png") || s.ends_with(".svg"))
         .collect();
     let figures = html.matches("<figure>").count();
-    assert_eq!(links.len(), 3 * figures, "every figure: an img and two links");
+    assert_eq!(
+        links.len(),
+        7 * figures,
+        "every figure: an img, two links and four to its print versions"
+    );
+    print_versions_are_journal_sized(&reports, &links);
     for l in &links {
         assert!(reports.join(l).exists(), "{l}");
         if l.ends_with(".png") {

@@ -136,6 +136,26 @@ impl Chain {
         }
     }
 
+    /// The chain's mass (kg, both legs) and its centre of mass (m, relative to the ankle) at `s`.
+    ///
+    /// ```
+    /// use sts_lab::anatomy::Segment;
+    /// use sts_lab::body::inverse_dynamics::{Chain, ChainState};
+    /// let seg = |m: f64| Segment { mass_kg: m, length_m: 0.5, com_m: 0.25, inertia_kgm2: 0.01 };
+    /// let chain = Chain { leg: seg(1.0), thigh: seg(2.0), hat: seg(4.0), gravity_m_s2: 9.81 };
+    /// let upright = ChainState { phi: [0.0; 3], dphi: [0.0; 3], ddphi: [0.0; 3] };
+    /// // worked by hand: CoMs at 0.25, 0.75, 1.25 m with 2, 4 and 4 kg: (0.5 + 3 + 5) / 10
+    /// let (m, c) = chain.mass_centre(&upright);
+    /// assert!((m - 10.0).abs() < 1e-12 && c[0].abs() < 1e-12 && (c[1] - 0.85).abs() < 1e-12);
+    /// ```
+    pub fn mass_centre(&self, s: &ChainState) -> (f64, Vec2) {
+        let l = self.links();
+        let k = self.kinematics(s);
+        let mass: f64 = l.iter().map(|x| x.0).sum();
+        let moment = (0..3).fold([0.0, 0.0], |acc, i| add(acc, scale(k.com[i], l[i].0)));
+        (mass, scale(moment, 1.0 / mass))
+    }
+
     /// Newton-Euler from the HAT down: joint moments and the ankle loads on the foot for the motion
     /// `s` with the external forces `on_hat`.
     ///

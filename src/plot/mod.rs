@@ -2,6 +2,8 @@
 //! Sans (`assets/fonts/`, with its licence), so that text renders the same on a machine without
 //! fonts. One function per chart kind; the report stage feeds them from `analysis/` files.
 
+pub mod layout;
+mod legend;
 pub mod tornado;
 
 use crate::error::{Error, Result};
@@ -13,8 +15,7 @@ const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 /// Its family name, which the SVG asks for through the generic `sans-serif`.
 const FONT_FAMILY: &str = "DejaVu Sans";
 
-/// Figure size, px.
-const SIZE: (u32, u32) = (800, 500);
+use layout::{Layout, MARGIN, SCREEN};
 
 /// One line of a chart: label (legend), points (x, y in the chart's units), dashed or solid.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,41 +170,15 @@ pub fn tick_label(v: f64) -> String {
     text.to_string()
 }
 
-/// Plot area of a figure whose caption has `lines` lines, px (the figure less margins, axis-label
-/// areas and the caption).
-fn plot_area(lines: usize) -> (f64, f64) {
+/// Plot area of a figure in `layout` whose caption has `lines` lines, px (the figure less
+/// margins, axis-label areas and the caption).
+fn plot_area(layout: &Layout, lines: usize) -> (f64, f64) {
+    let (w, h) = layout.size_px;
+    let (x_area, y_area) = layout.label_area_px;
     (
-        f64::from(SIZE.0 - 2 * MARGIN - Y_LABEL_AREA),
-        f64::from(SIZE.1 - 2 * MARGIN - X_LABEL_AREA) - caption_height(lines),
+        f64::from(w - 2 * MARGIN - y_area),
+        f64::from(h - 2 * MARGIN - x_area) - layout.caption_height(lines),
     )
-}
-const MARGIN: u32 = 12;
-const X_LABEL_AREA: u32 = 45;
-const Y_LABEL_AREA: u32 = 60;
-/// Caption font size, px; each line takes 1.3 of it, plus a margin above.
-const CAPTION_SIZE: u32 = 17;
-/// Characters per caption line (DejaVu Sans averages about 0.55 em a character: 17 px × 0.55 × 80
-/// ≈ 750 px of the 800).
-const CAPTION_CHARS: usize = 80;
-
-fn caption_height(lines: usize) -> f64 {
-    f64::from(CAPTION_SIZE) * (1.3 * lines as f64 + 0.6)
-}
-
-/// The caption broken at spaces into lines of at most [`CAPTION_CHARS`] characters (a longer word
-/// stays whole).
-fn caption_lines(title: &str) -> Vec<String> {
-    let mut lines: Vec<String> = Vec::new();
-    for word in title.split(' ') {
-        match lines.last_mut() {
-            Some(l) if l.chars().count() + 1 + word.chars().count() <= CAPTION_CHARS => {
-                l.push(' ');
-                l.push_str(word);
-            }
-            _ => lines.push(word.to_string()),
-        }
-    }
-    lines
 }
 
 /// Quartile summary of one group of a box plot (linear interpolation between order statistics, as
@@ -409,6 +384,58 @@ fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) 
         .map_or(SeriesLabelPosition::UpperRight, |(p, _, _)| p)
 }
 
+/// Draw `texts`, each centred under its point (px, on `root`), in the given order; a text that
+/// would meet the one before it on its line goes one line lower (the first line with room).
+fn staggered(
+    root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    texts: &[((i32, i32), String)],
+    font_px: u32,
+) -> Result<()> {
+    let style = TextStyle::from(("sans-serif", font_px).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+    let em = f64::from(font_px) * layout::SVG_TEXT_SCALE;
+    let line = line_px(em) as i32;
+    let placed: Vec<(i32, usize)> = texts.iter().map(|((x, _), t)| (*x, t.chars().count())).collect();
+    for (((x, y), text), row) in texts.iter().zip(stagger_rows(&placed, em)) {
+        root.draw(&Text::new(text.as_str(), (*x, y + row as i32 * line), &style))
+            .map_err(bug)?;
+    }
+    Ok(())
+}
+
+/// A line of text at drawn size `em`, px.
+fn line_px(em: f64) -> u32 {
+    (1.3 * em).ceil() as u32
+}
+
+/// The line each text (centre x px, characters) takes: the first on which it clears the one before
+/// it by 3 px.
+fn stagger_rows(texts: &[(i32, usize)], em: f64) -> Vec<usize> {
+    let mut right_edges: Vec<i32> = Vec::new();
+    texts
+        .iter()
+        .map(|&(x, chars)| {
+            let half = (layout::text_width_px(chars, em) / 2.0).ceil() as i32;
+            let row = right_edges
+                .iter()
+                .position(|e| x - half > e + 3)
+                .unwrap_or(right_edges.len());
+            if row == right_edges.len() {
+                right_edges.push(0);
+            }
+            right_edges[row] = x + half;
+            row
+        })
+        .collect()
+}
+
+/// An axis description too long for its axis, broken into lines, or `None` when it fits on one
+/// (plotters draws it then).
+fn long_description(text: &str, axis_px: f64, em: f64) -> Option<Vec<String>> {
+    let max = (axis_px / layout::text_width_px(1, em)) as usize;
+    let lines = layout::wrapped(text, max.max(1));
+    (lines.len() > 1).then_some(lines)
+}
+
 /// The chart as an SVG document.
 ///
 /// ```
@@ -419,6 +446,18 @@ fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) 
 /// assert!(svg(&c).unwrap().contains("<svg"));
 /// ```
 pub fn svg(c: &Chart) -> Result<String> {
+    svg_in(c, &SCREEN)
+}
+
+/// The chart as an SVG document in `layout` (the print layouts draw no caption).
+///
+/// ```
+/// use sts_lab::plot::{layout::SINGLE_COLUMN, svg_in, Chart};
+/// let c = Chart { title: "a caption".into(), ..Chart::default() };
+/// let s = svg_in(&c, &SINGLE_COLUMN).unwrap();
+/// assert!(s.contains("width=\"340\"") && !s.contains("a caption"));
+/// ```
+pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
     let logged_chart;
     let c = if c.y_log10 {
         logged_chart = logged(c);
@@ -428,26 +467,52 @@ pub fn svg(c: &Chart) -> Result<String> {
     };
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        let entries = legend::entries(c);
+        let drawn_text_px = f64::from(layout.small_px) * layout::SVG_TEXT_SCALE;
+        let (columns, rows) = legend::grid(&entries, layout.size_px.0, drawn_text_px);
+        let row = legend::row_px(drawn_text_px);
+        let below = if layout.legend_below && rows > 0 {
+            rows as u32 * row + MARGIN
+        } else {
+            0
+        };
+        let (w, h) = layout.size_px;
+        let root = SVGBackend::with_string(&mut out, (w, h + below)).into_drawing_area();
         root.fill(&WHITE).map_err(bug)?;
-        let lines = caption_lines(&c.title);
-        let top = caption_height(lines.len());
-        let style = TextStyle::from(("sans-serif", CAPTION_SIZE).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
-        for (k, line) in lines.iter().enumerate() {
-            let y = f64::from(CAPTION_SIZE) * (0.6 + 1.3 * k as f64);
-            root.draw(&Text::new(line.as_str(), ((SIZE.0 / 2) as i32, y as i32), &style))
-                .map_err(bug)?;
-        }
-        let (_, body) = root.split_vertically(top as u32);
-        let (xr, yr) = ranges(c, plot_area(lines.len()));
+        let (body, under) = root.split_vertically(h);
+        legend::draw_below(
+            &under,
+            &entries[..if below > 0 { entries.len() } else { 0 }],
+            columns,
+            layout.small_px,
+            row,
+        )?;
+        let body = layout.captioned(&body, &c.title)?;
+        let area = plot_area(layout, layout.caption_lines(&c.title).len());
+        let em = f64::from(layout.text_px) * layout::SVG_TEXT_SCALE;
+        let line = line_px(em);
+        let x_desc = long_description(&c.x_label, area.0, em);
+        let y_desc = long_description(&c.y_label, area.1, em);
+        // the categories' names where they meet (estimated evenly spread) take more lines
+        let n = c.x_categories.len();
+        let spread: Vec<(i32, usize)> = c
+            .x_categories
+            .iter()
+            .enumerate()
+            .map(|(k, name)| ((area.0 * (k as f64 + 0.5) / n as f64) as i32, name.chars().count()))
+            .collect();
+        let name_rows = stagger_rows(&spread, em).into_iter().max().unwrap_or(0) as u32;
+        let extra_x = (x_desc.as_ref().map_or(0, |l| l.len() as u32 - 1) + name_rows) * line;
+        let extra_y = y_desc.as_ref().map_or(0, |l| l.len() as u32 - 1) * line;
+        let (xr, yr) = ranges(c, (area.0 - f64::from(extra_y), area.1 - f64::from(extra_x)));
         let corner = legend_corner(c, &xr, &yr);
+        let (x_area, y_area) = (layout.label_area_px.0 + extra_x, layout.label_area_px.1 + extra_y);
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
             .build_cartesian_2d(xr, yr)
             .map_err(bug)?;
-        let names = |x: &f64| category_label(&c.x_categories, *x);
         let number = |v: &f64| tick_label(*v);
         let decade = |v: &f64| decade_label(*v);
         let whole = |v: &f64| {
@@ -458,16 +523,43 @@ pub fn svg(c: &Chart) -> Result<String> {
             }
         };
         let mut mesh = chart.configure_mesh();
-        mesh.x_desc(c.x_label.as_str())
-            .y_desc(c.y_label.as_str())
-            .label_style(("sans-serif", 13))
+        mesh.x_desc(if x_desc.is_some() { "" } else { c.x_label.as_str() })
+            .y_desc(if y_desc.is_some() { "" } else { c.y_label.as_str() })
+            .label_style(("sans-serif", layout.text_px))
             .x_label_formatter(if c.x_integer { &whole } else { &number })
             .y_label_formatter(if c.y_log10 { &decade } else { &number });
+        let blank = |_: &f64| String::new();
         if !c.x_categories.is_empty() {
-            // whole positions only (plotters picks round numbers; the formatter blanks the rest)
-            mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&names);
+            // ticks at the whole positions; the names are drawn below them, staggered where they meet
+            mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&blank);
         }
         mesh.draw().map_err(bug)?;
+        let y0 = chart.y_range().start;
+        let names: Vec<((i32, i32), String)> = c
+            .x_categories
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let (x, y) = chart.backend_coord(&((k + 1) as f64, y0));
+                ((x, y + 6), name.clone())
+            })
+            .collect();
+        staggered(&root, &names, layout.text_px)?;
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let font = ("sans-serif", layout.text_px).into_font();
+        for (k, l) in x_desc.iter().flatten().enumerate() {
+            let y = py.end + x_area as i32 - (x_desc.as_ref().map_or(0, Vec::len) - k) as i32 * line as i32;
+            let style = TextStyle::from(font.clone()).pos(Pos::new(HPos::Center, VPos::Top));
+            root.draw(&Text::new(l.as_str(), ((px.start + px.end) / 2, y), &style))
+                .map_err(bug)?;
+        }
+        for (k, l) in y_desc.iter().flatten().enumerate() {
+            let x = px.start - y_area as i32 + k as i32 * line as i32;
+            let style = TextStyle::from(font.clone().transform(FontTransform::Rotate270))
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            root.draw(&Text::new(l.as_str(), (x, (py.start + py.end) / 2), &style))
+                .map_err(bug)?;
+        }
         for (i, b) in c.bands.iter().enumerate() {
             // a light fill with its bounds outlined, so that overlapping bands stay apart
             let (fill, edge) = (colour(i).mix(0.18), colour(i).mix(0.9).stroke_width(1));
@@ -527,19 +619,16 @@ pub fn svg(c: &Chart) -> Result<String> {
                 labels.push(&s.label);
             }
         }
-        let note_style = TextStyle::from(("sans-serif", 12).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
-        chart
-            .draw_series(
-                c.notes
-                    .iter()
-                    .map(|(p, t)| Text::new(t.clone(), *p, note_style.clone())),
-            )
-            .map_err(bug)?;
-        let legend = !c.bands.is_empty() || !labels.is_empty() || c.dots.iter().any(|d| !d.label.is_empty());
-        if legend {
+        let notes: Vec<((i32, i32), String)> = c
+            .notes
+            .iter()
+            .map(|(p, t)| (chart.backend_coord(p), t.clone()))
+            .collect();
+        staggered(&root, &notes, layout.small_px)?;
+        if !entries.is_empty() && !layout.legend_below {
             chart
                 .configure_series_labels()
-                .label_font(("sans-serif", 12))
+                .label_font(("sans-serif", layout.small_px))
                 .border_style(BLACK)
                 .background_style(WHITE.mix(0.85))
                 .position(corner)
@@ -551,16 +640,64 @@ pub fn svg(c: &Chart) -> Result<String> {
     Ok(out)
 }
 
-/// PNG bytes of an SVG document, text in the embedded font.
+/// PNG bytes of an SVG document at its own size, text in the embedded font.
 pub fn png(svg: &str) -> Result<Vec<u8>> {
+    rasterised(svg, None)
+}
+
+/// PNG bytes of an SVG document drawn `width_px` wide, marked with `dpi` dots per inch (the
+/// printed size the width stands for).
+///
+/// ```
+/// let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="100" height="50"><rect width="50" height="50" fill="red"/></svg>"#;
+/// let png = sts_lab::plot::png_for_print(svg, 300, 300.0).unwrap();
+/// assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 300); // IHDR width
+/// assert_eq!(&png[37..41], b"pHYs");
+/// assert_eq!(u32::from_be_bytes(png[41..45].try_into().unwrap()), 11811); // 300 dpi in px/m
+/// assert!(sts_lab::plot::png_has_content(&png)); // still a PNG that decodes
+/// ```
+pub fn png_for_print(svg: &str, width_px: u32, dpi: f64) -> Result<Vec<u8>> {
+    let png = rasterised(svg, Some(width_px))?;
+    Ok(with_resolution(&png, dpi))
+}
+
+/// Rasterise `svg` at its size, or scaled to `width_px`.
+fn rasterised(svg: &str, width_px: Option<u32>) -> Result<Vec<u8>> {
     let mut opt = resvg::usvg::Options::default();
     opt.fontdb_mut().load_font_data(FONT.to_vec());
     opt.fontdb_mut().set_sans_serif_family(FONT_FAMILY);
     let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(bug)?;
-    let size = tree.size().to_int_size();
-    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| bug("empty figure"))?;
-    resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    let size = tree.size();
+    let scale = width_px.map_or(1.0, |w| w as f32 / size.width());
+    let (w, h) = (
+        (size.width() * scale).round() as u32,
+        (size.height() * scale).round() as u32,
+    );
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).ok_or_else(|| bug("empty figure"))?;
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::from_scale(scale, scale),
+        &mut pixmap.as_mut(),
+    );
     pixmap.encode_png().map_err(bug)
+}
+
+/// `png` with a pHYs chunk after its IHDR: `dpi` dots per inch as pixels per metre (PNG spec
+/// 11.3.5.3).
+fn with_resolution(png: &[u8], dpi: f64) -> Vec<u8> {
+    const IHDR_END: usize = 8 + 4 + 4 + 13 + 4; // signature, then IHDR's length, type, data, CRC
+    let per_m = (dpi / 0.0254).round() as u32;
+    let mut chunk = b"pHYs".to_vec();
+    chunk.extend(per_m.to_be_bytes());
+    chunk.extend(per_m.to_be_bytes());
+    chunk.push(1); // unit: the metre
+    let crc = crc32fast::hash(&chunk);
+    let mut out = png[..IHDR_END].to_vec();
+    out.extend(9u32.to_be_bytes());
+    out.extend(chunk);
+    out.extend(crc.to_be_bytes());
+    out.extend(&png[IHDR_END..]);
+    out
 }
 
 /// Whether PNG bytes decode to an image with more than one colour (a figure that drew something).
@@ -666,7 +803,7 @@ mod tests {
     /// Equal aspect: a metre spans as many pixels on x as on y, and both original ranges stay inside.
     #[test]
     fn equal_scale_keeps_the_ranges_and_equalises_the_scale() {
-        let area = plot_area(2);
+        let area = plot_area(&SCREEN, 2);
         let (x, y) = equal_scale(0.0..2.0, -0.5..0.5, area);
         let (sx, sy) = ((x.end - x.start) / area.0, (y.end - y.start) / area.1);
         assert!((sx - sy).abs() < 1e-15 * sx);
@@ -701,18 +838,6 @@ mod tests {
             legend_corner(&Chart::default(), &(0.0..1.0), &(0.0..1.0)),
             SeriesLabelPosition::UpperRight
         ));
-    }
-
-    /// Captions break at spaces into lines that fit; a single long word stays whole.
-    #[test]
-    fn captions_wrap_at_spaces() {
-        let words = "word ".repeat(40);
-        let lines = caption_lines(words.trim());
-        assert_eq!(lines.len(), 3); // 16 five-character words per 80-character line: 16, 16, 8
-        assert!(lines.iter().all(|l| l.len() <= CAPTION_CHARS));
-        assert_eq!(lines.join(" "), words.trim());
-        let long = "x".repeat(100);
-        assert_eq!(caption_lines(&long), vec![long.clone()]);
     }
 
     /// Quartiles by linear interpolation worked by hand: [1, 2, 3, 4] has h = 0.75, 1.5, 2.25.

@@ -1,10 +1,10 @@
 //! Tornado figures: horizontal bars of a change per category (a departure's alternative), largest at
 //! the top, one bar per group (a joint, a parameter) side by side within a category.
 
-use super::{bug, caption_height, caption_lines, CAPTION_SIZE, MARGIN, SIZE, X_LABEL_AREA};
+use super::bug;
+use super::layout::{Layout, MARGIN, SCREEN};
 use crate::error::Result;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// A tornado figure: caption, x-axis label (with its unit), the categories, and per group a label
 /// and one value per category (`None`: no bar).
@@ -38,8 +38,8 @@ impl Tornado {
     }
 }
 
-/// Width of the category labels' area, px.
-const CATEGORY_AREA: u32 = 250;
+/// Share of the figure's width the category labels take (250 px of the screen's 800).
+const CATEGORY_SHARE: f64 = 0.3125;
 
 /// The x range: every value and 0, padded by 8 % (±1 when all are 0).
 fn x_range(t: &Tornado) -> std::ops::Range<f64> {
@@ -65,24 +65,22 @@ fn x_range(t: &Tornado) -> std::ops::Range<f64> {
 /// assert!(svg(&t).unwrap().contains("solver = weighted_sum"));
 /// ```
 pub fn svg(t: &Tornado) -> Result<String> {
+    svg_in(t, &SCREEN)
+}
+
+/// The tornado as an SVG document in `layout` (the print layouts draw no caption).
+pub fn svg_in(t: &Tornado, layout: &Layout) -> Result<String> {
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut out, layout.size_px).into_drawing_area();
         root.fill(&WHITE).map_err(bug)?;
-        let lines = caption_lines(&t.title);
-        let style = TextStyle::from(("sans-serif", CAPTION_SIZE).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
-        for (k, line) in lines.iter().enumerate() {
-            let y = f64::from(CAPTION_SIZE) * (0.6 + 1.3 * k as f64);
-            root.draw(&Text::new(line.as_str(), ((SIZE.0 / 2) as i32, y as i32), &style))
-                .map_err(bug)?;
-        }
-        let (_, body) = root.split_vertically(caption_height(lines.len()) as u32);
+        let body = layout.captioned(&root, &t.title)?;
         let order = t.order();
         let n = order.len().max(1);
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(CATEGORY_AREA)
+            .x_label_area_size(layout.label_area_px.0)
+            .y_label_area_size((CATEGORY_SHARE * f64::from(layout.size_px.0)).round() as u32)
             .build_cartesian_2d(x_range(t), -0.5..n as f64 - 0.5)
             .map_err(bug)?;
         // the largest at the top: category order[k] at y = n - 1 - k
@@ -102,7 +100,7 @@ pub fn svg(t: &Tornado) -> Result<String> {
             .y_labels(2 * n + 1)
             .y_label_formatter(&name)
             .disable_y_mesh()
-            .label_style(("sans-serif", 12))
+            .label_style(("sans-serif", layout.small_px))
             .draw()
             .map_err(bug)?;
         chart
@@ -130,7 +128,7 @@ pub fn svg(t: &Tornado) -> Result<String> {
         if t.groups.len() > 1 {
             chart
                 .configure_series_labels()
-                .label_font(("sans-serif", 12))
+                .label_font(("sans-serif", layout.small_px))
                 .border_style(BLACK)
                 .background_style(WHITE.mix(0.85))
                 .position(SeriesLabelPosition::LowerRight)

@@ -170,11 +170,10 @@ pub fn grid(model: &PredictModel, window_s: f64) -> (Vec<f64>, Vec<f64>) {
     (times, trapezoid_weights(n, window_s / n as f64).collect())
 }
 
-/// Evaluate the paths over their window at the model's time step. Consecutive samples with the same
-/// path values (quiet sitting and standing) are computed once.
-pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
-    let (times, weights) = grid(model, paths[0].window.window_s);
-    let values = paths.each_ref().map(|p| p.values_at(&times));
+/// The samples of the paths at `times` (s, ascending). Consecutive samples with the same path
+/// values (quiet sitting and standing) are computed once.
+pub fn samples_at(model: &PredictModel, paths: &[Path; 3], times: &[f64]) -> Vec<Sample> {
+    let values = paths.each_ref().map(|p| p.values_at(times));
     let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
     for (k, &t) in times.iter().enumerate() {
         let s = match samples.last() {
@@ -183,6 +182,14 @@ pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
         };
         samples.push(s);
     }
+    samples
+}
+
+/// Evaluate the paths over their window at the model's time step. Consecutive samples with the same
+/// path values (quiet sitting and standing) are computed once.
+pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
+    let (times, weights) = grid(model, paths[0].window.window_s);
+    let samples = samples_at(model, paths, &times);
     let w = model.weights;
     let scales = [w.hip, w.tip, w.lift, w.slip].map(f64::sqrt);
     let mut objective_residuals = Vec::with_capacity(MAX_OBJECTIVE * samples.len());

@@ -13,5 +13,5 @@ pub mod record;
 pub mod routine;
 pub mod summary;
 
-pub use evaluate::{evaluate, Evaluation, Sample};
+pub use evaluate::{evaluate, samples_at, Evaluation, Sample};
 pub use model::{Effort, ErrorWeights, PredictModel};

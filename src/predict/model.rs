@@ -217,6 +217,15 @@ impl PredictModel {
         (touch - self.buttocks.undeformed_thickness_m, touch)
     }
 
+    /// The whole body's centre of mass (m, relative to the ankle) at `s`: the chain and both feet.
+    pub fn centre_of_mass_m(&self, s: &crate::body::inverse_dynamics::ChainState) -> Vec2 {
+        let (m, c) = self.chain.mass_centre(s);
+        let feet_kg = 2.0 * self.body.foot.mass_kg;
+        let f = self.body.foot.com_m;
+        let total = m + feet_kg;
+        [(m * c[0] + feet_kg * f[0]) / total, (m * c[1] + feet_kg * f[1]) / total]
+    }
+
     /// Sitting hip height (m above the ankle) for HAT inclination `hat_rad` with the share
     /// `compression` (0-1) of the undeformed thickness compressed.
     pub fn sitting_hip_m(&self, hat_rad: f64, compression: f64) -> f64 {

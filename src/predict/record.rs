@@ -5,8 +5,8 @@
 
 use super::case::{assess, case_model, CaseResult};
 use super::controls::{initial_controls, Controls};
-use super::evaluate;
 use super::routine::Prediction;
+use super::{evaluate, PredictModel};
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
 use crate::study::{Buttocks, Case, Study};
@@ -75,6 +75,25 @@ impl CaseRecord {
     /// them. The routine's history and solve time are not recorded (empty and NaN). `path` names
     /// the record in errors.
     pub fn replay(&self, path: &Path) -> Result<CaseResult> {
+        let (study, model) = self.study_and_model(path)?;
+        let initial = initial_controls(&model, crate::data::prediction_window()?);
+        let prediction = Prediction {
+            evaluation: evaluate(&model, &self.controls.paths),
+            controls: self.controls.clone(),
+            history: Vec::new(),
+            feasible: self.feasible,
+        };
+        assess(&study, &self.case, model, initial, prediction, f64::NAN)
+    }
+
+    /// The model the case was predicted with, rebuilt from its inputs; `path` names the record in
+    /// errors.
+    pub fn model(&self, path: &Path) -> Result<PredictModel> {
+        self.study_and_model(path).map(|(_, m)| m)
+    }
+
+    /// The case's one-case study and its model.
+    fn study_and_model(&self, path: &Path) -> Result<(Study, PredictModel)> {
         let departures = self.departures.iter().try_fold(Choices::default(), |c, (k, v)| {
             c.choosing(k, v).map_err(|_| {
                 Error::input(
@@ -91,14 +110,7 @@ impl CaseRecord {
             self.torque_cost_lower_than.clone(),
         );
         let model = case_model(&study, &self.case, &self.buttocks)?;
-        let initial = initial_controls(&model, crate::data::prediction_window()?);
-        let prediction = Prediction {
-            evaluation: evaluate(&model, &self.controls.paths),
-            controls: self.controls.clone(),
-            history: Vec::new(),
-            feasible: self.feasible,
-        };
-        assess(&study, &self.case, model, initial, prediction, f64::NAN)
+        Ok((study, model))
     }
 }
 

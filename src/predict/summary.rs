@@ -61,6 +61,8 @@ pub struct Events {
 /// Every parameter of the model a case used, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelParameters {
+    /// The body's mass as the model carries it: two feet, two legs, two thighs and the HAT, kg.
+    pub mass_kg: f64,
     pub gravity_m_s2: f64,
     pub chair_height_m: f64,
     /// IT relative to the hip joint centre in the HAT frame (forward normal, along the HAT), m.
@@ -185,6 +187,7 @@ impl ModelParameters {
     fn new(m: &PredictModel, b: &Buttocks) -> ModelParameters {
         let f = &m.foot;
         ModelParameters {
+            mass_kg: m.body.segment_mass_kg(),
             gravity_m_s2: m.chain.gravity_m_s2,
             chair_height_m: m.chair_height_m,
             it_in_hat_m: [m.it_in_hat_m[0], m.it_in_hat_m[1]],

@@ -4,6 +4,7 @@ pub mod all;
 pub mod bench;
 pub mod departures;
 pub mod experiment;
+pub mod export;
 pub mod fit_buttocks;
 pub mod ingest;
 pub mod predict;

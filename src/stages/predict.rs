@@ -121,7 +121,7 @@ pub(crate) fn write_case(
     }
     let prov = provenance("predict", &config, &sources)?;
     let e = &r.prediction.evaluation;
-    write_with_provenance(&dir.join("paths.csv"), paths_table(e).to_csv().as_bytes(), &prov)?;
+    write_with_provenance(&dir.join("paths.csv"), paths_table(model, e).to_csv().as_bytes(), &prov)?;
     write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
     let times: Vec<f64> = e.samples.iter().map(|s| s.t_s).collect();
     let (samples, controls) = initial_tables(&r.initial, &times);
@@ -185,7 +185,7 @@ fn initial_tables(c: &Controls, times: &[f64]) -> (CsvTable, CsvTable) {
     (samples, controls)
 }
 
-fn paths_table(e: &Evaluation) -> CsvTable {
+fn paths_table(m: &PredictModel, e: &Evaluation) -> CsvTable {
     let mut t = CsvTable::new(&[
         "t_s",
         "hip_x_m",
@@ -205,6 +205,8 @@ fn paths_table(e: &Evaluation) -> CsvTable {
         "ankle_deg",
         "knee_deg",
         "hip_deg",
+        "com_x_m",
+        "com_y_m",
     ]);
     for s in &e.samples {
         let st = &s.state;
@@ -214,6 +216,7 @@ fn paths_table(e: &Evaluation) -> CsvTable {
         row.extend([s.hip_m[0], s.hip_m[1], s.hip_cmd_m[0], s.hip_cmd_m[1], s.hat_cmd_rad].map(|v| num(v, 6)));
         row.extend(st.phi.iter().chain(&st.dphi).chain(&st.ddphi).map(|v| num(*v, 6)));
         row.extend(joints.map(|v| num(v.to_degrees(), 4)));
+        row.extend(m.centre_of_mass_m(st).map(|v| num(v, 6)));
         t.push(row);
     }
     t

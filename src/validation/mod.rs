@@ -89,23 +89,23 @@ pub fn normative(ingest_dir: &Path) -> Result<Normative> {
 /// Whether the lab behind an ingest output (the `lab.toml` its provenance lists as input) says
 /// `synthetic = true` (`sts-lab synth` writes it); false when either file cannot be read.
 fn synthetic_cohort(provenance_path: &Path) -> bool {
-    let Ok(text) = std::fs::read_to_string(provenance_path) else {
+    /// The part of a provenance sidecar read here: its inputs' paths.
+    #[derive(serde::Deserialize)]
+    struct Sidecar {
+        inputs: Vec<Input>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Input {
+        path: PathBuf,
+    }
+    let Ok(sidecar) = crate::io::read_toml::<Sidecar>(provenance_path) else {
         return false;
     };
-    let Ok(table) = text.parse::<toml::Table>() else {
-        return false;
-    };
-    let lab = table.get("inputs").and_then(|i| i.as_array()).and_then(|inputs| {
-        inputs
-            .iter()
-            .filter_map(|i| i.get("path")?.as_str())
-            .find(|p| p.ends_with("lab.toml"))
-            .map(PathBuf::from)
-    });
-    lab.and_then(|p| std::fs::read_to_string(p).ok())
-        .and_then(|t| t.parse::<toml::Table>().ok())
-        .and_then(|t| t.get("synthetic")?.as_bool())
-        .unwrap_or(false)
+    sidecar
+        .inputs
+        .iter()
+        .find(|i| i.path.ends_with("lab.toml"))
+        .is_some_and(|i| crate::io::Lab::read(&i.path).is_ok_and(|lab| lab.synthetic))
 }
 
 /// The cohort's curves from `kinematics.parquet` (columns pct_sts, ankle_deg, knee_deg, hip_deg):

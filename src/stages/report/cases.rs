@@ -638,6 +638,7 @@ mod tests {
             check: vec![],
             history: vec![],
             model: ModelParameters {
+                mass_kg: 0.0,
                 gravity_m_s2: 9.81,
                 chair_height_m: 0.0,
                 it_in_hat_m: [0.0; 2],

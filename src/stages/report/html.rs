@@ -9,6 +9,7 @@ use crate::contact::files::{Chosen, Fits, Stats};
 use crate::contact::fit::Model;
 use crate::data::EventStats;
 use crate::ingest::normative::NormativeFile;
+use crate::plot::layout::PRINT;
 use crate::validation::file::JointsDeg;
 use crate::validation::{Normative, StudyValidation};
 use std::path::{Path, PathBuf};
@@ -424,6 +425,21 @@ fn png_data_uri(path: &Path) -> String {
     )
 }
 
+/// Links to a figure's print versions: per width its 300 dpi PNG and its SVG.
+fn print_links(stem: &str) -> String {
+    PRINT
+        .iter()
+        .map(|l| {
+            let f = format!("{}/{stem}_{}", super::PRINT_DIR, l.suffix);
+            format!(
+                "{} mm <a href=\"{f}.png\">PNG</a> <a href=\"{f}.svg\">SVG</a>",
+                l.width_mm.unwrap_or(0.0)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The figures in their `groups` ([`figure_groups`]), each under its own heading; the PNGs
 /// embedded from `embed` when given.
 fn figures_section(embed: Option<&Path>, groups: &[(String, Vec<&Figure>)]) -> String {
@@ -434,8 +450,10 @@ fn figures_section(embed: Option<&Path>, groups: &[(String, Vec<&Figure>)]) -> S
             let caption = escape(&f.caption);
             h += &match embed {
                 None => format!(
-                    "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>)</figcaption></figure>\n",
-                    f.stem, caption
+                    "<figure><img src=\"{0}.png\" alt=\"{1}\"><figcaption>{1} (<a href=\"{0}.svg\">SVG</a>, <a href=\"{0}.png\">PNG</a>; print: {2})</figcaption></figure>\n",
+                    f.stem,
+                    caption,
+                    print_links(&f.stem)
                 ),
                 Some(dir) => format!(
                     "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>\n",

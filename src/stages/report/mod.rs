@@ -16,7 +16,8 @@ mod sweeps;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::io::tables::CsvInput;
-use crate::plot::{png, svg, Chart};
+use crate::plot::layout::{Layout, PRINT, PRINT_DPI, SCREEN};
+use crate::plot::{png, png_for_print, svg_in, Chart};
 use crate::validation::Normative;
 use cases::Case;
 use std::path::{Path, PathBuf};
@@ -69,9 +70,23 @@ fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
     v
 }
 
-fn write_svg(out: &Path, stem: &str, s: &str) -> Result<()> {
+/// The folder of the print versions, under the report's.
+pub const PRINT_DIR: &str = "print";
+
+/// Write a figure as `stem`.svg/png for the screen (`draw` in [`SCREEN`]) and in `print/` at each
+/// print width (`stem_85mm`.svg/png: sized in mm, the PNG at 300 dpi).
+fn write_figure(out: &Path, stem: &str, draw: impl Fn(&Layout) -> Result<String>) -> Result<()> {
+    let s = draw(&SCREEN)?;
     write_atomic(&out.join(format!("{stem}.svg")), s.as_bytes())?;
-    write_atomic(&out.join(format!("{stem}.png")), &png(s)?)
+    write_atomic(&out.join(format!("{stem}.png")), &png(&s)?)?;
+    for layout in PRINT {
+        let s = draw(&layout)?;
+        let name = out.join(PRINT_DIR).join(format!("{stem}_{}", layout.suffix));
+        let width = layout.print_width_px().unwrap_or(layout.size_px.0);
+        write_atomic(&name.with_extension("png"), &png_for_print(&s, width, PRINT_DPI)?)?;
+        write_atomic(&name.with_extension("svg"), layout.sized(&s).as_bytes())?;
+    }
+    Ok(())
 }
 
 /// The figures written so far and the notes on those skipped.
@@ -86,7 +101,7 @@ impl Collector<'_> {
     fn add(&mut self, stem: String, chart: Result<Chart>) -> Result<()> {
         match chart {
             Ok(c) => {
-                write_svg(self.out, &stem, &svg(&c)?)?;
+                write_figure(self.out, &stem, |l| svg_in(&c, l))?;
                 self.figures.push(Figure { stem, caption: c.title });
             }
             Err(e) => self.skipped.push(format!("{stem}: {e}")),
@@ -96,7 +111,7 @@ impl Collector<'_> {
 
     /// Write the tornado `t` as `stem`.svg/png.
     fn add_tornado(&mut self, stem: String, t: crate::plot::tornado::Tornado) -> Result<()> {
-        write_svg(self.out, &stem, &crate::plot::tornado::svg(&t)?)?;
+        write_figure(self.out, &stem, |l| crate::plot::tornado::svg_in(&t, l))?;
         self.figures.push(Figure { stem, caption: t.title });
         Ok(())
     }

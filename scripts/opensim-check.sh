@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# OpenSim's own check of an `sts-lab export opensim` folder against its predicted case
+# (scripts/opensim_check.py): model mass and centre of mass, and OpenSim's InverseDynamicsTool
+# against torques.csv. Makes a venv with the `opensim` package (pip) on first use; as root it
+# installs Debian's python3-venv if that is missing. Nothing is left running.
+#   scripts/opensim-check.sh EXPORT_DIR CASE_DIR [--moment-tolerance N_M]
+# The venv: $STS_LAB_OPENSIM_VENV, default ~/.cache/sts-lab/opensim-venv.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+venv=${STS_LAB_OPENSIM_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/sts-lab/opensim-venv}
+if ! "$venv/bin/python" -c "import opensim" 2>/dev/null; then
+  if ! python3 -c "import ensurepip" 2>/dev/null; then
+    if [ "$(id -u)" != 0 ]; then echo "opensim-check.sh: python3-venv is missing and installing it needs root" >&2; exit 1; fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y python3-venv >/dev/null 2>&1 ||
+      { apt-get update >/dev/null 2>&1 && apt-get install -y python3-venv >/dev/null 2>&1; }
+  fi
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet opensim==4.6 numpy
+fi
+exec "$venv/bin/python" "$here/opensim_check.py" "$@"
