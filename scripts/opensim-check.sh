@@ -4,6 +4,8 @@
 # against torques.csv. Makes a venv with the `opensim` package (pip) on first use; as root it
 # installs Debian's python3-venv if that is missing. Nothing is left running.
 #   scripts/opensim-check.sh EXPORT_DIR CASE_DIR [--moment-tolerance N_M]
+#   scripts/opensim-check.sh --trials EXPORT_DIR RAW_DIR   (an `export opensim --ingest` folder:
+#     scripts/opensim_check_trials.py)
 # The venv: $STS_LAB_OPENSIM_VENV, default ~/.cache/sts-lab/opensim-venv.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -19,4 +21,6 @@ if ! "$venv/bin/python" -c "import opensim" 2>/dev/null; then
   python3 -m venv "$venv"
   "$venv/bin/pip" install --quiet opensim==4.6 numpy
 fi
-exec "$venv/bin/python" "$here/opensim_check.py" "$@"
+check=opensim_check.py
+if [ "${1:-}" = --trials ]; then check=opensim_check_trials.py; shift; fi
+exec "$venv/bin/python" "$here/$check" "$@"

@@ -232,9 +232,18 @@ enum Command {
 enum ExportTarget {
     /// A predicted case for OpenSim: model.osim, coordinates.mot, the external loads and an
     /// InverseDynamicsTool setup (muscle_forces.sto with muscles).
+    /// With --ingest: every trial of the lab's export folder as markers (.trc) and external loads.
     Opensim {
         /// The case folder (analysis/predict/<study>/<case>/, holding case.toml).
-        case: PathBuf,
+        #[arg(required_unless_present = "ingest")]
+        case: Option<PathBuf>,
+        /// Export the lab's trials instead of a case: the landmarks as markers, the plates'
+        /// reactions as external loads (default folder analysis/opensim/trials/).
+        #[arg(long, conflicts_with = "case")]
+        ingest: bool,
+        /// With --ingest: the lab's export folder.
+        #[arg(long, default_value = "raw_data", requires = "ingest")]
+        raw: PathBuf,
         /// Output folder; default: analysis/opensim/<study>/<case>/.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -356,13 +365,21 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             }
         }
         Command::Export {
-            target: ExportTarget::Opensim { case, out },
-        } => {
-            let (dir, e) = export::opensim(&case, out.as_deref())?;
-            if !quiet {
-                print!("{}", export::report(&dir, &e));
+            target: ExportTarget::Opensim { case, ingest, raw, out },
+        } => match case {
+            Some(case) if !ingest => {
+                let (dir, e) = export::opensim(&case, out.as_deref())?;
+                if !quiet {
+                    print!("{}", export::report(&dir, &e));
+                }
             }
-        }
+            _ => {
+                let (dir, e) = export::opensim_trials(&raw, out.as_deref(), quiet)?;
+                if !quiet {
+                    print!("{}", export::trials_report(&dir, &e));
+                }
+            }
+        },
         Command::Report {
             analysis,
             out,

@@ -19,6 +19,7 @@ fn help_for_every_subcommand() {
         "validate",
         "sweep",
         "report",
+        "export",
     ] {
         let out = sts().args([sub, "--help"]).output().unwrap();
         assert_eq!(out.status.code(), Some(0), "{sub}");
@@ -125,6 +126,13 @@ fn errors_say_what_to_do_next() {
             &["chapter9", "one of chapter3, chapter4, chapter5"],
         ),
         (&["ingest", "raw"], &["raw/lab.toml:", "[streams] analog_hz:"]),
+        (
+            &["export", "opensim", "analysis/predict/chapter4/chair_46cm"],
+            &[
+                "analysis/predict/chapter4/chair_46cm/case.toml",
+                "run `sts-lab predict`",
+            ],
+        ),
     ];
     for (args, parts) in cases {
         let out = sts().args(*args).current_dir(&empty).output().unwrap();

@@ -7,13 +7,14 @@ mod common;
 use common::{fresh_dir, ok, sts};
 use std::path::Path;
 
-/// `scripts/opensim-check.sh EXPORT CASE`: its status and what it printed.
-fn opensim_check(export: &Path, case: &Path) -> (bool, String) {
+/// `scripts/opensim-check.sh [--trials] EXPORT CASE_OR_RAW`: its status and what it printed.
+fn opensim_check(mode: &[&str], export: &Path, other: &Path) -> (bool, String) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/opensim-check.sh");
     let o = std::process::Command::new("bash")
         .arg(script)
+        .args(mode)
         .arg(export)
-        .arg(case)
+        .arg(other)
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
@@ -42,7 +43,7 @@ fn opensim_reproduces_a_chapter_4_prediction() {
         printed.contains("model.osim") && printed.contains("external_loads.xml"),
         "{printed}"
     );
-    let (passed, text) = opensim_check(&export, &case);
+    let (passed, text) = opensim_check(&[], &export, &case);
     let verdicts: Vec<&str> = text
         .lines()
         .filter(|l| l.starts_with("[PASS]") || l.starts_with("[FAIL]"))
@@ -67,7 +68,66 @@ fn opensim_reproduces_a_chapter_4_prediction() {
         format!("{}{heavier}{}", &osim[..at], &osim[end..]),
     )
     .unwrap();
-    let (passed, text) = opensim_check(&bad, &case);
+    let (passed, text) = opensim_check(&[], &bad, &case);
     assert!(!passed && text.matches("[FAIL]").count() == 3, "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The committed sample's trials exported as markers and external loads: OpenSim reads every
+/// trial's eight landmarks and both loads, and the loads weigh each participant (participants.csv's
+/// mass) when standing and when sitting.
+#[test]
+fn opensim_reads_the_ingested_trials() {
+    let dir = fresh_dir("opensim", "trials");
+    let raw = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let out = dir.join("trials");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let printed = ok(&sts(&[
+        "--quiet",
+        "export",
+        "opensim",
+        "--ingest",
+        "--raw",
+        &s(&raw),
+        "--out",
+        &s(&out),
+    ]));
+    assert!(printed.is_empty(), "{printed}");
+    let (passed, text) = opensim_check(&["--trials"], &out, &raw);
+    let verdicts: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("[PASS]") || l.starts_with("[FAIL]"))
+        .collect();
+    println!("{}", verdicts.join("\n"));
+    assert!(
+        passed && verdicts.len() == 4 && verdicts.iter().all(|l| l.starts_with("[PASS]")),
+        "{text}"
+    );
+    // the check sees loads that do not weigh the participant: the feet's vertical force halved
+    let t = out.join("P05_T01_external_loads.mot");
+    let text = std::fs::read_to_string(&t).unwrap();
+    let header = text.lines().position(|l| l.starts_with("time")).unwrap();
+    let column = text
+        .lines()
+        .nth(header)
+        .unwrap()
+        .split('\t')
+        .position(|c| c == "feet_force_vy")
+        .unwrap();
+    let halved: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k <= header {
+                return l.to_string();
+            }
+            let mut cells: Vec<String> = l.split('\t').map(String::from).collect();
+            cells[column] = (cells[column].parse::<f64>().unwrap() / 2.0).to_string();
+            cells.join("\t")
+        })
+        .collect();
+    std::fs::write(&t, halved.join("\n") + "\n").unwrap();
+    let (passed, text) = opensim_check(&["--trials"], &out, &raw);
+    assert!(!passed && text.contains("[FAIL] P05_T01"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -431,14 +431,18 @@ fn xy(p: [f64; 3]) -> Vec2 {
 /// A trial read, filtered and measured: everything before its events.
 pub struct Measured {
     participant: Participant,
-    marker_hz: f64,
-    analog_hz: f64,
-    /// Landmark tracks in the sagittal frame, m (REQUIRED_LANDMARKS order).
-    landmarks: Vec<Vec<[f64; 3]>>,
-    /// Feet reaction [F_X, F_Y, M_Z], filtered, analog rate.
-    feet: [Vec<f64>; 3],
-    /// Seat force on the buttocks (chair weight removed), N, analog rate.
-    seat_force_n: Vec<f64>,
+    /// Marker and analog rates, Hz.
+    pub marker_hz: f64,
+    pub analog_hz: f64,
+    /// Landmark tracks in the sagittal frame (X anterior, Y up, Z right), m, gaps filled and
+    /// filtered (REQUIRED_LANDMARKS order).
+    pub landmarks: Vec<Vec<[f64; 3]>>,
+    /// Feet reaction on the subject [F_X, F_Y, M_Z] (N, N, N m about the plate's top-surface
+    /// centre), filtered, analog rate.
+    pub feet: [Vec<f64>; 3],
+    /// Seat reaction on the subject the same way, the chair's weight removed from F_Y (taken to
+    /// act above the plate's centre).
+    pub seat: [Vec<f64>; 3],
     knee_rad: Vec<f64>,
     /// Mean IT height above the seat, m, computed when first needed.
     it_heights_m: std::cell::OnceCell<Result<Vec<f64>>>,
@@ -487,14 +491,14 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured> {
         .map(|k| knee_from_landmarks(xy(lm[0][k]), xy(mid(lm[1][k], lm[2][k])), xy(lm[3][k])))
         .collect();
     let chair_n = ctx.lab.chair.mass_kg * ctx.gravity_m_s2;
-    let [_, seat_fy, _] = seat;
+    let [seat_fx, seat_fy, seat_mz] = seat;
     Ok(Measured {
         participant: p.clone(),
         marker_hz: m.frequency_hz,
         analog_hz: rec.analog_hz,
         landmarks: lm,
         feet,
-        seat_force_n: seat_fy.into_iter().map(|f| f - chair_n).collect(),
+        seat: [seat_fx, seat_fy.into_iter().map(|f| f - chair_n).collect(), seat_mz],
         knee_rad,
         it_heights_m: std::cell::OnceCell::new(),
         bytes: rec.bytes,
@@ -542,7 +546,7 @@ pub fn finish(ctx: &Context, measured: &Measured, seat_off: SeatOff) -> Result<A
         analog_hz,
         landmarks: ref lm,
         ref feet,
-        seat_force_n: ref seat_force,
+        seat: [_, ref seat_force, _],
         knee_rad: ref knee,
         ..
     } = *measured;

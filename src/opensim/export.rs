@@ -46,7 +46,7 @@ pub fn export_case(case_dir: &Path) -> Result<Exported> {
         ("model.osim".to_string(), model_osim(&name, &model, seat)),
         ("coordinates.mot".into(), coordinates(&e).to_text()),
         ("external_loads.mot".into(), external_loads(&fine, &e).to_text()),
-        ("external_loads.xml".into(), external_loads_xml()),
+        ("external_loads.xml".into(), external_loads_xml("external_loads.mot")),
         ("inverse_dynamics_setup.xml".into(), inverse_dynamics_setup(&name, &e)),
         (
             "path_joins.csv".into(),
@@ -113,12 +113,6 @@ const LOADS: [(&str, &str); 2] = [("seat", "hat"), ("feet", "feet")];
 /// on the floor (the torque about it what remains of M_Z; at the ankle when there is no centre of
 /// pressure), N, m, N m.
 fn external_loads(m: &PredictModel, e: &Evaluation) -> Storage {
-    let mut columns = Vec::new();
-    for (load, _) in LOADS {
-        for (what, axis) in [("force_v", "xyz"), ("force_p", "xyz"), ("torque_", "xyz")] {
-            columns.extend(axis.chars().map(|a| format!("{load}_{what}{a}")));
-        }
-    }
     let rows = e
         .samples
         .iter()
@@ -129,32 +123,62 @@ fn external_loads(m: &PredictModel, e: &Evaluation) -> Storage {
             } else {
                 [0.0, 0.0]
             };
-            let t = mz - (p[0] * fy - p[1] * fx);
-            let mut v = vec![
-                s.seat_force_n[0],
-                s.seat_force_n[1],
-                0.0,
-                s.it_m[0],
-                s.it_m[1],
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ];
-            v.extend([fx, fy, 0.0, p[0], p[1], 0.0, 0.0, 0.0, t]);
-            (s.t_s, v)
+            let seat = PlanarLoad {
+                force_n: s.seat_force_n,
+                point_m: s.it_m,
+                torque_nm: 0.0,
+            };
+            let feet = PlanarLoad {
+                force_n: [fx, fy],
+                point_m: p,
+                torque_nm: mz - (p[0] * fy - p[1] * fx),
+            };
+            (s.t_s, [seat, feet])
+        })
+        .collect();
+    loads_storage("external_loads", rows)
+}
+
+/// A sagittal load: force (N) at a point (m) with a torque about it (N m, about Z), in ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PlanarLoad {
+    pub force_n: [f64; 2],
+    pub point_m: [f64; 2],
+    pub torque_nm: f64,
+}
+
+/// The Storage of the loads of [`LOADS`] over time: per load its force, point and torque, x y z.
+pub(super) fn loads_storage(name: &str, rows: Vec<(f64, [PlanarLoad; 2])>) -> Storage {
+    let mut columns = Vec::new();
+    for (load, _) in LOADS {
+        for what in ["force_v", "force_p", "torque_"] {
+            columns.extend("xyz".chars().map(|a| format!("{load}_{what}{a}")));
+        }
+    }
+    let rows = rows
+        .into_iter()
+        .map(|(t, loads)| {
+            let values = loads
+                .iter()
+                .flat_map(|l| {
+                    let ([fx, fy], [px, py]) = (l.force_n, l.point_m);
+                    [fx, fy, 0.0, px, py, 0.0, 0.0, 0.0, l.torque_nm]
+                })
+                .collect();
+            (t, values)
         })
         .collect();
     Storage {
-        name: "external_loads".into(),
+        name: name.into(),
         columns,
         rows,
         in_degrees: false,
     }
 }
 
-/// `external_loads.xml`: each load of [`LOADS`] applied to its body, expressed in ground.
-fn external_loads_xml() -> String {
+/// `external_loads.xml`: each load of [`LOADS`] applied to its body, expressed in ground, its data
+/// in `datafile`.
+pub(super) fn external_loads_xml(datafile: &str) -> String {
     let mut d = Document::new("ExternalLoads", "external_loads");
     d.open("objects", None);
     for (load, body) in LOADS {
@@ -168,7 +192,7 @@ fn external_loads_xml() -> String {
         d.close();
     }
     d.close();
-    d.leaf("datafile", "external_loads.mot");
+    d.leaf("datafile", datafile);
     d.finish()
 }
 

@@ -12,6 +12,7 @@
 pub mod export;
 pub mod model;
 pub mod storage;
+pub mod trials;
 mod xml;
 
 pub use export::{export_case, Exported};

@@ -1,10 +1,15 @@
 //! `sts-lab export opensim CASE_DIR [--out DIR]`: a predicted case as OpenSim files
 //! (`sts_lab::opensim`; docs/opensim.md), each with its provenance.
 
+use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::error::Result;
+use crate::ingest::folder::LabFolder;
+use crate::opensim::trials::trial_files;
 use crate::opensim::{export_case, Exported};
 use crate::predict::record::CASE_RECORD;
+use crate::processing::IngestConfig;
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Export the case predicted into `case_dir` into `out` (default:
@@ -25,6 +30,68 @@ pub fn opensim(case_dir: &Path, out: Option<&Path>) -> Result<(PathBuf, Exported
     }
     dir.commit()?;
     Ok((out, exported))
+}
+
+/// The ingested trials exported: how many, and the trials that could not be read, with why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialsExported {
+    pub written: usize,
+    pub rejected: Vec<(String, String)>,
+}
+
+/// Export every trial of the lab's export folder `raw` as OpenSim markers and external loads into
+/// `out` (default `analysis/opensim/trials/`), replaced whole; a trial that cannot be read is
+/// listed with why and the others go on. Progress as [`Progress`], silent when `quiet`.
+pub fn opensim_trials(raw: &Path, out: Option<&Path>, quiet: bool) -> Result<(PathBuf, TrialsExported)> {
+    let folder = LabFolder::open(raw, &IngestConfig::default())?;
+    let out = out.map_or_else(|| PathBuf::from("analysis/opensim/trials"), Path::to_path_buf);
+    let config: toml::Table = [("raw".to_string(), toml::Value::from(raw.display().to_string()))]
+        .into_iter()
+        .collect();
+    let prov = provenance("export", &config, &folder.sources)?;
+    let dir = crate::io::OutputDir::begin(&out)?;
+    let progress = Progress::new(folder.inputs.len() as u64, "export", quiet);
+    let results: Vec<(String, Result<()>)> = folder
+        .inputs
+        .par_iter()
+        .map(|input| {
+            let name = format!("{} {}", input.participant_id, input.trial);
+            progress.start(&name);
+            let written = trial_files(&folder.ctx, input).and_then(|files| {
+                files
+                    .iter()
+                    .try_for_each(|(file, text)| write_with_provenance(&dir.path().join(file), text.as_bytes(), &prov))
+            });
+            progress.tick(&name);
+            (name, written)
+        })
+        .collect();
+    progress.finish();
+    dir.commit()?;
+    let rejected: Vec<(String, String)> = results
+        .iter()
+        .filter_map(|(n, r)| r.as_ref().err().map(|e| (n.clone(), e.to_string())))
+        .collect();
+    Ok((
+        out,
+        TrialsExported {
+            written: results.len() - rejected.len(),
+            rejected,
+        },
+    ))
+}
+
+/// The console summary of [`opensim_trials`].
+pub fn trials_report(out: &Path, e: &TrialsExported) -> String {
+    let mut s = format!(
+        "export: {} trials for OpenSim in {} (<P>_<T>.trc, <P>_<T>_external_loads.mot/.xml)\n",
+        e.written,
+        out.display()
+    );
+    for (name, why) in &e.rejected {
+        s += &format!("  not exported: {name}: {why}\n");
+    }
+    s
 }
 
 /// The console summary: the folder, the files, and what OpenSim cannot represent.
