@@ -332,8 +332,9 @@ fn lerp(a: (f64, f64), b: (f64, f64), f: f64) -> (f64, f64) {
 /// Share of each axis range a legend corner is taken to cover.
 const LEGEND_SHARE: (f64, f64) = (0.35, 0.35);
 
-/// The corner for the legend: the one with the fewest drawn points under it (upper right on a tie).
-fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> SeriesLabelPosition {
+/// The corner for the legend: the one with the fewest drawn points under it (upper right on a
+/// tie), and how many of its cells (of a 10 × 10 grid) are drawn on (0: it covers nothing).
+fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> (SeriesLabelPosition, usize) {
     // lines count along their length, not only at their vertices
     let along = |s: &Series| -> Vec<(f64, f64)> {
         let mut v: Vec<(f64, f64)> = s
@@ -380,8 +381,9 @@ fn legend_corner(c: &Chart, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) 
     };
     corners
         .into_iter()
-        .min_by_key(|(_, cx, cy)| under(cx, cy)) // the first of equals: upper right
-        .map_or(SeriesLabelPosition::UpperRight, |(p, _, _)| p)
+        .map(|(p, cx, cy)| (p, under(&cx, &cy)))
+        .min_by_key(|(_, n)| *n) // the first of equals: upper right
+        .unwrap_or((SeriesLabelPosition::UpperRight, 0))
 }
 
 /// Draw `texts`, each centred under its point (px, on `root`), in the given order; a text that
@@ -467,27 +469,6 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
     };
     let mut out = String::new();
     {
-        let entries = legend::entries(c);
-        let drawn_text_px = f64::from(layout.small_px) * layout::SVG_TEXT_SCALE;
-        let (columns, rows) = legend::grid(&entries, layout.size_px.0, drawn_text_px);
-        let row = legend::row_px(drawn_text_px);
-        let below = if layout.legend_below && rows > 0 {
-            rows as u32 * row + MARGIN
-        } else {
-            0
-        };
-        let (w, h) = layout.size_px;
-        let root = SVGBackend::with_string(&mut out, (w, h + below)).into_drawing_area();
-        root.fill(&WHITE).map_err(bug)?;
-        let (body, under) = root.split_vertically(h);
-        legend::draw_below(
-            &under,
-            &entries[..if below > 0 { entries.len() } else { 0 }],
-            columns,
-            layout.small_px,
-            row,
-        )?;
-        let body = layout.captioned(&body, &c.title)?;
         let area = plot_area(layout, layout.caption_lines(&c.title).len());
         let em = f64::from(layout.text_px) * layout::SVG_TEXT_SCALE;
         let line = line_px(em);
@@ -505,7 +486,30 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
         let extra_x = (x_desc.as_ref().map_or(0, |l| l.len() as u32 - 1) + name_rows) * line;
         let extra_y = y_desc.as_ref().map_or(0, |l| l.len() as u32 - 1) * line;
         let (xr, yr) = ranges(c, (area.0 - f64::from(extra_y), area.1 - f64::from(extra_x)));
-        let corner = legend_corner(c, &xr, &yr);
+        // the legend goes below the plot when the layout asks, or when every corner is drawn on
+        let (corner, covered) = legend_corner(c, &xr, &yr);
+        let entries = legend::entries(c);
+        let drawn_text_px = f64::from(layout.small_px) * layout::SVG_TEXT_SCALE;
+        let (columns, rows) = legend::grid(&entries, layout.size_px.0, drawn_text_px);
+        let row = legend::row_px(drawn_text_px);
+        let legend_below = layout.legend_below || covered > 0;
+        let below = if legend_below && rows > 0 {
+            rows as u32 * row + MARGIN
+        } else {
+            0
+        };
+        let (w, h) = layout.size_px;
+        let root = SVGBackend::with_string(&mut out, (w, h + below)).into_drawing_area();
+        root.fill(&WHITE).map_err(bug)?;
+        let (body, under) = root.split_vertically(h);
+        legend::draw_below(
+            &under,
+            &entries[..if below > 0 { entries.len() } else { 0 }],
+            columns,
+            layout.small_px,
+            row,
+        )?;
+        let body = layout.captioned(&body, &c.title)?;
         let (x_area, y_area) = (layout.label_area_px.0 + extra_x, layout.label_area_px.1 + extra_y);
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
@@ -625,7 +629,7 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
             .map(|(p, t)| (chart.backend_coord(p), t.clone()))
             .collect();
         staggered(&root, &notes, layout.small_px)?;
-        if !entries.is_empty() && !layout.legend_below {
+        if !entries.is_empty() && !legend_below {
             chart
                 .configure_series_labels()
                 .label_font(("sans-serif", layout.small_px))
@@ -812,6 +816,39 @@ mod tests {
         assert!((x.start - 0.0).abs() < 1e-12 && (x.end - 2.0).abs() < 1e-12);
     }
 
+    /// When every corner is drawn on (a band over the whole plot), the legend goes below the plot:
+    /// the drawing grows by its rows and no legend box is drawn inside.
+    #[test]
+    fn a_full_plot_takes_its_legend_below() {
+        let band = |lower: f64, upper: f64| Band {
+            label: "capacity".into(),
+            x: vec![0.0, 1.0],
+            lower: vec![lower; 2],
+            upper: vec![upper; 2],
+        };
+        let line = Series {
+            label: "active".into(),
+            points: vec![(0.0, 0.0), (1.0, 0.1)],
+            dashed: false,
+        };
+        let height = |c: &Chart| {
+            let s = svg(c).unwrap();
+            let at = s.find("height=\"").unwrap() + 8;
+            s[at..at + s[at..].find('"').unwrap()].parse::<u32>().unwrap()
+        };
+        let full = Chart {
+            bands: vec![band(-1.0, 1.0)],
+            series: vec![line.clone()],
+            ..Chart::default()
+        };
+        let corner_free = Chart {
+            series: vec![line],
+            ..Chart::default()
+        };
+        assert_eq!(height(&corner_free), SCREEN.size_px.1);
+        assert!(height(&full) > SCREEN.size_px.1, "{}", height(&full));
+    }
+
     /// The legend goes to the emptiest corner: a rising line leaves the upper left free; a flat line
     /// along the top leaves the lower right first (upper corners full, lower right before lower left).
     #[test]
@@ -826,16 +863,16 @@ mod tests {
         };
         let rising = line((0..=20).map(|i| (i as f64 / 20.0, i as f64 / 20.0)).collect());
         assert!(matches!(
-            legend_corner(&rising, &(0.0..1.0), &(0.0..1.0)),
+            legend_corner(&rising, &(0.0..1.0), &(0.0..1.0)).0,
             SeriesLabelPosition::UpperLeft
         ));
         let top = line((0..=20).map(|i| (i as f64 / 20.0, 0.9)).collect());
         assert!(matches!(
-            legend_corner(&top, &(0.0..1.0), &(0.0..1.0)),
+            legend_corner(&top, &(0.0..1.0), &(0.0..1.0)).0,
             SeriesLabelPosition::LowerRight
         ));
         assert!(matches!(
-            legend_corner(&Chart::default(), &(0.0..1.0), &(0.0..1.0)),
+            legend_corner(&Chart::default(), &(0.0..1.0), &(0.0..1.0)).0,
             SeriesLabelPosition::UpperRight
         ));
     }
