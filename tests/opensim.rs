@@ -21,6 +21,20 @@ fn opensim_check(mode: &[&str], export: &Path, other: &Path) -> (bool, String) {
     (o.status.success(), text)
 }
 
+/// The check passes with exactly `count` verdicts, every one `[PASS]`; the verdicts are printed.
+fn assert_all_pass(mode: &[&str], export: &Path, other: &Path, count: usize) {
+    let (passed, text) = opensim_check(mode, export, other);
+    let verdicts: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("[PASS]") || l.starts_with("[FAIL]"))
+        .collect();
+    println!("{}", verdicts.join("\n"));
+    assert!(
+        passed && verdicts.len() == count && verdicts.iter().all(|l| l.starts_with("[PASS]")),
+        "{text}"
+    );
+}
+
 #[test]
 fn opensim_reproduces_a_chapter_4_prediction() {
     let dir = fresh_dir("opensim", "chapter4");
@@ -43,16 +57,7 @@ fn opensim_reproduces_a_chapter_4_prediction() {
         printed.contains("model.osim") && printed.contains("external_loads.xml"),
         "{printed}"
     );
-    let (passed, text) = opensim_check(&[], &export, &case);
-    let verdicts: Vec<&str> = text
-        .lines()
-        .filter(|l| l.starts_with("[PASS]") || l.starts_with("[FAIL]"))
-        .collect();
-    println!("{}", verdicts.join("\n"));
-    assert!(
-        passed && verdicts.len() == 3 && verdicts.iter().all(|l| l.starts_with("[PASS]")),
-        "{text}"
-    );
+    assert_all_pass(&[], &export, &case, 3);
 
     // the check sees a wrong model: a kilogram more in the HAT moves the mass, the centre of mass
     // and the moments
@@ -93,16 +98,7 @@ fn opensim_reads_the_ingested_trials() {
         &s(&out),
     ]));
     assert!(printed.is_empty(), "{printed}");
-    let (passed, text) = opensim_check(&["--trials"], &out, &raw);
-    let verdicts: Vec<&str> = text
-        .lines()
-        .filter(|l| l.starts_with("[PASS]") || l.starts_with("[FAIL]"))
-        .collect();
-    println!("{}", verdicts.join("\n"));
-    assert!(
-        passed && verdicts.len() == 4 && verdicts.iter().all(|l| l.starts_with("[PASS]")),
-        "{text}"
-    );
+    assert_all_pass(&["--trials"], &out, &raw, 4);
     // the check sees loads that do not weigh the participant: the feet's vertical force halved
     let t = out.join("P05_T01_external_loads.mot");
     let text = std::fs::read_to_string(&t).unwrap();

@@ -106,7 +106,7 @@ impl Layout {
     /// Characters per caption line (DejaVu Sans averages about 0.55 em a character, and a line
     /// keeps 50 px clear).
     fn caption_chars(&self, caption_px: u32) -> usize {
-        ((f64::from(self.size_px.0) - 50.0) / (0.55 * f64::from(caption_px))) as usize
+        ((f64::from(self.size_px.0) - 50.0) / text_width_px(1, f64::from(caption_px))) as usize
     }
 
     /// The caption broken at spaces into lines (a longer word stays whole); none without a caption.

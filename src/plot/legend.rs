@@ -1,6 +1,7 @@
 //! A chart's legend entries, and the legend drawn outside the plot area, below it (the print
 //! layouts: at a column's width no corner of the plot is free).
 
+use super::layout::MARGIN;
 use super::{bug, colour, Chart};
 use crate::error::Result;
 use plotters::coord::Shift;
@@ -40,6 +41,14 @@ pub(super) fn entries(c: &Chart) -> Vec<(String, Sample)> {
     out
 }
 
+/// The colour of the line labelled `label` among `entries` (`None`: an unlabelled line).
+pub(super) fn line_colour(entries: &[(String, Sample)], label: &str) -> Option<RGBColor> {
+    entries.iter().find_map(|(l, s)| match s {
+        Sample::Line(c, _) if l == label => Some(*c),
+        _ => None,
+    })
+}
+
 /// Width of an entry's sample and the gap after it, px.
 const SAMPLE_PX: i32 = 26;
 
@@ -51,7 +60,7 @@ pub(super) fn grid(entries: &[(String, Sample)], width_px: u32, text_px: f64) ->
     }
     let longest = entries.iter().map(|(l, _)| l.chars().count()).max().unwrap_or(0);
     let entry_px = f64::from(SAMPLE_PX) + super::layout::text_width_px(longest, text_px) + 12.0;
-    let columns = ((f64::from(width_px) - 24.0) / entry_px).floor().max(1.0) as usize;
+    let columns = ((f64::from(width_px - 2 * MARGIN)) / entry_px).floor().max(1.0) as usize;
     let columns = columns.min(entries.len());
     (columns, entries.len().div_ceil(columns))
 }
@@ -70,10 +79,10 @@ pub(super) fn draw_below(
     row: u32,
 ) -> Result<()> {
     let (w, _) = area.dim_in_pixel();
-    let column_px = (w as i32 - 24) / columns.max(1) as i32;
+    let column_px = (w - 2 * MARGIN) as i32 / columns.max(1) as i32;
     let style = TextStyle::from(("sans-serif", font_px).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     for (k, (label, sample)) in entries.iter().enumerate() {
-        let x = 12 + (k % columns) as i32 * column_px;
+        let x = MARGIN as i32 + (k % columns) as i32 * column_px;
         let y = (k / columns) as i32 * row as i32 + row as i32 / 2;
         match *sample {
             Sample::Band(c) => area

@@ -596,15 +596,12 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
                     .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour));
             }
         }
-        // one colour and one legend entry per label; unlabelled lines (parts of a box plot) black
+        // one colour (the legend entry's) and one legend entry per label; unlabelled lines (parts
+        // of a box plot) black
         let mut labels: Vec<&str> = Vec::new();
         for s in &c.series {
-            let seen = labels.iter().position(|l| *l == s.label);
-            let colour = match seen {
-                _ if s.label.is_empty() => BLACK.stroke_width(1),
-                Some(k) => self::colour(k).stroke_width(2),
-                None => self::colour(labels.len()).stroke_width(2),
-            };
+            let seen = labels.contains(&s.label.as_str());
+            let colour = legend::line_colour(&entries, &s.label).map_or(BLACK.stroke_width(1), |k| k.stroke_width(2));
             // the legend's sample in the series' own style: two dashes, or one line in two halves
             let gap = if s.dashed { 6 } else { 0 };
             let legend = move |(x, y): (i32, i32)| {
@@ -618,7 +615,7 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
                 chart.draw_series(LineSeries::new(s.points.iter().copied(), colour))
             }
             .map_err(bug)?;
-            if !s.label.is_empty() && seen.is_none() {
+            if !s.label.is_empty() && !seen {
                 drawn.label(s.label.as_str()).legend(legend);
                 labels.push(&s.label);
             }

@@ -10,7 +10,7 @@
 use super::fit_buttocks;
 use super::ingest::{self, IngestConfig, IngestOptions};
 use super::progress::Progress;
-use super::provenance::{provenance, write_with_provenance};
+use super::provenance::{config, provenance, write_with_provenance};
 use crate::contact::fit::Model;
 use crate::departures::sensitivity::{
     case_identity, case_outcome, changes_csv, plan, results_csv, results_parquet, FitOutcome, Run, RunOutcome,
@@ -337,12 +337,10 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     }
     let mut sources = vec![lab_path];
     sources.extend(opts.experiment.clone());
-    let config: toml::Table = [
-        ("runs".to_string(), toml::Value::from(outcomes.len() as i64)),
-        ("raw".to_string(), toml::Value::from(opts.raw.display().to_string())),
-    ]
-    .into_iter()
-    .collect();
+    let config = config([
+        ("runs", toml::Value::from(outcomes.len() as i64)),
+        ("raw", toml::Value::from(opts.raw.display().to_string())),
+    ]);
     let prov = provenance("departures", &config, &sources)?;
     write_with_provenance(
         &out.path().join("results.csv"),

@@ -2,7 +2,7 @@
 //! (`sts_lab::opensim`; docs/opensim.md), each with its provenance.
 
 use super::progress::Progress;
-use super::provenance::{provenance, write_with_provenance};
+use super::provenance::{config, provenance, write_with_provenance};
 use crate::error::Result;
 use crate::ingest::folder::LabFolder;
 use crate::opensim::trials::trial_files;
@@ -20,9 +20,7 @@ pub fn opensim(case_dir: &Path, out: Option<&Path>) -> Result<(PathBuf, Exported
         || Path::new("analysis/opensim").join(&exported.study).join(&exported.case),
         Path::to_path_buf,
     );
-    let config: toml::Table = [("case".to_string(), toml::Value::from(case_dir.display().to_string()))]
-        .into_iter()
-        .collect();
+    let config = config([("case", case_dir.display().to_string().into())]);
     let prov = provenance("export", &config, &[case_dir.join(CASE_RECORD)])?;
     let dir = crate::io::OutputDir::begin(&out)?;
     for (name, text) in &exported.files {
@@ -45,9 +43,7 @@ pub struct TrialsExported {
 pub fn opensim_trials(raw: &Path, out: Option<&Path>, quiet: bool) -> Result<(PathBuf, TrialsExported)> {
     let folder = LabFolder::open(raw, &IngestConfig::default())?;
     let out = out.map_or_else(|| PathBuf::from("analysis/opensim/trials"), Path::to_path_buf);
-    let config: toml::Table = [("raw".to_string(), toml::Value::from(raw.display().to_string()))]
-        .into_iter()
-        .collect();
+    let config = config([("raw", raw.display().to_string().into())]);
     let prov = provenance("export", &config, &folder.sources)?;
     let dir = crate::io::OutputDir::begin(&out)?;
     let progress = Progress::new(folder.inputs.len() as u64, "export", quiet);

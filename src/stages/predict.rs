@@ -3,7 +3,7 @@
 //! plausibility checks of the thesis printed beside its numbers.
 
 use super::progress::Progress;
-use super::provenance::{provenance, write_with_provenance};
+use super::provenance::{config, provenance, write_with_provenance};
 use crate::error::{Error, Location, Result};
 use crate::io::tables::{num, CsvTable};
 use crate::predict::case::{cross_checks, feet_reaction, run_case, CaseResult};
@@ -106,15 +106,12 @@ pub(crate) fn write_case(
     experiment: &Path,
 ) -> Result<()> {
     let model = &r.model;
-    let config: toml::Table = [
-        ("study", study.name.clone()),
-        ("case", r.case.clone()),
-        ("buttocks", b.source.clone()),
-        ("experiment", experiment.display().to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), toml::Value::from(v)))
-    .collect();
+    let config = config([
+        ("study", study.name.clone().into()),
+        ("case", r.case.clone().into()),
+        ("buttocks", b.source.clone().into()),
+        ("experiment", experiment.display().to_string().into()),
+    ]);
     let mut sources = vec![experiment.to_path_buf()];
     if Path::new(&b.source).exists() {
         sources.push(PathBuf::from(&b.source));

@@ -34,6 +34,11 @@ struct Input {
     sha256: String,
 }
 
+/// A stage's `[config]` of named values.
+pub(crate) fn config<const N: usize>(values: [(&str, toml::Value); N]) -> toml::Table {
+    values.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+}
+
 /// The sidecar text for outputs of `stage` run with `config` on `sources`.
 pub(crate) fn provenance<C: serde::Serialize>(stage: &str, config: &C, sources: &[PathBuf]) -> Result<String> {
     let inputs: Vec<Input> = sources

@@ -3,7 +3,7 @@
 //! `sts-lab validate` works from the files `predict` wrote alone (each case rebuilt from its
 //! `case.toml`).
 
-use super::provenance::{provenance, write_with_provenance};
+use super::provenance::{config, provenance, write_with_provenance};
 use crate::check::{count_line, Check};
 use crate::error::{Error, Location, Result};
 use crate::predict::case::CaseResult;
@@ -70,7 +70,7 @@ pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Vali
             .map(|f| ingest_dir.join(f))
             .filter(|p| p.exists())
             .collect();
-        let config: toml::Table = [("study".to_string(), toml::Value::from(study))].into_iter().collect();
+        let config = config([("study", study.into())]);
         let prov = provenance("validate", &config, &sources)?;
         write_with_provenance(
             &out.join(study).join("validation.toml"),
