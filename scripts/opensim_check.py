@@ -8,9 +8,14 @@ loads, and compares:
     its moment has two one-sided values; there OpenSim's moment must lie between them (within the
     tolerance), as the value of any twice-differentiable fit of the coordinates does;
   - the model's mass with summary.toml's [model] mass_kg;
-  - the model's centre of mass, at every sample of paths.csv, with paths.csv's com_x_m, com_y_m.
+  - the model's centre of mass, at every sample of paths.csv, with paths.csv's com_x_m, com_y_m;
+  - for a Chapter 5 case (muscle_lengths.sto present): each path actuator's length, at every
+    sample of muscle_lengths.sto, with sts-lab's path length, within --length-tolerance m. The
+    quadriceps wrap the patella cylinder, which OpenSim fixes at its sitting place while sts-lab's
+    pulley moves it with the knee: for them only the sitting sample is checked, and the largest
+    difference over the motion is printed.
 
-Usage: python opensim_check.py EXPORT_DIR CASE_DIR [--moment-tolerance 1.0]
+Usage: python opensim_check.py EXPORT_DIR CASE_DIR [--moment-tolerance 1.0] [--length-tolerance 1e-3]
 Prints one line per check and exits 1 when any fails. OpenSim writes its log in EXPORT_DIR.
 """
 
@@ -106,17 +111,70 @@ def check_mass_and_com(case_dir, model):
     return mass_ok and com_ok
 
 
+def read_storage(path):
+    """(column names, rows of floats) of an OpenSim .sto/.mot written by sts-lab."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    start = lines.index("endheader") + 1
+    names = lines[start].split("\t")
+    return names, [[float(c) for c in l.split("\t")] for l in lines[start + 1:] if l.strip()]
+
+
+def set_pose(model, state, coords, degrees):
+    for c, d in zip(coords, degrees):
+        c.setValue(state, d * 3.141592653589793 / 180.0, False)
+    model.assemble(state)
+    model.realizePosition(state)
+
+
+def check_muscle_lengths(model, tolerance):
+    """Each path actuator's length against muscle_lengths.sto; True when every check passes."""
+    names, rows = read_storage("muscle_lengths.sto")
+    _, c_rows = read_storage("coordinates.mot")
+    pose = {round(r[0] * 1000): r[1:] for r in c_rows}
+    state = model.initSystem()
+    coords = [model.getCoordinateSet().get(c) for c, _ in JOINTS]
+    forces = model.getForceSet()
+    paths = {m: osim.PathActuator.safeDownCast(forces.get(m)).getGeometryPath() for m in names[1:]}
+    wraps = {m: [p.getWrapSet().get(i).getWrapObjectName() for i in range(p.getWrapSet().getSize())]
+             for m, p in paths.items()}
+    patella = {m for m, w in wraps.items() if any(n.endswith("_patella") for n in w)}
+    worst = {m: (0.0, 0.0) for m in names[1:]}
+    sitting = {}
+    for r in rows:
+        set_pose(model, state, coords, pose[round(r[0] * 1000)])
+        for m, want in zip(names[1:], r[1:]):
+            d = abs(paths[m].getLength(state) - want)
+            if r is rows[0]:
+                sitting[m] = d
+            if d > worst[m][0]:
+                worst[m] = (d, r[0])
+    ok = True
+    for m in names[1:]:
+        checked = sitting[m] if m in patella else worst[m][0]
+        passed = checked <= tolerance
+        ok = ok and passed
+        what = "at the sitting sample" if m in patella else f"over {len(rows)} samples"
+        extra = f"; over the motion {worst[m][0] * 1000:.2f} mm at {worst[m][1]:.2f} s (the pulley moves)" if m in patella else ""
+        print(f"[{'PASS' if passed else 'FAIL'}] {m} path length vs sts-lab {what}: {checked * 1000:.3f} mm"
+              f" (tolerance {tolerance * 1000:g} mm){extra}")
+    return ok
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("export_dir")
     a.add_argument("case_dir")
     a.add_argument("--moment-tolerance", type=float, default=1.0)
+    a.add_argument("--length-tolerance", type=float, default=1e-3)
     args = a.parse_args()
     case_dir = os.path.abspath(args.case_dir)
     os.chdir(args.export_dir)
     model = osim.Model("model.osim")
     ok = check_mass_and_com(case_dir, model)
     ok = check_moments(case_dir, inverse_dynamics("."), joins("."), args.moment_tolerance) and ok
+    if os.path.exists("muscle_lengths.sto"):
+        ok = check_muscle_lengths(osim.Model("model.osim"), args.length_tolerance) and ok
     sys.exit(0 if ok else 1)
 
 

@@ -35,46 +35,80 @@ fn assert_all_pass(mode: &[&str], export: &Path, other: &Path, count: usize) {
     );
 }
 
-#[test]
-fn opensim_reproduces_a_chapter_4_prediction() {
-    let dir = fresh_dir("opensim", "chapter4");
-    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/studies/chapter4.toml");
+/// `study` (experiments/studies/<study>.toml) predicted on Table 4.1's buttocks into `dir` and its
+/// 46 cm case exported: (case folder, export folder).
+fn predicted_and_exported(dir: &Path, study: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("experiments/studies/{study}.toml"));
     let pred = dir.join("predict");
     let s = |p: &Path| p.to_str().unwrap().to_string();
     ok(&sts(&[
         "--quiet",
         "predict",
         "--study",
-        &s(&study),
+        &s(&file),
         "--table-4-1",
         "--out",
         &s(&pred),
     ]));
-    let case = pred.join("chapter4/chair_46cm");
+    let case = pred.join(study).join("chair_46cm");
     let export = dir.join("opensim");
     let printed = ok(&sts(&["export", "opensim", &s(&case), "--out", &s(&export)]));
     assert!(
         printed.contains("model.osim") && printed.contains("external_loads.xml"),
         "{printed}"
     );
+    (case, export)
+}
+
+/// The first number after `tag` (searching from `from`) in the file at `path`, replaced by
+/// `change` of it.
+fn edit_number(path: &Path, from: &str, tag: &str, change: impl Fn(f64) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let start = text.find(from).unwrap();
+    let at = start + text[start..].find(tag).unwrap() + tag.len();
+    let end = at + text[at..].find([' ', '<']).unwrap();
+    let changed = change(text[at..end].parse::<f64>().unwrap());
+    std::fs::write(path, format!("{}{changed}{}", &text[..at], &text[end..])).unwrap();
+}
+
+#[test]
+fn opensim_reproduces_a_chapter_4_prediction() {
+    let dir = fresh_dir("opensim", "chapter4");
+    let (case, export) = predicted_and_exported(&dir, "chapter4");
     assert_all_pass(&[], &export, &case, 3);
 
     // the check sees a wrong model: a kilogram more in the HAT moves the mass, the centre of mass
     // and the moments
     let bad = dir.join("opensim_bad");
     common::copy_tree(&export, &bad);
-    let osim = std::fs::read_to_string(bad.join("model.osim")).unwrap();
-    let hat = osim.find("<Body name=\"hat\">").unwrap();
-    let at = hat + osim[hat..].find("<mass>").unwrap() + "<mass>".len();
-    let end = at + osim[at..].find('<').unwrap();
-    let heavier = format!("{}", osim[at..end].parse::<f64>().unwrap() + 1.0);
-    std::fs::write(
-        bad.join("model.osim"),
-        format!("{}{heavier}{}", &osim[..at], &osim[end..]),
-    )
-    .unwrap();
+    edit_number(&bad.join("model.osim"), "<Body name=\"hat\">", "<mass>", |m| {
+        format!("{}", m + 1.0)
+    });
     let (passed, text) = opensim_check(&[], &bad, &case);
     assert!(!passed && text.matches("[FAIL]").count() == 3, "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A Chapter 5 export carries the ten muscles: OpenSim's path lengths equal sts-lab's (the
+/// quadriceps at the sitting sample, where their patella cylinder is placed), besides the mass,
+/// the centre of mass and the moments.
+#[test]
+fn opensim_reproduces_the_chapter_5_muscles() {
+    let dir = fresh_dir("opensim", "chapter5");
+    let (case, export) = predicted_and_exported(&dir, "chapter5");
+    assert_all_pass(&[], &export, &case, 3 + 10);
+    // the check sees a wrong path: the hamstrings' origin 1 cm further back
+    let bad = dir.join("opensim_bad");
+    common::copy_tree(&export, &bad);
+    edit_number(
+        &bad.join("model.osim"),
+        "<PathPoint name=\"hamstrings_point1\">",
+        "<location>",
+        |x| format!("{}", x - 0.01),
+    );
+    let (passed, text) = opensim_check(&[], &bad, &case);
+    assert!(!passed && text.contains("[FAIL] hamstrings path length"), "{text}");
+    assert_eq!(text.matches("[FAIL]").count(), 1, "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

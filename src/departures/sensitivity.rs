@@ -361,7 +361,7 @@ pub fn case_outcome(r: &CaseResult, normative: &crate::validation::Normative) ->
             .prediction
             .history
             .last()
-            .map_or(String::new(), |h| h.termination.clone()),
+            .map_or(String::new(), |h| h.outcome.termination.to_string()),
         evaluations: r.prediction.history.iter().map(|h| h.evaluations).sum(),
     })
 }

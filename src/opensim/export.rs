@@ -5,7 +5,7 @@ use super::storage::Storage;
 use super::xml::Document;
 use crate::error::Result;
 use crate::io::tables::{num, CsvTable};
-use crate::muscles::MUSCLE_ORDER;
+use crate::muscles::{MuscleModel, MUSCLE_ORDER};
 use crate::predict::case::feet_reaction;
 use crate::predict::record::{CaseRecord, CASE_RECORD};
 use crate::predict::{evaluate, samples_at, Evaluation, PredictModel};
@@ -40,10 +40,15 @@ pub fn export_case(case_dir: &Path) -> Result<Exported> {
     fine.muscles = None; // the net moments and reactions do not depend on the force sharing
     let e = evaluate(&fine, &record.controls.paths);
     let name = format!("{}_{}", record.study, record.case.name);
-    let it_x = e.samples.first().map_or(0.0, |s| s.it_m[0]);
+    let sitting = e.samples.first();
+    let it_x = sitting.map_or(0.0, |s| s.it_m[0]);
     let seat = [it_x + SEAT_DRAWN_M[0], it_x + SEAT_DRAWN_M[1]];
+    let sitting_knee_rad = sitting.map_or(0.0, |s| s.state.joints().knee);
     let mut files = vec![
-        ("model.osim".to_string(), model_osim(&name, &model, seat)),
+        (
+            "model.osim".to_string(),
+            model_osim(&name, &model, seat, sitting_knee_rad),
+        ),
         ("coordinates.mot".into(), coordinates(&e).to_text()),
         ("external_loads.mot".into(), external_loads(&fine, &e).to_text()),
         ("external_loads.xml".into(), external_loads_xml("external_loads.mot")),
@@ -54,10 +59,18 @@ pub fn export_case(case_dir: &Path) -> Result<Exported> {
         ),
     ];
     let mut notes = Vec::new();
-    if model.muscles.is_some() {
+    if let Some(mu) = &model.muscles {
         let coarse = evaluate(&model, &record.controls.paths);
         files.push(("muscle_forces.sto".into(), muscle_forces(&coarse).to_text()));
-        notes.push("the model carries no muscles: muscle_forces.sto holds eq 5.12's forces by name".into());
+        files.push((
+            "muscle_lengths.sto".into(),
+            muscle_lengths(&mu.model, &coarse).to_text(),
+        ));
+        notes.push(format!(
+            "the patella cylinder is fixed in the thigh where the pulley puts it at the sitting knee flexion, {:.1} deg \
+             (OpenSim wrap objects cannot move with a coordinate)",
+            sitting_knee_rad.to_degrees()
+        ));
     }
     Ok(Exported {
         study: record.study,
@@ -206,7 +219,7 @@ fn inverse_dynamics_setup(name: &str, e: &Evaluation) -> String {
         "time_range",
         &format!("{} {}", t(0), t(e.samples.len().saturating_sub(1))),
     );
-    d.leaf("forces_to_exclude", "Muscles");
+    d.leaf("forces_to_exclude", "Actuators");
     d.leaf("external_loads_file", "external_loads.xml");
     d.leaf("coordinates_file", "coordinates.mot");
     d.leaf("lowpass_cutoff_frequency_for_coordinates", "-1");
@@ -214,16 +227,24 @@ fn inverse_dynamics_setup(name: &str, e: &Evaluation) -> String {
     d.finish()
 }
 
-/// Each muscle's force (eq 5.12, N) over time; NaN where eq 5.9 had no solution.
+/// Each muscle's force (eq 5.12, N, one leg) over time; NaN where eq 5.9 had no solution.
 fn muscle_forces(e: &Evaluation) -> Storage {
+    per_muscle("muscle_forces", e, |s| {
+        s.muscles.map_or(vec![f64::NAN; 10], |m| m.forces_n.to_vec())
+    })
+}
+
+/// Each muscle's path length (m) over time, as sts-lab computes it (Appendix D).
+fn muscle_lengths(m: &MuscleModel, e: &Evaluation) -> Storage {
+    per_muscle("muscle_lengths", e, |s| m.lengths_m(s.state.joints()))
+}
+
+/// A Storage with one column per muscle, in [`MUSCLE_ORDER`], of `value` at every sample of `e`.
+fn per_muscle(name: &str, e: &Evaluation, value: impl Fn(&crate::predict::Sample) -> Vec<f64>) -> Storage {
     Storage {
-        name: "muscle_forces".into(),
+        name: name.into(),
         columns: MUSCLE_ORDER.iter().map(|m| m.to_string()).collect(),
-        rows: e
-            .samples
-            .iter()
-            .map(|s| (s.t_s, s.muscles.map_or(vec![f64::NAN; 10], |m| m.forces_n.to_vec())))
-            .collect(),
+        rows: e.samples.iter().map(|s| (s.t_s, value(s))).collect(),
         in_degrees: false,
     }
 }

@@ -11,6 +11,7 @@
 
 pub mod export;
 pub mod model;
+mod muscles;
 pub mod storage;
 pub mod trials;
 mod xml;

@@ -1,7 +1,9 @@
 //! The planar OpenSim model of a prediction: ground (the floor and the seat drawn), the feet welded
 //! to the ground, and shank, thigh and HAT on pin joints at the ankle, knee and hip, with the
-//! masses, centres of mass and inertias the prediction used.
+//! masses, centres of mass and inertias the prediction used; with Chapter 5's muscles, those as
+//! path actuators ([`super::muscles`]).
 
+use super::muscles::{self, MusclePath};
 use super::xml::{vec3, Document};
 use crate::anatomy::Segment;
 use crate::predict::PredictModel;
@@ -47,15 +49,21 @@ impl BodySpec<'_> {
 }
 
 /// `model.osim` of `m`, named `name`, with the seat drawn over `seat_x_m` (m, anterior of the
-/// ankle). Units: m, kg, N.
+/// ankle). When `m` has muscles, the patella cylinder sits where the pulley puts it at the sitting
+/// knee flexion `sitting_knee_rad` (rad). Units: m, kg, N.
 ///
 /// ```
 /// let m = sts_lab::predict::PredictModel::thesis(0.46, sts_lab::contact::Spring::Linear { k_n_per_m: 3.0e4 }, 371.0, 1.0, 1.0e3).unwrap();
-/// let osim = sts_lab::opensim::model::model_osim("case", &m, [-0.6, -0.2]);
+/// let osim = sts_lab::opensim::model::model_osim("case", &m, [-0.6, -0.2], 1.5);
 /// assert!(osim.contains("<PinJoint name=\"knee\">") && osim.contains("<Coordinate name=\"hip_flexion\">"));
+/// assert!(!osim.contains("PathActuator"));   // torque-driven: no muscles
 /// ```
-pub fn model_osim(name: &str, m: &PredictModel, seat_x_m: [f64; 2]) -> String {
+pub fn model_osim(name: &str, m: &PredictModel, seat_x_m: [f64; 2], sitting_knee_rad: f64) -> String {
     let c = &m.chain;
+    let paths = m
+        .muscles
+        .as_ref()
+        .map_or_else(Vec::new, |mu| muscles::paths(&mu.model, sitting_knee_rad));
     let mut d = Document::new("Model", name);
     d.leaf(
         "credits",
@@ -80,7 +88,7 @@ pub fn model_osim(name: &str, m: &PredictModel, seat_x_m: [f64; 2]) -> String {
         BodySpec::of("thigh", &c.thigh, 2.0, SEGMENT_RADIUS_M[1]),
         BodySpec::of("hat", &c.hat, 1.0, SEGMENT_RADIUS_M[2]),
     ] {
-        body(&mut d, &b);
+        body(&mut d, &b, &paths);
     }
     d.close();
     d.close();
@@ -112,6 +120,9 @@ pub fn model_osim(name: &str, m: &PredictModel, seat_x_m: [f64; 2]) -> String {
     );
     d.close();
     d.close();
+    if let Some(mu) = &m.muscles {
+        muscles::force_set(&mut d, &paths, mu);
+    }
     d.finish()
 }
 
@@ -166,9 +177,10 @@ fn offset_frame(
     d.close();
 }
 
-/// A body; its out-of-plane moments of inertia equal the sagittal one (they never enter a planar
-/// motion; equal moments keep the tensor physical).
-fn body(d: &mut Document, b: &BodySpec) {
+/// A body, with the wrap cylinders of `paths` it carries; its out-of-plane moments of inertia
+/// equal the sagittal one (they never enter a planar motion; equal moments keep the tensor
+/// physical).
+fn body(d: &mut Document, b: &BodySpec, paths: &[MusclePath]) {
     d.open("Body", Some(b.name));
     if let Some((length_m, radius_m)) = b.drawn {
         d.open("components", None);
@@ -183,6 +195,7 @@ fn body(d: &mut Document, b: &BodySpec) {
         );
         d.close();
     }
+    muscles::wrap_object_set(d, paths, b.name);
     d.leaf("mass", &b.mass_kg.to_string());
     d.leaf("mass_center", &vec3(b.com_m));
     let i = b.inertia_kgm2;

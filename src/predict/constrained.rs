@@ -15,6 +15,7 @@
 
 use super::controls::Controls;
 use super::evaluate::{evaluate, grid, objective_terms, sample, PathValue, Sample, MAX_OBJECTIVE};
+use super::termination::{kkt_residual, Returned, StageOutcome, Termination, ACTIVE_TOLERANCE, KKT_TOLERANCE};
 use super::PredictModel;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
@@ -323,71 +324,106 @@ const MERIT_MARGIN: f64 = 2.0;
 pub struct ConstrainedReport {
     /// Whole-motion evaluations of trial steps (the Jacobians, by the chain rule, not counted).
     pub evaluations: usize,
-    /// Why it stopped.
-    pub termination: &'static str,
+    /// Why it stopped, and what it knows of the point it returns.
+    pub outcome: StageOutcome,
+}
+
+/// The iterate the stage keeps: its parameters, objective residuals and constraints.
+struct Iterate {
+    p: Vec<f64>,
+    r: Vec<f64>,
+    c: Vec<f64>,
+}
+
+fn cost_of(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum::<f64>()
+}
+
+fn worst(c: &[f64]) -> f64 {
+    c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v))
+}
+
+/// ℓ1 merit ½‖r‖² + ρ Σ max(0, c): exact for ρ above the multipliers, so its minima are feasible,
+/// while the iterates may cross infeasible motions (as the thesis' weighted errors let fmincon do).
+fn merit(r: &[f64], c: &[f64], rho: f64) -> f64 {
+    0.5 * cost_of(r) + rho * c.iter().map(|v| v.max(0.0)).sum::<f64>()
+}
+
+/// How the stage's loop ended, before the KKT check of the returned point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stop {
+    SmallGains,
+    Stalled,
+    Evaluations,
 }
 
 /// Minimise cost_torque from `start` (whose constraints in `model` should hold) subject to the
 /// constraints, until [`SETTLE_STEPS`] accepted steps in a row gain less than `tolerance`
-/// (relative), λ exceeds its bound, or `max_evaluations` trials are spent. `model` is the tightened model; `h` the difference step.
+/// (relative), λ exceeds its bound, or `max_evaluations` trials are spent. Returns the cheapest
+/// iterate whose constraints hold to [`VIOLATION_TOLERANCE`] (labelled
+/// [`Returned::BestFeasible`] when it is not the last), with its KKT residual. `model` is the
+/// tightened model; `h` the difference step.
 pub fn minimise(
     model: &PredictModel,
     start: &Controls,
     (h, tolerance, max_evaluations): (f64, f64, usize),
     objective: Objective,
 ) -> (Controls, ConstrainedReport) {
-    let mut p = start.params(model);
-    let (mut r, mut c) = residuals_and_constraints(model, start, &p, objective);
-    let mut lambda = LAMBDA_START;
-    let mut report = ConstrainedReport {
-        evaluations: 1,
-        termination: "evaluations",
+    let p = start.params(model);
+    let (r, c) = residuals_and_constraints(model, start, &p, objective);
+    let mut now = Iterate { p, r, c };
+    let start_point = Iterate {
+        p: now.p.clone(),
+        r: now.r.clone(),
+        c: now.c.clone(),
     };
-    let mut columns = jacobians(model, start, &p, h, objective);
+    let mut lambda = LAMBDA_START;
+    let (mut evaluations, mut iterations, mut jacobian_count, mut qps) = (1, 0, 1, 0);
+    let mut columns = jacobians(model, start, &now.p, h, objective);
     let mut small_gains = 0;
-    let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
-    let worst = |c: &[f64]| c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v));
-    // ℓ1 merit ½‖r‖² + ρ Σ max(0, c): exact for ρ above the multipliers, so its minima are
-    // feasible, while the iterates may cross infeasible motions (as the thesis' weighted errors let
-    // fmincon do); the result is the cheapest feasible iterate
     let mut rho = 0.0f64;
-    let merit = |r: &[f64], c: &[f64], rho: f64| 0.5 * cost_of(r) + rho * c.iter().map(|v| v.max(0.0)).sum::<f64>();
-    let mut best = (p.clone(), cost_of(&r));
-    while report.evaluations < max_evaluations {
+    let mut best: Option<Iterate> = None;
+    let feasible = |c: &[f64]| worst(c) <= VIOLATION_TOLERANCE;
+    let mut stop = Stop::Evaluations;
+    while evaluations < max_evaluations {
+        iterations += 1;
         let hessian = damped_hessian(&columns, lambda);
-        let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &r)).collect();
-        let solved = qp(&hessian, &gradient, &c, &columns);
+        let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &now.r)).collect();
+        let solved = qp(&hessian, &gradient, &now.c, &columns);
+        qps += 1;
         if let Some((_, dual)) = &solved {
-            rho = rho.max(MERIT_MARGIN * dual);
+            // ρ follows the multipliers down as well as up: each comparison below uses one ρ
+            rho = MERIT_MARGIN * dual;
         }
-        let current = merit(&r, &c, rho);
-        let mut trial = solved.map(|(d, _)| add(&p, &d));
+        let current = merit(&now.r, &now.c, rho);
+        let mut trial = solved.map(|(d, _)| add(&now.p, &d));
         let mut values = trial
             .as_ref()
             .map(|q| residuals_and_constraints(model, start, q, objective));
-        report.evaluations += 1;
+        evaluations += 1;
         // second-order correction: a step that does not lower the merit because of the constraints'
         // curvature is projected back with the same linearisation (one more QP and evaluation)
         if let (Some(q), Some((tr, tc))) = (&trial, &values) {
             if merit(tr, tc, rho) >= current && worst(tc) > VIOLATION_TOLERANCE {
-                let zero = vec![0.0; p.len()];
+                let zero = vec![0.0; now.p.len()];
                 trial = qp(&hessian, &zero, tc, &columns).map(|(d, _)| add(q, &d));
+                qps += 1;
                 values = trial
                     .as_ref()
                     .map(|q| residuals_and_constraints(model, start, q, objective));
-                report.evaluations += 1;
+                evaluations += 1;
             }
         }
         let accepted = match (trial, values) {
             (Some(q), Some((tr, tc)))
                 if merit(&tr, &tc, rho) < current
-                    && (!objective.stays_feasible() || worst(&tc) <= worst(&c).max(VIOLATION_TOLERANCE)) =>
+                    && (!objective.stays_feasible() || worst(&tc) <= worst(&now.c).max(VIOLATION_TOLERANCE)) =>
             {
                 let gain = (current - merit(&tr, &tc, rho)) / current;
-                (p, r, c) = (q, tr, tc);
-                if worst(&c) <= VIOLATION_TOLERANCE && cost_of(&r) < best.1 {
-                    best = (p.clone(), cost_of(&r));
+                if feasible(&now.c) && best.as_ref().is_none_or(|b| cost_of(&now.r) < cost_of(&b.r)) {
+                    best = Some(now);
                 }
+                now = Iterate { p: q, r: tr, c: tc };
                 Some(gain)
             }
             _ => None,
@@ -396,23 +432,65 @@ pub fn minimise(
             Some(gain) => {
                 lambda = (lambda / 3.0).max(LAMBDA_MIN);
                 small_gains = if gain < tolerance { small_gains + 1 } else { 0 };
+                columns = jacobians(model, start, &now.p, h, objective);
+                jacobian_count += 1;
                 if small_gains >= SETTLE_STEPS {
-                    report.termination = "converged";
+                    stop = Stop::SmallGains;
                     break;
                 }
-                columns = jacobians(model, start, &p, h, objective);
             }
             None => {
                 lambda *= 4.0;
                 if lambda > LAMBDA_MAX {
-                    report.termination = "stalled";
+                    stop = Stop::Stalled;
                     break;
                 }
             }
         }
     }
-    let p = best.0;
-    (start.with_params(&p, model), report)
+    // the last iterate unless an earlier feasible one is cheaper; the start when none is feasible
+    let cheaper = |a: &Iterate, b: &Option<Iterate>| b.as_ref().is_none_or(|b| cost_of(&a.r) <= cost_of(&b.r));
+    let (kept, returned) = if feasible(&now.c) && cheaper(&now, &best) {
+        (now, Returned::Last)
+    } else {
+        let (b, returned) = best.map_or((start_point, Returned::Start), |b| (b, Returned::BestFeasible));
+        columns = jacobians(model, start, &b.p, h, objective);
+        jacobian_count += 1;
+        (b, returned)
+    };
+    let kkt = kkt_at(&kept, &columns);
+    let violation = worst(&kept.c).max(0.0);
+    let termination = match stop {
+        _ if kkt <= KKT_TOLERANCE && violation <= VIOLATION_TOLERANCE => Termination::Converged,
+        Stop::SmallGains => Termination::Settled,
+        Stop::Stalled => Termination::Stalled,
+        Stop::Evaluations => Termination::Evaluations,
+    };
+    let outcome = StageOutcome {
+        termination,
+        returned,
+        kkt_residual: kkt,
+        max_violation: violation,
+        iterations,
+        jacobians: jacobian_count,
+        qps,
+    };
+    (
+        start.with_params(&kept.p, model),
+        ConstrainedReport { evaluations, outcome },
+    )
+}
+
+/// The KKT residual ([`StageOutcome::kkt_residual`]) of `it`, whose Jacobians are `columns`: the
+/// objective ½‖r‖² and the constraints within [`ACTIVE_TOLERANCE`] of active; NaN when the
+/// multipliers cannot be found.
+fn kkt_at(it: &Iterate, columns: &[(Vec<f64>, Vec<f64>)]) -> f64 {
+    let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &it.r)).collect();
+    let active: Vec<Vec<f64>> = (0..it.c.len())
+        .filter(|&k| it.c[k] > -ACTIVE_TOLERANCE)
+        .map(|k| columns.iter().map(|col| col.1[k]).collect())
+        .collect();
+    kkt_residual(&gradient, 0.5 * cost_of(&it.r), &active).unwrap_or(f64::NAN)
 }
 
 #[cfg(test)]

@@ -12,6 +12,7 @@ pub mod muscle_forces;
 pub mod record;
 pub mod routine;
 pub mod summary;
+pub mod termination;
 
 pub use evaluate::{evaluate, samples_at, Evaluation, Sample};
 pub use model::{Effort, ErrorWeights, PredictModel};

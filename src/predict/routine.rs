@@ -28,6 +28,7 @@
 
 use super::constrained::Objective;
 use super::controls::Controls;
+use super::termination::{kkt_residual, Returned, StageOutcome, Termination, KKT_TOLERANCE};
 use super::{evaluate, Evaluation, PredictModel};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
@@ -56,6 +57,8 @@ pub struct StsProblem<'a> {
     pub base: Controls,
     pub step: f64,
     params: DVector<f64>,
+    /// Jacobians computed so far.
+    jacobians: std::sync::atomic::AtomicUsize,
 }
 
 impl<'a> StsProblem<'a> {
@@ -66,6 +69,7 @@ impl<'a> StsProblem<'a> {
             base: controls.clone(),
             step,
             params: DVector::from_vec(controls.params(model)),
+            jacobians: std::sync::atomic::AtomicUsize::new(0),
         }
     }
 
@@ -100,6 +104,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
 
     /// Central differences, one column per parameter, evaluated in parallel in a fixed order.
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        self.jacobians.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let p = self.params.as_slice();
         let columns: Vec<Vec<f64>> = (0..p.len())
             .into_par_iter()
@@ -227,7 +232,10 @@ pub struct StageReport {
     /// Whole-motion evaluations (the feasibility stage's Jacobian columns and the full stage's
     /// chain-rule Jacobians not counted).
     pub evaluations: usize,
-    pub termination: String,
+    /// Why the stage stopped, its KKT residual and constraint violation at the point it returned,
+    /// and its counts.
+    #[serde(flatten)]
+    pub outcome: StageOutcome,
     pub cost_torque: f64,
     pub cost_error: f64,
     /// eq 5.12 (0 without muscles).
@@ -270,12 +278,12 @@ fn tight_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
 /// small enough that the squared norm of a few thousand stays finite.
 const UNEVALUABLE: f64 = 1e100;
 
-/// A stage's outcome evaluated in the true `model` and appended to `history`: the controls, whether
-/// their cost_error is exactly zero, and their cost_torque.
+/// A stage's result evaluated in the true `model` and appended to `history`: the controls, whether
+/// their cost_error is exactly zero, and their cost (eq 3.16, eq 5.13 with muscles).
 fn logged(
     model: &PredictModel,
     (stage, found): (Stage, Controls),
-    (evaluations, termination): (usize, String),
+    (evaluations, outcome): (usize, StageOutcome),
     history: &mut Vec<StageReport>,
 ) -> (Controls, bool, f64) {
     let e = evaluate(model, &found.paths);
@@ -283,12 +291,12 @@ fn logged(
         degree: found.paths[0].degree(),
         stage,
         evaluations,
-        termination,
+        outcome,
         cost_torque: e.cost_torque,
         cost_error: e.cost_error,
         cost_muscles: e.cost_muscles,
     });
-    (found, e.cost_error == 0.0, e.cost_torque)
+    (found, e.cost_error == 0.0, e.cost)
 }
 
 /// One feasibility stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) on
@@ -313,26 +321,47 @@ fn run_feasibility(
         .with_xtol(s.step_tolerance)
         .with_patience((s.max_evaluations / (n + 1)).max(1))
         .minimize(problem);
+    let outcome = lm_outcome(&problem, &report);
     let found = controls.with_params(problem.params.as_slice(), model);
-    let run = (report.number_of_evaluations, lm_status(&report.termination));
-    logged(model, (Stage::Feasibility, found), run, history)
+    logged(
+        model,
+        (Stage::Feasibility, found),
+        (report.number_of_evaluations, outcome),
+        history,
+    )
 }
 
-/// Why Levenberg-Marquardt stopped, in words without commas (a cell of the results tables).
-fn lm_status(t: &levenberg_marquardt::TerminationReason) -> String {
+/// What Levenberg-Marquardt's `report` says of the point `problem` holds: zero residuals, or its
+/// projected gradient ‖Jᵀr‖∞ / max(1, ½‖r‖²) (the stage has no constraints) against
+/// [`KKT_TOLERANCE`]; one more Jacobian when the residuals are not zero.
+fn lm_outcome(problem: &StsProblem, report: &levenberg_marquardt::MinimizationReport<f64>) -> StageOutcome {
     use levenberg_marquardt::TerminationReason as T;
-    match t {
-        T::Converged { ftol, xtol } => {
-            let by: Vec<&str> = [(*ftol, "ftol"), (*xtol, "xtol")]
-                .into_iter()
-                .filter_map(|(hit, name)| hit.then_some(name))
-                .collect();
-            format!("converged ({})", by.join(" and "))
-        }
-        T::ResidualsZero => "residuals zero".into(),
-        T::Orthogonal => "gradient orthogonal (gtol)".into(),
-        T::LostPatience => "evaluations".into(),
-        other => format!("{other:?}").to_lowercase().replace(',', ";"),
+    let r = problem.residuals().unwrap_or_default();
+    let zero = r.iter().all(|v| *v == 0.0);
+    let kkt = if zero {
+        0.0
+    } else {
+        problem.jacobian().map_or(f64::NAN, |j| {
+            let g = j.transpose() * &r;
+            kkt_residual(g.as_slice(), 0.5 * r.norm_squared(), &[]).unwrap_or(f64::NAN)
+        })
+    };
+    let termination = match report.termination {
+        _ if zero => Termination::ResidualsZero,
+        _ if kkt <= KKT_TOLERANCE => Termination::Converged,
+        T::Converged { .. } | T::Orthogonal => Termination::Settled,
+        T::LostPatience => Termination::Evaluations,
+        T::NoImprovementPossible(_) => Termination::Stalled,
+        _ => Termination::Failed,
+    };
+    StageOutcome {
+        termination,
+        returned: Returned::Last,
+        kkt_residual: kkt,
+        max_violation: 0.0,
+        iterations: report.number_of_evaluations,
+        jacobians: problem.jacobians.load(std::sync::atomic::Ordering::Relaxed),
+        qps: 0,
     }
 }
 
@@ -375,7 +404,7 @@ fn muscle_feasible(
     let tight = tight_model(model, s);
     let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
     let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch);
-    let run = (rep.evaluations, rep.termination.to_string());
+    let run = (rep.evaluations, rep.outcome);
     let (found, feasible, _) = logged(model, (Stage::Muscles, found), run, history);
     if feasible && muscles_solvable(model, &evaluate(model, &found.paths)) {
         found
@@ -411,12 +440,12 @@ fn optimise_degree(
     let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
     if s.solver == Solver::WeightedSum {
         let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum);
-        let run = (rep.evaluations, rep.termination.to_string());
+        let run = (rep.evaluations, rep.outcome);
         return Some(logged(model, (Stage::Full, found), run, history).0);
     }
     let tight = tight_model(model, s);
     let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost);
-    let run = (rep.evaluations, rep.termination.to_string());
+    let run = (rep.evaluations, rep.outcome);
     let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
     if feasible {
         return Some(found);
@@ -446,20 +475,22 @@ pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) ->
     let mut flat = 0;
     loop {
         let before = best.cost;
-        if let Some(found) = optimise_degree(model, &controls, s, &mut history) {
+        let solved = optimise_degree(model, &controls, s, &mut history);
+        if let Some(found) = &solved {
             let e = evaluate(model, &found.paths);
             if e.cost < best.cost {
                 best = e;
-                controls = found;
+                controls = found.clone();
             }
         }
         // converged when successive degrees gain less than the tolerance `settle_degrees` times in
-        // a row (one flat degree may be a stalled solve rather than convergence)
+        // a row (one flat degree may be a stalled solve rather than convergence); a degree whose
+        // stage found no feasible motion is neither flat nor a gain
         let gain = before - best.cost;
-        flat = if gain <= s.relative_cost_tolerance * best.cost.abs() {
-            flat + 1
-        } else {
-            0
+        flat = match solved {
+            None => flat,
+            Some(_) if gain <= s.relative_cost_tolerance * best.cost.abs() => flat + 1,
+            Some(_) => 0,
         };
         if flat >= s.settle_degrees || controls.paths[0].degree() >= s.max_degree {
             break;
@@ -584,5 +615,15 @@ mod tests {
         assert!((last.hip_m[1] - p.controls.paths[1].stand).abs() < 1e-12);
         // the history reports the degrees in order
         assert!(p.history.windows(2).all(|w| w[0].degree <= w[1].degree));
+        // "converged" is first-order optimality of the returned point, nothing else; every stage
+        // counts its work
+        for r in &p.history {
+            let o = &r.outcome;
+            let stationary = o.kkt_residual <= KKT_TOLERANCE;
+            let feasible = o.max_violation <= super::super::constrained::VIOLATION_TOLERANCE;
+            assert_eq!(o.termination.converged(), stationary && feasible, "{r:?}");
+            assert!(o.iterations >= 1 && o.jacobians >= 1, "{r:?}");
+            assert_eq!(o.qps > 0, r.stage == Stage::Full, "{r:?}");
+        }
     }
 }

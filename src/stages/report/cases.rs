@@ -420,7 +420,8 @@ pub(super) fn normative_timing(n: &Normative) -> Chart {
 }
 
 /// Figure 3.9: peak hip flexion angular velocity (deg/s) per chair height (cm) of the cases of
-/// `study` (their summary's `[model] chair_height_m`).
+/// `study` (their summary's `[model] chair_height_m`), each case a marker. The thesis prints the
+/// figure without its values; its text gives the trend, which the caption quotes.
 pub(super) fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Chart> {
     let mut points = Vec::new();
     for case in found.iter().filter(|c| c.study == study) {
@@ -438,9 +439,17 @@ pub(super) fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Char
     }
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(Chart {
-        title: format!("{study}: peak hip flexion velocity per chair (thesis Figure 3.9)"),
+        title: format!(
+            "{study}: peak hip flexion velocity per chair (thesis Figure 3.9, which prints no values; \
+             its text: lower at 51 cm than at 42 and 46 cm)"
+        ),
         x_label: "chair height (cm)".into(),
         y_label: "peak hip flexion velocity (deg/s)".into(),
+        dots: vec![Series {
+            label: String::new(),
+            points: points.clone(),
+            dashed: false,
+        }],
         series: vec![Series {
             label: "predicted".into(),
             points,
