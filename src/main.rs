@@ -222,6 +222,10 @@ enum Command {
         /// Print docs/performance.md (the table with the date, commit and cores).
         #[arg(long, conflicts_with = "json")]
         markdown: bool,
+        /// Only how the Chapter 4 case's time grows with the samples (251 / 501 / 1001) and the
+        /// highest degree (6 / 8 / 10).
+        #[arg(long, conflicts_with = "predict_only")]
+        scaling: bool,
         /// Only the prediction figures (no cohort needed: seconds instead of minutes).
         #[arg(long)]
         predict_only: bool,
@@ -500,18 +504,16 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             json,
             markdown,
             predict_only,
+            scaling,
         } => {
-            let results = if predict_only {
-                bench::predict()?
+            let (results, command) = if scaling {
+                (bench::scaling()?, "sts-lab bench --scaling")
+            } else if predict_only {
+                (bench::predict()?, "sts-lab bench --predict-only")
             } else {
-                bench::run(&dir, quiet)?
+                (bench::run(&dir, quiet)?, "sts-lab bench")
             };
             if markdown {
-                let command = if predict_only {
-                    "sts-lab bench --predict-only"
-                } else {
-                    "sts-lab bench"
-                };
                 print!("{}", bench::markdown(&results, &bench::BenchContext::here(), command));
                 return Ok(());
             }

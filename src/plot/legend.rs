@@ -17,6 +17,8 @@ pub(super) enum Sample {
     Dot(RGBColor),
     /// A line, dashed or solid.
     Line(RGBColor, bool),
+    /// A bar's solid fill.
+    Bar(RGBColor),
 }
 
 /// The legend entries of `c`, in the order and colours the chart draws them: bands, labelled dot
@@ -90,6 +92,9 @@ pub(super) fn draw_below(
                 .and_then(|_| area.draw(&Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.9))))
                 .map_err(bug)?,
             Sample::Dot(c) => area.draw(&Circle::new((x + 10, y), 3, c.filled())).map_err(bug)?,
+            Sample::Bar(c) => area
+                .draw(&Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.filled()))
+                .map_err(bug)?,
             Sample::Line(c, dashed) => {
                 let gap = if dashed { 6 } else { 0 };
                 for (a, b) in [(x, x + 10 - gap / 2), (x + 10 + gap / 2, x + 20)] {

@@ -392,8 +392,7 @@ pub fn minimise(
         let solved = qp(&hessian, &gradient, &now.c, &columns);
         qps += 1;
         if let Some((_, dual)) = &solved {
-            // ρ follows the multipliers down as well as up: each comparison below uses one ρ
-            rho = MERIT_MARGIN * dual;
+            rho = rho.max(MERIT_MARGIN * dual);
         }
         let current = merit(&now.r, &now.c, rho);
         let mut trial = solved.map(|(d, _)| add(&now.p, &d));

@@ -93,13 +93,14 @@ pub fn utc_date(secs: i64) -> String {
     chrono::DateTime::from_timestamp(secs, 0).map_or_else(|| "unknown".into(), |d| d.format("%Y-%m-%d").to_string())
 }
 
-/// `docs/performance.md` from `results` measured in `context` by `command`.
+/// A Markdown page of `results` measured in `context` by `command` (`sts-lab bench --markdown`
+/// writes docs/performance.md).
 pub fn markdown(results: &[BenchResult], context: &BenchContext, command: &str) -> String {
     let rows: Vec<String> = results.iter().map(BenchResult::markdown_row).collect();
     format!(
         "# Performance\n\n\
          Measured by `{command}` on {date}, sts-lab {version} at commit {commit}, on {cores} cores.\n\
-         Regenerate this file with `{command} --markdown > docs/performance.md`. The figures are\n\
+         Regenerate it with `{command} --markdown`. The figures are\n\
          measurements, never pass/fail; machines are shared, so compare medians of paired runs.\n\n\
          | what | wall time (s) | items | items/s | MB | MB/s |\n\
          |---|---|---|---|---|---|\n\
@@ -354,12 +355,25 @@ fn predict_evaluation() -> Result<BenchResult> {
 fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
     let (model, initial) = study_case(name)?;
     let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    timed_prediction(name, (&model, &initial, &settings), threads)
+}
+
+/// One prediction of `label`'s case, timed in a pool of `threads` (`None`: every core).
+fn timed_prediction(
+    label: &str,
+    (model, initial, settings): (
+        &crate::predict::PredictModel,
+        &crate::predict::controls::Controls,
+        &crate::predict::routine::RoutineSettings,
+    ),
+    threads: Option<usize>,
+) -> Result<BenchResult> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Bug(format!("thread pool: {e}")))?;
     let t = Instant::now();
-    let p = pool.install(|| crate::predict::routine::predict(&model, &initial, &settings));
+    let p = pool.install(|| crate::predict::routine::predict(model, initial, settings));
     let seconds = t.elapsed().as_secs_f64();
     let degree = p.controls.paths[0].degree();
     let cores = threads.map_or(format!("{} cores", pool.current_num_threads()), |n| {
@@ -367,13 +381,41 @@ fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
     });
     Ok(BenchResult {
         name: format!(
-            "predict: {name} case on {cores}, degree {degree}, cost {:.0}, feasible {}",
+            "predict: {label} case on {cores}, degree {degree}, cost {:.0}, feasible {}",
             p.evaluation.cost, p.feasible
         ),
         seconds,
         items: p.history.iter().map(|r| r.evaluations).sum(),
         bytes: 0,
     })
+}
+
+/// The scaling runs: (time samples over the window, highest degree).
+const SCALING: [(usize, usize); 5] = [(251, 8), (501, 8), (1001, 8), (501, 6), (501, 10)];
+
+/// How the Chapter 4 case (Table 4.1's buttocks, every core) grows with the number of time
+/// samples (the model's step: the window over samples − 1) and with the highest degree of the
+/// routine, for the runs of [`SCALING`].
+pub fn scaling() -> Result<Vec<BenchResult>> {
+    let (model, initial) = study_case("chapter4")?;
+    let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    let window_s = initial.paths[0].window.window_s;
+    SCALING
+        .iter()
+        .map(|&(samples, max_degree)| {
+            let m = crate::predict::PredictModel {
+                dt_s: window_s / (samples - 1) as f64,
+                ..model.clone()
+            };
+            let s = crate::predict::routine::RoutineSettings {
+                max_degree,
+                ..settings.clone()
+            };
+            let initial = crate::predict::controls::initial_controls(&m, initial.paths[0].window);
+            let label = format!("chapter4 ({samples} samples, max degree {max_degree})");
+            timed_prediction(&label, (&m, &initial, &s), None)
+        })
+        .collect()
 }
 
 #[cfg(test)]
