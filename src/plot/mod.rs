@@ -268,6 +268,9 @@ impl BoxStats {
     }
 }
 
+/// Length of a category's tick mark below the x axis, px.
+const CATEGORY_TICK_PX: i32 = 5;
+
 fn bug(e: impl std::fmt::Display) -> Error {
     Error::Bug(format!("plot: {e}"))
 }
@@ -511,6 +514,7 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
         )?;
         let body = layout.captioned(&body, &c.title)?;
         let (x_area, y_area) = (layout.label_area_px.0 + extra_x, layout.label_area_px.1 + extra_y);
+        let x_span = xr.end - xr.start;
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(x_area)
@@ -533,12 +537,27 @@ pub fn svg_in(c: &Chart, layout: &Layout) -> Result<String> {
             .x_label_formatter(if c.x_integer { &whole } else { &number })
             .y_label_formatter(if c.y_log10 { &decade } else { &number });
         let blank = |_: &f64| String::new();
+        if c.x_integer {
+            // at most one tick per whole number, so that plotters steps by whole numbers
+            mesh.x_labels(x_span.floor() as usize + 1);
+        }
         if !c.x_categories.is_empty() {
-            // ticks at the whole positions; the names are drawn below them, staggered where they meet
-            mesh.x_labels(2 * c.x_categories.len() + 1).x_label_formatter(&blank);
+            // grid lines at the whole positions and between the categories, tick marks at the whole
+            // positions only (drawn below); the names below them, staggered where they meet
+            mesh.x_labels(2 * c.x_categories.len() + 1)
+                .x_label_formatter(&blank)
+                .set_tick_mark_size(LabelAreaPosition::Bottom, 0);
         }
         mesh.draw().map_err(bug)?;
         let y0 = chart.y_range().start;
+        for k in 1..=c.x_categories.len() {
+            let (x, y) = chart.backend_coord(&(k as f64, y0));
+            root.draw(&PathElement::new(
+                vec![(x, y), (x, y + CATEGORY_TICK_PX)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(bug)?;
+        }
         let names: Vec<((i32, i32), String)> = c
             .x_categories
             .iter()
