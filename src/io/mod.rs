@@ -11,6 +11,16 @@ pub mod tables;
 pub mod text;
 
 pub use atomic::{write_atomic, OutputDir};
+
+/// The SHA-256 of `bytes` as hex.
+///
+/// ```
+/// assert_eq!(&sts_lab::io::sha256_hex(b"abc")[..8], "ba7816bf");
+/// ```
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    format!("{:x}", sha2::Sha256::digest(bytes))
+}
 pub use lab::Lab;
 pub use ndi::{NdiTable, MISSING_NDI};
 pub use participants::Participant;

@@ -234,7 +234,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     for p in &planned {
         let contact = ingest_dirs[&p.convention].join("seat_contact.csv");
         let bytes = std::fs::read(&contact).map_err(|e| Error::io(&contact, e))?;
-        let key = (super::provenance::sha256_hex(&bytes), p.thickness.clone());
+        let key = (crate::io::sha256_hex(&bytes), p.thickness.clone());
         if !fits.contains_key(&key) {
             let mut config = loaded.experiment.fit_buttocks.clone();
             config.fit.fit_thickness_factor = p.thickness == "fitted_kappa";

@@ -4,17 +4,11 @@
 use crate::error::Result;
 use crate::io::write_atomic;
 use rayon::prelude::*;
-use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// The SHA-256 of the file at `path` as hex, or why it could not be read.
 pub(crate) fn sha256(path: &Path) -> String {
-    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| sha256_hex(&b))
-}
-
-/// The SHA-256 of `bytes` as hex.
-pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
-    format!("{:x}", Sha256::digest(bytes))
+    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| crate::io::sha256_hex(&b))
 }
 
 /// A provenance sidecar: version and stage, the stage's `[config]`, then one `[[inputs]]` table

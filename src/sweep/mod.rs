@@ -2,6 +2,10 @@
 //! the axes' Cartesian product (or the zipped lists), each a full prediction. This module reads the
 //! file and plans the cases; `stages::sweep` runs them.
 
+pub mod plan;
+
+pub use plan::{plan, PlannedCase};
+
 use crate::departures::registry;
 use crate::error::{Error, Location, Result};
 use serde::Deserialize;
