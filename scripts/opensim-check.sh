@@ -10,6 +10,10 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 venv=${STS_LAB_OPENSIM_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/sts-lab/opensim-venv}
+# Concurrent checks share one venv: the first builds it under a lock, the others wait for it.
+mkdir -p "$(dirname "$venv")"
+exec 9>"$venv.lock"
+flock 9
 if ! "$venv/bin/python" -c "import opensim" 2>/dev/null; then
   if ! python3 -c "import ensurepip" 2>/dev/null; then
     if [ "$(id -u)" != 0 ]; then echo "opensim-check.sh: python3-venv is missing and installing it needs root" >&2; exit 1; fi
@@ -21,6 +25,8 @@ if ! "$venv/bin/python" -c "import opensim" 2>/dev/null; then
   python3 -m venv "$venv"
   "$venv/bin/pip" install --quiet opensim==4.6 numpy
 fi
+flock -u 9
+exec 9>&-
 check=opensim_check.py
 if [ "${1:-}" = --trials ]; then check=opensim_check_trials.py; shift; fi
 exec "$venv/bin/python" "$here/$check" "$@"
