@@ -178,7 +178,7 @@ enum Command {
         #[arg(long)]
         dry_run: bool,
         /// Run only the K-th of N slices (cases K, K+N, ...), e.g. 2/4; `--merge` then writes the table.
-        #[arg(long, value_parser = sts_lab::stages::sweep::shard)]
+        #[arg(long, value_parser = sts_lab::sweep::plan::shard)]
         shard: Option<(usize, usize)>,
         /// Only combine the finished cases into results.csv and results.parquet.
         #[arg(long, conflicts_with = "shard")]

@@ -6,6 +6,7 @@ pub mod choice;
 pub mod files;
 pub mod fit;
 pub mod kelvin_voigt;
+pub mod population;
 pub mod springs;
 
 pub use kelvin_voigt::KelvinVoigt;

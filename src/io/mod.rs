@@ -21,6 +21,12 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest;
     format!("{:x}", sha2::Sha256::digest(bytes))
 }
+
+/// The SHA-256 of the file at `path` in lowercase hex, or `unreadable: <why>` (provenance records
+/// what it could not read rather than failing).
+pub fn sha256_file(path: &std::path::Path) -> String {
+    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| sha256_hex(&b))
+}
 pub use lab::Lab;
 pub use ndi::{NdiTable, MISSING_NDI};
 pub use participants::Participant;

@@ -89,17 +89,42 @@ mod tests {
     }
 }
 
+/// The position in `header` of each column of `required`, or an error at the header of `path`
+/// naming a column that is missing or appears twice.
+fn positions(header: &csv::StringRecord, required: &[&str], path: &std::path::Path) -> crate::Result<Vec<usize>> {
+    use crate::error::{Error, Location};
+    required
+        .iter()
+        .map(|c| {
+            let mut at = header.iter().enumerate().filter(|(_, h)| h == c).map(|(i, _)| i);
+            match (at.next(), at.next()) {
+                (Some(i), None) => Ok(i),
+                (Some(i), Some(j)) => Err(Error::input(
+                    Location::at(path, 1, j + 1),
+                    format!("column '{c}' appears twice (columns {} and {})", i + 1, j + 1),
+                )),
+                (None, _) => Err(Error::input(
+                    Location::at(path, 1, 1),
+                    format!("expected a column '{c}' in the header"),
+                )),
+            }
+        })
+        .collect()
+}
+
 /// A CSV file read for named columns (any order, extra columns ignored); cells are fetched with
 /// their line and column so that a bad cell is reported where it is.
 #[derive(Debug, Clone)]
 pub struct CsvInput {
     pub path: std::path::PathBuf,
+    header: csv::StringRecord,
     names: Vec<String>,
     /// Position of each requested column in the file.
     columns: Vec<usize>,
-    records: Vec<csv::StringRecord>,
+    /// The data rows, shared by every [`CsvInput::select`]ion of the table.
+    records: std::sync::Arc<Vec<csv::StringRecord>>,
     /// Line of each record in the file.
-    lines: Vec<usize>,
+    lines: std::sync::Arc<Vec<usize>>,
 }
 
 impl CsvInput {
@@ -122,23 +147,7 @@ impl CsvInput {
             .headers()
             .map_err(|e| Error::input(Location::at(path, 1, 1), format!("unreadable header: {e}")))?
             .clone();
-        let columns = required
-            .iter()
-            .map(|c| {
-                let mut at = headers.iter().enumerate().filter(|(_, h)| h == c).map(|(i, _)| i);
-                match (at.next(), at.next()) {
-                    (Some(i), None) => Ok(i),
-                    (Some(i), Some(j)) => Err(Error::input(
-                        Location::at(path, 1, j + 1),
-                        format!("column '{c}' appears twice (columns {} and {})", i + 1, j + 1),
-                    )),
-                    (None, _) => Err(Error::input(
-                        Location::at(path, 1, 1),
-                        format!("expected a column '{c}' in the header"),
-                    )),
-                }
-            })
-            .collect::<crate::Result<Vec<usize>>>()?;
+        let columns = positions(&headers, required, path)?;
         let mut counter = super::text::LineCounter::new(text, 1);
         let mut line_of = |p: Option<&csv::Position>| p.map_or(0, |p| counter.line_at(p.byte() as usize));
         let mut records = Vec::new();
@@ -153,16 +162,39 @@ impl CsvInput {
         }
         Ok(CsvInput {
             path: path.to_path_buf(),
+            header: headers,
             names: required.iter().map(|s| s.to_string()).collect(),
             columns,
-            records,
-            lines,
+            records: std::sync::Arc::new(records),
+            lines: std::sync::Arc::new(lines),
+        })
+    }
+
+    /// The same table read for the columns `required` instead (a table read once, for `required:
+    /// &[]`, serves every later selection without reading the file again).
+    ///
+    /// ```
+    /// use sts_lab::io::tables::CsvInput;
+    /// let t = CsvInput::parse("a,b\n1,2\n", std::path::Path::new("t.csv"), &[]).unwrap();
+    /// assert_eq!(t.select(&["b"]).unwrap().number(0, 0).unwrap(), 2.0);
+    /// assert!(t.select(&["c"]).unwrap_err().to_string().contains("t.csv:1:1: expected a column 'c'"));
+    /// ```
+    pub fn select(&self, required: &[&str]) -> crate::Result<CsvInput> {
+        Ok(CsvInput {
+            names: required.iter().map(|s| s.to_string()).collect(),
+            columns: positions(&self.header, required, &self.path)?,
+            ..self.clone()
         })
     }
 
     /// Number of data rows.
     pub fn len(&self) -> usize {
         self.records.len()
+    }
+
+    /// Number of requested columns.
+    pub fn width(&self) -> usize {
+        self.columns.len()
     }
 
     /// Whether there are no data rows.

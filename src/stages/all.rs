@@ -1,10 +1,11 @@
 //! `sts-lab all`: the whole chain on the embedded default experiment (so far: synth, ingest,
 //! fit-buttocks, predict --validate, report).
 
-use super::fit_buttocks::{self, FitOptions, FitSummary};
+use super::fit_buttocks::{self, FitOptions};
 use super::ingest::{self, IngestOptions, IngestSummary};
 use super::predict::{self, PredictOptions};
 use super::synth::{self, SynthOptions, SynthSummary};
+use crate::contact::population::PopulationFit;
 use crate::error::Result;
 use crate::predict::case::CaseResult;
 use std::path::{Path, PathBuf};
@@ -30,7 +31,7 @@ pub struct StageTiming {
 pub struct AllSummary {
     pub synth: SynthSummary,
     pub ingest: IngestSummary,
-    pub buttocks: FitSummary,
+    pub buttocks: PopulationFit,
     pub predictions: Vec<CaseResult>,
     /// The validation (`predict --validate`): its printed table and checks.
     pub validation: super::validate::Validated,

@@ -7,17 +7,18 @@
 //! `results.parquet` (one row per run), `changes.csv` (every output's change from the default), and
 //! `runs/ingest-<convention>/` (each ingest).
 
-use super::fit_buttocks;
 use super::ingest::{self, IngestConfig, IngestOptions};
 use super::progress::Progress;
 use super::provenance::{config, provenance, write_with_provenance};
 use crate::contact::fit::Model;
+use crate::contact::population::{fit_population, PopulationFit};
 use crate::departures::sensitivity::{
     case_identity, case_outcome, changes_csv, plan, results_csv, results_parquet, FitOutcome, Run, RunOutcome,
 };
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
+use crate::io::seat_contact::read_seat_contact;
 use crate::predict::case::{run_case, CaseResult};
 use crate::study::{Buttocks, ButtocksSource, Study};
 use rayon::prelude::*;
@@ -150,7 +151,7 @@ fn with_unit(name: &str, unit: &str) -> String {
 }
 
 /// The buttocks fit-buttocks chooses from `summary`.
-fn chosen(summary: &fit_buttocks::FitSummary) -> Result<Buttocks> {
+fn chosen(summary: &PopulationFit) -> Result<Buttocks> {
     let model: Model = summary.choice.model;
     let f = summary
         .fits
@@ -239,7 +240,9 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             let mut config = loaded.experiment.fit_buttocks.clone();
             config.fit.fit_thickness_factor = p.thickness == "fitted_kappa";
             config.bootstrap.bootstrap_resamples = 0;
-            let b = fit_buttocks::fit(&contact, config, true).and_then(|s| chosen(&s));
+            let b = read_seat_contact(&contact)
+                .and_then(|c| fit_population(c, &contact, config, |_| {}, |_| {}))
+                .and_then(|s| chosen(&s));
             fits.insert(key.clone(), b);
         }
         fit_of_run.push(key);

@@ -6,11 +6,6 @@ use crate::io::write_atomic;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// The SHA-256 of the file at `path` as hex, or why it could not be read.
-pub(crate) fn sha256(path: &Path) -> String {
-    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| crate::io::sha256_hex(&b))
-}
-
 /// A provenance sidecar: version and stage, the stage's `[config]`, then one `[[inputs]]` table
 /// per source with its path and SHA-256.
 #[derive(serde::Serialize)]
@@ -39,7 +34,7 @@ pub(crate) fn provenance<C: serde::Serialize>(stage: &str, config: &C, sources: 
         .par_iter()
         .map(|p| Input {
             path: p.display().to_string(),
-            sha256: sha256(p),
+            sha256: crate::io::sha256_file(p),
         })
         .collect();
     let sidecar = Sidecar {

@@ -3,14 +3,14 @@
 
 use super::predict;
 use super::progress::Progress;
-use crate::departures::sensitivity::{case_cells, case_outcome, cells_csv, cells_parquet, Cell};
+use crate::departures::sensitivity::{case_outcome, cells_csv, cells_parquet};
 use crate::error::{Error, Location, Result};
-use crate::io::tables::CsvInput;
 use crate::io::write_atomic;
 use crate::predict::case::run_case;
 use crate::predict::routine::RoutineSettings;
 use crate::study::{self, Study};
-use crate::sweep::{plan, PlannedCase, SlurmJob, Sweep, Value};
+use crate::sweep::results::{self, parsed_rows, row, row_rose, TIMING_COLUMNS};
+use crate::sweep::{plan, PlannedCase, SlurmJob, Sweep};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -56,59 +56,12 @@ pub struct SweepSummary {
 /// The file a finished case leaves last: its results row (header and one line) with its identity.
 const ROW: &str = "row.csv";
 const IDENTITY: &str = "identity.txt";
-/// A case's wall time (the whole case, outputs included) and the routine's solve time, s, as
-/// measured when it ran: the results table's last two columns. They are kept apart from the row,
-/// so that every other column is the same whatever machine, order or sharding ran the case.
+/// A case's wall time and solve time as measured when it ran (`results::TIMING_COLUMNS`).
 const TIMING: &str = "timing.csv";
-const TIMING_COLUMNS: &str = "wall_time_s,solve_time_s";
-
-/// Parse `K/N` (1 ≤ K ≤ N).
-///
-/// ```
-/// assert_eq!(sts_lab::stages::sweep::shard("2/3"), Ok((2, 3)));
-/// assert!(sts_lab::stages::sweep::shard("4/3").is_err());
-/// ```
-pub fn shard(text: &str) -> Result<(usize, usize)> {
-    let bad = || Error::Usage(format!("--shard {text}: expected K/N with 1 <= K <= N"));
-    let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
-    if k == 0 || k > n {
-        return Err(bad());
-    }
-    Ok((k, n))
-}
-
 /// The case's row when it finished with the same identity.
 fn finished(dir: &Path, c: &PlannedCase) -> Option<String> {
     let identity = std::fs::read_to_string(dir.join(IDENTITY)).ok()?;
     (identity.trim() == c.identity).then(|| std::fs::read_to_string(dir.join(ROW)).ok())?
-}
-
-/// The results row of a case: its axis values, its name, and what its prediction gave.
-fn row(
-    sweep: &Sweep,
-    c: &PlannedCase,
-    outcome: &Result<crate::departures::sensitivity::CaseOutcome>,
-) -> Vec<(String, Cell)> {
-    let mut cells: Vec<(String, Cell)> = sweep
-        .axes
-        .iter()
-        .zip(&c.values)
-        .map(|(a, v)| {
-            let cell = match v {
-                Value::Number(x) => Cell::Number(Some(*x)),
-                Value::Text(s) => Cell::Text(s.clone()),
-            };
-            (a.parameter.clone(), cell)
-        })
-        .collect();
-    cells.push(("case".into(), Cell::Text(c.name.clone())));
-    let start = cells.len();
-    case_cells("", outcome.as_ref().ok(), &mut cells);
-    if let Err(e) = outcome {
-        cells[start + 1].1 = Cell::Text(e.to_string());
-    }
-    cells
 }
 
 /// Predict one case into `dir` (replaced whole): its outputs, then its identity and row.
@@ -152,24 +105,18 @@ fn run_one(
 /// The results table from every case's row and timing, in plan order; `None` with the names of
 /// the cases that have no row yet.
 fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String, Vec<String>> {
-    let mut header = None;
-    let mut lines = Vec::new();
+    let mut rows = Vec::new();
     let mut missing = Vec::new();
     for c in cases {
         match finished(&cases_dir.join(&c.name), c) {
-            Some(text) => {
-                let mut l = text.lines();
-                header = header.or(l.next().map(|h| format!("{h},{TIMING_COLUMNS}")));
-                let timing = timing_cells(&cases_dir.join(&c.name));
-                lines.extend(l.map(|r| format!("{r},{timing}")));
-            }
+            Some(text) => rows.push((text, timing_cells(&cases_dir.join(&c.name)))),
             None => missing.push(c.name.clone()),
         }
     }
     if !missing.is_empty() {
         return Err(missing);
     }
-    Ok(format!("{}\n{}\n", header.unwrap_or_default(), lines.join("\n")))
+    Ok(results::table(&rows))
 }
 
 /// A finished case's `wall_time_s,solve_time_s` cells (empty when it kept none).
@@ -210,7 +157,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     if !opts.merge {
         let normative = crate::validation::normative(&opts.ingest)?;
         let (k, n) = opts.shard.unwrap_or((1, 1));
-        let mine: Vec<&PlannedCase> = summary.cases.iter().skip(k - 1).step_by(n).collect();
+        let mine = crate::sweep::plan::slice(&summary.cases, k, n);
         let progress = Progress::new(mine.len() as u64, "sweep", opts.quiet);
         summary.handled = mine
             .par_iter()
@@ -255,48 +202,6 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         Err(missing) => summary.missing = missing,
     }
     Ok(summary)
-}
-
-/// The results CSV back as named cells (numbers where the column is numeric) for the Parquet copy.
-fn parsed_rows(csv: &str, sweep: &Sweep, path: &Path) -> Result<Vec<Vec<(String, Cell)>>> {
-    let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
-    let t = CsvInput::parse(csv, path, &header)?;
-    let text_columns: Vec<&str> = ["case", "rose", "why_not", "top_muscles", "solver_status"]
-        .into_iter()
-        .chain(
-            sweep
-                .axes
-                .iter()
-                .filter(|a| matches!(a.values.first(), Some(Value::Text(_))))
-                .map(|a| a.parameter.as_str()),
-        )
-        .collect();
-    Ok((0..t.len())
-        .map(|r| {
-            header
-                .iter()
-                .enumerate()
-                .map(|(k, name)| {
-                    let v = t.text(r, k);
-                    let cell = if text_columns.contains(name) {
-                        Cell::Text(v.to_string())
-                    } else {
-                        Cell::Number(v.parse().ok())
-                    };
-                    (name.to_string(), cell)
-                })
-                .collect()
-        })
-        .collect())
-}
-
-/// Whether a finished case's row says it rose, or why not.
-fn row_rose(text: &str, path: &Path) -> Result<Result<()>> {
-    let t = CsvInput::parse(text, path, &["rose", "why_not"])?;
-    Ok(match t.text(0, 0) {
-        "true" => Ok(()),
-        _ => Err(Error::rejected(t.text(0, 1))),
-    })
 }
 
 /// The console summary: per case handled whether it rose, then the counts.

@@ -1,8 +1,9 @@
 //! Experiment campaigns: a sweep file names a base study case and axes of parameters; its cases are
 //! the axes' Cartesian product (or the zipped lists), each a full prediction. This module reads the
-//! file and plans the cases; `stages::sweep` runs them.
+//! file, plans the cases (`plan`) and builds the results table (`results`); `stages::sweep` runs them.
 
 pub mod plan;
+pub mod results;
 
 pub use plan::{plan, PlannedCase};
 

@@ -124,6 +124,31 @@ pub fn plan(sweep: &Sweep, base: &Study, b: &Buttocks, settings: &RoutineSetting
         .collect()
 }
 
+/// Parse `K/N` (1 ≤ K ≤ N).
+///
+/// ```
+/// assert_eq!(sts_lab::sweep::plan::shard("2/3"), Ok((2, 3)));
+/// assert!(sts_lab::sweep::plan::shard("4/3").is_err());
+/// ```
+pub fn shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || Error::Usage(format!("--shard {text}: expected K/N with 1 <= K <= N"));
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// The cases of the `k`-th (1-based) of `n` fixed, balanced slices: cases k, k + n, k + 2n, ...
+///
+/// ```
+/// assert_eq!(sts_lab::sweep::plan::slice(&[1, 2, 3, 4, 5], 2, 2), vec![&2, &4]);
+/// ```
+pub fn slice<T>(cases: &[T], k: usize, n: usize) -> Vec<&T> {
+    cases.iter().skip(k.saturating_sub(1)).step_by(n.max(1)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

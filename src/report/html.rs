@@ -3,33 +3,36 @@
 //! Table 4.2, the predicted cases and their validation, every assumed value with its reason, and
 //! provenance (inputs with their SHA-256, version, date).
 
-use super::{Case, Figure};
+use super::cases::{Case, Validations};
+use super::inputs::Analysis;
+use super::Figure;
 use crate::check::Check;
-use crate::contact::files::{Chosen, Fits, Stats};
+use crate::contact::files::{Fits, Stats};
 use crate::contact::fit::Model;
 use crate::data::EventStats;
 use crate::ingest::normative::NormativeFile;
 use crate::plot::layout::PRINT;
 use crate::validation::file::JointsDeg;
-use crate::validation::{Normative, StudyValidation};
+use crate::validation::Normative;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// What the index is built from.
-pub(super) struct Index<'a> {
+pub struct Index<'a> {
     pub figures: &'a [Figure],
     pub skipped: &'a [String],
-    pub cases: &'a [Case],
-    pub normative: &'a Normative,
-    pub analysis: &'a Path,
+    pub analysis: &'a Analysis,
     /// The report's date (UTC, YYYY-MM-DD).
     pub date: String,
-    /// The sensitivity study's table and the files it was read from, when there is one.
-    pub sensitivity: Option<(String, Vec<PathBuf>)>,
-    /// The sweeps' tables (empty without sweeps) and the files they were read from.
-    pub sweeps: (String, Vec<PathBuf>),
-    /// The folder of the figures' PNGs to embed as data URIs (one self-contained file, without
+    /// The sensitivity study's tables, when there is one.
+    pub sensitivity: Option<String>,
+    /// The sweeps' tables (empty without sweeps).
+    pub sweeps: String,
+    /// Every input ([`Analysis::inputs`]) with its SHA-256.
+    pub inputs: &'a [(PathBuf, String)],
+    /// Each figure's screen PNG by stem, to embed as data URIs (one self-contained file, without
     /// links to the figure files or results.md); `None`: link the files.
-    pub embed: Option<&'a Path>,
+    pub embed: Option<&'a BTreeMap<String, Vec<u8>>>,
 }
 
 fn escape(s: &str) -> String {
@@ -37,7 +40,7 @@ fn escape(s: &str) -> String {
 }
 
 /// An HTML table: header cells and rows of cells (text, escaped here).
-pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+pub fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
     let cells = |tag: &str, r: &mut dyn Iterator<Item = &str>| -> String {
         r.map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect()
     };
@@ -48,15 +51,8 @@ pub(super) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
     h + "</table>\n"
 }
 
-/// A TOML file of the analysis, if readable (its path is recorded as an input).
-fn read_input<T: serde::de::DeserializeOwned>(path: &Path, inputs: &mut Vec<PathBuf>) -> Option<T> {
-    let t = crate::io::read_toml(path).ok()?;
-    inputs.push(path.to_path_buf());
-    Some(t)
-}
-
 /// `x` to 4 significant digits (scientific below 1e-3 and from 1e6).
-pub(super) fn significant(x: f64) -> String {
+pub fn significant(x: f64) -> String {
     let a = x.abs();
     if a != 0.0 && !(1e-3..1e6).contains(&a) {
         format!("{x:.3e}")
@@ -71,7 +67,7 @@ pub(super) fn significant(x: f64) -> String {
 }
 
 /// The columns of [`buttocks_rows`].
-pub(super) const BUTTOCKS_HEADER: [&str; 5] = [
+pub const BUTTOCKS_HEADER: [&str; 5] = [
     "model",
     "parameter",
     "identified",
@@ -81,7 +77,7 @@ pub(super) const BUTTOCKS_HEADER: [&str; 5] = [
 
 /// Table 4.1 beside the identified parameters of every model (fits.toml), with κ, the RMSE and
 /// whether the fit converged ([`BUTTOCKS_HEADER`]).
-pub(super) fn buttocks_rows(fits: &Fits) -> Vec<Vec<String>> {
+pub fn buttocks_rows(fits: &Fits) -> Vec<Vec<String>> {
     let number = |x: Option<&f64>| x.map_or("—".into(), |x| significant(*x));
     let interval = |x: Option<&[f64; 2]>| {
         x.map_or("—".into(), |[lo, hi]| {
@@ -117,16 +113,17 @@ pub(super) fn buttocks_rows(fits: &Fits) -> Vec<Vec<String>> {
 }
 
 /// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
-fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>) -> String {
-    let Some(fits) = read_input::<Fits>(&buttocks.join("fits.toml"), inputs) else {
+fn buttocks_section(a: &Analysis) -> String {
+    let Ok(fits) = &a.fit.fits else {
         return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
     };
+    let synthetic = a.normative.synthetic;
     let mut h = format!(
         "<h3>Identified parameters beside Table 4.1{}</h3>\n",
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
-    h += &table(&BUTTOCKS_HEADER, &buttocks_rows(&fits));
-    if let Some(chosen) = read_input::<Chosen>(&buttocks.join("chosen.toml"), inputs) {
+    h += &table(&BUTTOCKS_HEADER, &buttocks_rows(fits));
+    if let Ok(chosen) = &a.chosen {
         h += &format!(
             "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
             escape(chosen.model.key())
@@ -140,8 +137,8 @@ fn buttocks_section(buttocks: &Path, synthetic: bool, inputs: &mut Vec<PathBuf>)
 }
 
 /// Kruskal-Wallis and the pairwise comparisons (stats.toml).
-fn statistics_section(buttocks: &Path, inputs: &mut Vec<PathBuf>) -> String {
-    let Some(stats) = read_input::<Stats>(&buttocks.join("stats.toml"), inputs) else {
+fn statistics_section(stats: Option<&Stats>) -> String {
+    let Some(stats) = stats else {
         return String::new();
     };
     let kw = &stats.kruskal_wallis;
@@ -188,7 +185,7 @@ fn event_cell(s: &EventStats, k: usize) -> String {
 }
 
 /// The cohort's event timing beside Table 4.2's two rows: header and rows (event1..event5).
-pub(super) fn events_rows(n: &Normative) -> (Vec<&str>, Vec<Vec<String>>) {
+pub fn events_rows(n: &Normative) -> (Vec<&str>, Vec<Vec<String>>) {
     let mut header = vec!["event", "Kralj et al. 1990", "thesis experiment (Table 4.2)"];
     let cohort = match &n.cohort_events {
         Ok(c) => {
@@ -223,9 +220,9 @@ fn events_section(n: &Normative) -> String {
 }
 
 /// The seat-off convention ingest used (normative.toml `[seat_off]`): one paragraph, or nothing
-/// when the file has none.
-fn seat_off_section(normative_toml: &Path) -> String {
-    let Ok(n) = NormativeFile::read(normative_toml) else {
+/// without the file.
+fn seat_off_section(normative: Option<&NormativeFile>) -> String {
+    let Some(n) = normative else {
         return String::new();
     };
     let so = &n.seat_off;
@@ -272,19 +269,11 @@ fn departures_section() -> String {
     table(&["key", "thesis", "default", "alternatives", "reason", "source"], &rows)
 }
 
-/// The CSV files in `dir`, sorted (none when it is not there).
-fn csv_files(dir: &Path) -> Vec<PathBuf> {
-    super::sorted_entries(dir, |p| p.extension().is_some_and(|x| x == "csv"))
-}
-
-/// Per predicted case (its summary and CSVs are recorded as inputs): costs, duration, and every
-/// plausibility check.
-fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
+/// Per predicted case: costs, duration, and every plausibility check.
+fn cases_section(cases: &[Case]) -> String {
     let mut rows = Vec::new();
     let mut checks = Vec::new();
     for c in cases {
-        inputs.push(c.dir.join("summary.toml"));
-        inputs.extend(csv_files(&c.dir).into_iter().chain(csv_files(&c.dir.join("geometry"))));
         let s = &c.summary;
         rows.push(vec![
             c.key(),
@@ -315,20 +304,10 @@ fn cases_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
 
 /// Each study's validation.toml as tables: joint-angle RMSE, events within SD / range per source,
 /// strength checks, and section 3.5's chair checks.
-fn validation_section(cases: &[Case], inputs: &mut Vec<PathBuf>) -> String {
-    let mut studies: Vec<&Path> = Vec::new();
-    for case in cases {
-        if let Some(parent) = case.dir.parent().filter(|p| !studies.contains(p)) {
-            studies.push(parent);
-        }
-    }
+fn validation_section(validations: &Validations) -> String {
     let mut h = String::new();
-    for dir in studies {
-        let path = dir.join("validation.toml");
-        let Ok(v) = StudyValidation::read(&path) else {
-            continue;
-        };
-        inputs.push(path);
+    for (path, v) in validations.all() {
+        let dir = path.parent().unwrap_or(Path::new(""));
         let name = dir
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
@@ -388,10 +367,20 @@ fn check_row(key: &str, k: &Check) -> Vec<String> {
 /// (`thesis Figure 4.11`), else "Other figures".
 fn figure_groups<'a>(ix: &Index<'a>) -> Vec<(String, Vec<&'a Figure>)> {
     let group = |caption: &str| -> String {
-        if let Some(c) = ix.cases.iter().find(|c| caption.starts_with(&format!("{}: ", c.key()))) {
+        if let Some(c) = ix
+            .analysis
+            .cases
+            .iter()
+            .find(|c| caption.starts_with(&format!("{}: ", c.key())))
+        {
             return format!("Case {}", c.key());
         }
-        if let Some(c) = ix.cases.iter().find(|c| caption.starts_with(&format!("{}: ", c.study))) {
+        if let Some(c) = ix
+            .analysis
+            .cases
+            .iter()
+            .find(|c| caption.starts_with(&format!("{}: ", c.study)))
+        {
             return format!("Study {}", c.study);
         }
         let chapter = caption
@@ -415,10 +404,9 @@ fn figure_groups<'a>(ix: &Index<'a>) -> Vec<(String, Vec<&'a Figure>)> {
     groups
 }
 
-/// A PNG file as a `data:` URI (empty when unreadable: the figure was just written).
-fn png_data_uri(path: &Path) -> String {
+/// PNG bytes as a `data:` URI.
+fn png_data_uri(bytes: &[u8]) -> String {
     use base64::Engine;
-    let bytes = std::fs::read(path).unwrap_or_default();
     format!(
         "data:image/png;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(bytes)
@@ -440,9 +428,9 @@ fn print_links(stem: &str) -> String {
         .join(", ")
 }
 
-/// The figures in their `groups` ([`figure_groups`]), each under its own heading; the PNGs
-/// embedded from `embed` when given.
-fn figures_section(embed: Option<&Path>, groups: &[(String, Vec<&Figure>)]) -> String {
+/// The figures in their `groups` ([`figure_groups`]), each under its own heading; their PNGs
+/// embedded from `embed` (by stem) when given.
+fn figures_section(embed: Option<&BTreeMap<String, Vec<u8>>>, groups: &[(String, Vec<&Figure>)]) -> String {
     let mut h = String::new();
     for (k, (group, figures)) in groups.iter().enumerate() {
         h += &format!("<h3 id=\"figures-{}\">{}</h3>\n", k + 1, escape(group));
@@ -455,9 +443,9 @@ fn figures_section(embed: Option<&Path>, groups: &[(String, Vec<&Figure>)]) -> S
                     caption,
                     print_links(&f.stem)
                 ),
-                Some(dir) => format!(
+                Some(pngs) => format!(
                     "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>\n",
-                    png_data_uri(&dir.join(format!("{}.png", f.stem)))
+                    png_data_uri(pngs.get(&f.stem).map_or(&[][..], Vec::as_slice))
                 ),
             };
         }
@@ -485,34 +473,25 @@ fn assumed_section() -> String {
 }
 
 /// The inputs read, each with its SHA-256.
-fn provenance_section(inputs: &[PathBuf]) -> String {
+fn provenance_section(inputs: &[(PathBuf, String)]) -> String {
     let rows: Vec<Vec<String>> = inputs
         .iter()
-        .map(|p| vec![p.display().to_string(), crate::stages::provenance::sha256(p)])
+        .map(|(p, sha)| vec![p.display().to_string(), sha.clone()])
         .collect();
     table(&["input", "SHA-256"], &rows)
 }
 
 /// `index.html`.
-pub(super) fn index_html(ix: &Index) -> String {
-    let mut inputs: Vec<PathBuf> = ["normative.toml", "kinematics.parquet", "seat_contact.csv", "trials.csv"]
-        .iter()
-        .map(|f| ix.analysis.join("ingest").join(f))
-        .chain(
-            ["simulated_force.csv", "participant_errors.csv", "force_stretch.csv"]
-                .iter()
-                .map(|f| ix.analysis.join("buttocks").join(f)),
-        )
-        .filter(|p| p.exists())
-        .collect();
+pub fn index_html(ix: &Index) -> String {
+    let a = ix.analysis;
     let mut h = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sts-lab report</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:auto} figure{margin:1em 0} img{max-width:100%} table{border-collapse:collapse;margin:.5em 0;font-size:90%} td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}</style></head><body>\n<h1>sts-lab report</h1>\n");
     h += &format!(
         "<p>sts-lab {} — regenerated from <code>{}</code> by <code>sts-lab report</code> on {}.</p>\n",
         env!("CARGO_PKG_VERSION"),
-        escape(&ix.analysis.display().to_string()),
+        escape(&a.dir.display().to_string()),
         ix.date
     );
-    if ix.normative.synthetic {
+    if a.normative.synthetic {
         h += "<p><strong>The cohort is SYNTHETIC</strong> (written by <code>sts-lab synth</code>): figures and tables derived from it are not measured data.</p>\n";
     }
     if ix.embed.is_none() {
@@ -524,32 +503,28 @@ pub(super) fn index_html(ix: &Index) -> String {
         let items: String = ix.skipped.iter().map(|s| format!("<li>{}</li>\n", escape(s))).collect();
         sections.push(("skipped", "Skipped", format!("<ul>\n{items}</ul>\n")));
     }
-    let buttocks = ix.analysis.join("buttocks");
-    let mut b = buttocks_section(&buttocks, ix.normative.synthetic, &mut inputs);
-    b += &statistics_section(&buttocks, &mut inputs);
+    let b = buttocks_section(a) + &statistics_section(a.stats.as_ref().ok());
     sections.push(("buttocks", "Buttocks (Chapter 4)", b));
-    let events = events_section(ix.normative) + &seat_off_section(&ix.analysis.join("ingest").join("normative.toml"));
+    let events = events_section(&a.normative) + &seat_off_section(a.normative_file.as_ref());
     sections.push(("events", "Normative event timing", events));
-    sections.push(("predictions", "Predictions", cases_section(ix.cases, &mut inputs)));
-    sections.push(("validation", "Validation", validation_section(ix.cases, &mut inputs)));
+    sections.push(("predictions", "Predictions", cases_section(&a.cases)));
+    sections.push(("validation", "Validation", validation_section(&a.validations)));
     let mut d = departures_section();
     d += "<h3>What each departure changes</h3>\n";
     match &ix.sensitivity {
-        Some((table, read)) => {
+        Some(table) => {
             d += "<p>From <code>sts-lab departures</code> (analysis/departures/): the default pipeline, then once per departure with its switch at each other alternative. Per case the change of cost_torque (eq 3.15, as the run reads it) and of the duration event0-event5; the figures <em>Departures, ...</em> above show the five event intervals, the peak moments, the RMSEs and the fit; for a muscle-driven case the second table names its most loaded muscles (mean F/F<sub>max</sub> event0-event5) per run. <code>results.csv</code> holds every output, <code>changes.csv</code> every change.</p>\n";
             d += table;
-            inputs.extend(read.iter().cloned());
         }
         None => d += "<p>Not run: <code>sts-lab departures</code> writes analysis/departures/.</p>\n",
     }
     sections.push(("departures", "Departures from the thesis", d));
-    if !ix.sweeps.0.is_empty() {
-        let sw = "<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair or strength risen from (chair-height and strength sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n".to_string() + &ix.sweeps.0;
-        inputs.extend(ix.sweeps.1.iter().cloned());
+    if !ix.sweeps.is_empty() {
+        let sw = "<p>From <code>sts-lab sweep</code> (analysis/sweeps/): per sweep the lowest chair or strength risen from (chair-height and strength sweeps) and the results; the figures <em>Sweep ...</em> above chart each output against each axis and which cases rose.</p>\n".to_string() + &ix.sweeps;
         sections.push(("sweeps", "Sweeps", sw));
     }
     sections.push(("assumed", "Assumed values", assumed_section()));
-    sections.push(("provenance", "Provenance", provenance_section(&inputs)));
+    sections.push(("provenance", "Provenance", provenance_section(ix.inputs)));
     h += "<nav>\n<h2>Contents</h2>\n<ul>\n";
     for (id, title, _) in &sections {
         h += &format!("<li><a href=\"#{id}\">{title}</a>");

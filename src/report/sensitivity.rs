@@ -20,7 +20,7 @@ struct Change {
 
 /// The study's tables as the report uses them.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct Study {
+pub struct Study {
     changes: Vec<Change>,
     /// Runs other than the default (`key = alternative`), in file order.
     runs: Vec<String>,
@@ -52,7 +52,7 @@ fn label(departure: &str, alternative: &str) -> String {
 }
 
 /// Read `dir`'s changes.csv and results.csv (both recorded in `inputs`).
-pub(super) fn read(dir: &Path, inputs: &mut Vec<PathBuf>) -> Result<Study> {
+pub fn read(dir: &Path, inputs: &mut Vec<PathBuf>) -> Result<Study> {
     let path = dir.join("changes.csv");
     let t = CsvInput::read(
         &path,
@@ -158,7 +158,7 @@ impl Study {
     }
 
     /// The figures: (stem, tornado), the fit's first, then five per case.
-    pub(super) fn figures(&self) -> Vec<(String, Tornado)> {
+    pub fn figures(&self) -> Vec<(String, Tornado)> {
         let mut params: Vec<&str> = Vec::new();
         for c in &self.changes {
             if let Some(p) = c.output.strip_prefix("fit.") {
@@ -251,7 +251,7 @@ impl Study {
 
     /// The section's table: per run what it reran, and per case the change of cost_torque (%) and
     /// duration (s), or that it did not rise.
-    pub(super) fn table(&self) -> String {
+    pub fn table(&self) -> String {
         let mut header = vec!["run".to_string(), "reran".to_string()];
         header.extend(self.cases.iter().map(|c| c.replace('.', "/")));
         let rows: Vec<Vec<String>> = self
@@ -281,7 +281,7 @@ impl Study {
     }
 
     /// The most loaded muscles per run, for the cases that have them (muscle-driven), or `None`.
-    pub(super) fn muscles_table(&self) -> Option<String> {
+    pub fn muscles_table(&self) -> Option<String> {
         let cases: Vec<&String> = self
             .cases
             .iter()

@@ -4,7 +4,7 @@
 //! (4.11), the candidate springs over the measured stretch (4.12); and Appendix B's example springs
 //! (B.1, B.2). Every figure drawn from the cohort says so when it is synthetic.
 
-use super::{columns, missing};
+use super::{missing, numbers};
 use crate::contact::files::Fits;
 use crate::contact::fit::Model;
 use crate::contact::Spring;
@@ -13,7 +13,7 @@ use crate::io::tables::CsvInput;
 use crate::plot::{Band, BoxStats, Chart, Series};
 use crate::stats::mean_sd;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The time before contact loss the figures cover, s ("the second leading to seat-off", Figures
 /// 4.4, 4.6, 4.10).
@@ -26,7 +26,7 @@ const DOT_STRIDE: usize = 20;
 const SPRING_POINTS: usize = 161;
 
 /// The caption's note on where the cohort came from.
-pub(super) fn cohort_note(synthetic: bool) -> &'static str {
+pub fn cohort_note(synthetic: bool) -> &'static str {
     if synthetic {
         " — SYNTHETIC cohort (sts-lab synth), not measured data"
     } else {
@@ -130,25 +130,65 @@ fn group_curves(b: &Binned, sex: &BTreeMap<String, String>, k: usize, scale: f64
 
 /// The cohort's seat-contact frames binned per participant (force N, deformation m, rate m/s) and
 /// the participants' sexes.
-pub(super) struct Contact {
+#[derive(Debug)]
+pub struct Contact {
     binned: Binned,
     sex: BTreeMap<String, String>,
     synthetic: bool,
 }
 
-/// Read ingest's seat_contact.csv and trials.csv.
-pub(super) fn contact(ingest: &Path, synthetic: bool) -> Result<Contact> {
-    let values = ["seat_force_n", "deformation_m", "deformation_rate_m_per_s"];
-    Ok(Contact {
-        binned: binned(&ingest.join("seat_contact.csv"), &values)?,
-        sex: sexes(&ingest.join("trials.csv"))?,
-        synthetic,
-    })
+impl Contact {
+    /// Read ingest's seat_contact.csv and trials.csv in `ingest`; `synthetic`: the cohort came
+    /// from `sts-lab synth`.
+    pub fn read(ingest: &Path, synthetic: bool) -> Result<Contact> {
+        let values = ["seat_force_n", "deformation_m", "deformation_rate_m_per_s"];
+        Ok(Contact {
+            binned: binned(&ingest.join("seat_contact.csv"), &values)?,
+            sex: sexes(&ingest.join("trials.csv"))?,
+            synthetic,
+        })
+    }
+}
+
+/// fit-buttocks' outputs the fit figures draw on, each read once (or why it could not be).
+#[derive(Debug)]
+pub struct FitTables {
+    /// The folder read (named in errors).
+    pub dir: PathBuf,
+    /// simulated_force.csv, every column.
+    pub simulated_force: Result<CsvInput>,
+    /// participant_errors.csv, every column.
+    pub participant_errors: Result<CsvInput>,
+    /// force_stretch.csv, every column.
+    pub force_stretch: Result<CsvInput>,
+    pub fits: Result<Fits>,
+    /// Whether the cohort fitted came from `sts-lab synth`.
+    pub synthetic: bool,
+}
+
+impl FitTables {
+    /// Read the fit-buttocks outputs in `buttocks`.
+    pub fn read(buttocks: &Path, synthetic: bool) -> FitTables {
+        let table = |f: &str| CsvInput::read(&buttocks.join(f), &[]);
+        FitTables {
+            simulated_force: table("simulated_force.csv"),
+            participant_errors: table("participant_errors.csv"),
+            force_stretch: table("force_stretch.csv"),
+            fits: Fits::read(&buttocks.join("fits.toml")),
+            dir: buttocks.to_path_buf(),
+            synthetic,
+        }
+    }
+}
+
+/// The columns `names` of `table` (read whole), or why it could not be read.
+fn select(table: &Result<CsvInput>, names: &[&str]) -> Result<CsvInput> {
+    table.as_ref().map_err(Clone::clone)?.select(names)
 }
 
 /// Figure 4.4 (`k` = 0: seat force, N), 4.6 (1: deformation, cm; 2: IT vertical velocity, m/s):
 /// per-participant means in the second before contact loss, female and male mean ± SD.
-pub(super) fn before_contact_loss(c: &Contact, k: usize) -> Chart {
+pub fn before_contact_loss(c: &Contact, k: usize) -> Chart {
     let (what, fig, y_label, scale) = [
         (
             "seat force",
@@ -185,7 +225,7 @@ pub(super) fn before_contact_loss(c: &Contact, k: usize) -> Chart {
 
 /// Figure 4.7: each participant's mean force against mean deformation (`rate` false, cm) or
 /// deformation rate (`rate` true, m/s) over the second before contact loss (males dashed).
-pub(super) fn loops(c: &Contact, rate: bool) -> Chart {
+pub fn loops(c: &Contact, rate: bool) -> Chart {
     let (k, scale, x_label, what) = if rate {
         (2, 1.0, "deformation rate (m/s)", "force-velocity")
     } else {
@@ -222,13 +262,13 @@ fn force_column(m: Model) -> String {
 
 /// Figure 4.10: the measured force (mean ± SD over every trial's frames per bin) and each model's
 /// simulated force (mean) in the second before contact loss.
-pub(super) fn simulated_force(buttocks: &Path, synthetic: bool) -> Result<Chart> {
+pub fn simulated_force(fit: &FitTables) -> Result<Chart> {
     let models: Vec<String> = Model::ALL.iter().map(|m| force_column(*m)).collect();
     let mut values = vec!["measured_force_n"];
     values.extend(models.iter().map(String::as_str));
     let mut wanted = vec!["t_rel_contact_loss_s"];
     wanted.extend(&values);
-    let t = CsvInput::read(&buttocks.join("simulated_force.csv"), &wanted)?;
+    let t = select(&fit.simulated_force, &wanted)?;
     let mut per_bin: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); bins()]; values.len()];
     for r in 0..t.len() {
         if let Some(b) = bin_of(t.number(r, 0)?) {
@@ -247,10 +287,7 @@ pub(super) fn simulated_force(buttocks: &Path, synthetic: bool) -> Result<Chart>
         })
         .collect();
     if stats[0].is_empty() {
-        return Err(missing(
-            &buttocks.join("simulated_force.csv"),
-            "frames in the second before contact loss",
-        ));
+        return Err(missing(&t.path, "frames in the second before contact loss"));
     }
     let mut series = vec![Series {
         label: "measured mean".into(),
@@ -267,7 +304,7 @@ pub(super) fn simulated_force(buttocks: &Path, synthetic: bool) -> Result<Chart>
     Ok(Chart {
         title: format!(
             "Measured seat force vs simulated by the candidate models (thesis Figure 4.10){}",
-            cohort_note(synthetic)
+            cohort_note(fit.synthetic)
         ),
         x_label: "time to contact loss (s)".into(),
         y_label: "seat force (N)".into(),
@@ -284,9 +321,8 @@ pub(super) fn simulated_force(buttocks: &Path, synthetic: bool) -> Result<Chart>
 
 /// Figure 4.11: box plots of the participant-model errors (SSE per frame, N², the mean over each
 /// participant's trials) per model.
-pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
-    let path = buttocks.join("participant_errors.csv");
-    let t = CsvInput::read(&path, &["model", "sse_per_frame"])?;
+pub fn errors(fit: &FitTables) -> Result<Chart> {
+    let t = select(&fit.participant_errors, &["model", "sse_per_frame"])?;
     let mut series = Vec::new();
     let mut dots = Vec::new();
     for (i, m) in Model::ALL.iter().enumerate() {
@@ -302,12 +338,12 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
         dots.push(outliers);
     }
     if series.is_empty() {
-        return Err(missing(&path, "errors of at least one model"));
+        return Err(missing(&t.path, "errors of at least one model"));
     }
     Ok(Chart {
         title: format!(
             "Errors of the candidate buttocks models (thesis Figure 4.11){}",
-            cohort_note(synthetic)
+            cohort_note(fit.synthetic)
         ),
         x_label: "model".into(),
         // box i is at x = i + 1
@@ -322,9 +358,9 @@ pub(super) fn errors(buttocks: &Path, synthetic: bool) -> Result<Chart> {
 
 /// Each model's thickness factor κ (its element's undeformed thickness / the measured L) from
 /// fits.toml.
-fn thickness_factors(buttocks: &Path) -> Result<Vec<f64>> {
-    let path = buttocks.join("fits.toml");
-    let fits = Fits::read(&path)?;
+fn thickness_factors(fit: &FitTables) -> Result<Vec<f64>> {
+    let path = fit.dir.join("fits.toml");
+    let fits = fit.fits.as_ref().map_err(Clone::clone)?;
     Model::ALL
         .iter()
         .map(|m| {
@@ -338,13 +374,13 @@ fn thickness_factors(buttocks: &Path) -> Result<Vec<f64>> {
 /// Figure 4.12: the candidate springs alone (compressive force, N) with the measured seat force
 /// (every `DOT_STRIDE`-th frame), both over the measured stretch λ = l / L: a spring's own stretch
 /// λ_e = l / (κ L) is drawn at λ = κ λ_e, where its element compresses as the data say.
-pub(super) fn force_stretch(buttocks: &Path, synthetic: bool) -> Result<Chart> {
+pub fn force_stretch(fit: &FitTables) -> Result<Chart> {
     let springs: Vec<String> = Model::ALL.iter().map(|m| format!("{}_spring_n", m.key())).collect();
     let mut names = vec!["stretch"];
     names.extend(springs.iter().map(String::as_str));
-    let c = columns(&buttocks.join("force_stretch.csv"), &names)?;
-    let kappa = thickness_factors(buttocks)?;
-    let measured = columns(&buttocks.join("simulated_force.csv"), &["stretch", "measured_force_n"])?;
+    let c = numbers(&select(&fit.force_stretch, &names)?)?;
+    let kappa = thickness_factors(fit)?;
+    let measured = numbers(&select(&fit.simulated_force, &["stretch", "measured_force_n"])?)?;
     let series = Model::ALL
         .iter()
         .enumerate()
@@ -368,7 +404,7 @@ pub(super) fn force_stretch(buttocks: &Path, synthetic: bool) -> Result<Chart> {
     Ok(Chart {
         title: format!(
             "Force-stretch of the buttocks and the candidate springs (thesis Figure 4.12){}",
-            cohort_note(synthetic)
+            cohort_note(fit.synthetic)
         ),
         x_label: "measured stretch λ = l / L (-)".into(),
         y_label: "compressive force (N)".into(),
@@ -401,7 +437,7 @@ fn spring_curve(s: &Spring, range: [f64; 2]) -> Vec<(f64, f64)> {
 }
 
 /// Figure B.1: the three hyperelastic springs with Appendix B's constants.
-pub(super) fn springs_b1() -> Result<Chart> {
+pub fn springs_b1() -> Result<Chart> {
     let b = crate::data::appendix_b_springs()?;
     Ok(Chart {
         title: format!(
@@ -424,7 +460,7 @@ pub(super) fn springs_b1() -> Result<Chart> {
 
 /// Figure B.2 for spring `k` (0 neo-Hookean, 1 Mooney-Rivlin, 2 Ogden): Appendix B's constants
 /// (dashed) and the curve with each of the constants it uses (μ1, μ2, μ3, α3) doubled in turn.
-pub(super) fn springs_b2(k: usize) -> Result<Chart> {
+pub fn springs_b2(k: usize) -> Result<Chart> {
     let b = crate::data::appendix_b_springs()?;
     let base = appendix_springs(b.mu_n, b.alpha);
     let (name, spring) = &base[k];

@@ -3,11 +3,8 @@
 
 use super::cases::Case;
 use super::html::{buttocks_rows, events_rows, BUTTOCKS_HEADER};
-use crate::contact::files::{Chosen, Fits};
-use crate::validation::Normative;
+use super::inputs::Analysis;
 use crate::validation::StudyValidation;
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 
 /// The columns of the predictions table.
 const PREDICTIONS_HEADER: [&str; 6] = [
@@ -45,68 +42,50 @@ fn triple(v: [f64; 3]) -> String {
 }
 
 /// A case's row: its cost_torque and duration beside the thesis' duration, and its joint-angle
-/// RMSE (from its study's validation.toml) beside the thesis' where it reports one.
+/// RMSE (from its study's validation) beside the thesis' where it reports one.
 fn prediction_row(c: &Case, validation: Option<&StudyValidation>) -> Vec<String> {
-    let record = crate::predict::record::CaseRecord::read(&c.dir.join(crate::predict::record::CASE_RECORD)).ok();
-    let thesis_s = record
+    let thesis_s = c
+        .record
         .as_ref()
         .map_or("—".into(), |r| format!("{:.2}", r.case.thesis_duration_s));
-    let thesis_rmse = record
-        .as_ref()
-        .and_then(|r| crate::validation::thesis_rmse(&c.study, (100.0 * r.case.chair_height_m).round() as u32).ok()?)
-        .map_or("—".into(), triple);
-    let rmse = validation
-        .and_then(|v| v.case.iter().find(|k| k.key == c.key())?.rmse_deg)
-        .map_or("—".into(), |r| triple([r.ankle, r.knee, r.hip]));
     vec![
         c.key(),
         super::html::significant(c.summary.cost_torque),
         c.summary.duration_s.map_or("—".into(), |d| format!("{d:.2}")),
         thesis_s,
-        rmse,
-        thesis_rmse,
+        c.rmse_deg(validation).map_or("—".into(), triple),
+        c.thesis_rmse_deg().map_or("—".into(), triple),
     ]
 }
 
-/// `results.md` of the analysis in `analysis` (its cases `cases`, its normative data `n`) on `date`.
-pub(super) fn results_md(analysis: &Path, cases: &[Case], n: &Normative, date: &str) -> String {
+/// `results.md` of the analysis `a` on `date`.
+pub fn results_md(a: &Analysis, date: &str) -> String {
     let mut md = format!(
         "# Results beside the thesis\n\nsts-lab {} — generated from `{}` by `sts-lab report` on {date}.{}\n",
         env!("CARGO_PKG_VERSION"),
-        analysis.display(),
-        if n.synthetic {
+        a.dir.display(),
+        if a.normative.synthetic {
             " The cohort is SYNTHETIC (written by `sts-lab synth`): what derives from it is not measured data."
         } else {
             ""
         }
     );
     md += "\n## Buttocks beside Table 4.1\n\n";
-    match Fits::read(&analysis.join("buttocks/fits.toml")) {
-        Ok(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(&fits)),
+    match &a.fit.fits {
+        Ok(fits) => md += &md_table(&BUTTOCKS_HEADER, &buttocks_rows(fits)),
         Err(_) => md += "No buttocks fits (run `sts-lab fit-buttocks`).\n",
     }
-    if let Ok(chosen) = Chosen::read(&analysis.join("buttocks/chosen.toml")) {
+    if let Ok(chosen) = &a.chosen {
         md += &format!("\nChosen: **{}**.\n", chosen.model.key());
     }
     md += "\n## Event timing beside Table 4.2\n\ns from event0: mean ± SD [min, max].\n\n";
-    let (header, rows) = events_rows(n);
+    let (header, rows) = events_rows(&a.normative);
     md += &md_table(&header, &rows);
     md += "\n## Predictions beside the thesis\n\n";
-    if cases.is_empty() {
+    if a.cases.is_empty() {
         md += "No predictions (run `sts-lab predict --validate`).\n";
     } else {
-        // each study's validation.toml, read once
-        let mut validations: BTreeMap<PathBuf, Option<StudyValidation>> = BTreeMap::new();
-        let rows: Vec<Vec<String>> = cases
-            .iter()
-            .map(|c| {
-                let path = c.dir.parent().map(|d| d.join("validation.toml")).unwrap_or_default();
-                let v = validations
-                    .entry(path)
-                    .or_insert_with_key(|p| StudyValidation::read(p).ok());
-                prediction_row(c, v.as_ref())
-            })
-            .collect();
+        let rows: Vec<Vec<String>> = a.cases.iter().map(|c| prediction_row(c, a.validations.of(c))).collect();
         md += &md_table(&PREDICTIONS_HEADER, &rows);
     }
     md

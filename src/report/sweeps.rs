@@ -22,7 +22,7 @@ const OUTPUTS: [(&str, &str); 8] = [
 
 /// One sweep's results as the report uses them.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct SweepResults {
+pub struct SweepResults {
     pub name: String,
     /// The axis columns (those before `case`).
     pub axes: Vec<String>,
@@ -139,7 +139,7 @@ impl SweepResults {
 
     /// The figures: (stem, chart), the feasibility map first, then each output against each
     /// numeric axis.
-    pub(super) fn figures(&self) -> Vec<(String, Chart)> {
+    pub fn figures(&self) -> Vec<(String, Chart)> {
         let axes = self.numeric_axes();
         if axes.is_empty() || self.rows.is_empty() {
             return Vec::new();
@@ -221,7 +221,7 @@ impl SweepResults {
     }
 
     /// The section's HTML: the boundary (chair sweeps) and the results table.
-    pub(super) fn html(&self) -> String {
+    pub fn html(&self) -> String {
         let mut h = format!("<h3>Sweep {}</h3>\n", self.name);
         if let Some(b) = self.boundary() {
             h += &b;
@@ -264,7 +264,7 @@ fn trimmed(v: &str) -> String {
 
 /// Every sweep under `analysis/sweeps/` with a results table, by name (the files read go to
 /// `inputs`); a table that cannot be read is skipped with its reason.
-pub(super) fn read(analysis: &Path, inputs: &mut Vec<PathBuf>, skipped: &mut Vec<String>) -> Vec<SweepResults> {
+pub fn read(analysis: &Path, inputs: &mut Vec<PathBuf>, skipped: &mut Vec<String>) -> Vec<SweepResults> {
     let dirs = super::sorted_entries(&analysis.join("sweeps"), |p| p.join("results.csv").is_file());
     let mut out = Vec::new();
     for dir in dirs {

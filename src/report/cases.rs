@@ -3,18 +3,20 @@
 //! against the cohort (3.8 / 4.16 / 5.14), peak hip flexion velocity per chair (3.9), and with
 //! muscles the normalised forces (5.13), moment arms (5.7) and the patellar pulley (5.4).
 
-use super::{columns, missing};
-use crate::error::Result;
+use super::{missing, numbers};
+use crate::error::{Error, Result};
 use crate::io::tables::CsvInput;
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use crate::plot::{Band, Chart, Series};
+use crate::predict::record::CaseRecord;
 use crate::predict::summary::Summary;
-use crate::validation::{self, Curves, Normative};
+use crate::validation::{self, Curves, Normative, StudyValidation};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The kinds of per-case figure that each chapter of the thesis has.
 #[derive(Debug, Clone, Copy)]
-pub(super) enum Kind {
+pub enum Kind {
     Torques,
     Angles,
     Paths,
@@ -25,7 +27,7 @@ pub(super) enum Kind {
 /// The thesis figure of `kind` for the chapter a case belongs to: Chapter 5 with muscles, Chapter
 /// 3 with the linear buttocks, Chapter 4 with a hyperelastic one.
 fn figure_number(case: &Case, kind: Kind) -> &'static str {
-    let muscles = case.dir.join("muscles.csv").exists();
+    let muscles = case.has("muscles.csv");
     let linear = case.summary.model.contact.model == "linear";
     let row = if muscles {
         ["5.12", "5.14", "5.11", "5.15", "5.10"]
@@ -42,16 +44,66 @@ fn caption(case: &Case, what: &str, kind: Kind) -> String {
     format!("{}: {what} (thesis Figure {})", case.key(), figure_number(case, kind))
 }
 
-/// A predicted case: study, name, folder and its summary.toml, parsed once.
+/// The CSV files of a case folder that its figures draw on.
+const CASE_TABLES: [&str; 8] = [
+    "paths.csv",
+    "reactions.csv",
+    "torques.csv",
+    "muscles.csv",
+    "geometry/moment_arms.csv",
+    "geometry/patella.csv",
+    "initial_paths.csv",
+    "initial_controls.csv",
+];
+
+/// A predicted case with its files, each read once: study, name, folder, summary.toml, case.toml
+/// and the CSV tables its figures draw on (a file that is missing or unreadable keeps its error,
+/// and the figures that need it are skipped with it).
 #[derive(Debug, Clone)]
-pub(super) struct Case {
+pub struct Case {
     pub study: String,
     pub name: String,
     pub dir: PathBuf,
     pub summary: Summary,
+    /// case.toml, or why it could not be read.
+    pub record: Result<CaseRecord>,
+    /// Each of [`CASE_TABLES`] with every column, or why it could not be read.
+    tables: BTreeMap<&'static str, Result<CsvInput>>,
+    /// The case's files the report names as its inputs: summary.toml and the CSVs of the folder
+    /// and of its geometry/.
+    pub files: Vec<PathBuf>,
 }
 
 impl Case {
+    /// Read the case in `dir` of `study`: its summary.toml (an error when unreadable), case.toml
+    /// and its tables.
+    pub fn read(study: &str, dir: &Path) -> Result<Case> {
+        Ok(Case::of(study, dir, Summary::read(&dir.join("summary.toml"))?))
+    }
+
+    /// The case in `dir` of `study` whose summary is `summary`: its case.toml and tables read.
+    fn of(study: &str, dir: &Path, summary: Summary) -> Case {
+        let tables = CASE_TABLES
+            .iter()
+            .map(|f| (*f, CsvInput::read(&dir.join(f), &[])))
+            .collect();
+        Case {
+            study: study.to_string(),
+            name: dir
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default(),
+            dir: dir.to_path_buf(),
+            record: CaseRecord::read(&dir.join(crate::predict::record::CASE_RECORD)),
+            summary,
+            tables,
+            files: std::iter::once(dir.join("summary.toml"))
+                .chain(csv_files(dir))
+                .chain(csv_files(&dir.join("geometry")))
+                .collect(),
+        }
+    }
+
     /// `study/case`, as the captions name it.
     pub fn key(&self) -> String {
         format!("{}/{}", self.study, self.name)
@@ -67,37 +119,113 @@ impl Case {
         self.summary.event_times_s(&self.dir.join("summary.toml"))
     }
 
-    /// A CSV of the case folder as columns of numbers.
+    /// The table `file` of the case folder (one of [`CASE_TABLES`]), or why it could not be read.
+    pub fn table(&self, file: &str) -> Result<&CsvInput> {
+        match self.tables.get(file) {
+            Some(t) => t.as_ref().map_err(Clone::clone),
+            None => Err(Error::Bug(format!("{file} is not among a case's tables"))),
+        }
+    }
+
+    /// Whether the case has the table `file` (`muscles.csv`: it is muscle-driven).
+    pub fn has(&self, file: &str) -> bool {
+        self.tables.get(file).is_some_and(|t| t.is_ok())
+    }
+
+    /// The columns `names` of the table `file` as numbers.
     pub fn columns(&self, file: &str, names: &[&str]) -> Result<Vec<Vec<f64>>> {
-        columns(&self.dir.join(file), names)
+        numbers(&self.table(file)?.select(names)?)
+    }
+
+    /// The joint-angle RMSE (ankle, knee, hip; deg) that the thesis reports for this case's study
+    /// and chair against Nuzik et al., where it reports one.
+    pub fn thesis_rmse_deg(&self) -> Option<[f64; 3]> {
+        let chair_cm = (100.0 * self.summary.model.chair_height_m).round() as u32;
+        validation::thesis_rmse(&self.study, chair_cm).ok().flatten()
+    }
+
+    /// This case's joint-angle RMSE (ankle, knee, hip; deg) against the cohort, from its study's
+    /// validation `v`, where it was computed.
+    pub fn rmse_deg(&self, v: Option<&StudyValidation>) -> Option<[f64; 3]> {
+        let key = self.key();
+        let r = v?.case.iter().find(|k| k.key == key)?.rmse_deg?;
+        Some([r.ankle, r.knee, r.hip])
     }
 }
 
-/// The case folders under `predict` (`<study>/<case>/` with a readable summary.toml), sorted; a case
-/// whose summary cannot be read is a note in `skipped`.
-pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
+/// The CSV files in `dir`, sorted (none when it is not there).
+fn csv_files(dir: &Path) -> Vec<PathBuf> {
+    super::sorted_entries(dir, |p| p.extension().is_some_and(|x| x == "csv"))
+}
+
+/// Each study's validation.toml (beside its cases' folders), read once; absent or unreadable: none.
+#[derive(Debug, Default)]
+pub struct Validations(Vec<(PathBuf, StudyValidation)>);
+
+impl Validations {
+    /// The validations of the studies of `cases`, in order of first appearance.
+    pub fn read(cases: &[Case]) -> Validations {
+        let mut v: Vec<(PathBuf, StudyValidation)> = Vec::new();
+        for case in cases {
+            let path = validation_path(case);
+            if v.iter().all(|(p, _)| *p != path) {
+                if let Ok(read) = StudyValidation::read(&path) {
+                    v.push((path, read));
+                }
+            }
+        }
+        Validations(v)
+    }
+
+    /// The validation of `case`'s study.
+    pub fn of(&self, case: &Case) -> Option<&StudyValidation> {
+        let path = validation_path(case);
+        self.0.iter().find(|(p, _)| *p == path).map(|(_, v)| v)
+    }
+
+    /// Every validation read, with its file.
+    pub fn all(&self) -> &[(PathBuf, StudyValidation)] {
+        &self.0
+    }
+}
+
+/// The validation.toml of `case`'s study.
+fn validation_path(case: &Case) -> PathBuf {
+    case.dir.parent().map(|d| d.join("validation.toml")).unwrap_or_default()
+}
+
+/// The caption's note of the joint-angle RMSEs: sts-lab's against the cohort drawn, and the thesis'
+/// against Nuzik et al. as its reference, each where known.
+fn rmse_note(rmse_deg: Option<[f64; 3]>, thesis_deg: Option<[f64; 3]>) -> String {
+    let triple = |v: [f64; 3]| format!("{:.1}/{:.1}/{:.1} deg", v[0], v[1], v[2]);
+    let mut note = String::new();
+    if let Some(r) = rmse_deg {
+        note += &format!("; RMSE against it ankle/knee/hip {}", triple(r));
+    }
+    if let Some(t) = thesis_deg {
+        note += &format!("; thesis' RMSE {} vs Nuzik et al.", triple(t));
+    }
+    note
+}
+
+/// The case folders under `predict` (`<study>/<case>/` with a summary.toml), sorted, each read
+/// once; a case whose summary cannot be read is a note in `skipped`.
+pub fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
     // folders only, not the hidden staging folders of a run in progress
     let visible = |p: &Path| p.is_dir() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
     let dirs = |p: &Path| super::sorted_entries(p, visible);
-    let name = |p: &Path| {
-        p.file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default()
-    };
     let mut out = Vec::new();
     for study in dirs(predict) {
+        let study_name = study
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
         for dir in dirs(&study) {
-            let path = dir.join("summary.toml");
-            if !path.exists() {
+            if !dir.join("summary.toml").exists() {
                 continue;
             }
-            match Summary::read(&path) {
-                Ok(summary) => out.push(Case {
-                    study: name(&study),
-                    name: name(&dir),
-                    dir,
-                    summary,
-                }),
+            match Case::read(&study_name, &dir) {
+                Ok(case) => out.push(case),
                 Err(e) => skipped.push(format!("unreadable: {e}")),
             }
         }
@@ -111,7 +239,7 @@ pub(super) fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
 /// 90°: eq 5.5 switches from Y_B2 to Y_B1 there, so the patella moves on continuously but turns a
 /// corner, and the rectus femoris' and vasti's moment arms jump (3.4 to 3.9 cm and 3.6 to 4.0 cm on
 /// the reference female).
-pub(super) fn torques(case: &Case) -> Result<Chart> {
+pub fn torques(case: &Case) -> Result<Chart> {
     let c = case.columns(
         "torques.csv",
         &["t_s", "ankle_active_nm", "knee_active_nm", "hip_active_nm"],
@@ -159,7 +287,10 @@ pub(super) fn torques(case: &Case) -> Result<Chart> {
 
 /// Figure 3.8 / 4.16 / 5.14: joint angles over % STS (event0 0 %, seat-off 47 %, event5 100 %)
 /// against the cohort's mean ± SD.
-pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Chart> {
+///
+/// Its caption gives the joint-angle RMSE `rmse_deg` (ankle, knee, hip; deg, from the study's
+/// validation) beside the thesis' for the case, where each is known.
+pub fn angles(case: &Case, curves: &Curves, n: &Normative, rmse_deg: Option<[f64; 3]>) -> Result<Chart> {
     let events = case.events().ok();
     let r = case.columns("reactions.csv", &["t_s", "seat_fy_n"])?;
     let seat_off = r[0].iter().zip(&r[1]).find(|(_, f)| **f == 0.0).map(|(t, _)| *t);
@@ -198,8 +329,9 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
         title: caption(
             case,
             &format!(
-                "joint angles vs {}{}",
+                "joint angles vs {}{}{}",
                 n.cohort_name(),
+                rmse_note(rmse_deg, case.thesis_rmse_deg()),
                 if events.is_some() {
                     ""
                 } else {
@@ -217,7 +349,7 @@ pub(super) fn angles(case: &Case, curves: &Curves, n: &Normative) -> Result<Char
 }
 
 /// Figure 5.13: F / F_max of every muscle over time.
-pub(super) fn muscle_forces(case: &Case) -> Result<Chart> {
+pub fn muscle_forces(case: &Case) -> Result<Chart> {
     let names: Vec<String> = MUSCLE_ORDER.iter().map(|n| format!("{n}_f_over_f_max")).collect();
     let mut wanted: Vec<&str> = vec!["t_s"];
     wanted.extend(names.iter().map(String::as_str));
@@ -240,11 +372,10 @@ pub(super) fn muscle_forces(case: &Case) -> Result<Chart> {
 }
 
 /// Figure 5.7: moment arms (mm) over one joint's range, every muscle crossing it.
-pub(super) fn moment_arms(case: &Case, joint: &str) -> Result<Chart> {
-    let t = CsvInput::read(
-        &case.dir.join("geometry/moment_arms.csv"),
-        &["muscle", "joint", "angle_deg", "moment_arm_m"],
-    )?;
+pub fn moment_arms(case: &Case, joint: &str) -> Result<Chart> {
+    let t = case
+        .table("geometry/moment_arms.csv")?
+        .select(&["muscle", "joint", "angle_deg", "moment_arm_m"])?;
     let mut series: Vec<Series> = Vec::new();
     for r in 0..t.len() {
         if t.text(r, 1) != joint {
@@ -271,7 +402,7 @@ pub(super) fn moment_arms(case: &Case, joint: &str) -> Result<Chart> {
 }
 
 /// Figure 5.4: the patellar pulley over knee flexion.
-pub(super) fn patella(case: &Case) -> Result<Chart> {
+pub fn patella(case: &Case) -> Result<Chart> {
     let names = ["knee_deg", "x_b_m", "y_pre_m", "x_m", "y_m"];
     let c = case.columns("geometry/patella.csv", &names)?;
     let labels = ["X_B (eq 5.1)", "Y_pre (eq 5.5)", "X (eq 5.7)", "Y (eq 5.8)"];
@@ -302,9 +433,15 @@ fn previous_chapter(study: &str) -> Option<&'static str> {
     }
 }
 
+/// The case of the previous chapter that `case`'s paths are compared with, among `found`.
+pub fn previous_case<'a>(case: &Case, found: &'a [Case]) -> Option<&'a Case> {
+    let study = previous_chapter(&case.study)?;
+    found.iter().find(|c| c.study == study && c.name == case.name)
+}
+
 /// Figure 3.6 / 4.14 / 5.11: the optimal paths (hip X and Y relative to the ankle, m; HAT
-/// inclination, rad) over the window, with the previous chapter's case of the same name dashed.
-pub(super) fn optimal_paths(case: &Case) -> Result<Chart> {
+/// inclination, rad) over the window, with the `previous` chapter's case of the same name dashed.
+pub fn optimal_paths(case: &Case, previous: Option<&Case>) -> Result<Chart> {
     let names = ["t_s", "hip_cmd_x_m", "hip_cmd_y_m", "hat_cmd_rad"];
     let labels = ["hip X (m)", "hip Y (m)", "HAT inclination (rad)"];
     let mut series = Vec::new();
@@ -318,10 +455,7 @@ pub(super) fn optimal_paths(case: &Case) -> Result<Chart> {
         }
     };
     add(&case.columns("paths.csv", &names)?, "", false);
-    let previous = previous_chapter(&case.study).and_then(|p| {
-        let other = case.dir.parent()?.parent()?.join(p).join(&case.name);
-        columns(&other.join("paths.csv"), &names).ok().map(|c| (p, c))
-    });
+    let previous = previous.and_then(|p| Some((p.study.as_str(), p.columns("paths.csv", &names).ok()?)));
     if let Some((p, c)) = &previous {
         add(c, &format!(", {p}"), true);
     }
@@ -366,7 +500,7 @@ fn mean_lines(sources: &[(&str, &crate::data::EventStats)], dashed: bool) -> Vec
 
 /// Figure 3.10 / 4.17 / 5.15: the predicted events (s from event0) beside the normative sources'
 /// mean ± SD (Table 4.2 and the cohort).
-pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
+pub fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
     let ev = case.events()?;
     let sources = n.sources();
     // the means first, in their bands' colours; the prediction after them
@@ -377,8 +511,9 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
         dashed: false,
     });
     // the thesis' own predicted duration of the case, a reference mark at event5
-    let record = crate::predict::record::CaseRecord::read(&case.dir.join(crate::predict::record::CASE_RECORD));
-    let dots = record
+    let dots = case
+        .record
+        .as_ref()
         .map(|r| Series {
             label: format!("thesis' predicted duration ({:.2} s)", r.case.thesis_duration_s),
             points: vec![(5.0, r.case.thesis_duration_s)],
@@ -403,7 +538,7 @@ pub(super) fn event_timing(case: &Case, n: &Normative) -> Result<Chart> {
 }
 
 /// Figure 2.4-style: the normative event timing of the sources (mean ± SD, s from event0).
-pub(super) fn normative_timing(n: &Normative) -> Chart {
+pub fn normative_timing(n: &Normative) -> Chart {
     let sources = n.sources();
     Chart {
         title: format!(
@@ -422,7 +557,7 @@ pub(super) fn normative_timing(n: &Normative) -> Chart {
 /// Figure 3.9: peak hip flexion angular velocity (deg/s) per chair height (cm) of the cases of
 /// `study` (their summary's `[model] chair_height_m`), each case a marker. The thesis prints the
 /// figure without its values; its text gives the trend, which the caption quotes.
-pub(super) fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Chart> {
+pub fn hip_velocity_per_chair(found: &[Case], study: &str) -> Result<Chart> {
     let mut points = Vec::new();
     for case in found.iter().filter(|c| c.study == study) {
         let chair = case.summary.model.chair_height_m;
@@ -489,7 +624,7 @@ fn buttocks_outline(it: (f64, f64), l0_m: f64, seat_y_m: f64) -> Vec<(f64, f64)>
 /// Figure 3.7 / 4.13 / 5.10: evenly spaced snapshots of the predicted motion from event0 to event5
 /// (the whole window when the events were not found), side by side: segments, buttocks, feet,
 /// chair and floor, to scale (m, relative to the first snapshot's ankle).
-pub(super) fn snapshots(case: &Case) -> Result<Chart> {
+pub fn snapshots(case: &Case) -> Result<Chart> {
     let p = case.columns("paths.csv", &["t_s", "phi_leg_rad", "phi_thigh_rad", "phi_hat_rad"])?;
     let it = case.columns("reactions.csv", &["it_x_m", "it_y_m"])?;
     let model = &case.summary.model;
@@ -569,13 +704,13 @@ pub(super) fn snapshots(case: &Case) -> Result<Chart> {
 
 /// Figure 3.3: the initial paths (hip X and Y relative to the ankle, m; HAT inclination, rad) the
 /// routine started from, with their sitting, motion and standing control points.
-pub(super) fn initial_paths(case: &Case) -> Result<Chart> {
+pub fn initial_paths(case: &Case) -> Result<Chart> {
     let names = ["hip_x_m", "hip_y_m", "hat_rad"];
     let labels = ["hip X (m)", "hip Y (m)", "HAT inclination (rad)"];
     let mut wanted = vec!["t_s"];
     wanted.extend(names);
     let c = case.columns("initial_paths.csv", &wanted)?;
-    let controls = CsvInput::read(&case.dir.join("initial_controls.csv"), &["path", "t_s", "value"])?;
+    let controls = case.table("initial_controls.csv")?.select(&["path", "t_s", "value"])?;
     let mut dots = Vec::new();
     for (name, label) in names.iter().zip(labels) {
         let mut points = Vec::new();
@@ -619,7 +754,7 @@ mod tests {
     /// A summary whose events were not found (every model number 0).
     fn summary_without_events() -> Summary {
         use crate::predict::summary::{Contact, Events, FootParameters, ModelParameters, Weights};
-        let text = include_str!("../../../experiments/default.toml");
+        let text = include_str!("../../experiments/default.toml");
         let routine = crate::experiment::Experiment::parse(text, std::path::Path::new("default.toml"))
             .unwrap()
             .predict
@@ -683,7 +818,7 @@ mod tests {
     }
 
     #[test]
-    fn angles_without_events_use_the_rests_and_seat_off() {
+    fn angles_without_events_use_the_rests_and_seat_off_and_quote_both_rmses() {
         let dir = std::env::temp_dir().join(format!("sts_report_angles_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let times: Vec<f64> = (0..=20).map(|k| 0.25 * k as f64).collect();
@@ -695,12 +830,17 @@ mod tests {
         }
         std::fs::write(dir.join("reactions.csv"), reactions).unwrap();
         std::fs::write(dir.join("paths.csv"), paths).unwrap();
-        let case = Case {
-            study: "s".into(),
-            name: "c".into(),
-            dir: dir.clone(),
-            summary: summary_without_events(),
-        };
+        let case = Case::of(
+            "chapter4",
+            &dir,
+            Summary {
+                model: crate::predict::summary::ModelParameters {
+                    chair_height_m: 0.46,
+                    ..summary_without_events().model
+                },
+                ..summary_without_events()
+            },
+        );
         let t = crate::data::table_4_2().unwrap();
         let n = Normative {
             kralj_1990: t.kralj_1990,
@@ -715,11 +855,19 @@ mod tests {
             sd_deg: flat(),
             trials: 1,
         };
-        let c = angles(&case, &curves, &n).unwrap();
+        let c = angles(&case, &curves, &n, Some([1.04, 2.26, 3.0])).unwrap();
         let x: Vec<f64> = c.series[0].points.iter().map(|p| p.0).collect();
         assert_eq!((x[0], x[6], x.last().copied()), (0.0, 47.0, Some(100.0)));
         assert!((x[11] - 73.5).abs() < 1e-12, "{x:?}");
         assert!(c.title.contains("events not found"), "{}", c.title);
+        // the thesis' Chapter 4 RMSE at 46 cm (hip, knee, ankle 8.9, 8.0, 4.8 deg) beside ours
+        assert!(
+            c.title.contains(
+                "; RMSE against it ankle/knee/hip 1.0/2.3/3.0 deg; thesis' RMSE 4.8/8.0/8.9 deg vs Nuzik et al."
+            ),
+            "{}",
+            c.title
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

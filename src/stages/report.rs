@@ -1,25 +1,16 @@
 //! `sts-lab report`: the figures regenerated from `analysis/` only (SVG and PNG, captions naming the
 //! thesis figure), and `reports/index.html` linking them with the tables. A figure whose inputs are
 //! missing is skipped with a one-line note. Figures and tables from the cohort say when it is
-//! synthetic.
-//!
-//! One module per concern: `cohort` (Chapter 4's cohort and fit figures, Appendix B), `cases` (the
-//! per-case figures of Chapters 3-5 and Figure 3.9), `html` (the index and its tables).
-
-mod cases;
-mod cohort;
-mod html;
-mod results;
-mod sensitivity;
-mod sweeps;
+//! synthetic. The figures and tables are built by [`crate::report`]; this stage finds the inputs,
+//! calls the builders and writes what they return.
 
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
-use crate::io::tables::CsvInput;
 use crate::plot::layout::{Layout, PRINT, PRINT_DPI, SCREEN};
 use crate::plot::{png, png_for_print, svg_in, Chart};
-use crate::validation::Normative;
-use cases::Case;
+use crate::report::inputs::Analysis;
+use crate::report::{cases, cohort, html, missing, results, sweeps, Figure, PRINT_DIR};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab report`.
@@ -33,13 +24,6 @@ pub struct ReportOptions {
     pub single_file: bool,
 }
 
-/// One figure written: file stem, caption.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Figure {
-    pub stem: String,
-    pub caption: String,
-}
-
 /// What `report` did: the figures, the notes on what it skipped, the index path.
 #[derive(Debug, Clone)]
 pub struct ReportSummary {
@@ -48,37 +32,13 @@ pub struct ReportSummary {
     pub index: PathBuf,
 }
 
-/// A figure input that is not there: the file and what was expected.
-fn missing(path: &Path, what: &str) -> Error {
-    Error::input(crate::error::Location::file(path), format!("expected {what}"))
-}
-
-/// Columns of a CSV as numbers.
-fn columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
-    let t = CsvInput::read(path, names)?;
-    (0..names.len())
-        .map(|k| (0..t.len()).map(|r| t.number(r, k)).collect::<Result<Vec<f64>>>())
-        .collect()
-}
-
-/// The entries of `dir` that pass `keep`, sorted (none when `dir` cannot be read).
-fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| keep(p)).collect())
-        .unwrap_or_default();
-    v.sort();
-    v
-}
-
-/// The folder of the print versions, under the report's.
-pub const PRINT_DIR: &str = "print";
-
 /// Write a figure as `stem`.svg/png for the screen (`draw` in [`SCREEN`]) and in `print/` at each
-/// print width (`stem_85mm`.svg/png: sized in mm, the PNG at 300 dpi).
-fn write_figure(out: &Path, stem: &str, draw: impl Fn(&Layout) -> Result<String>) -> Result<()> {
+/// print width (`stem_85mm`.svg/png: sized in mm, the PNG at 300 dpi); returns the screen PNG.
+fn write_figure(out: &Path, stem: &str, draw: impl Fn(&Layout) -> Result<String>) -> Result<Vec<u8>> {
     let s = draw(&SCREEN)?;
     write_atomic(&out.join(format!("{stem}.svg")), s.as_bytes())?;
-    write_atomic(&out.join(format!("{stem}.png")), &png(&s)?)?;
+    let screen_png = png(&s)?;
+    write_atomic(&out.join(format!("{stem}.png")), &screen_png)?;
     for layout in PRINT {
         let s = draw(&layout)?;
         let name = out.join(PRINT_DIR).join(format!("{stem}_{}", layout.suffix));
@@ -86,13 +46,14 @@ fn write_figure(out: &Path, stem: &str, draw: impl Fn(&Layout) -> Result<String>
         write_atomic(&name.with_extension("png"), &png_for_print(&s, width, PRINT_DPI)?)?;
         write_atomic(&name.with_extension("svg"), layout.sized(&s).as_bytes())?;
     }
-    Ok(())
+    Ok(screen_png)
 }
 
-/// The figures written so far and the notes on those skipped.
+/// The figures written so far (with their screen PNGs) and the notes on those skipped.
 struct Collector<'a> {
     out: &'a Path,
     figures: Vec<Figure>,
+    pngs: BTreeMap<String, Vec<u8>>,
     skipped: Vec<String>,
 }
 
@@ -101,7 +62,8 @@ impl Collector<'_> {
     fn add(&mut self, stem: String, chart: Result<Chart>) -> Result<()> {
         match chart {
             Ok(c) => {
-                write_figure(self.out, &stem, |l| svg_in(&c, l))?;
+                let png = write_figure(self.out, &stem, |l| svg_in(&c, l))?;
+                self.pngs.insert(stem.clone(), png);
                 self.figures.push(Figure { stem, caption: c.title });
             }
             Err(e) => self.skipped.push(format!("{stem}: {e}")),
@@ -111,29 +73,25 @@ impl Collector<'_> {
 
     /// Write the tornado `t` as `stem`.svg/png.
     fn add_tornado(&mut self, stem: String, t: crate::plot::tornado::Tornado) -> Result<()> {
-        write_figure(self.out, &stem, |l| crate::plot::tornado::svg_in(&t, l))?;
+        let png = write_figure(self.out, &stem, |l| crate::plot::tornado::svg_in(&t, l))?;
+        self.pngs.insert(stem.clone(), png);
         self.figures.push(Figure { stem, caption: t.title });
         Ok(())
     }
 }
 
-/// The sensitivity study's figures and its table with the files read, when `analysis/departures/`
-/// holds one; a study that cannot be read is noted as skipped.
-fn sensitivity_figures(c: &mut Collector, analysis: &Path) -> Result<Option<(String, Vec<PathBuf>)>> {
-    let dir = analysis.join("departures");
-    if !dir.join("changes.csv").exists() {
-        return Ok(None);
-    }
-    let mut read = Vec::new();
-    match sensitivity::read(&dir, &mut read) {
-        Ok(study) => {
+/// The sensitivity study's figures and its tables, when `analysis/departures/` holds one; a study
+/// that cannot be read is noted as skipped.
+fn sensitivity_figures(c: &mut Collector, a: &Analysis) -> Result<Option<String>> {
+    match &a.sensitivity {
+        None => Ok(None),
+        Some((Ok(study), _)) => {
             for (stem, t) in study.figures() {
                 c.add_tornado(stem, t)?;
             }
-            let tables = study.table() + &study.muscles_table().unwrap_or_default();
-            Ok(Some((tables, read)))
+            Ok(Some(study.table() + &study.muscles_table().unwrap_or_default()))
         }
-        Err(e) => {
+        Some((Err(e), _)) => {
             c.skipped.push(format!("departures figures: {e}"));
             Ok(None)
         }
@@ -141,7 +99,8 @@ fn sensitivity_figures(c: &mut Collector, analysis: &Path) -> Result<Option<(Str
 }
 
 /// The per-case figures of every case, and Figure 3.9 per study with several chairs.
-fn case_figures(c: &mut Collector, found: &[Case], normative: &Normative, ingest: &Path) -> Result<()> {
+fn case_figures(c: &mut Collector, a: &Analysis) -> Result<()> {
+    let found = &a.cases;
     let mut studies: Vec<&str> = found.iter().map(|c| c.study.as_str()).collect();
     studies.dedup();
     for study in studies {
@@ -155,19 +114,22 @@ fn case_figures(c: &mut Collector, found: &[Case], normative: &Normative, ingest
     for case in found {
         let stem = case.stem();
         c.add(format!("initial_paths_{stem}"), cases::initial_paths(case))?;
-        c.add(format!("paths_{stem}"), cases::optimal_paths(case))?;
-        c.add(format!("events_{stem}"), cases::event_timing(case, normative))?;
+        c.add(
+            format!("paths_{stem}"),
+            cases::optimal_paths(case, cases::previous_case(case, found)),
+        )?;
+        c.add(format!("events_{stem}"), cases::event_timing(case, &a.normative))?;
         c.add(format!("torques_{stem}"), cases::torques(case))?;
         c.add(format!("snapshots_{stem}"), cases::snapshots(case))?;
-        let angle_chart = match &normative.cohort_curves {
-            Ok(k) => cases::angles(case, k, normative),
+        let angle_chart = match &a.normative.cohort_curves {
+            Ok(k) => cases::angles(case, k, &a.normative, case.rmse_deg(a.validations.of(case))),
             Err(e) => Err(missing(
-                &ingest.join("kinematics.parquet"),
+                &a.dir.join("ingest").join("kinematics.parquet"),
                 &format!("the cohort's joint-angle curves ({e})"),
             )),
         };
         c.add(format!("angles_{stem}"), angle_chart)?;
-        if case.dir.join("muscles.csv").exists() {
+        if case.has("muscles.csv") {
             c.add(format!("muscle_forces_{stem}"), cases::muscle_forces(case))?;
             for joint in ["ankle", "knee", "hip"] {
                 c.add(format!("moment_arms_{joint}_{stem}"), cases::moment_arms(case, joint))?;
@@ -179,29 +141,28 @@ fn case_figures(c: &mut Collector, found: &[Case], normative: &Normative, ingest
 }
 
 /// The cohort and buttocks-fit figures (Chapter 4) and Appendix B's springs.
-fn cohort_figures(c: &mut Collector, analysis: &Path, synthetic: bool) -> Result<()> {
-    let (ingest, buttocks) = (analysis.join("ingest"), analysis.join("buttocks"));
+fn cohort_figures(c: &mut Collector, a: &Analysis) -> Result<()> {
     let stems = [
         "seat_force_before_contact_loss",
         "deformation_before_contact_loss",
         "it_velocity_before_contact_loss",
     ];
-    match cohort::contact(&ingest, synthetic) {
+    match &a.contact {
         Ok(contact) => {
             for (k, stem) in stems.iter().enumerate() {
-                c.add(stem.to_string(), Ok(cohort::before_contact_loss(&contact, k)))?;
+                c.add(stem.to_string(), Ok(cohort::before_contact_loss(contact, k)))?;
             }
-            c.add("force_deformation_loops".into(), Ok(cohort::loops(&contact, false)))?;
-            c.add("force_velocity_loops".into(), Ok(cohort::loops(&contact, true)))?;
+            c.add("force_deformation_loops".into(), Ok(cohort::loops(contact, false)))?;
+            c.add("force_velocity_loops".into(), Ok(cohort::loops(contact, true)))?;
         }
         Err(e) => c.skipped.push(format!(
             "{}, force_deformation_loops, force_velocity_loops: {e}",
             stems.join(", ")
         )),
     }
-    c.add("simulated_force".into(), cohort::simulated_force(&buttocks, synthetic))?;
-    c.add("model_errors".into(), cohort::errors(&buttocks, synthetic))?;
-    c.add("force_stretch".into(), cohort::force_stretch(&buttocks, synthetic))?;
+    c.add("simulated_force".into(), cohort::simulated_force(&a.fit))?;
+    c.add("model_errors".into(), cohort::errors(&a.fit))?;
+    c.add("force_stretch".into(), cohort::force_stretch(&a.fit))?;
     c.add("springs_b1".into(), cohort::springs_b1())?;
     for (k, name) in ["neo_hookean", "mooney_rivlin", "ogden"].iter().enumerate() {
         c.add(format!("springs_b2_{name}"), cohort::springs_b2(k))?;
@@ -238,54 +199,60 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
         ));
     }
     let out = crate::io::OutputDir::begin(&opts.out)?;
+    let a = Analysis::read(&opts.analysis)?;
     let mut c = Collector {
         out: out.path(),
         figures: Vec::new(),
-        skipped: Vec::new(),
+        pngs: BTreeMap::new(),
+        skipped: a.unreadable_cases.clone(),
     };
-    let ingest = opts.analysis.join("ingest");
-    let normative = crate::validation::normative(&ingest)?;
-    let predict = opts.analysis.join("predict");
-    let found = cases::cases(&predict, &mut c.skipped);
-    if found.is_empty() {
-        c.skipped
-            .push(format!("prediction figures: no case under {}", predict.display()));
+    if a.cases.is_empty() {
+        c.skipped.push(format!(
+            "prediction figures: no case under {}",
+            opts.analysis.join("predict").display()
+        ));
     }
-    c.add("normative_timing".into(), Ok(cases::normative_timing(&normative)))?;
-    cohort_figures(&mut c, &opts.analysis, normative.synthetic)?;
-    case_figures(&mut c, &found, &normative, &ingest)?;
-    let sensitivity = sensitivity_figures(&mut c, &opts.analysis)?;
-    let mut sweep_inputs = Vec::new();
-    let sweeps = sweeps::read(&opts.analysis, &mut sweep_inputs, &mut c.skipped);
-    for s in &sweeps {
+    c.add("normative_timing".into(), Ok(cases::normative_timing(&a.normative)))?;
+    cohort_figures(&mut c, &a)?;
+    case_figures(&mut c, &a)?;
+    let sensitivity = sensitivity_figures(&mut c, &a)?;
+    c.skipped.extend(a.unreadable_sweeps.iter().cloned());
+    for s in &a.sweeps {
         for (stem, chart) in s.figures() {
             c.add(stem, Ok(chart))?;
         }
     }
-    let sweeps_html: String = sweeps.iter().map(sweeps::SweepResults::html).collect();
     let date = report_date(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?;
+    let inputs: Vec<(PathBuf, String)> = a
+        .inputs()
+        .into_iter()
+        .map(|p| {
+            let sha = crate::io::sha256_file(&p);
+            (p, sha)
+        })
+        .collect();
     let index = html::Index {
         figures: &c.figures,
         skipped: &c.skipped,
-        cases: &found,
-        normative: &normative,
-        analysis: &opts.analysis,
+        analysis: &a,
         date: date.clone(),
         sensitivity,
-        sweeps: (sweeps_html, sweep_inputs),
+        sweeps: a.sweeps.iter().map(sweeps::SweepResults::html).collect(),
+        inputs: &inputs,
         embed: None,
     };
-    let text = html::index_html(&index);
-    write_atomic(&out.path().join("index.html"), text.as_bytes())?;
+    write_atomic(&out.path().join("index.html"), html::index_html(&index).as_bytes())?;
     if opts.single_file {
         let single = html::index_html(&html::Index {
-            embed: Some(out.path()),
+            embed: Some(&c.pngs),
             ..index
         });
         write_atomic(&out.path().join("report.html"), single.as_bytes())?;
     }
-    let md = results::results_md(&opts.analysis, &found, &normative, &date);
-    write_atomic(&out.path().join("results.md"), md.as_bytes())?;
+    write_atomic(
+        &out.path().join("results.md"),
+        results::results_md(&a, &date).as_bytes(),
+    )?;
     let (figures, skipped) = (c.figures, c.skipped);
     out.commit()?;
     Ok(ReportSummary {
