@@ -495,7 +495,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             }
             if timings {
                 for st in s.timings {
-                    println!("timing {:<10} {:>8.2} s", st.stage, st.seconds);
+                    println!("timing {:<12} {:>8.2} s", st.stage, st.seconds);
                 }
             }
         }

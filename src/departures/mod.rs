@@ -4,6 +4,7 @@
 //! chooses alternatives in its `[departures]` table ([`Choices`]); `docs/departures.md` and the
 //! report are generated from the registry ([`markdown`]).
 
+pub mod pipeline;
 pub mod sensitivity;
 
 use crate::error::{Error, Location, Result};

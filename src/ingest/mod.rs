@@ -2,6 +2,7 @@
 //! filtering, the knee angle, the Kralj events, the ischial tuberosities registered from the
 //! reference pelvis, and the buttocks deformation. `sts-lab ingest` runs it over every trial.
 
+pub mod cohort;
 pub mod folder;
 pub mod normative;
 pub mod trial;

@@ -456,7 +456,7 @@ fn figures_section(embed: Option<&BTreeMap<String, Vec<u8>>>, groups: &[(String,
 /// Every assumed value of the embedded tables and experiment: the file, its table, the line.
 fn assumed_section() -> String {
     let mut files: Vec<(&str, &str)> = crate::data::TABLES.to_vec();
-    let experiments = crate::stages::experiment::EMBEDDED
+    let experiments = crate::experiment::EMBEDDED
         .iter()
         .chain(&crate::study::STUDIES)
         .filter(|(name, _)| name.ends_with(".toml") && !name.contains("calibration"));

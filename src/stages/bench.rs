@@ -354,7 +354,7 @@ fn predict_evaluation() -> Result<BenchResult> {
 /// are the whole-motion evaluations of its stages.
 fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
     let (model, initial) = study_case(name)?;
-    let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     timed_prediction(name, (&model, &initial, &settings), threads)
 }
 
@@ -398,7 +398,7 @@ const SCALING: [(usize, usize); 5] = [(251, 8), (501, 8), (1001, 8), (501, 6), (
 /// routine, for the runs of [`SCALING`].
 pub fn scaling() -> Result<Vec<BenchResult>> {
     let (model, initial) = study_case("chapter4")?;
-    let settings = super::experiment::load(None, None)?.experiment.predict.routine;
+    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     let window_s = initial.paths[0].window.window_s;
     SCALING
         .iter()

@@ -10,17 +10,14 @@
 use super::ingest::{self, IngestConfig, IngestOptions};
 use super::progress::Progress;
 use super::provenance::{config, provenance, write_with_provenance};
-use crate::contact::fit::Model;
-use crate::contact::population::{fit_population, PopulationFit};
-use crate::departures::sensitivity::{
-    case_identity, case_outcome, changes_csv, plan, results_csv, results_parquet, FitOutcome, Run, RunOutcome,
-};
-use crate::departures::Choices;
+use crate::contact::population::fit_population;
+use crate::departures::pipeline::{self, FitKey};
+use crate::departures::sensitivity::{changes_csv, plan, results_csv, results_parquet, RunOutcome};
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
 use crate::io::seat_contact::read_seat_contact;
 use crate::predict::case::{run_case, CaseResult};
-use crate::study::{Buttocks, ButtocksSource, Study};
+use crate::study::{Buttocks, Study};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -53,119 +50,6 @@ pub struct DeparturesSummary {
     pub seconds: f64,
 }
 
-/// One run's place in the pipeline: its ingest (seat-off convention), fit key and cases.
-struct Planned {
-    run: Run,
-    convention: String,
-    /// The thickness rule (the fit's departure).
-    thickness: String,
-    /// Per case: `study/case`, the study (with the run's departures) and the case's index.
-    cases: Vec<(String, Study, usize)>,
-}
-
-/// The seat-off convention a run's ingest uses: the run's own when it flips `seat_off_fx`, else the
-/// lab's.
-fn convention(run: &Run, lab: SeatOffRule) -> String {
-    match &run.departure {
-        Some((k, a)) if k == "seat_off_fx" => a.clone(),
-        _ => lab.key().to_string(),
-    }
-}
-
-fn planned(runs: Vec<Run>, base: &Choices, lab: SeatOffRule) -> Result<Vec<Planned>> {
-    let studies = Study::embedded()?;
-    runs.into_iter()
-        .map(|run| {
-            let choices = run.choices(base)?;
-            let cases = studies
-                .iter()
-                .map(|s| {
-                    let mut s = s.clone();
-                    s.departures = run.choices(&base.overlaid(&s.departures))?;
-                    Ok((0..s.cases.len())
-                        .map(|k| (format!("{}/{}", s.name, s.cases[k].name), s.clone(), k))
-                        .collect::<Vec<_>>())
-                })
-                .collect::<Result<Vec<_>>>()?
-                .into_iter()
-                .flatten()
-                .collect();
-            Ok(Planned {
-                convention: convention(&run, lab),
-                thickness: choices.get("thickness_factor").to_string(),
-                run,
-                cases,
-            })
-        })
-        .collect()
-}
-
-/// The fitted buttocks a study of `source` uses: the fit's choice, or Table 4.1's.
-fn case_buttocks(study: &Study, k: usize, fit: &Result<Buttocks>) -> Result<Buttocks> {
-    let wanted = &study.cases[k].buttocks;
-    match wanted.source {
-        ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model),
-        ButtocksSource::Chosen => fit.clone(),
-    }
-}
-
-/// A case prediction's identity: the case, its buttocks (bits of every number) and the departures
-/// it uses.
-fn job_key(study: &Study, k: usize, b: &Buttocks) -> Result<String> {
-    let c = &study.cases[k];
-    let bits: Vec<String> = b.params.iter().map(|p| format!("{:016x}", p.to_bits())).collect();
-    Ok(format!(
-        "{}/{}|{}|{}|{:016x}|{}",
-        study.name,
-        c.name,
-        b.model.key(),
-        bits.join(","),
-        b.thickness_factor.to_bits(),
-        case_identity(&study.departures, c.muscles)?
-    ))
-}
-
-/// The run's fitted buttocks as the results table holds them.
-fn fit_outcome(b: &Result<Buttocks>) -> Result<FitOutcome> {
-    let b = b.as_ref().map_err(Clone::clone)?;
-    Ok(FitOutcome {
-        model: b.model.key().to_string(),
-        params: b
-            .model
-            .parameter_names()
-            .iter()
-            .zip(b.model.parameter_units())
-            .zip(&b.params)
-            .map(|((n, u), v)| (with_unit(n, u), *v))
-            .collect(),
-        thickness_factor: b.thickness_factor,
-    })
-}
-
-/// A parameter's column name with its unit (`mu1` in N: `mu1_n`; `c` in N s/m: `c_ns_per_m`).
-fn with_unit(name: &str, unit: &str) -> String {
-    match unit {
-        "-" => name.to_string(),
-        u => format!("{name}_{}", u.to_lowercase().replace(' ', "").replace('/', "_per_")),
-    }
-}
-
-/// The buttocks fit-buttocks chooses from `summary`.
-fn chosen(summary: &PopulationFit) -> Result<Buttocks> {
-    let model: Model = summary.choice.model;
-    let f = summary
-        .fits
-        .iter()
-        .find(|f| f.model == model)
-        .ok_or_else(|| Error::rejected(format!("no fit of the chosen model {}", model.key())))?;
-    Ok(Buttocks {
-        model,
-        params: f.params.clone(),
-        thickness_factor: f.thickness_factor,
-        source: "fit-buttocks".into(),
-    })
-}
-
 /// Run every ingest the runs need (one per convention) into `dir/runs/ingest-<convention>/`.
 fn ingests(opts: &DeparturesOptions, dir: &Path, conventions: &[String]) -> Result<BTreeMap<String, PathBuf>> {
     let mut out = BTreeMap::new();
@@ -189,30 +73,10 @@ fn ingests(opts: &DeparturesOptions, dir: &Path, conventions: &[String]) -> Resu
     Ok(out)
 }
 
-/// The default run and the runs that flip a departure of `only` (every run when it is empty); a key
-/// that is not a departure is an error.
-fn selected(runs: Vec<Run>, only: &[String]) -> Result<Vec<Run>> {
-    let known = crate::departures::registry()?;
-    if let Some(k) = only.iter().find(|k| !known.iter().any(|d| &d.key == *k)) {
-        let keys: Vec<&str> = known.iter().map(|d| d.key.as_str()).collect();
-        return Err(Error::input(
-            Location::file(Path::new("--only")),
-            format!("'{k}' is not a departure (known: {})", keys.join(", ")),
-        ));
-    }
-    Ok(runs
-        .into_iter()
-        .filter(|r| match &r.departure {
-            Some((k, _)) => only.is_empty() || only.contains(k),
-            None => true,
-        })
-        .collect())
-}
-
 /// Run the sensitivity study.
 pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let start = Instant::now();
-    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let lab_path = opts.raw.join("lab.toml");
     if !lab_path.is_file() {
         return Err(Error::input(
@@ -222,7 +86,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     }
     let lab = crate::io::lab::Lab::read(&lab_path)?.events.seat_off_fx;
     let base = loaded.experiment.departures.clone();
-    let planned = planned(selected(plan(&base)?, &opts.only)?, &base, lab)?;
+    let planned = pipeline::planned(pipeline::selected(plan(&base)?, &opts.only)?, &base, lab)?;
     let out = crate::io::OutputDir::begin(&opts.out)?;
     let mut conventions: Vec<String> = planned.iter().map(|p| p.convention.clone()).collect();
     conventions.sort();
@@ -230,7 +94,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let ingest_dirs = ingests(opts, out.path(), &conventions)?;
     // one fit per (seat_contact.csv bytes, thickness rule), without the bootstrap (the study compares
     // point estimates)
-    let mut fits: BTreeMap<(String, String), Result<Buttocks>> = BTreeMap::new();
+    let mut fits: BTreeMap<FitKey, Result<Buttocks>> = BTreeMap::new();
     let mut fit_of_run = Vec::new();
     for p in &planned {
         let contact = ingest_dirs[&p.convention].join("seat_contact.csv");
@@ -242,31 +106,17 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
             config.bootstrap.bootstrap_resamples = 0;
             let b = read_seat_contact(&contact)
                 .and_then(|c| fit_population(c, &contact, config, |_| {}, |_| {}))
-                .and_then(|s| chosen(&s));
+                .and_then(|s| pipeline::chosen(&s));
             fits.insert(key.clone(), b);
         }
         fit_of_run.push(key);
     }
     // the distinct case predictions, each once
     let settings = &loaded.experiment.predict.routine;
-    let mut jobs: BTreeMap<String, (Study, usize, Buttocks)> = BTreeMap::new();
-    let mut keys_of_run: Vec<Vec<Result<String>>> = Vec::new();
-    for (p, fit) in planned.iter().zip(&fit_of_run) {
-        let keys = p
-            .cases
-            .iter()
-            .map(|(_, study, k)| {
-                let b = case_buttocks(study, *k, &fits[fit])?;
-                let key = job_key(study, *k, &b)?;
-                jobs.entry(key.clone()).or_insert_with(|| (study.clone(), *k, b));
-                Ok(key)
-            })
-            .collect();
-        keys_of_run.push(keys);
-    }
-    let progress = Progress::new(jobs.len() as u64, "departures", opts.quiet);
+    let jobs = pipeline::jobs(&planned, &fit_of_run, &fits);
+    let progress = Progress::new(jobs.jobs.len() as u64, "departures", opts.quiet);
     // the muscle-driven cases, the longest, first: the others fill the cores at the end
-    let mut order: Vec<(&String, &(Study, usize, Buttocks))> = jobs.iter().collect();
+    let mut order: Vec<(&String, &(Study, usize, Buttocks))> = jobs.jobs.iter().collect();
     order.sort_by_key(|(_, (study, k, _))| !study.cases[*k].muscles);
     let predicted: BTreeMap<String, Result<CaseResult>> = order
         .into_par_iter()
@@ -295,49 +145,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     for (c, dir) in &ingest_dirs {
         normatives.insert(c.clone(), crate::validation::normative(dir)?);
     }
-    let mut seen_ingest = Vec::new();
-    let mut seen_fit = Vec::new();
-    let mut seen_job = Vec::new();
-    let mut outcomes = Vec::new();
-    for ((p, fit), keys) in planned.iter().zip(&fit_of_run).zip(&keys_of_run) {
-        let mut reran = Vec::new();
-        if !seen_ingest.contains(&p.convention) {
-            seen_ingest.push(p.convention.clone());
-            reran.push("ingest".to_string());
-        }
-        if !seen_fit.contains(fit) {
-            seen_fit.push(fit.clone());
-            reran.push("fit-buttocks".to_string());
-        }
-        let fresh = keys
-            .iter()
-            .filter_map(|k| k.as_ref().ok())
-            .filter(|k| !seen_job.contains(*k))
-            .cloned()
-            .collect::<Vec<_>>();
-        if !fresh.is_empty() {
-            reran.push(format!("predict ({} of {} cases)", fresh.len(), keys.len()));
-        }
-        seen_job.extend(fresh);
-        let cases = p
-            .cases
-            .iter()
-            .zip(keys)
-            .map(|((name, _, _), key)| {
-                let outcome = key.clone().and_then(|k| match &predicted[&k] {
-                    Ok(r) => case_outcome(r, &normatives[&p.convention]),
-                    Err(e) => Err(e.clone()),
-                });
-                (name.clone(), outcome)
-            })
-            .collect();
-        outcomes.push(RunOutcome {
-            run: p.run.clone(),
-            reran: reran.join(", "),
-            fit: fit_outcome(&fits[fit]),
-            cases,
-        });
-    }
+    let outcomes = pipeline::outcomes(&planned, &fit_of_run, &fits, &jobs, &predicted, &normatives);
     let mut sources = vec![lab_path];
     sources.extend(opts.experiment.clone());
     let config = config([
@@ -358,7 +166,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     )?;
     out.commit()?;
     Ok(DeparturesSummary {
-        cases_asked: keys_of_run.iter().map(Vec::len).sum(),
+        cases_asked: jobs.keys_of_run.iter().map(Vec::len).sum(),
         outcomes,
         ingests: ingest_dirs.len(),
         fits: fits.len(),

@@ -29,7 +29,7 @@ pub struct FitOptions {
 /// Run `sts-lab fit-buttocks`: the outputs replace `opts.out` whole when the fit succeeds (a failed
 /// or killed run keeps the previous ones; a second run on the same folder is refused while one runs).
 pub fn run(opts: &FitOptions) -> Result<PopulationFit> {
-    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let contact_path = crate::io::made_by(&opts.ingest.join("seat_contact.csv"), "sts-lab ingest RAW")?;
     let out = crate::io::OutputDir::begin(&opts.out)?;
     let contact = read_seat_contact(&contact_path)?;

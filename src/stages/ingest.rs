@@ -6,7 +6,9 @@ use super::progress::Progress;
 use super::provenance::{provenance, write_with_provenance};
 use crate::data::{table_4_2, EventStats};
 use crate::error::{Error, Location, Result};
-use crate::events::{choose_seat_off, SeatOff, SeatOffChoice, SeatOffRule};
+use crate::events::{SeatOff, SeatOffChoice};
+pub use crate::ingest::cohort::Outcome;
+use crate::ingest::cohort::{self, Cohort};
 use crate::ingest::folder::LabFolder;
 pub use crate::ingest::folder::Skipped;
 use crate::ingest::normative::NormativeFile;
@@ -14,7 +16,6 @@ use crate::ingest::trial;
 pub use crate::ingest::{Accepted, Context, IngestPlate, TrialFiles, TrialInput};
 use crate::io::tables::{num, parquet_bytes, CsvTable, ParquetColumn};
 pub use crate::processing::IngestConfig;
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab ingest`.
@@ -24,13 +25,6 @@ pub struct IngestOptions {
     pub out: PathBuf,
     pub config: IngestConfig,
     pub quiet: bool,
-}
-
-/// One trial's outcome.
-#[derive(Debug, Clone)]
-pub struct Outcome {
-    pub input: TrialInput,
-    pub result: Result<Accepted>,
 }
 
 /// What a run did.
@@ -63,39 +57,17 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     } = LabFolder::open(&opts.raw, &opts.config)?;
     let out = crate::io::OutputDir::begin(&opts.out)?;
     let rule = opts.config.seat_off_fx.unwrap_or(ctx.lab.events.seat_off_fx);
-    let conventions: Vec<SeatOff> = match rule.fixed() {
-        Some(c) => vec![c],
-        None => SeatOff::ALL.to_vec(),
-    };
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
-    let per_trial: Vec<(TrialInput, Vec<Result<Accepted>>)> = inputs
-        .into_par_iter()
-        .map(|input| {
-            let name = format!("{} {}", input.participant_id, input.trial);
-            progress.start(&name);
-            let results = match trial::measure(&ctx, &input) {
-                Ok(m) => conventions.iter().map(|&c| trial::finish(&ctx, &m, c)).collect(),
-                Err(e) => vec![Err(e); conventions.len()],
-            };
-            progress.tick(&name);
-            (input, results)
-        })
-        .collect();
+    let processed = cohort::process(
+        &ctx,
+        inputs,
+        rule,
+        |name| progress.start(name),
+        |name| progress.tick(name),
+    );
     progress.finish();
-    let seat_off = seat_off_choice(rule, &per_trial);
-    let pick = conventions.iter().position(|&c| c == seat_off.chosen).unwrap_or(0);
-    let outcomes: Vec<Outcome> = per_trial
-        .into_iter()
-        .map(|(input, mut results)| Outcome {
-            input,
-            result: results.swap_remove(pick),
-        })
-        .collect();
-    let bytes = outcomes
-        .iter()
-        .filter_map(|o| o.result.as_ref().ok())
-        .map(|a| a.bytes)
-        .sum();
+    let bytes = processed.accepted().map(|a| a.bytes).sum();
+    let Cohort { outcomes, seat_off } = processed;
     let summary = IngestSummary {
         outcomes,
         bytes,
@@ -125,40 +97,9 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     Ok(summary)
 }
 
-/// The cohort's seat-off convention: the declared one, or under `auto` the one nearer contact loss
-/// over the trials accepted with both.
-fn seat_off_choice(rule: SeatOffRule, per_trial: &[(TrialInput, Vec<Result<Accepted>>)]) -> SeatOffChoice {
-    let offsets: Vec<[f64; 2]> = per_trial
-        .iter()
-        .filter_map(|(_, r)| match r.as_slice() {
-            [Ok(a), Ok(b)] => Some([a, b].map(|x| x.events.times_s[2] - x.contact_loss_s)),
-            _ => None,
-        })
-        .collect();
-    choose_seat_off(rule, &offsets)
-}
-
 /// Event times relative to event0 of the accepted trials: per event (mean, sd, max, min).
 pub fn timing_stats(s: &IngestSummary) -> Option<EventStats> {
-    let rel: Vec<[f64; 6]> = s
-        .outcomes
-        .iter()
-        .filter_map(|o| o.result.as_ref().ok())
-        .map(|a| a.events.times_s.map(|t| t - a.events.times_s[0]))
-        .collect();
-    if rel.is_empty() {
-        return None;
-    }
-    let col = |k: usize| rel.iter().map(move |r| r[k]);
-    // rel is not empty: every column has a mean and an SD
-    let stats: [(f64, f64); 6] =
-        std::array::from_fn(|k| crate::stats::mean_sd(&col(k).collect::<Vec<f64>>()).unwrap_or((0.0, 0.0)));
-    Some(EventStats {
-        mean: stats.map(|s| s.0),
-        sd: stats.map(|s| s.1),
-        max: std::array::from_fn(|k| col(k).fold(f64::MIN, f64::max)),
-        min: std::array::from_fn(|k| col(k).fold(f64::MAX, f64::min)),
-    })
+    cohort::timing_stats(s.outcomes.iter().filter_map(|o| o.result.as_ref().ok()))
 }
 
 fn write_text(path: &Path, text: &str, provenance: &str) -> Result<()> {

@@ -3,7 +3,6 @@
 pub mod all;
 pub mod bench;
 pub mod departures;
-pub mod experiment;
 pub mod export;
 pub mod fit_buttocks;
 pub mod ingest;

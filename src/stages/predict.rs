@@ -34,7 +34,7 @@ pub struct PredictOptions {
 
 /// Run `sts-lab predict`: every case of every study, in parallel, outputs per case.
 pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
-    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let settings = loaded.experiment.predict.routine.clone();
     let mut studies = if opts.studies.is_empty() {
         Study::embedded()?

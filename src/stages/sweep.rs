@@ -131,7 +131,7 @@ fn timing_cells(dir: &Path) -> String {
 pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     let started = std::time::Instant::now();
     let sweep = Sweep::read(&opts.file)?;
-    let loaded = super::experiment::load(opts.experiment.as_deref(), None)?;
+    let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let settings = loaded.experiment.predict.routine.clone();
     let mut base = Study::load(&sweep.base_study)?;
     base.departures = loaded.experiment.departures.overlaid(&base.departures);

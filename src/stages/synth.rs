@@ -1,10 +1,9 @@
 //! `sts-lab synth`: write the digital twin's cohort in the lab's export formats, with the truth.
 
 use super::event_cells;
-use super::experiment::{self, Loaded};
 use super::progress::Progress;
 use crate::error::{Error, Result};
-use crate::experiment::DefectKind;
+use crate::experiment::{self, DefectKind, Loaded};
 use crate::io::tables::{num, CsvTable};
 use crate::io::{amti, lab::Lab, participants::participants_csv, write_atomic, OutputDir, MISSING_NDI};
 use crate::synth::{self, Subject, TrialData, TrialSpec};

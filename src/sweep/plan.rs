@@ -156,11 +156,7 @@ mod tests {
     use std::path::Path;
 
     fn settings() -> RoutineSettings {
-        crate::stages::experiment::load(None, None)
-            .unwrap()
-            .experiment
-            .predict
-            .routine
+        crate::experiment::load(None, None).unwrap().experiment.predict.routine
     }
 
     fn sweep(axes: &str) -> Sweep {

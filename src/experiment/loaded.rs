@@ -1,14 +1,14 @@
 //! Loading an experiment definition with its participants, lab and calibrations, from disk or from
 //! the copy embedded in the binary (`experiments/default.toml` and the files it names).
 
+use super::Experiment;
 use crate::error::{Error, Result};
-use crate::experiment::Experiment;
 use crate::io::{amti, participants, Lab, Participant};
 use crate::signal::PlateCalibration;
 use std::path::{Path, PathBuf};
 
 /// The embedded default experiment: (path relative to `experiments/`, text).
-pub(crate) const EMBEDDED: [(&str, &str); 5] = [
+pub const EMBEDDED: [(&str, &str); 5] = [
     ("default.toml", include_str!("../../experiments/default.toml")),
     ("participants.csv", include_str!("../../experiments/participants.csv")),
     ("lab/lab.toml", include_str!("../../experiments/lab/lab.toml")),

@@ -1,6 +1,10 @@
 //! The experiment definition (`experiments/*.toml`): the digital twin's cohort and lab (`[synth]`),
 //! the fit's settings (`[fit_buttocks]`), the routine's (`[predict]`) and the `[departures]` every
 //! stage runs with. The stages read it once; fit-buttocks and predict never depend on the twin.
+//! [`load`] reads one from disk, or the copy embedded in the binary, with everything it names.
+
+mod loaded;
+pub use loaded::{load, Loaded, EMBEDDED};
 
 use crate::departures::{Choices, Scope};
 use crate::error::{Error, Location, Result};
@@ -269,7 +273,7 @@ impl Experiment {
 mod tests {
     use super::*;
 
-    const DEFAULT: &str = include_str!("../experiments/default.toml");
+    const DEFAULT: &str = include_str!("../../experiments/default.toml");
 
     /// A bad value in a section read into several structs is named at its own line, column and
     /// key, the line found by hand in the text.
