@@ -1,6 +1,7 @@
 //! Bézier curves of 2-D control points (time s, value) in the time domain (section 3.2.1, eq 3.5):
-//! evaluation by de Casteljau, derivatives in u, degree elevation (eq 3.13), the inverse t -> u, and
-//! the value's first and second time derivatives.
+//! evaluation by de Casteljau, derivatives in u, degree elevation (eq 3.13), the inverse t -> u, the
+//! value's first and second time derivatives, and their exact derivatives with respect to every
+//! control point (the time coordinates through the implicit function theorem for t -> u).
 
 /// A Bézier curve p(u) = Σ p_i C(n, i) u^i (1 − u)^(n−i), u ∈ [0, 1] (eq 3.5), with control points
 /// (time in s, value in the coordinate's unit: m or rad).
@@ -153,6 +154,53 @@ pub struct Sampler<'a> {
     last_u: f64,
 }
 
+/// ∂(value, dv/dt, d²v/dt²)/∂(control point coordinates) of a curve at one time: per control point,
+/// with respect to its time (`time`, per s) and its value (`value`, dimensionless).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlPartials {
+    pub time: Vec<[f64; 3]>,
+    pub value: Vec<[f64; 3]>,
+}
+
+/// The Bernstein basis of degree `n` at `u`: C(n, i) u^i (1 − u)^(n−i), i = 0..n (eq 3.5).
+fn bernstein(n: usize, u: f64) -> Vec<f64> {
+    let mut b = vec![1.0];
+    for _ in 0..n {
+        let mut next = vec![0.0; b.len() + 1];
+        for (i, bi) in b.iter().enumerate() {
+            next[i] += (1.0 - u) * bi;
+            next[i + 1] += u * bi;
+        }
+        b = next;
+    }
+    b
+}
+
+/// Per control point of a degree-`n` curve: its basis function and the basis' first and second
+/// derivatives in u (dB_i/du = n (B^(n−1)_(i−1) − B^(n−1)_i), and likewise twice).
+fn basis_with_derivatives(n: usize, u: f64) -> Vec<[f64; 3]> {
+    let (b0, b1, b2) = (
+        bernstein(n, u),
+        bernstein(n.saturating_sub(1), u),
+        bernstein(n.saturating_sub(2), u),
+    );
+    let at = |b: &[f64], i: isize, level: usize| {
+        if i < 0 || i as usize >= b.len() || n < level {
+            0.0
+        } else {
+            b[i as usize]
+        }
+    };
+    let nf = n as f64;
+    (0..=n as isize)
+        .map(|i| {
+            let d1 = nf * (at(&b1, i - 1, 1) - at(&b1, i, 1));
+            let d2 = nf * (nf - 1.0) * (at(&b2, i - 2, 2) - 2.0 * at(&b2, i - 1, 2) + at(&b2, i, 2));
+            [b0[i as usize], d1, d2]
+        })
+        .collect()
+}
+
 impl Sampler<'_> {
     /// The u with t(u) = `t_s` (s), clamped to [0, 1], by Newton steps safeguarded with bisection.
     pub fn u_at(&mut self, t_s: f64) -> f64 {
@@ -194,6 +242,45 @@ impl Sampler<'_> {
         }
         self.last_u = u;
         u
+    }
+
+    /// ∂(value, dv/dt, d²v/dt²)/∂(control point coordinates) at `t_s` (s, inside the curve's time
+    /// span). A control time moves u at fixed t: ∂u/∂t_i = −B_i(u) / t'(u) (implicit function
+    /// theorem on t(u) = t_s); the derivatives in u come from the hodographs.
+    ///
+    /// ```
+    /// use sts_lab::motion::Bezier;
+    /// // a straight line in time: v = 2 t on [0, 1]; moving the end value moves v(0.5) by B_1(0.5)
+    /// let b = Bezier::new(vec![[0.0, 0.0], [1.0, 2.0]]);
+    /// let p = b.sampler().partials_at(0.5);
+    /// assert!((p.value[1][0] - 0.5).abs() < 1e-12 && (p.value[1][1] - 1.0).abs() < 1e-12);
+    /// // moving the end time to 1 + ε stretches the line: v(0.5) falls by v'(0.5) · u = 1 per s
+    /// assert!((p.time[1][0] + 1.0).abs() < 1e-12);
+    /// ```
+    pub fn partials_at(&mut self, t_s: f64) -> ControlPartials {
+        let u = self.u_at(t_s);
+        let d3 = self.d2.derivative();
+        let [t1, v1] = casteljau(&self.d1.points, u);
+        let [t2, v2] = casteljau(&self.d2.points, u);
+        let [t3, v3] = casteljau(&d3.points, u);
+        let n = v2 * t1 - v1 * t2; // d²v/dt² = n / t1³
+        let (c1, c2, c3, c4) = (t1, t1 * t1, t1.powi(3), t1.powi(4));
+        // derivatives in u of (v, dv/dt, d²v/dt²) at fixed control points
+        let du = [v1, n / c2, (v3 * t1 - v1 * t3) / c3 - 3.0 * n * t2 / c4];
+        let basis = basis_with_derivatives(self.curve.degree(), u);
+        let value = basis
+            .iter()
+            .map(|&[b, db, ddb]| [b, db / c1, (ddb * t1 - db * t2) / c3])
+            .collect();
+        let time = basis
+            .iter()
+            .map(|&[b, db, ddb]| {
+                let u_rate = -b / t1;
+                let fixed_u = [0.0, -v1 * db / c2, (v2 * db - v1 * ddb) / c3 - 3.0 * n * db / c4];
+                std::array::from_fn(|k| du[k] * u_rate + fixed_u[k])
+            })
+            .collect();
+        ControlPartials { time, value }
     }
 
     /// The value and its first and second time derivatives at `t_s` (s), as [`Bezier::value_at`].
@@ -276,6 +363,40 @@ mod tests {
             let fd2 = (v(t + h) - 2.0 * v(t) + v(t - h)) / (h * h);
             assert!((fd1 - dv).abs() < 1e-7, "t {t}: {fd1} vs {dv}");
             assert!((fd2 - ddv).abs() < 1e-3 * ddv.abs().max(1.0), "t {t}: {fd2} vs {ddv}");
+        }
+    }
+
+    /// Every control partial against fourth-order central differences of the curve moved by that
+    /// coordinate alone.
+    #[test]
+    fn control_partials_match_finite_differences() {
+        let b = sample();
+        let h = 1e-4;
+        for i in 1..20 {
+            let t = 0.5 + 4.0 * i as f64 / 20.0 + 0.013;
+            let p = b.sampler().partials_at(t);
+            for (j, coord) in (0..b.points.len()).flat_map(|j| [(j, 0), (j, 1)]) {
+                if coord == 0 && (j == 0 || j == b.degree()) {
+                    continue; // the end times bound the span that holds t
+                }
+                let at = |d: f64| {
+                    let mut q = b.clone();
+                    q.points[j][coord] += d;
+                    let (v, dv, ddv) = q.value_at(t);
+                    [v, dv, ddv]
+                };
+                let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+                let exact = if coord == 0 { p.time[j] } else { p.value[j] };
+                for k in 0..3 {
+                    let fd = (-p2[k] + 8.0 * p1[k] - 8.0 * m1[k] + m2[k]) / (12.0 * h);
+                    let scale = exact[k].abs().max(1.0);
+                    assert!(
+                        (fd - exact[k]).abs() < 1e-6 * scale,
+                        "t {t} point {j}.{coord} k {k}: {fd} vs {}",
+                        exact[k]
+                    );
+                }
+            }
         }
     }
 }

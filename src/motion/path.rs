@@ -143,6 +143,101 @@ impl Path {
             .collect()
     }
 
+    /// The parameters, in the order of [`Path::partials_at`]: time logits, interior values, sit, stand.
+    pub fn parameter_count(&self) -> usize {
+        self.time_logits.len() + self.interior_values.len() + 2
+    }
+
+    /// ∂(value, dv/dt, d²v/dt²)/∂(parameter) at each of `times_s` (s): per time, one triple per
+    /// parameter in the order time logits θ_j, interior values, sit, stand. Exact: the control
+    /// partials of [`crate::motion::bezier::Sampler::partials_at`] through the softmax of the
+    /// interval shares.
+    ///
+    /// ```
+    /// use sts_lab::motion::{Path, Window};
+    /// let p = Path::initial(Window { window_s: 5.0, rest_s: 0.5 }, 0.1, 0.3, 1.2, 2.0);
+    /// let d = p.partials_at(&[0.2, 4.8]);
+    /// assert_eq!(d[0][p.parameter_count() - 2], [1.0, 0.0, 0.0]); // sitting: the value is sit
+    /// assert_eq!(d[1][p.parameter_count() - 1], [1.0, 0.0, 0.0]); // standing: the value is stand
+    /// ```
+    pub fn partials_at(&self, times_s: &[f64]) -> Vec<Vec<[f64; 3]>> {
+        let (a, b) = self.window.motion_span();
+        let (n, interior) = (self.degree(), self.interior_values.len());
+        let (sit, stand) = (n + interior, n + interior + 1);
+        let motion = self.motion();
+        let mut sampler = motion.sampler();
+        let time_rates = self.time_rates();
+        times_s
+            .iter()
+            .map(|&t| {
+                let mut out = vec![[0.0; 3]; self.parameter_count()];
+                if t <= a {
+                    out[sit][0] = 1.0;
+                } else if t >= b {
+                    out[stand][0] = 1.0;
+                } else {
+                    let c = sampler.partials_at(t);
+                    for (i, value) in c.value.iter().enumerate() {
+                        let owner = match i {
+                            0 | 1 => sit,
+                            i if i + 1 >= n => stand,
+                            i => n + i - 2,
+                        };
+                        (0..3).for_each(|k| out[owner][k] += value[k]);
+                    }
+                    for (i, rates) in time_rates.iter().enumerate() {
+                        for (m, r) in rates.iter().enumerate() {
+                            (0..3).for_each(|k| out[m][k] += c.time[i][k] * r);
+                        }
+                    }
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// ∂t_i/∂θ_m of the control times of [`Path::times`] (s): row i per control point, column m per
+    /// logit. t_i = a + span Σ_(j<i) (f/n + (1 − f) s_j) with s_j = w_j / W, w_j = e^max(θ_j − θ_top, −R).
+    fn time_rates(&self) -> Vec<Vec<f64>> {
+        let (a, b) = self.window.motion_span();
+        let n = self.degree();
+        let top = self.time_logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let argmax = self.time_logits.iter().position(|&t| t == top).unwrap_or(0);
+        let w: Vec<f64> = self
+            .time_logits
+            .iter()
+            .map(|t| (t - top).max(-LOGIT_RANGE).exp())
+            .collect();
+        let total: f64 = w.iter().sum();
+        // ∂w_j/∂θ_m = w_j (δ_jm − δ_m,top) where θ_j is honoured, else 0
+        let dw = |j: usize, m: usize| {
+            let honoured = self.time_logits[j] - top > -LOGIT_RANGE;
+            let delta = |x: bool| if x { 1.0 } else { 0.0 };
+            if honoured {
+                w[j] * (delta(j == m) - delta(m == argmax))
+            } else {
+                0.0
+            }
+        };
+        let ds = |j: usize, m: usize| {
+            let dtotal: f64 = (0..n).map(|k| dw(k, m)).sum();
+            (dw(j, m) - w[j] / total * dtotal) / total
+        };
+        let scale = (b - a) * (1.0 - FLOOR_SHARE);
+        // t_0 and t_n are the span's ends; each time between adds its interval's share
+        let mut rates: Vec<Vec<f64>> = vec![vec![0.0; n]];
+        for i in 1..n {
+            let row = rates[i - 1]
+                .iter()
+                .enumerate()
+                .map(|(m, r)| r + scale * ds(i - 1, m))
+                .collect();
+            rates.push(row);
+        }
+        rates.push(vec![0.0; n]);
+        rates
+    }
+
     /// The same path with the motion component one degree higher (eq 3.13); the curve is unchanged.
     ///
     /// ```
@@ -247,6 +342,47 @@ mod tests {
             let (value, dv, _) = p.value_at(t);
             assert!((value - v).abs() < 1e-6, "value {value} at {t}");
             assert!(dv.abs() < 1e-3, "dv/dt {dv} at {t}");
+        }
+    }
+
+    /// Every parameter's partials against fourth-order central differences of the path moved by
+    /// that parameter alone, at times inside and outside the motion component.
+    #[test]
+    fn partials_match_finite_differences() {
+        let mut p = Path::initial(window(), 0.12, 0.31, 1.1, 2.4)
+            .elevate()
+            .elevate()
+            .elevate();
+        p.interior_values = vec![0.5, -0.2, 0.35];
+        p.time_logits = vec![-0.4, 0.3, 1.1, -0.8, 0.2, 0.0];
+        let times: Vec<f64> = (0..=60).map(|k| 5.0 * k as f64 / 60.0 + 0.003).collect();
+        let exact = p.partials_at(&times);
+        let h = 1e-4;
+        for m in 0..p.parameter_count() {
+            let at = |d: f64| {
+                let mut q = p.clone();
+                let (n, i) = (q.time_logits.len(), q.interior_values.len());
+                match m {
+                    _ if m < n => q.time_logits[m] += d,
+                    _ if m < n + i => q.interior_values[m - n] += d,
+                    _ if m == n + i => q.sit += d,
+                    _ => q.stand += d,
+                }
+                q.values_at(&times)
+            };
+            let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+            for (k, e) in exact.iter().enumerate() {
+                let f = |v: &[(f64, f64, f64)], c: usize| [v[k].0, v[k].1, v[k].2][c];
+                for (c, want) in e[m].iter().enumerate() {
+                    let fd = (-f(&p2, c) + 8.0 * f(&p1, c) - 8.0 * f(&m1, c) + f(&m2, c)) / (12.0 * h);
+                    let scale = want.abs().max(1.0);
+                    assert!(
+                        (fd - want).abs() < 1e-6 * scale,
+                        "t {} parameter {m} k {c}: {fd} vs {want}",
+                        times[k]
+                    );
+                }
+            }
         }
     }
 }

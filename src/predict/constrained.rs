@@ -158,7 +158,7 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 /// quantities depend on the parameters only through the nine path values at its time (value,
 /// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
 /// is central differences of the model at each distinct sample (18 samples whatever the degree),
-/// the second central differences of the owning path alone (no dynamics). Parallel, fixed order.
+/// the second exact ([`Controls::param_rates`]). Parallel, fixed order.
 fn jacobians(
     model: &PredictModel,
     base: &Controls,
@@ -171,28 +171,10 @@ fn jacobians(
     let values = current.paths.each_ref().map(|q| q.values_at(&times));
     let partials = quantity_partials(model, &values, &times, h);
     let (terms, factor) = objective.terms(model);
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            let shifted = |d: f64| {
-                let mut q = p.to_vec();
-                q[i] += d;
-                base.with_params(&q, model)
-            };
-            let (a, b) = (shifted(h), shifted(-h));
-            // ∂(values)/∂p_i of every path the parameter moves (a standing AP position moves the
-            // standing hip height too); unmoved paths contribute nothing
-            let rates: Vec<(usize, Vec<[f64; 3]>)> = (0..3)
-                .filter(|&j| a.paths[j] != current.paths[j] || b.paths[j] != current.paths[j])
-                .map(|j| {
-                    let (va, vb) = (a.paths[j].values_at(&times), b.paths[j].values_at(&times));
-                    let rate = va
-                        .iter()
-                        .zip(&vb)
-                        .map(|(x, y)| [x.0 - y.0, x.1 - y.1, x.2 - y.2].map(|d| d / (2.0 * h)));
-                    (j, rate.collect())
-                })
-                .collect();
+    let all_rates = current.param_rates(model, p, &times);
+    all_rates
+        .par_iter()
+        .map(|rates| {
             let mut dr = Vec::with_capacity(terms.len() * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
             for k in 0..times.len() {

@@ -51,6 +51,33 @@ impl Controls {
         out
     }
 
+    /// ∂(path values)/∂p_i at `times_s` (s) for every parameter of [`Controls::params`] (same
+    /// order), `p` being these controls' parameters: per parameter the paths it moves (index 0-2),
+    /// each with (∂value, ∂dv/dt, ∂d²v/dt²) per time. Exact ([`Path::partials_at`]); the sitting
+    /// logit moves the sitting hip height through the sigmoid, the standing AP position moves the
+    /// standing hip height along the leg's circle too.
+    pub fn param_rates(&self, model: &PredictModel, p: &[f64], times_s: &[f64]) -> Vec<Vec<(usize, Vec<[f64; 3]>)>> {
+        let partials = self.paths.each_ref().map(|q| q.partials_at(times_s));
+        let column = |j: usize, local: usize, scale: f64| {
+            let rates = partials[j].iter().map(|row| row[local].map(|x| x * scale)).collect();
+            (j, rates)
+        };
+        let own = |j: usize| self.paths[j].time_logits.len() + self.paths[j].interior_values.len();
+        let mut out: Vec<Vec<(usize, Vec<[f64; 3]>)>> = (0..3)
+            .flat_map(|j| (0..own(j)).map(move |local| (j, local)))
+            .map(|(j, local)| vec![column(j, local, 1.0)])
+            .collect();
+        let k = out.len();
+        let (low, touch) = model.sitting_hip_range_m(self.paths[2].sit);
+        let s = sigmoid(p[k]);
+        out.push(vec![column(1, own(1), -(touch - low) * s * (1.0 - s))]);
+        out.push(vec![
+            column(0, own(0) + 1, 1.0),
+            column(1, own(1) + 1, model.standing_hip_rate(p[k + 1])),
+        ]);
+        out
+    }
+
     /// Every path one degree higher (eq 3.13); the motion is unchanged.
     pub fn elevate(&self) -> Controls {
         Controls {
@@ -141,9 +168,8 @@ pub fn relaxed_sitting_hat_rad(model: &PredictModel, window: Window) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn params_round_trip_and_elevation_keep_the_motion() {
-        let model = PredictModel::thesis(
+    fn model() -> PredictModel {
+        PredictModel::thesis(
             0.46,
             crate::contact::Spring::MooneyRivlin {
                 mu1_n: 213.0,
@@ -153,19 +179,71 @@ mod tests {
             1.0,
             1.3e3,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// Cubic paths from a sitting posture (ITs half way into the tissue) to a standing one.
+    fn controls(model: &PredictModel) -> Controls {
         let (low, touch) = model.sitting_hip_range_m(0.10);
         let w = Window {
             window_s: 5.0,
             rest_s: 0.5,
         };
-        let c = Controls {
+        Controls {
             paths: [
                 Path::initial(w, -0.36, 0.03, 1.5, 2.0),
                 Path::initial(w, 0.5 * (low + touch), 0.80, 1.5, 2.2),
                 Path::initial(w, 0.10, 0.05, 1.2, 2.0),
             ],
-        };
+        }
+    }
+
+    /// Every parameter's exact path rates against fourth-order central differences of the paths
+    /// the parameter moves, the sitting logit and the standing AP position included.
+    #[test]
+    fn param_rates_match_finite_differences() {
+        let model = model();
+        let c = controls(&model).elevate().elevate();
+        let mut p = c.params(&model);
+        p.iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v += 0.05 * (i as f64).sin());
+        let c = c.with_params(&p, &model);
+        let times: Vec<f64> = (0..=50).map(|k| 0.1 * k as f64 + 0.002).collect();
+        let rates = c.param_rates(&model, &p, &times);
+        assert_eq!(rates.len(), p.len());
+        let h = 1e-4;
+        for (i, moved) in rates.iter().enumerate() {
+            let at = |d: f64| {
+                let mut q = p.clone();
+                q[i] += d;
+                let paths = c.with_params(&q, &model).paths;
+                paths.map(|path| path.values_at(&times))
+            };
+            let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+            for j in 0..3 {
+                let exact = moved.iter().find(|(owner, _)| *owner == j).map(|(_, r)| r);
+                for k in 0..times.len() {
+                    let f = |v: &[Vec<(f64, f64, f64)>; 3], c: usize| [v[j][k].0, v[j][k].1, v[j][k].2][c];
+                    for comp in 0..3 {
+                        let fd = (-f(&p2, comp) + 8.0 * f(&p1, comp) - 8.0 * f(&m1, comp) + f(&m2, comp)) / (12.0 * h);
+                        let e = exact.map_or(0.0, |r| r[k][comp]);
+                        assert!(
+                            (fd - e).abs() < 1e-6 * e.abs().max(1.0),
+                            "param {i} path {j} t {} comp {comp}: {fd} vs {e}",
+                            times[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn params_round_trip_and_elevation_keep_the_motion() {
+        let model = model();
+        let c = controls(&model);
+        let (low, _) = model.sitting_hip_range_m(0.10);
         let p = c.params(&model);
         assert_eq!(p.len(), 3 * 3 + 2);
         let back = c.with_params(&p, &model);

@@ -253,6 +253,16 @@ impl PredictModel {
         (reach_sq - x_m * x_m).max(0.0).sqrt()
     }
 
+    /// d[`PredictModel::standing_hip_m`]/dx at `x_m` (m): −x / y on the circle, 0 beyond it.
+    pub fn standing_hip_rate(&self, x_m: f64) -> f64 {
+        let y = self.standing_hip_m(x_m);
+        if y > 0.0 {
+            -x_m / y
+        } else {
+            0.0
+        }
+    }
+
     /// The thesis' model on a chair of `chair_height_m` (m) with the buttocks `spring` and damping
     /// `c_ns_per_m` (N s/m), whose undeformed thickness is `thickness_factor` × the 8.6 cm female
     /// reference (κ of fit-buttocks; 1 for the thesis' own L), and tipping weight `w_t` (N²).
