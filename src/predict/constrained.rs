@@ -154,8 +154,11 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 }
 
 /// The Jacobians of the torque residuals and the constraints, one column per parameter
-/// (`columns[i]` = (∂r/∂p_i, ∂c/∂p_i)), by the chain rule through the path values
-/// ([`chain_jacobians`]).
+/// (`columns[i]` = (∂r/∂p_i, ∂c/∂p_i)), by the chain rule through the path values: a sample's
+/// quantities depend on the parameters only through the nine path values at its time (value,
+/// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
+/// is central differences of the model at each distinct sample (18 samples whatever the degree),
+/// the second exact ([`Controls::param_rates`]). Parallel, fixed order.
 fn jacobians(
     model: &PredictModel,
     base: &Controls,
@@ -163,39 +166,11 @@ fn jacobians(
     h: f64,
     objective: Objective,
 ) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let (terms, factor) = objective.terms(model);
-    chain_jacobians(model, base, p, h, (&terms, factor), objective.constrained())
-}
-
-/// The Jacobian of [`crate::predict::evaluate::Evaluation::error_residuals`] (eq 3.14's residuals,
-/// √w_k √W e per sample) at the parameters `p` of `base`, one column per parameter, by the chain
-/// rule through the path values ([`chain_jacobians`]).
-pub(crate) fn error_jacobian(model: &PredictModel, base: &Controls, p: &[f64], h: f64) -> Vec<Vec<f64>> {
-    let errors: Vec<usize> = ERRORS.collect();
-    chain_jacobians(model, base, p, h, (&errors, 1.0), false)
-        .into_iter()
-        .map(|(dr, _)| dr)
-        .collect()
-}
-
-/// Per parameter, ∂(factor · √w_k · quantity q, q of `terms`, per sample)/∂p_i and, when
-/// `constrained`, ∂(constraints)/∂p_i, by the chain rule through the path values: a sample's
-/// quantities depend on the parameters only through the nine path values at its time (value,
-/// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
-/// is central differences of the model at each distinct sample (18 samples whatever the degree),
-/// the second exact ([`Controls::param_rates`]). Parallel, fixed order.
-fn chain_jacobians(
-    model: &PredictModel,
-    base: &Controls,
-    p: &[f64],
-    h: f64,
-    (terms, factor): (&[usize], f64),
-    constrained: bool,
-) -> Vec<(Vec<f64>, Vec<f64>)> {
     let (times, weights) = grid(model, base.paths[0].window.window_s);
     let current = base.with_params(p, model);
     let values = current.paths.each_ref().map(|q| q.values_at(&times));
     let partials = quantity_partials(model, &values, &times, h);
+    let (terms, factor) = objective.terms(model);
     let all_rates = current.param_rates(model, p, &times);
     all_rates
         .par_iter()
@@ -212,7 +187,7 @@ fn chain_jacobians(
                 };
                 let root = weights[k].sqrt();
                 dr.extend(terms.iter().map(|&q| factor * root * chain(q)));
-                if constrained {
+                if objective.constrained() {
                     dc.extend(CONSTRAINED.map(chain));
                 }
             }
@@ -567,45 +542,6 @@ mod tests {
         let sum: f64 = r.iter().map(|v| v * v).sum();
         assert!((sum - e.cost).abs() < 1e-9 * e.cost, "{sum} vs {}", e.cost);
         assert!(constraints.is_empty());
-    }
-
-    /// The feasibility stage's Jacobian (eq 3.14's residuals) against central differences of the
-    /// whole motion, on a motion whose feet tip and slip (every error term nonzero somewhere).
-    #[test]
-    fn error_jacobian_matches_whole_differences() {
-        let m = PredictModel::thesis(
-            0.46,
-            crate::contact::Spring::Linear { k_n_per_m: 3.0e4 },
-            371.0,
-            1.0,
-            1.0e3,
-        )
-        .unwrap();
-        let w = Window {
-            window_s: 5.0,
-            rest_s: 0.5,
-        };
-        let c = initial_controls(&m, w).elevate();
-        let mut p = c.params(&m);
-        *p.last_mut().unwrap() = 0.25;
-        let h = 1e-6;
-        let columns = error_jacobian(&m, &c, &p, h);
-        assert_eq!(columns.len(), p.len());
-        let residuals = |q: &[f64]| evaluate(&m, &c.with_params(q, &m).paths).error_residuals;
-        assert!(residuals(&p).iter().any(|r| r.abs() > 1e-3));
-        for (i, got) in columns.iter().enumerate() {
-            let at = |d: f64| {
-                let mut q = p.clone();
-                q[i] += d;
-                residuals(&q)
-            };
-            let (a, b) = (at(h), at(-h));
-            let want: Vec<f64> = a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect();
-            let size = want.iter().fold(1e-3f64, |acc, v| acc.max(v.abs()));
-            for (row, (g, w)) in got.iter().zip(&want).enumerate() {
-                assert!((g - w).abs() < 1e-4 * size, "param {i} row {row}: {g} vs {w}");
-            }
-        }
     }
 
     fn chain_rule_matches(m: &PredictModel, objective: Objective) {

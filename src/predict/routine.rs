@@ -102,15 +102,25 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
         Some(DVector::from_vec(r))
     }
 
-    /// By the chain rule through the path values ([`super::constrained::error_jacobian`]).
+    /// Central differences, one column per parameter, evaluated in parallel in a fixed order.
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         self.jacobians.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let columns = super::constrained::error_jacobian(self.model, &self.base, self.params.as_slice(), self.step);
+        let p = self.params.as_slice();
+        let columns: Vec<Vec<f64>> = (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let (mut a, mut b) = (p.to_vec(), p.to_vec());
+                a[i] += self.step;
+                b[i] -= self.step;
+                let (ra, rb) = (self.residuals_at(&a), self.residuals_at(&b));
+                ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * self.step)).collect()
+            })
+            .collect();
         let m = columns.first().map_or(0, Vec::len);
         let data: Vec<f64> = columns.concat();
         data.iter()
             .all(|v| v.is_finite())
-            .then(|| DMatrix::from_vec(m, self.params.len(), data))
+            .then(|| DMatrix::from_vec(m, p.len(), data))
     }
 }
 
