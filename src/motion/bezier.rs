@@ -106,14 +106,16 @@ impl Bezier {
         self.sampler().value_at(t_s)
     }
 
-    /// A sampler of the curve: the curve with its first and second hodographs, for many times.
+    /// A sampler of the curve: the curve with its first three hodographs, for many times.
     pub fn sampler(&self) -> Sampler<'_> {
         let d1 = self.derivative();
         let d2 = d1.derivative();
+        let d3 = d2.derivative();
         Sampler {
             curve: self,
             d1,
             d2,
+            d3,
             last_u: 0.0,
         }
     }
@@ -151,6 +153,8 @@ pub struct Sampler<'a> {
     curve: &'a Bezier,
     d1: Bezier,
     d2: Bezier,
+    /// The third hodograph, for [`Sampler::partials_at`].
+    d3: Bezier,
     last_u: f64,
 }
 
@@ -259,10 +263,9 @@ impl Sampler<'_> {
     /// ```
     pub fn partials_at(&mut self, t_s: f64) -> ControlPartials {
         let u = self.u_at(t_s);
-        let d3 = self.d2.derivative();
         let [t1, v1] = casteljau(&self.d1.points, u);
         let [t2, v2] = casteljau(&self.d2.points, u);
-        let [t3, v3] = casteljau(&d3.points, u);
+        let [t3, v3] = casteljau(&self.d3.points, u);
         let n = v2 * t1 - v1 * t2; // d²v/dt² = n / t1³
         let (c1, c2, c3, c4) = (t1, t1 * t1, t1.powi(3), t1.powi(4));
         // derivatives in u of (v, dv/dt, d²v/dt²) at fixed control points

@@ -79,14 +79,7 @@ impl Path {
     /// Time coordinates of the motion component, s (strictly increasing for any θ).
     pub fn times(&self) -> Vec<f64> {
         let (a, b) = self.window.motion_span();
-        // weights relative to the largest θ (no overflow), floored at e^−LOGIT_RANGE of it (no
-        // interval underflows to zero in f64: the shortest is about 1e-13 of the span)
-        let top = self.time_logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let w: Vec<f64> = self
-            .time_logits
-            .iter()
-            .map(|t| (t - top).max(-LOGIT_RANGE).exp())
-            .collect();
+        let (_, w) = self.interval_weights();
         let total: f64 = w.iter().sum();
         let floor = FLOOR_SHARE / w.len() as f64;
         let mut acc = 0.0;
@@ -97,6 +90,19 @@ impl Path {
         }
         out.push(b);
         out
+    }
+
+    /// The largest logit θ_top and each interval's softmax weight relative to it,
+    /// w_j = e^max(θ_j − θ_top, −R): no overflow, and no interval underflows to zero in f64 (the
+    /// shortest is about 1e-13 of the span).
+    fn interval_weights(&self) -> (f64, Vec<f64>) {
+        let top = self.time_logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w = self
+            .time_logits
+            .iter()
+            .map(|t| (t - top).max(-LOGIT_RANGE).exp())
+            .collect();
+        (top, w)
     }
 
     /// The motion component as a Bézier curve of (time s, value).
@@ -201,13 +207,8 @@ impl Path {
     fn time_rates(&self) -> Vec<Vec<f64>> {
         let (a, b) = self.window.motion_span();
         let n = self.degree();
-        let top = self.time_logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (top, w) = self.interval_weights();
         let argmax = self.time_logits.iter().position(|&t| t == top).unwrap_or(0);
-        let w: Vec<f64> = self
-            .time_logits
-            .iter()
-            .map(|t| (t - top).max(-LOGIT_RANGE).exp())
-            .collect();
         let total: f64 = w.iter().sum();
         // ∂w_j/∂θ_m = w_j (δ_jm − δ_m,top) where θ_j is honoured, else 0
         let dw = |j: usize, m: usize| {
@@ -219,10 +220,8 @@ impl Path {
                 0.0
             }
         };
-        let ds = |j: usize, m: usize| {
-            let dtotal: f64 = (0..n).map(|k| dw(k, m)).sum();
-            (dw(j, m) - w[j] / total * dtotal) / total
-        };
+        let dtotal: Vec<f64> = (0..n).map(|m| (0..n).map(|k| dw(k, m)).sum()).collect();
+        let ds = |j: usize, m: usize| (dw(j, m) - w[j] / total * dtotal[m]) / total;
         let scale = (b - a) * (1.0 - FLOOR_SHARE);
         // t_0 and t_n are the span's ends; each time between adds its interval's share
         let mut rates: Vec<Vec<f64>> = vec![vec![0.0; n]];
