@@ -24,6 +24,7 @@ pub mod plausibility;
 pub mod plot;
 pub mod predict;
 pub mod processing;
+pub mod qp;
 pub mod report;
 pub mod signal;
 pub mod stages;

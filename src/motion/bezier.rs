@@ -107,18 +107,36 @@ impl Bezier {
     }
 
     /// A sampler of the curve: the curve with its first three hodographs, for many times.
-    pub fn sampler(&self) -> Sampler<'_> {
+    pub fn sampler(&self) -> Sampler {
         let d1 = self.derivative();
         let d2 = d1.derivative();
         let d3 = d2.derivative();
+        let n = self.degree();
         Sampler {
-            curve: self,
-            d1,
-            d2,
-            d3,
+            weighted: [self, &d1, &d2, &d3].map(weighted),
+            degree: n,
+            powers_u: vec![1.0; n + 1],
+            powers_v: vec![1.0; n + 1],
             last_u: 0.0,
         }
     }
+}
+
+/// A curve's control points times their binomial coefficients, C(n, i) p_i, so that
+/// p(u) = Σ C(n, i) p_i u^i (1 − u)^(n−i) (eq 3.5) is a sum over the powers of u and 1 − u.
+fn weighted(curve: &Bezier) -> Vec<[f64; 2]> {
+    let n = curve.degree();
+    let mut binomial = 1.0;
+    curve
+        .points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let w = [binomial * p[0], binomial * p[1]];
+            binomial = binomial * (n - i) as f64 / (i + 1) as f64;
+            w
+        })
+        .collect()
 }
 
 /// Control points evaluated without allocation up to this many (degree 15).
@@ -147,14 +165,17 @@ fn casteljau(points: &[[f64; 2]], u: f64) -> [f64; 2] {
     }
 }
 
-/// A curve prepared for evaluation at many times: its hodographs are built once, and each inverse
-/// t -> u starts from the previous one (fast for increasing times, exact for any order).
-pub struct Sampler<'a> {
-    curve: &'a Bezier,
-    d1: Bezier,
-    d2: Bezier,
-    /// The third hodograph, for [`Sampler::partials_at`].
-    d3: Bezier,
+/// A curve prepared for evaluation at many times: its hodographs are built once with their
+/// binomial coefficients, each point is O(n) sums over the powers of u and 1 − u (all terms of one
+/// sign: as stable as de Casteljau's O(n²) algorithm), and each inverse t -> u starts from the
+/// previous one (fast for increasing times, exact for any order).
+pub struct Sampler {
+    /// The curve and its first three hodographs, [`weighted`].
+    weighted: [Vec<[f64; 2]>; 4],
+    degree: usize,
+    /// u^i and (1 − u)^i, i = 0..=n, at the u last set.
+    powers_u: Vec<f64>,
+    powers_v: Vec<f64>,
     last_u: f64,
 }
 
@@ -166,30 +187,27 @@ pub struct ControlPartials {
     pub value: Vec<[f64; 3]>,
 }
 
-/// The Bernstein basis of degree `n` at `u`: C(n, i) u^i (1 − u)^(n−i), i = 0..n (eq 3.5).
-fn bernstein(n: usize, u: f64) -> Vec<f64> {
-    let mut b = vec![1.0];
-    for _ in 0..n {
-        let mut next = vec![0.0; b.len() + 1];
-        for (i, bi) in b.iter().enumerate() {
-            next[i] += (1.0 - u) * bi;
-            next[i + 1] += u * bi;
-        }
-        b = next;
-    }
-    b
-}
-
 /// Per control point of a degree-`n` curve: its basis function and the basis' first and second
-/// derivatives in u (dB_i/du = n (B^(n−1)_(i−1) − B^(n−1)_i), and likewise twice).
-fn basis_with_derivatives(n: usize, u: f64) -> Vec<[f64; 3]> {
+/// derivatives in u (dB_i/du = n (B^(n−1)_(i−1) − B^(n−1)_i), and likewise twice), from the powers
+/// u^i and (1 − u)^i, i = 0..=n.
+fn basis_with_derivatives(n: usize, powers_u: &[f64], powers_v: &[f64]) -> Vec<[f64; 3]> {
+    let bernstein = |k: usize| -> Vec<f64> {
+        let mut binomial = 1.0;
+        (0..=k)
+            .map(|i| {
+                let b = binomial * powers_u[i] * powers_v[k - i];
+                binomial = binomial * (k - i) as f64 / (i + 1) as f64;
+                b
+            })
+            .collect()
+    };
     let (b0, b1, b2) = (
-        bernstein(n, u),
-        bernstein(n.saturating_sub(1), u),
-        bernstein(n.saturating_sub(2), u),
+        bernstein(n),
+        if n >= 1 { bernstein(n - 1) } else { Vec::new() },
+        if n >= 2 { bernstein(n - 2) } else { Vec::new() },
     );
-    let at = |b: &[f64], i: isize, level: usize| {
-        if i < 0 || i as usize >= b.len() || n < level {
+    let at = |b: &[f64], i: isize| {
+        if i < 0 || i as usize >= b.len() {
             0.0
         } else {
             b[i as usize]
@@ -198,18 +216,36 @@ fn basis_with_derivatives(n: usize, u: f64) -> Vec<[f64; 3]> {
     let nf = n as f64;
     (0..=n as isize)
         .map(|i| {
-            let d1 = nf * (at(&b1, i - 1, 1) - at(&b1, i, 1));
-            let d2 = nf * (nf - 1.0) * (at(&b2, i - 2, 2) - 2.0 * at(&b2, i - 1, 2) + at(&b2, i, 2));
+            let d1 = nf * (at(&b1, i - 1) - at(&b1, i));
+            let d2 = nf * (nf - 1.0) * (at(&b2, i - 2) - 2.0 * at(&b2, i - 1) + at(&b2, i));
             [b0[i as usize], d1, d2]
         })
         .collect()
 }
 
-impl Sampler<'_> {
+impl Sampler {
+    /// Fill the powers of `u` and 1 − `u`.
+    fn set_u(&mut self, u: f64) {
+        for i in 1..=self.degree {
+            self.powers_u[i] = self.powers_u[i - 1] * u;
+            self.powers_v[i] = self.powers_v[i - 1] * (1.0 - u);
+        }
+    }
+
+    /// Point `level` (0 the curve, 1-3 its hodographs) at the u last set.
+    fn point(&self, level: usize) -> [f64; 2] {
+        let w = &self.weighted[level];
+        let k = w.len().saturating_sub(1);
+        w.iter().enumerate().fold([0.0, 0.0], |acc, (i, p)| {
+            let b = self.powers_u[i] * self.powers_v[k - i];
+            [acc[0] + b * p[0], acc[1] + b * p[1]]
+        })
+    }
+
     /// The u with t(u) = `t_s` (s), clamped to [0, 1], by Newton steps safeguarded with bisection.
     pub fn u_at(&mut self, t_s: f64) -> f64 {
-        let points = &self.curve.points;
-        let (t0, t1) = (points[0][0], points[points.len() - 1][0]);
+        let (first, last) = (self.weighted[0][0][0], self.weighted[0][self.degree][0]);
+        let (t0, t1) = (first, last); // the end weights are the end points (C(n, 0) = C(n, n) = 1)
         if t_s <= t0 {
             return 0.0;
         }
@@ -224,7 +260,8 @@ impl Sampler<'_> {
         };
         let tol_t = TIME_TOL * t1.abs().max(1.0);
         for _ in 0..100 {
-            let f = casteljau(points, u)[0] - t_s;
+            self.set_u(u);
+            let f = self.point(0)[0] - t_s;
             if f.abs() <= tol_t {
                 break;
             }
@@ -236,7 +273,7 @@ impl Sampler<'_> {
             if hi - lo < INVERSE_TOL {
                 break;
             }
-            let slope = casteljau(&self.d1.points, u)[0];
+            let slope = self.point(1)[0];
             let newton = u - f / slope;
             u = if slope > 0.0 && newton > lo && newton < hi {
                 newton
@@ -263,14 +300,13 @@ impl Sampler<'_> {
     /// ```
     pub fn partials_at(&mut self, t_s: f64) -> ControlPartials {
         let u = self.u_at(t_s);
-        let [t1, v1] = casteljau(&self.d1.points, u);
-        let [t2, v2] = casteljau(&self.d2.points, u);
-        let [t3, v3] = casteljau(&self.d3.points, u);
+        self.set_u(u);
+        let ([t1, v1], [t2, v2], [t3, v3]) = (self.point(1), self.point(2), self.point(3));
         let n = v2 * t1 - v1 * t2; // d²v/dt² = n / t1³
         let (c1, c2, c3, c4) = (t1, t1 * t1, t1.powi(3), t1.powi(4));
         // derivatives in u of (v, dv/dt, d²v/dt²) at fixed control points
         let du = [v1, n / c2, (v3 * t1 - v1 * t3) / c3 - 3.0 * n * t2 / c4];
-        let basis = basis_with_derivatives(self.curve.degree(), u);
+        let basis = basis_with_derivatives(self.degree, &self.powers_u, &self.powers_v);
         let value = basis
             .iter()
             .map(|&[b, db, ddb]| [b, db / c1, (ddb * t1 - db * t2) / c3])
@@ -289,9 +325,8 @@ impl Sampler<'_> {
     /// The value and its first and second time derivatives at `t_s` (s), as [`Bezier::value_at`].
     pub fn value_at(&mut self, t_s: f64) -> (f64, f64, f64) {
         let u = self.u_at(t_s);
-        let p = casteljau(&self.curve.points, u);
-        let p1 = casteljau(&self.d1.points, u);
-        let p2 = casteljau(&self.d2.points, u);
+        self.set_u(u);
+        let (p, p1, p2) = (self.point(0), self.point(1), self.point(2));
         let (t1, v1, t2, v2) = (p1[0], p1[1], p2[0], p2[1]);
         (p[1], v1 / t1, (v2 * t1 - v1 * t2) / t1.powi(3))
     }
@@ -325,6 +360,28 @@ mod tests {
                 .map(|k| b.points[k][1] * binom(n, k) * u.powi(k as i32) * (1.0 - u).powi((n - k) as i32))
                 .sum();
             assert!((direct - b.eval(u)[1]).abs() < 1e-14);
+        }
+    }
+
+    /// The sampler's sums over powers against de Casteljau on the curve and its hodographs, at
+    /// degree 5 and elevated to 12.
+    #[test]
+    fn sampler_equals_de_casteljau() {
+        let mut b = sample();
+        for _ in 0..2 {
+            let (d1, mut sampler) = (b.derivative(), b.sampler());
+            let d2 = d1.derivative();
+            for i in 0..=200 {
+                let t = 0.5 + 4.0 * i as f64 / 200.0;
+                let u = sampler.u_at(t);
+                let (v, dv, ddv) = sampler.value_at(t);
+                let (p1, p2) = (d1.eval(u), d2.eval(u));
+                assert!((b.eval(u)[0] - t).abs() < 1e-13 && (b.eval(u)[1] - v).abs() < 1e-14);
+                assert!((p1[1] / p1[0] - dv).abs() < 1e-12);
+                let want = (p2[1] * p1[0] - p1[1] * p2[0]) / p1[0].powi(3);
+                assert!((want - ddv).abs() < 1e-10 * want.abs().max(1.0), "{want} vs {ddv}");
+            }
+            b = (0..7).fold(b, |c, _| c.elevate());
         }
     }
 

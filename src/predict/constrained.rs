@@ -4,7 +4,7 @@
 //! those that minimize cost with zero associated error").
 //!
 //! Solver: sequential quadratic programming with a Gauss-Newton Hessian and Levenberg-Marquardt
-//! damping. Each step solves a QP (clarabel) with the constraints linearised at the current motion:
+//! damping. Each step solves a dense QP ([`crate::qp`]) with the constraints linearised at the current motion:
 //! minimise ½‖r + J δ‖² + ½ λ δᵀ diag(JᵀJ) δ subject to c + G δ ≤ 0. A trial is accepted when it
 //! lowers the ℓ1 merit ½‖r‖² + ρ Σ max(0, c) (ρ above the QP's multipliers, so the merit's minima
 //! are feasible); otherwise λ grows. Iterates may cross infeasible motions, as the thesis' weighted
@@ -14,11 +14,11 @@
 //! through the path values ([`jacobians`]), in parallel (deterministic).
 
 use super::controls::Controls;
-use super::evaluate::{evaluate, grid, objective_terms, sample, PathValue, Sample, MAX_OBJECTIVE};
+use super::evaluate::{grid, objective_terms, runs, sample, values_of, PathValue, Run, Sample, MAX_OBJECTIVE};
 use super::termination::{kkt_residual, Returned, StageOutcome, Termination, ACTIVE_TOLERANCE, KKT_TOLERANCE};
 use super::PredictModel;
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use crate::qp::{DenseQp, QpStop};
+use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 /// Signed constraints per sample: reach, toe, heel, lift, slip forward, slip back.
@@ -36,8 +36,7 @@ pub const VIOLATION_TOLERANCE: f64 = 1e-5;
 /// cross them, and a trial that does is rejected by the violation check.
 const ACTIVE_BAND: f64 = 0.05;
 
-/// clarabel's gap and feasibility tolerances for a step's QP (its default 1e-8 is more than a damped
-/// step needs: the trial is checked on the model itself).
+/// Relative tolerance of a step's QP on its residuals and complementarity gap ([`DenseQp::solve`]).
 const QP_TOLERANCE: f64 = 1e-6;
 
 /// Damping bounds and factors (MINPACK-like trust-region control through λ).
@@ -109,22 +108,59 @@ impl Objective {
     }
 }
 
-/// Objective residuals (√w_k times the sample's selected quantities) and the scaled constraints of
-/// every sample (none for the weighted sum), for the parameters `p` of `base`.
+/// A candidate motion on the cost grid: its controls, the grid's times (s), the path values there
+/// and their [`Run`]s (quiet sitting and standing each one run, computed once).
+struct Gridded {
+    controls: Controls,
+    times: Vec<f64>,
+    values: [Vec<PathValue>; 3],
+    runs: Vec<Run>,
+}
+
+impl Gridded {
+    /// The motion of the parameters `p` of `base`.
+    fn new(model: &PredictModel, base: &Controls, p: &[f64]) -> Gridded {
+        let controls = base.with_params(p, model);
+        let (times, weights) = grid(model, base.paths[0].window.window_s);
+        let values = controls.paths.each_ref().map(|q| q.values_at(&times));
+        let runs = runs(&values, &weights);
+        Gridded {
+            controls,
+            times,
+            values,
+            runs,
+        }
+    }
+
+    /// The path values and the time (s) of a run's sample.
+    fn at(&self, run: &Run) -> ([PathValue; 3], f64) {
+        (values_of(&self.values, run.first), self.times[run.first])
+    }
+}
+
+/// Objective residuals (√w times the selected quantities of each run's sample, w the run's summed
+/// weight) and the scaled constraints of every run (none for the weighted sum), for the parameters
+/// `p` of `base`.
 fn residuals_and_constraints(
     model: &PredictModel,
     base: &Controls,
     p: &[f64],
     objective: Objective,
 ) -> (Vec<f64>, Vec<f64>) {
-    let e = evaluate(model, &base.with_params(p, model).paths);
-    let (_, weights) = grid(model, base.paths[0].window.window_s);
+    let g = Gridded::new(model, base, p);
+    let quantities: Vec<[f64; QUANTITIES]> = g
+        .runs
+        .par_iter()
+        .map(|run| {
+            let (v, t) = g.at(run);
+            sample_quantities(model, &sample(model, v, t))
+        })
+        .collect();
     let (terms, factor) = objective.terms(model);
-    let mut r = Vec::with_capacity(terms.len() * e.samples.len());
-    let mut c = Vec::with_capacity(CONSTRAINTS * e.samples.len());
-    for (s, w) in e.samples.iter().zip(&weights) {
-        let q = sample_quantities(model, s);
-        r.extend(terms.iter().map(|&t| factor * w.sqrt() * q[t]));
+    let mut r = Vec::with_capacity(terms.len() * g.runs.len());
+    let mut c = Vec::with_capacity(CONSTRAINTS * g.runs.len());
+    for (q, run) in quantities.iter().zip(&g.runs) {
+        r.extend(terms.iter().map(|&t| factor * run.weight_s.sqrt() * q[t]));
         if objective.constrained() {
             c.extend_from_slice(&q[CONSTRAINED]);
         }
@@ -157,8 +193,8 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 /// (`columns[i]` = (∂r/∂p_i, ∂c/∂p_i)), by the chain rule through the path values: a sample's
 /// quantities depend on the parameters only through the nine path values at its time (value,
 /// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
-/// is central differences of the model at each distinct sample (18 samples whatever the degree),
-/// the second exact ([`Controls::param_rates`]). Parallel, fixed order.
+/// is central differences of the model at each run's sample ([`quantity_partials`]), the second
+/// exact ([`Controls::param_rates`]). Parallel, fixed order.
 fn jacobians(
     model: &PredictModel,
     base: &Controls,
@@ -166,26 +202,31 @@ fn jacobians(
     h: f64,
     objective: Objective,
 ) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let (times, weights) = grid(model, base.paths[0].window.window_s);
-    let current = base.with_params(p, model);
-    let values = current.paths.each_ref().map(|q| q.values_at(&times));
-    let partials = quantity_partials(model, &values, &times, h);
+    let g = Gridded::new(model, base, p);
+    let partials: Vec<[[f64; QUANTITIES]; 9]> = g
+        .runs
+        .par_iter()
+        .map(|run| {
+            let (v, t) = g.at(run);
+            quantity_partials(model, v, t, h)
+        })
+        .collect();
     let (terms, factor) = objective.terms(model);
-    let all_rates = current.param_rates(model, p, &times);
+    let times: Vec<f64> = g.runs.iter().map(|run| g.times[run.first]).collect();
+    let all_rates = g.controls.param_rates(model, p, &times);
     all_rates
         .par_iter()
         .map(|rates| {
             let mut dr = Vec::with_capacity(terms.len() * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
-            for k in 0..times.len() {
-                let d = &partials[k];
+            for (k, (d, run)) in partials.iter().zip(&g.runs).enumerate() {
                 let chain = |q: usize| {
                     rates
                         .iter()
                         .map(|(j, rate)| (0..3).map(|c| d[3 * j + c][q] * rate[k][c]).sum::<f64>())
                         .sum::<f64>()
                 };
-                let root = weights[k].sqrt();
+                let root = run.weight_s.sqrt();
                 dr.extend(terms.iter().map(|&q| factor * root * chain(q)));
                 if objective.constrained() {
                     dc.extend(CONSTRAINED.map(chain));
@@ -196,101 +237,95 @@ fn jacobians(
         .collect()
 }
 
-/// ∂(sample quantities)/∂(path values) at every sample by central differences of step `h`: nine
-/// columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²). A sample whose path values equal its
-/// predecessor's (quiet sitting and standing) reuses its partials.
-fn quantity_partials(
-    model: &PredictModel,
-    values: &[Vec<PathValue>; 3],
-    times: &[f64],
-    h: f64,
-) -> Vec<[[f64; QUANTITIES]; 9]> {
-    let at = |k: usize| values.each_ref().map(|v| v[k]);
-    let distinct: Vec<usize> = (0..times.len()).filter(|&k| k == 0 || at(k) != at(k - 1)).collect();
-    let computed: Vec<[[f64; QUANTITIES]; 9]> = distinct
-        .par_iter()
-        .map(|&k| {
-            std::array::from_fn(|column| {
-                let shifted = |d: f64| {
-                    let mut v = at(k);
-                    let value = &mut v[column / 3];
-                    match column % 3 {
-                        0 => value.0 += d,
-                        1 => value.1 += d,
-                        _ => value.2 += d,
-                    }
-                    sample_quantities(model, &sample(model, v, times[k]))
-                };
-                let (a, b) = (shifted(h), shifted(-h));
-                std::array::from_fn(|q| (a[q] - b[q]) / (2.0 * h))
-            })
-        })
-        .collect();
-    let mut out = Vec::with_capacity(times.len());
-    let mut next = 0;
-    for k in 0..times.len() {
-        if distinct.get(next) == Some(&k) {
-            next += 1;
-        }
-        out.push(computed[next - 1]);
-    }
-    out
-}
-
-/// JᵀJ of the torque residuals with damping λ on its diagonal (relative to each column's own
-/// curvature, floored so that a flat column stays bounded).
-fn damped_hessian(columns: &[(Vec<f64>, Vec<f64>)], lambda: f64) -> Vec<Vec<f64>> {
-    let n = columns.len();
-    let mut hessian = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        for j in i..n {
-            let v = dot(&columns[i].0, &columns[j].0);
-            hessian[i][j] = v;
-            hessian[j][i] = v;
-        }
-    }
-    let scale = (0..n).map(|i| hessian[i][i]).fold(0.0f64, f64::max).max(1.0);
-    for (i, row) in hessian.iter_mut().enumerate() {
-        row[i] += lambda * row[i].max(1e-9 * scale);
-    }
-    hessian
+/// ∂(sample quantities)/∂(path values) of the sample at time `t_s` (s) with path values `v`, by
+/// central differences of step `h`: nine columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²).
+fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64, h: f64) -> [[f64; QUANTITIES]; 9] {
+    std::array::from_fn(|column| {
+        let shifted = |d: f64| {
+            let mut v = v;
+            let value = &mut v[column / 3];
+            match column % 3 {
+                0 => value.0 += d,
+                1 => value.1 += d,
+                _ => value.2 += d,
+            }
+            sample_quantities(model, &sample(model, v, t_s))
+        };
+        let (a, b) = (shifted(h), shifted(-h));
+        std::array::from_fn(|q| (a[q] - b[q]) / (2.0 * h))
+    })
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of active),
-/// by clarabel: the step and its largest multiplier; `None` unless it reports the QP solved.
-fn qp(hessian: &[Vec<f64>], gradient: &[f64], c: &[f64], columns: &[(Vec<f64>, Vec<f64>)]) -> Option<(Vec<f64>, f64)> {
-    let n = columns.len();
-    let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
-    let a: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|&k| columns.iter().map(|col| col.1[k]).collect())
-        .collect();
-    let b: Vec<f64> = rows.iter().map(|&k| -c[k]).collect();
-    let a_matrix = if a.is_empty() {
-        CscMatrix::zeros((0, n))
-    } else {
-        CscMatrix::from(&a)
-    };
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(QP_TOLERANCE)
-        .tol_gap_rel(QP_TOLERANCE)
-        .tol_feas(QP_TOLERANCE)
-        .build()
-        .ok()?;
-    let cones = [NonnegativeConeT(b.len())];
-    let mut solver = DefaultSolver::new(&CscMatrix::from(hessian), gradient, &a_matrix, &b, &cones, settings).ok()?;
-    solver.solve();
-    let dual = solver.solution.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
-    matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    )
-    .then(|| (solver.solution.x.clone(), dual))
+/// The problem linearised at an iterate, for its step QPs: the Jacobians' columns (∂r/∂p_i,
+/// ∂c/∂p_i), JᵀJ of the residuals, and the constraint rows of the last QP (kept while the QPs of
+/// this linearisation, a rejected trial retried with more damping or a second-order correction,
+/// have the same rows: only H, g and c change).
+struct Linearisation {
+    columns: Vec<(Vec<f64>, Vec<f64>)>,
+    gram: DMatrix<f64>,
+    rows: Option<(Vec<usize>, DMatrix<f64>)>,
+}
+
+impl Linearisation {
+    fn new(columns: Vec<(Vec<f64>, Vec<f64>)>) -> Linearisation {
+        let n = columns.len();
+        let mut gram = DMatrix::zeros(n, n);
+        for i in 0..n {
+            for j in i..n {
+                let v = dot(&columns[i].0, &columns[j].0);
+                gram[(i, j)] = v;
+                gram[(j, i)] = v;
+            }
+        }
+        Linearisation {
+            columns,
+            gram,
+            rows: None,
+        }
+    }
+
+    /// JᵀJ with damping λ on its diagonal (relative to each column's own curvature, floored so
+    /// that a flat column stays bounded).
+    fn damped(&self, lambda: f64) -> DMatrix<f64> {
+        let mut hessian = self.gram.clone();
+        let scale = hessian.diagonal().max().max(1.0);
+        for i in 0..hessian.nrows() {
+            hessian[(i, i)] += lambda * hessian[(i, i)].max(1e-9 * scale);
+        }
+        hessian
+    }
+
+    /// Jᵀ r: the gradient of ½‖r‖².
+    fn gradient(&self, r: &[f64]) -> Vec<f64> {
+        self.columns.iter().map(|(jr, _)| dot(jr, r)).collect()
+    }
+
+    /// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of
+    /// active), by [`DenseQp`]: the step and its largest multiplier; `None` unless it is solved.
+    fn step(&mut self, hessian: &DMatrix<f64>, gradient: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
+        let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|&k| -c[k]));
+        let a = match self.rows.take() {
+            Some((kept, a)) if kept == rows => &self.rows.insert((rows, a)).1,
+            _ => {
+                let a = DMatrix::from_fn(rows.len(), self.columns.len(), |r, j| self.columns[j].1[rows[r]]);
+                &self.rows.insert((rows, a)).1
+            }
+        };
+        let gradient = DVector::from_column_slice(gradient);
+        let qp = DenseQp {
+            hessian,
+            gradient: &gradient,
+            a,
+            b: &b,
+        };
+        let solution = qp.solve(QP_TOLERANCE);
+        (solution.stop == QpStop::Solved).then(|| (solution.x.as_slice().to_vec(), solution.z.max().max(0.0)))
+    }
 }
 
 /// Accepted steps in a row that must each gain less than the tolerance before the stage stops (one
@@ -361,7 +396,7 @@ pub fn minimise(
     };
     let mut lambda = LAMBDA_START;
     let (mut evaluations, mut iterations, mut jacobian_count, mut qps) = (1, 0, 1, 0);
-    let mut columns = jacobians(model, start, &now.p, h, objective);
+    let mut linear = Linearisation::new(jacobians(model, start, &now.p, h, objective));
     let mut small_gains = 0;
     let mut rho = 0.0f64;
     let mut best: Option<Iterate> = None;
@@ -369,9 +404,8 @@ pub fn minimise(
     let mut stop = Stop::Evaluations;
     while evaluations < max_evaluations {
         iterations += 1;
-        let hessian = damped_hessian(&columns, lambda);
-        let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &now.r)).collect();
-        let solved = qp(&hessian, &gradient, &now.c, &columns);
+        let hessian = linear.damped(lambda);
+        let solved = linear.step(&hessian, &linear.gradient(&now.r), &now.c);
         qps += 1;
         if let Some((_, dual)) = &solved {
             rho = rho.max(MERIT_MARGIN * dual);
@@ -387,7 +421,7 @@ pub fn minimise(
         if let (Some(q), Some((tr, tc))) = (&trial, &values) {
             if merit(tr, tc, rho) >= current && worst(tc) > VIOLATION_TOLERANCE {
                 let zero = vec![0.0; now.p.len()];
-                trial = qp(&hessian, &zero, tc, &columns).map(|(d, _)| add(q, &d));
+                trial = linear.step(&hessian, &zero, tc).map(|(d, _)| add(q, &d));
                 qps += 1;
                 values = trial
                     .as_ref()
@@ -413,7 +447,7 @@ pub fn minimise(
             Some(gain) => {
                 lambda = (lambda / 3.0).max(LAMBDA_MIN);
                 small_gains = if gain < tolerance { small_gains + 1 } else { 0 };
-                columns = jacobians(model, start, &now.p, h, objective);
+                linear = Linearisation::new(jacobians(model, start, &now.p, h, objective));
                 jacobian_count += 1;
                 if small_gains >= SETTLE_STEPS {
                     stop = Stop::SmallGains;
@@ -435,11 +469,11 @@ pub fn minimise(
         (now, Returned::Last)
     } else {
         let (b, returned) = best.map_or((start_point, Returned::Start), |b| (b, Returned::BestFeasible));
-        columns = jacobians(model, start, &b.p, h, objective);
+        linear = Linearisation::new(jacobians(model, start, &b.p, h, objective));
         jacobian_count += 1;
         (b, returned)
     };
-    let kkt = kkt_at(&kept, &columns);
+    let kkt = kkt_at(&kept, &linear);
     let violation = worst(&kept.c).max(0.0);
     let termination = match stop {
         _ if kkt <= KKT_TOLERANCE && violation <= VIOLATION_TOLERANCE => Termination::Converged,
@@ -462,11 +496,11 @@ pub fn minimise(
     )
 }
 
-/// The KKT residual ([`StageOutcome::kkt_residual`]) of `it`, whose Jacobians are `columns`: the
+/// The KKT residual ([`StageOutcome::kkt_residual`]) of `it`, linearised in `linear`: the
 /// objective ½‖r‖² and the constraints within [`ACTIVE_TOLERANCE`] of active; NaN when the
 /// multipliers cannot be found.
-fn kkt_at(it: &Iterate, columns: &[(Vec<f64>, Vec<f64>)]) -> f64 {
-    let gradient: Vec<f64> = columns.iter().map(|(jr, _)| dot(jr, &it.r)).collect();
+fn kkt_at(it: &Iterate, linear: &Linearisation) -> f64 {
+    let (gradient, columns) = (linear.gradient(&it.r), &linear.columns);
     let active: Vec<Vec<f64>> = (0..it.c.len())
         .filter(|&k| it.c[k] > -ACTIVE_TOLERANCE)
         .map(|k| columns.iter().map(|col| col.1[k]).collect())
@@ -487,14 +521,14 @@ mod tests {
     /// catches such a step).
     #[test]
     fn qp_step_by_hand() {
-        let columns = vec![(vec![1.0, 0.0], vec![1.0]), (vec![0.0, 1.0], vec![1.0])];
-        let hessian = damped_hessian(&columns, 0.0);
-        assert_eq!(hessian, vec![vec![1.0, 0.0], vec![0.0, 1.0]]);
+        let mut linear = Linearisation::new(vec![(vec![1.0, 0.0], vec![1.0]), (vec![0.0, 1.0], vec![1.0])]);
+        let hessian = linear.damped(0.0);
+        assert_eq!(hessian, DMatrix::identity(2, 2));
         let gradient = [-1.0, -1.0];
-        let (binding, dual) = qp(&hessian, &gradient, &[-0.02], &columns).unwrap();
+        let (binding, dual) = linear.step(&hessian, &gradient, &[-0.02]).unwrap();
         assert!(binding.iter().all(|d| (d - 0.01).abs() < 1e-6), "{binding:?}");
         assert!((dual - 0.99).abs() < 1e-6, "{dual}"); // stationarity: δ_i − 1 + z = 0
-        let (free, _) = qp(&hessian, &gradient, &[-1.0], &columns).unwrap();
+        let (free, _) = linear.step(&hessian, &gradient, &[-1.0]).unwrap();
         assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
     }
 
@@ -536,7 +570,7 @@ mod tests {
         let c = initial_controls(&m, w);
         let mut p = c.params(&m);
         *p.last_mut().unwrap() = 0.25; // standing far ahead of the ankle: the feet tip and slip
-        let e = evaluate(&m, &c.with_params(&p, &m).paths);
+        let e = super::super::evaluate(&m, &c.with_params(&p, &m).paths);
         assert!(e.cost_error > 1.0, "{}", e.cost_error);
         let (r, constraints) = residuals_and_constraints(&m, &c, &p, Objective::WeightedSum);
         let sum: f64 = r.iter().map(|v| v * v).sum();

@@ -51,10 +51,8 @@ pub struct Evaluation {
     pub cost_muscles: f64,
     /// eq 3.16 (eq 5.13 with muscles).
     pub cost: f64,
-    /// Residuals whose squares sum to cost_torque + cost_muscles: per sample, √w_k times its
-    /// [`objective_terms`].
-    pub objective_residuals: Vec<f64>,
-    /// Residuals whose squares sum to cost_error: √(W_e w_k) · error_e, per sample and error.
+    /// Residuals whose squares sum to cost_error: √(W_e w) · error_e, per [`Run`] (w its summed
+    /// weight) and error.
     pub error_residuals: Vec<f64>,
 }
 
@@ -170,35 +168,88 @@ pub fn grid(model: &PredictModel, window_s: f64) -> (Vec<f64>, Vec<f64>) {
     (times, trapezoid_weights(n, window_s / n as f64).collect())
 }
 
+/// A run of consecutive grid samples with equal path values (quiet sitting or standing; a single
+/// sample while the body moves): one sample stands for all of them, with their summed weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    /// Index of the run's first sample.
+    pub first: usize,
+    /// How many samples it holds.
+    pub len: usize,
+    /// Their summed trapezoidal weight, s.
+    pub weight_s: f64,
+}
+
+/// Whether sample `k` has the path values of sample `k` − 1.
+fn repeats(values: &[Vec<PathValue>; 3], k: usize) -> bool {
+    k > 0 && values.iter().all(|v| v[k] == v[k - 1])
+}
+
+/// The runs of the path `values` (per path, at each sample) with the samples' `weights_s` (s).
+///
+/// ```
+/// use sts_lab::predict::evaluate::runs;
+/// let still = vec![(1.0, 0.0, 0.0); 3];
+/// let moving = vec![(1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.5, 1.0, 0.0)];
+/// let r = runs(&[still.clone(), still, moving], &[0.5, 1.0, 0.5]);
+/// assert_eq!((r.len(), r[0].len, r[0].weight_s, r[1].first), (2, 2, 1.5, 2));
+/// ```
+pub fn runs(values: &[Vec<PathValue>; 3], weights_s: &[f64]) -> Vec<Run> {
+    let mut out: Vec<Run> = Vec::new();
+    for (k, &w) in weights_s.iter().enumerate() {
+        match out.last_mut() {
+            Some(run) if repeats(values, k) => {
+                run.len += 1;
+                run.weight_s += w;
+            }
+            _ => out.push(Run {
+                first: k,
+                len: 1,
+                weight_s: w,
+            }),
+        }
+    }
+    out
+}
+
+/// The path values of sample `k`.
+pub fn values_of(values: &[Vec<PathValue>; 3], k: usize) -> [PathValue; 3] {
+    values.each_ref().map(|v| v[k])
+}
+
 /// The samples of the paths at `times` (s, ascending). Consecutive samples with the same path
 /// values (quiet sitting and standing) are computed once.
 pub fn samples_at(model: &PredictModel, paths: &[Path; 3], times: &[f64]) -> Vec<Sample> {
-    let values = paths.each_ref().map(|p| p.values_at(times));
+    samples_of(model, &paths.each_ref().map(|p| p.values_at(times)), times)
+}
+
+/// The samples at `times` (s) of the path `values` there, each run computed once.
+fn samples_of(model: &PredictModel, values: &[Vec<PathValue>; 3], times: &[f64]) -> Vec<Sample> {
     let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
     for (k, &t) in times.iter().enumerate() {
         let s = match samples.last() {
-            Some(prev) if k > 0 && values.iter().all(|p| p[k] == p[k - 1]) => Sample { t_s: t, ..prev.clone() },
-            _ => sample(model, values.each_ref().map(|v| v[k]), t),
+            Some(prev) if repeats(values, k) => Sample { t_s: t, ..prev.clone() },
+            _ => sample(model, values_of(values, k), t),
         };
         samples.push(s);
     }
     samples
 }
 
-/// Evaluate the paths over their window at the model's time step. Consecutive samples with the same
-/// path values (quiet sitting and standing) are computed once.
+/// Evaluate the paths over their window at the model's time step. Each [`Run`] of samples is
+/// computed once and contributes one residual row per term, weighted by the run's summed weight.
 pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
     let (times, weights) = grid(model, paths[0].window.window_s);
-    let samples = samples_at(model, paths, &times);
+    let values = paths.each_ref().map(|p| p.values_at(&times));
+    let samples = samples_of(model, &values, &times);
     let w = model.weights;
     let scales = [w.hip, w.tip, w.lift, w.slip].map(f64::sqrt);
-    let mut objective_residuals = Vec::with_capacity(MAX_OBJECTIVE * samples.len());
-    let mut error_residuals = Vec::with_capacity(4 * samples.len());
+    let mut error_residuals = Vec::new();
     let (mut cost_torque, mut cost_muscles) = (0.0, 0.0);
-    for (s, wk) in samples.iter().zip(&weights) {
-        let root = wk.sqrt();
+    for run in runs(&values, &weights) {
+        let s = &samples[run.first];
+        let (wk, root) = (run.weight_s, run.weight_s.sqrt());
         let (terms, n) = objective_terms(model, s);
-        objective_residuals.extend(terms[..n].iter().map(|m| root * m));
         cost_torque += wk * terms[..3].iter().map(|m| m * m).sum::<f64>(); // eq 3.15, trapezoidal rule
         cost_muscles += wk * terms[3..n].iter().map(|m| m * m).sum::<f64>(); // eq 5.12
         error_residuals.extend(s.errors.iter().zip(&scales).map(|(e, w)| root * w * e));
@@ -210,7 +261,6 @@ pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
         cost_error,
         cost_muscles,
         cost: cost_torque + cost_muscles + cost_error, // eq 3.16 / 5.13
-        objective_residuals,
         error_residuals,
     }
 }
