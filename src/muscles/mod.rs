@@ -108,7 +108,12 @@ impl Musculature {
     /// Eq 5.12's muscle state at joint angles `j` (rad) for active joint moments `q_nm` (N m per
     /// leg, ankle/knee/hip), from the lower bounds (a cold start keeps every sample independent).
     pub fn state(&self, j: JointAngles, q_nm: [f64; 3]) -> MuscleState {
-        let p = self.problem(j);
+        self.state_in(&self.problem(j), q_nm)
+    }
+
+    /// [`Musculature::state`] on the force-sharing problem `p` of the joint angles (from
+    /// [`Musculature::problem`]), for many moments at one posture.
+    pub fn state_in(&self, p: &sharing::SharingProblem, q_nm: [f64; 3]) -> MuscleState {
         let f = p.relaxed(&q_nm, self.rho, &p.f_min_n);
         let m = p.moments_nm(&f);
         MuscleState {

@@ -14,7 +14,9 @@
 //! through the path values ([`jacobians`]), in parallel (deterministic).
 
 use super::controls::Controls;
-use super::evaluate::{grid, objective_terms, runs, sample, values_of, PathValue, Run, Sample, MAX_OBJECTIVE};
+use super::evaluate::{
+    chain_state, grid, objective_terms, runs, sample, sample_with, values_of, PathValue, Run, Sample, MAX_OBJECTIVE,
+};
 use super::termination::{kkt_residual, Returned, StageOutcome, Termination, ACTIVE_TOLERANCE, KKT_TOLERANCE};
 use super::PredictModel;
 use crate::qp::{DenseQp, QpStop};
@@ -239,8 +241,12 @@ fn jacobians(
 
 /// ∂(sample quantities)/∂(path values) of the sample at time `t_s` (s) with path values `v`, by
 /// central differences of step `h`: nine columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²).
+/// The joint angles depend on the values alone, so the rate columns share the sample's
+/// force-sharing problem (its moment arms).
 fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64, h: f64) -> [[f64; QUANTITIES]; 9] {
+    let problem = (model.muscles.as_ref()).map(|m| m.problem(chain_state(model, v).joints()));
     std::array::from_fn(|column| {
+        let shared = if column % 3 == 0 { None } else { problem.as_ref() };
         let shifted = |d: f64| {
             let mut v = v;
             let value = &mut v[column / 3];
@@ -249,7 +255,7 @@ fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64, h: f64) 
                 1 => value.1 += d,
                 _ => value.2 += d,
             }
-            sample_quantities(model, &sample(model, v, t_s))
+            sample_quantities(model, &sample_with(model, v, t_s, shared))
         };
         let (a, b) = (shifted(h), shifted(-h));
         std::array::from_fn(|q| (a[q] - b[q]) / (2.0 * h))

@@ -8,6 +8,7 @@ use crate::body::feasibility::FootCheck;
 use crate::body::inverse_dynamics::{ChainState, HatForce};
 use crate::body::{chain_ik, rotate_forward, Vec2};
 use crate::motion::Path;
+use crate::muscles::sharing::SharingProblem;
 use crate::muscles::MuscleState;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
@@ -74,14 +75,29 @@ pub type PathValue = (f64, f64, f64);
 /// The model at time `t_s` for the path values `v` (hip X and Y in m, HAT inclination in rad, each
 /// with its time derivatives).
 pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
+    sample_with(model, v, t_s, None)
+}
+
+/// The chain's inverse kinematics for the path values `v`: segment angles from the positions
+/// alone, their rates from the velocities and accelerations too.
+pub fn chain_state(model: &PredictModel, v: [PathValue; 3]) -> ChainState {
     let [(x, dx, ddx), (y, dy, ddy), hat] = v;
     let c = &model.chain;
-    let (state, _) = chain_ik(
+    chain_ik(
         [[x, y], [dx, dy], [ddx, ddy]],
         [hat.0, hat.1, hat.2],
         c.leg.length_m,
         c.thigh.length_m,
-    );
+    )
+    .0
+}
+
+/// [`sample`], with eq 5.12 on the force-sharing `problem` when given (it must be the one at this
+/// sample's joint angles: samples that differ only in path rates share it).
+pub fn sample_with(model: &PredictModel, v: [PathValue; 3], t_s: f64, problem: Option<&SharingProblem>) -> Sample {
+    let [(x, _, _), (y, _, _), hat] = v;
+    let c = &model.chain;
+    let state = chain_state(model, v);
     let error_h = crate::body::feasibility::error_h(x, y, c.leg.length_m, c.thigh.length_m - model.reach_margin_m);
     let kin = c.kinematics(&state);
     // the ITs ride on the HAT: position and velocity
@@ -124,7 +140,10 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
         ankle_moment_nm: loads.ankle_moment_nm,
         errors: [error_h, feet.error_t, feet.error_l, feet.error_s],
         feet,
-        muscles: model.muscles.as_ref().map(|m| m.state(state.joints(), active)),
+        muscles: model.muscles.as_ref().map(|m| match problem {
+            Some(p) => m.state_in(p, active),
+            None => m.state(state.joints(), active),
+        }),
     }
 }
 
