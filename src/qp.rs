@@ -203,20 +203,23 @@ mod tests {
     use nalgebra::{dmatrix, dvector};
     use proptest::prelude::*;
 
+    fn solved(h: &DMatrix<f64>, g: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f64>, tolerance: f64) -> QpSolution {
+        DenseQp {
+            hessian: h,
+            gradient: g,
+            a,
+            b,
+        }
+        .solve(tolerance)
+    }
+
     /// min ½|x|² − (1, 1)·x subject to x1 + x2 ≤ c, by hand (KKT): for c < 2 the constraint binds,
     /// x_i = c/2 with multiplier z = 1 − c/2; for c ≥ 2 the free optimum (1, 1) holds with z = 0.
     #[test]
     fn one_row_by_hand() {
         let (h, g, a) = (dmatrix![1.0, 0.0; 0.0, 1.0], dvector![-1.0, -1.0], dmatrix![1.0, 1.0]);
         for (c, x, z) in [(-0.02, -0.01, 1.01), (1.0, 0.5, 0.5), (5.0, 1.0, 0.0)] {
-            let b = dvector![c];
-            let s = DenseQp {
-                hessian: &h,
-                gradient: &g,
-                a: &a,
-                b: &b,
-            }
-            .solve(1e-10);
+            let s = solved(&h, &g, &a, &dvector![c], 1e-10);
             assert_eq!(s.stop, QpStop::Solved);
             assert!(s.x.iter().all(|v| (v - x).abs() < 1e-8), "{c}: {:?}", s.x);
             assert!((s.z[0] - z).abs() < 1e-8, "{c}: {}", s.z[0]);
@@ -227,14 +230,7 @@ mod tests {
     #[test]
     fn no_rows_is_the_newton_step() {
         let (h, g) = (dmatrix![4.0, 1.0; 1.0, 3.0], dvector![1.0, 2.0]);
-        let (a, b) = (DMatrix::zeros(0, 2), DVector::zeros(0));
-        let s = DenseQp {
-            hessian: &h,
-            gradient: &g,
-            a: &a,
-            b: &b,
-        }
-        .solve(1e-12);
+        let s = solved(&h, &g, &DMatrix::zeros(0, 2), &DVector::zeros(0), 1e-12);
         assert_eq!(s.stop, QpStop::Solved);
         // by Cramer's rule: det 11, x = −(3·1 − 1·2, 4·2 − 1·1)/11
         assert!((s.x[0] + 1.0 / 11.0).abs() < 1e-12 && (s.x[1] + 7.0 / 11.0).abs() < 1e-12);
@@ -244,14 +240,7 @@ mod tests {
     #[test]
     fn infeasible_rows_are_not_solved() {
         let (h, g) = (dmatrix![1.0], dvector![0.0]);
-        let (a, b) = (dmatrix![1.0; -1.0], dvector![0.0, -1.0]);
-        let s = DenseQp {
-            hessian: &h,
-            gradient: &g,
-            a: &a,
-            b: &b,
-        }
-        .solve(1e-8);
+        let s = solved(&h, &g, &dmatrix![1.0; -1.0], &dvector![0.0, -1.0], 1e-8);
         assert_ne!(s.stop, QpStop::Solved);
     }
 
@@ -272,7 +261,7 @@ mod tests {
             let a = DMatrix::from_fn(m, n, |_, _| next());
             let feasible = DVector::from_fn(n, |_, _| next());
             let b = &a * &feasible + DVector::from_fn(m, |_, _| next().abs());
-            let s = DenseQp { hessian: &h, gradient: &g, a: &a, b: &b }.solve(1e-10);
+            let s = solved(&h, &g, &a, &b, 1e-10);
             prop_assert_eq!(s.stop, QpStop::Solved);
             let stationarity = &h * &s.x + &g + a.transpose() * &s.z;
             prop_assert!(stationarity.amax() < 1e-7, "{}", stationarity.amax());
