@@ -229,6 +229,11 @@ enum Command {
         /// Only the prediction figures (no cohort needed: seconds instead of minutes).
         #[arg(long)]
         predict_only: bool,
+        /// Only the prediction cases on buttocks fitted to small synthetic cohorts of these seeds
+        /// (comma-separated; synth --trials 3, ingest, fit-buttocks each): per seed, then
+        /// min/median/max per case
+        #[arg(long, value_delimiter = ',', num_args = 0.., conflicts_with_all = ["predict_only", "scaling"])]
+        fitted: Option<Vec<u64>>,
     },
 }
 
@@ -505,8 +510,16 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             markdown,
             predict_only,
             scaling,
+            fitted,
         } => {
-            let (results, command) = if scaling {
+            let (results, command) = if let Some(seeds) = fitted {
+                let seeds = if seeds.is_empty() {
+                    bench::FITTED_SEEDS.to_vec()
+                } else {
+                    seeds
+                };
+                (bench::fitted(&dir, &seeds, quiet)?, "sts-lab bench --fitted")
+            } else if scaling {
                 (bench::scaling()?, "sts-lab bench --scaling")
             } else if predict_only {
                 (bench::predict()?, "sts-lab bench --predict-only")

@@ -1,6 +1,38 @@
 //! Scalar numerics shared by the twin, ingest, the prediction and validation: root finding (a
-//! bracketing bisection: the functions are cheap, and a guaranteed bracket matters more than speed)
-//! and linear interpolation of sampled signals.
+//! bracketing bisection: the functions are cheap, and a guaranteed bracket matters more than speed),
+//! linear interpolation of sampled signals, and the [`Real`] numbers the model's mechanics are
+//! written in (plain `f64`, or dual numbers that carry exact derivatives along).
+
+/// A real number that may carry derivatives: `f64`, or a forward-mode dual number of num-dual
+/// (e.g. `DualSVec64<9>`: a value with its gradient in nine variables). Functions written for any
+/// `Real` give their value with `f64` and, with a dual number, their exact derivatives too.
+///
+/// ```
+/// use num_dual::DualSVec64;
+/// use sts_lab::numeric::Real;
+/// fn area<T: Real>(r: T) -> T { r * r * std::f64::consts::PI }
+/// let r = DualSVec64::<1>::from_re(2.0).derivative(0);
+/// let a = area(r);
+/// assert_eq!(area(2.0), a.re);
+/// assert!((a.eps.unwrap_generic(nalgebra::Const::<1>, nalgebra::U1)[0] - 4.0 * std::f64::consts::PI).abs() < 1e-12);
+/// ```
+pub trait Real: num_dual::DualNum<f64> + Copy {}
+
+impl<T: num_dual::DualNum<f64> + Copy> Real for T {}
+
+/// max(x, 0) for any [`Real`] (its derivative 0 where x ≤ 0).
+pub fn positive_part<T: Real>(x: T) -> T {
+    if x > 0.0 {
+        x
+    } else {
+        T::zero()
+    }
+}
+
+/// The constant `v` as a [`Real`] (no derivatives).
+pub fn constant<T: Real>(v: f64) -> T {
+    T::from(v)
+}
 
 /// A root of a monotone `f` on [`lo`, `hi`] by bisection to machine precision; `None` without a
 /// sign change.

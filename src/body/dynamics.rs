@@ -56,7 +56,7 @@ pub fn ground_reaction(
 }
 
 /// z-component of a × b.
-pub fn cross(a: Vec2, b: Vec2) -> f64 {
+pub fn cross<T: crate::numeric::Real>(a: Vec2<T>, b: Vec2<T>) -> T {
     a[0] * b[1] - a[1] * b[0]
 }
 

@@ -8,6 +8,8 @@
 //! normal force N at r_N and the friction F_f. Static equilibrium:
 //! F_f = −A_X, N = W − A_Y, and about the ankle A_M + r_N N − com_x W + h F_f = 0.
 
+use crate::numeric::{constant, positive_part, Real};
+
 /// The foot and its contact with the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Foot {
@@ -27,29 +29,29 @@ pub struct Foot {
 
 /// The ground reaction that holds the foot still, and the three errors of eqs 3.1-3.3.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FootCheck {
+pub struct FootCheck<T = f64> {
     /// Normal force, N (negative: the ground would have to pull).
-    pub normal_n: f64,
+    pub normal_n: T,
     /// Friction force, N (anterior positive).
-    pub friction_n: f64,
+    pub friction_n: T,
     /// Centre of pressure anterior of the ankle, m (NaN when N = 0).
-    pub r_n_m: f64,
+    pub r_n_m: T,
     /// eq 3.1, m.
-    pub error_t: f64,
+    pub error_t: T,
     /// eq 3.2, N.
-    pub error_l: f64,
+    pub error_l: T,
     /// eq 3.3, N.
-    pub error_s: f64,
+    pub error_s: T,
 }
 
 impl Foot {
     /// The ground's reaction that holds the foot still under the ankle loads (as [`Foot::check`]):
     /// friction F_f = −A_X (N), normal N = W − A_Y (N), and the moment of N about the ankle, r_N N
     /// = com_x W − A_M − h F_f (N m), from the static equilibrium of the module doc.
-    fn ground(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> (f64, f64, f64) {
+    fn ground<T: Real>(&self, a_x_n: T, a_y_n: T, a_m_nm: T) -> (T, T, T) {
         let friction_n = -a_x_n;
-        let normal_n = self.weight_n - a_y_n;
-        let moment = self.com_x_m * self.weight_n - a_m_nm - self.ankle_height_m * friction_n;
+        let normal_n = constant::<T>(self.weight_n) - a_y_n;
+        let moment = constant::<T>(self.com_x_m * self.weight_n) - a_m_nm - friction_n * self.ankle_height_m;
         (friction_n, normal_n, moment)
     }
 
@@ -62,25 +64,25 @@ impl Foot {
     /// let c = foot.check(0.0, -500.0, 0.0);
     /// assert!((c.normal_n - 520.0).abs() < 1e-12 && c.error_t == 0.0 && c.error_l == 0.0 && c.error_s == 0.0);
     /// ```
-    pub fn check(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> FootCheck {
+    pub fn check<T: Real>(&self, a_x_n: T, a_y_n: T, a_m_nm: T) -> FootCheck<T> {
         let (friction_n, normal_n, moment) = self.ground(a_x_n, a_y_n, a_m_nm);
-        let r_n_m = if normal_n != 0.0 { moment / normal_n } else { f64::NAN };
+        let r_n_m = if normal_n != 0.0 {
+            moment / normal_n
+        } else {
+            constant(f64::NAN)
+        };
         let error_t = if normal_n <= 0.0 {
-            0.0 // no contact to tip about: the lift error covers it
+            T::zero() // no contact to tip about: the lift error covers it
         } else if r_n_m > self.toe_m {
             r_n_m - self.toe_m // eq 3.1, tipping over the toe
         } else if r_n_m < -self.heel_m {
             r_n_m + self.heel_m // eq 3.1, tipping over the heel
         } else {
-            0.0
+            T::zero()
         };
-        let error_l = if normal_n < 0.0 { normal_n.abs() } else { 0.0 }; // eq 3.2
-        let limit = self.friction * normal_n.max(0.0);
-        let error_s = if friction_n.abs() > limit {
-            friction_n.abs() - limit // eq 3.3
-        } else {
-            0.0
-        };
+        let error_l = positive_part(-normal_n); // eq 3.2
+        let limit = positive_part(normal_n) * self.friction;
+        let error_s = positive_part(friction_n.abs() - limit); // eq 3.3
         FootCheck {
             normal_n,
             friction_n,
@@ -106,12 +108,12 @@ impl Foot {
     /// assert!((c[0] - (1.0 - 0.18 * 520.0)).abs() < 1e-12);
     /// assert!(c.iter().all(|v| *v <= 0.0));
     /// ```
-    pub fn constraints(&self, a_x_n: f64, a_y_n: f64, a_m_nm: f64) -> [f64; 5] {
+    pub fn constraints<T: Real>(&self, a_x_n: T, a_y_n: T, a_m_nm: T) -> [T; 5] {
         let (friction_n, normal_n, moment) = self.ground(a_x_n, a_y_n, a_m_nm);
-        let limit = self.friction * normal_n;
+        let limit = normal_n * self.friction;
         [
-            moment - self.toe_m * normal_n,
-            -self.heel_m * normal_n - moment,
+            moment - normal_n * self.toe_m,
+            -(normal_n * self.heel_m) - moment,
             -normal_n,
             friction_n - limit,
             -friction_n - limit,
@@ -127,8 +129,8 @@ impl Foot {
 /// assert_eq!(error_h(0.3, 0.4, 0.3, 0.3), 0.0);
 /// assert!((error_h(0.6, 0.8, 0.4, 0.4) - 0.2).abs() < 1e-12);
 /// ```
-pub fn error_h(x_m: f64, y_m: f64, leg_m: f64, thigh_m: f64) -> f64 {
-    (x_m.hypot(y_m) - (leg_m + thigh_m)).max(0.0)
+pub fn error_h<T: Real>(x_m: T, y_m: T, leg_m: f64, thigh_m: f64) -> T {
+    positive_part((x_m * x_m + y_m * y_m).sqrt() - (leg_m + thigh_m))
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 
 use super::{along, cross, JointAngles, SegmentAngles, Vec2};
 use crate::anatomy::Segment;
+use crate::numeric::{constant, Real};
 
 /// The chain: leg and thigh of ONE leg (doubled inside), the HAT, and gravity (m/s², downward).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,15 +23,15 @@ pub struct Chain {
 
 /// Segment angles (rad) of leg, thigh, HAT and their first and second time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChainState {
-    pub phi: [f64; 3],
-    pub dphi: [f64; 3],
-    pub ddphi: [f64; 3],
+pub struct ChainState<T = f64> {
+    pub phi: [T; 3],
+    pub dphi: [T; 3],
+    pub ddphi: [T; 3],
 }
 
-impl ChainState {
+impl<T: Real> ChainState<T> {
     /// Joint angles (rad) of the segment angles ([`SegmentAngles::joints`]).
-    pub fn joints(&self) -> JointAngles {
+    pub fn joints(&self) -> JointAngles<T> {
         SegmentAngles {
             leg: self.phi[0],
             thigh: self.phi[1],
@@ -40,7 +41,7 @@ impl ChainState {
     }
 
     /// Joint angular velocities (rad/s): ankle, knee, hip, same convention as [`ChainState::joints`].
-    pub fn joint_rates(&self) -> [f64; 3] {
+    pub fn joint_rates(&self) -> [T; 3] {
         let d = self.dphi;
         [d[0], d[0] - d[1], d[2] - d[1]]
     }
@@ -48,51 +49,51 @@ impl ChainState {
 
 /// A force (N) on the HAT at a point given relative to the ankle (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HatForce {
-    pub force_n: Vec2,
-    pub point_m: Vec2,
+pub struct HatForce<T = f64> {
+    pub force_n: Vec2<T>,
+    pub point_m: Vec2<T>,
 }
 
 /// Net joint moments (N m, both legs together, joint-angle convention) and the loads of the leg on
 /// the foot at the ankle (force N, moment N m about +Z): the A_X, A_Y, A_M of Figure 3.2.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLoads {
-    pub ankle_nm: f64,
-    pub knee_nm: f64,
-    pub hip_nm: f64,
-    pub ankle_force_n: Vec2,
-    pub ankle_moment_nm: f64,
+pub struct JointLoads<T = f64> {
+    pub ankle_nm: T,
+    pub knee_nm: T,
+    pub hip_nm: T,
+    pub ankle_force_n: Vec2<T>,
+    pub ankle_moment_nm: T,
 }
 
 /// d/dφ of the unit vector along a segment at angle φ ([`along`]).
-fn du(phi: f64) -> Vec2 {
+fn du<T: Real>(phi: T) -> Vec2<T> {
     [phi.cos(), -phi.sin()]
 }
 
-fn add(a: Vec2, b: Vec2) -> Vec2 {
+fn add<T: Real>(a: Vec2<T>, b: Vec2<T>) -> Vec2<T> {
     [a[0] + b[0], a[1] + b[1]]
 }
-fn sub(a: Vec2, b: Vec2) -> Vec2 {
+fn sub<T: Real>(a: Vec2<T>, b: Vec2<T>) -> Vec2<T> {
     [a[0] - b[0], a[1] - b[1]]
 }
-fn scale(a: Vec2, k: f64) -> Vec2 {
+fn scale<T: Real + std::ops::Mul<K, Output = T>, K: Real>(a: Vec2<T>, k: K) -> Vec2<T> {
     [a[0] * k, a[1] * k]
 }
 
 /// Acceleration (m/s²) of a point `r` m along a segment at (φ, φ', φ'') relative to its distal end.
-fn point_acc(r: f64, phi: f64, dphi: f64, ddphi: f64) -> Vec2 {
-    add(scale(du(phi), r * ddphi), scale(along(phi), -r * dphi * dphi))
+fn point_acc<T: Real>(r: f64, phi: T, dphi: T, ddphi: T) -> Vec2<T> {
+    add(scale(du(phi), ddphi * r), scale(along(phi), -(dphi * dphi * r)))
 }
 
 /// Positions (m, from the ankle) of knee, hip and the three CoMs; and the CoM accelerations (m/s²).
-pub struct ChainKinematics {
-    pub knee: Vec2,
-    pub hip: Vec2,
+pub struct ChainKinematics<T = f64> {
+    pub knee: Vec2<T>,
+    pub hip: Vec2<T>,
     /// Hip velocity, m/s.
-    pub hip_vel: Vec2,
-    pub com: [Vec2; 3],
-    pub com_acc: [Vec2; 3],
-    pub com_vel: [Vec2; 3],
+    pub hip_vel: Vec2<T>,
+    pub com: [Vec2<T>; 3],
+    pub com_acc: [Vec2<T>; 3],
+    pub com_vel: [Vec2<T>; 3],
 }
 
 impl Chain {
@@ -109,22 +110,23 @@ impl Chain {
     }
 
     /// Positions, velocities and accelerations of the chain at `s`.
-    pub fn kinematics(&self, s: &ChainState) -> ChainKinematics {
+    pub fn kinematics<T: Real>(&self, s: &ChainState<T>) -> ChainKinematics<T> {
         let l = self.links();
         let (p, dp, ddp) = (s.phi, s.dphi, s.ddphi);
+        let zero = [T::zero(); 2];
         let knee = scale(along(p[0]), l[0].1);
         let hip = add(knee, scale(along(p[1]), l[1].1));
-        let bases = [[0.0, 0.0], knee, hip];
+        let bases = [zero, knee, hip];
         let base_vel = [
-            [0.0, 0.0],
-            scale(du(p[0]), l[0].1 * dp[0]),
-            add(scale(du(p[0]), l[0].1 * dp[0]), scale(du(p[1]), l[1].1 * dp[1])),
+            zero,
+            scale(du(p[0]), dp[0] * l[0].1),
+            add(scale(du(p[0]), dp[0] * l[0].1), scale(du(p[1]), dp[1] * l[1].1)),
         ];
         let knee_acc = point_acc(l[0].1, p[0], dp[0], ddp[0]);
         let hip_acc = add(knee_acc, point_acc(l[1].1, p[1], dp[1], ddp[1]));
-        let base_acc = [[0.0, 0.0], knee_acc, hip_acc];
+        let base_acc = [zero, knee_acc, hip_acc];
         let com = std::array::from_fn(|i| add(bases[i], scale(along(p[i]), l[i].2)));
-        let com_vel = std::array::from_fn(|i| add(base_vel[i], scale(du(p[i]), l[i].2 * dp[i])));
+        let com_vel = std::array::from_fn(|i| add(base_vel[i], scale(du(p[i]), dp[i] * l[i].2)));
         let com_acc = std::array::from_fn(|i| add(base_acc[i], point_acc(l[i].2, p[i], dp[i], ddp[i])));
         ChainKinematics {
             knee,
@@ -170,27 +172,27 @@ impl Chain {
     /// assert!(j.hip_nm.abs() < 1e-12 && j.knee_nm.abs() < 1e-12 && j.ankle_nm.abs() < 1e-12);
     /// assert!((j.ankle_force_n[1] + (2.0 * 3.0 + 2.0 * 8.0 + 40.0) * 9.81).abs() < 1e-9);
     /// ```
-    pub fn inverse_dynamics(&self, s: &ChainState, on_hat: &[HatForce]) -> JointLoads {
+    pub fn inverse_dynamics<T: Real>(&self, s: &ChainState<T>, on_hat: &[HatForce<T>]) -> JointLoads<T> {
         let l = self.links();
         let k = self.kinematics(s);
-        let g = [0.0, -self.gravity_m_s2];
-        let joints = [[0.0, 0.0], k.knee, k.hip]; // distal joint of each segment
-                                                  // HAT: F_hip (from thigh) = m a − m g − Σ F_ext; M_hip about +Z from the moment balance at its CoM
+        let g = [T::zero(), constant(-self.gravity_m_s2)];
+        let joints = [[T::zero(); 2], k.knee, k.hip]; // distal joint of each segment
+                                                      // HAT: F_hip (from thigh) = m a − m g − Σ F_ext; M_hip about +Z from the moment balance at its CoM
         let m_h = l[2].0;
-        let ext_force = on_hat.iter().fold([0.0, 0.0], |acc, f| add(acc, f.force_n));
+        let ext_force = on_hat.iter().fold([T::zero(); 2], |acc, f| add(acc, f.force_n));
         let f_hip = sub(sub(scale(k.com_acc[2], m_h), scale(g, m_h)), ext_force);
-        let ext_moment: f64 = on_hat.iter().map(|f| cross(sub(f.point_m, k.com[2]), f.force_n)).sum();
+        let ext_moment: T = on_hat.iter().map(|f| cross(sub(f.point_m, k.com[2]), f.force_n)).sum();
         let alpha = |i: usize| -s.ddphi[i];
-        let m_hip = l[2].3 * alpha(2) - cross(sub(k.hip, k.com[2]), f_hip) - ext_moment;
+        let m_hip = alpha(2) * l[2].3 - cross(sub(k.hip, k.com[2]), f_hip) - ext_moment;
         // thigh: F_knee (from leg) = m a − m g + F_hip; moments from both joints
         let m_t = l[1].0;
         let f_knee = add(sub(scale(k.com_acc[1], m_t), scale(g, m_t)), f_hip);
         let m_knee =
-            l[1].3 * alpha(1) - cross(sub(joints[1], k.com[1]), f_knee) + cross(sub(k.hip, k.com[1]), f_hip) + m_hip;
+            alpha(1) * l[1].3 - cross(sub(joints[1], k.com[1]), f_knee) + cross(sub(k.hip, k.com[1]), f_hip) + m_hip;
         // leg: F_ankle (from foot) = m a − m g + F_knee
         let m_l = l[0].0;
         let f_ankle = add(sub(scale(k.com_acc[0], m_l), scale(g, m_l)), f_knee);
-        let m_ankle = l[0].3 * alpha(0) - cross(sub(joints[0], k.com[0]), f_ankle)
+        let m_ankle = alpha(0) * l[0].3 - cross(sub(joints[0], k.com[0]), f_ankle)
             + cross(sub(k.knee, k.com[0]), f_knee)
             + m_knee;
         JointLoads {

@@ -1,10 +1,11 @@
 //! Segment geometry in the sagittal plane, and the inverse kinematics of the prediction (hip path
 //! and HAT angle to segment angles with their time derivatives).
 
-/// A sagittal-plane vector (X anterior, Y up), m.
 use super::inverse_dynamics::ChainState;
+use crate::numeric::{constant, Real};
 
-pub type Vec2 = [f64; 2];
+/// A sagittal-plane vector (X anterior, Y up), m; its components any [`Real`] (f64 by default).
+pub type Vec2<T = f64> = [T; 2];
 
 /// Unit vector along a segment at angle `phi_rad` from vertical (forward +).
 ///
@@ -12,7 +13,7 @@ pub type Vec2 = [f64; 2];
 /// let u = sts_lab::body::along(std::f64::consts::FRAC_PI_2);   // pointing anterior
 /// assert!((u[0] - 1.0).abs() < 1e-15 && u[1].abs() < 1e-15);
 /// ```
-pub fn along(phi_rad: f64) -> Vec2 {
+pub fn along<T: Real>(phi_rad: T) -> Vec2<T> {
     [phi_rad.sin(), phi_rad.cos()]
 }
 
@@ -37,9 +38,9 @@ pub fn chain_points(lengths_m: [f64; 3], phi_rad: [f64; 3]) -> [Vec2; 4] {
 }
 
 /// Rotate `v` forward (the sense of a positive segment angle) by `theta_rad`: up turns anterior.
-pub fn rotate_forward(v: Vec2, theta_rad: f64) -> Vec2 {
+pub fn rotate_forward<T: Real>(v: Vec2, theta_rad: T) -> Vec2<T> {
     let (s, c) = theta_rad.sin_cos();
-    [v[0] * c + v[1] * s, -v[0] * s + v[1] * c]
+    [c * v[0] + s * v[1], c * v[1] - s * v[0]]
 }
 
 /// Angle (rad) from vertical of the vector from `distal` to `proximal`, positive when the proximal
@@ -63,23 +64,23 @@ pub fn knee_from_landmarks(gt: Vec2, knee: Vec2, mm: Vec2) -> f64 {
 
 /// Segment angles of leg, thigh and HAT, rad.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SegmentAngles {
-    pub leg: f64,
-    pub thigh: f64,
-    pub hat: f64,
+pub struct SegmentAngles<T = f64> {
+    pub leg: T,
+    pub thigh: T,
+    pub hat: T,
 }
 
 /// Joint angles, rad: ankle dorsiflexion (foot flat), knee flexion, hip flexion.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointAngles {
-    pub ankle: f64,
-    pub knee: f64,
-    pub hip: f64,
+pub struct JointAngles<T = f64> {
+    pub ankle: T,
+    pub knee: T,
+    pub hip: T,
 }
 
-impl SegmentAngles {
+impl<T: Real> SegmentAngles<T> {
     /// Joint angles: ankle = φ_leg, knee = φ_leg − φ_thigh, hip = φ_hat − φ_thigh.
-    pub fn joints(&self) -> JointAngles {
+    pub fn joints(&self) -> JointAngles<T> {
         JointAngles {
             ankle: self.leg,
             knee: self.leg - self.thigh,
@@ -96,15 +97,23 @@ impl SegmentAngles {
 /// let (leg, thigh) = leg_ik([0.0, 0.8], 0.4, 0.4).unwrap();   // straight
 /// assert!(leg.abs() < 1e-6 && thigh.abs() < 1e-6);
 /// ```
-pub fn leg_ik(hip: Vec2, leg_m: f64, thigh_m: f64) -> Option<(f64, f64)> {
+pub fn leg_ik<T: Real>(hip: Vec2<T>, leg_m: f64, thigh_m: f64) -> Option<(T, T)> {
     let r2 = hip[0] * hip[0] + hip[1] * hip[1];
     let r = r2.sqrt();
     if r > leg_m + thigh_m || r < (leg_m - thigh_m).abs() || r == 0.0 {
         return None;
     }
     let psi = hip[0].atan2(hip[1]);
-    let cos_beta = ((leg_m * leg_m + r2 - thigh_m * thigh_m) / (2.0 * leg_m * r)).clamp(-1.0, 1.0);
-    let leg = psi + cos_beta.acos();
+    let cos_beta = (r2 + (leg_m * leg_m - thigh_m * thigh_m)) / (r * (2.0 * leg_m));
+    // on the workspace's edge (|cos β| = 1 to rounding) the knee is straight: β = 0 or π, flat
+    let beta = if cos_beta >= 1.0 {
+        T::zero()
+    } else if cos_beta <= -1.0 {
+        constant(std::f64::consts::PI)
+    } else {
+        cos_beta.acos()
+    };
+    let leg = psi + beta;
     let knee = leg_along(leg, leg_m);
     let thigh = (hip[0] - knee[0]).atan2(hip[1] - knee[1]);
     Some((leg, thigh))
@@ -123,16 +132,16 @@ const STRAIGHT_KNEE_RAD: f64 = 1e-6;
 /// let (s, err) = chain_ik([[0.0, 1.0], [0.0; 2], [0.0; 2]], [0.0; 3], 0.4, 0.4);
 /// assert!((err - 0.2).abs() < 1e-12 && s.phi[0] == 0.0 && s.phi[1] == 0.0);
 /// ```
-pub fn chain_ik(hip: [Vec2; 3], hat: [f64; 3], leg_m: f64, thigh_m: f64) -> (ChainState, f64) {
+pub fn chain_ik<T: Real>(hip: [Vec2<T>; 3], hat: [T; 3], leg_m: f64, thigh_m: f64) -> (ChainState<T>, T) {
     let [p, v, a] = hip;
     let error_h = super::feasibility::error_h(p[0], p[1], leg_m, thigh_m);
-    let bent = leg_ik(p, leg_m, thigh_m).filter(|(l, t)| l - t > STRAIGHT_KNEE_RAD);
+    let bent = leg_ik(p, leg_m, thigh_m).filter(|&(l, t)| l - t > STRAIGHT_KNEE_RAD);
     let (phi, dphi, ddphi) = match bent {
         Some((leg, thigh)) => {
             // J φ' = H', J φ'' = H'' + L_l u(φ_l) φ_l'² + L_t u(φ_t) φ_t'² with J = [L_l u'(φ_l), L_t u'(φ_t)]
-            let c1 = [leg_m * leg.cos(), -leg_m * leg.sin()];
-            let c2 = [thigh_m * thigh.cos(), -thigh_m * thigh.sin()];
-            let solve = |b: Vec2| {
+            let c1 = [leg.cos() * leg_m, -leg.sin() * leg_m];
+            let c2 = [thigh.cos() * thigh_m, -thigh.sin() * thigh_m];
+            let solve = |b: Vec2<T>| {
                 let det = c1[0] * c2[1] - c2[0] * c1[1];
                 [(b[0] * c2[1] - c2[0] * b[1]) / det, (c1[0] * b[1] - b[0] * c1[1]) / det]
             };
@@ -140,8 +149,8 @@ pub fn chain_ik(hip: [Vec2; 3], hat: [f64; 3], leg_m: f64, thigh_m: f64) -> (Cha
             let ul = along(leg);
             let ut = along(thigh);
             let rhs = [
-                a[0] + leg_m * ul[0] * w[0] * w[0] + thigh_m * ut[0] * w[1] * w[1],
-                a[1] + leg_m * ul[1] * w[0] * w[0] + thigh_m * ut[1] * w[1] * w[1],
+                a[0] + ul[0] * w[0] * w[0] * leg_m + ut[0] * w[1] * w[1] * thigh_m,
+                a[1] + ul[1] * w[0] * w[0] * leg_m + ut[1] * w[1] * w[1] * thigh_m,
             ];
             let al = solve(rhs);
             ([leg, thigh], w, al)
@@ -152,7 +161,7 @@ pub fn chain_ik(hip: [Vec2; 3], hat: [f64; 3], leg_m: f64, thigh_m: f64) -> (Cha
             let psi = p[0].atan2(p[1]);
             let num = p[1] * v[0] - p[0] * v[1];
             let dnum = p[1] * a[0] - p[0] * a[1];
-            let dr2 = 2.0 * (p[0] * v[0] + p[1] * v[1]);
+            let dr2 = (p[0] * v[0] + p[1] * v[1]) * 2.0;
             let dpsi = num / r2;
             let ddpsi = (dnum * r2 - num * dr2) / (r2 * r2);
             ([psi, psi], [dpsi, dpsi], [ddpsi, ddpsi])
@@ -168,9 +177,9 @@ pub fn chain_ik(hip: [Vec2; 3], hat: [f64; 3], leg_m: f64, thigh_m: f64) -> (Cha
     )
 }
 
-fn leg_along(phi: f64, len: f64) -> Vec2 {
+fn leg_along<T: Real>(phi: T, len: f64) -> Vec2<T> {
     let u = along(phi);
-    [len * u[0], len * u[1]]
+    [u[0] * len, u[1] * len]
 }
 
 #[cfg(test)]

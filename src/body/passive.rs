@@ -4,6 +4,7 @@
 use super::JointAngles;
 use crate::data;
 use crate::error::Result;
+use crate::numeric::Real;
 use serde::Deserialize;
 
 #[derive(Debug, Clone, Deserialize)]
@@ -23,13 +24,12 @@ struct Law {
 
 impl Law {
     /// Moment (N m) at hip, knee and ankle-plantarflexion angles in degrees.
-    fn at(&self, hip_deg: f64, knee_deg: f64, plantar_deg: f64) -> f64 {
-        self.constant
-            + self
-                .terms
-                .iter()
-                .map(|t| t.sign * (t.c0 + t.hip * hip_deg + t.knee * knee_deg + t.ankle * plantar_deg).exp())
-                .sum::<f64>()
+    fn at<T: Real>(&self, hip_deg: T, knee_deg: T, plantar_deg: T) -> T {
+        self.terms
+            .iter()
+            .map(|t| (hip_deg * t.hip + t.c0 + knee_deg * t.knee + plantar_deg * t.ankle).exp() * t.sign)
+            .sum::<T>()
+            + self.constant
     }
 }
 
@@ -53,7 +53,7 @@ pub struct PassiveJoints {
 }
 
 /// Per-joint values, N m: ankle (dorsiflexion +), knee (flexion +), hip (flexion +).
-pub type JointMoments = [f64; 3];
+pub type JointMoments<T = f64> = [T; 3];
 
 impl PassiveJoints {
     /// Riener & Edrich (1999) with the assumed damping of the embedded table.
@@ -77,8 +77,9 @@ impl PassiveJoints {
     /// let m = p.elastic_nm(JointAngles { ankle: 0.0, knee: 0.0, hip: 0.0 });
     /// assert!((m[2] - 8.582).abs() < 1e-3); // the source's neutral hip moment
     /// ```
-    pub fn elastic_nm(&self, j: JointAngles) -> JointMoments {
-        let (h, k, plantar) = (j.hip.to_degrees(), j.knee.to_degrees(), -j.ankle.to_degrees());
+    pub fn elastic_nm<T: Real>(&self, j: JointAngles<T>) -> JointMoments<T> {
+        let degrees = |v: T| v * (180.0 / std::f64::consts::PI);
+        let (h, k, plantar) = (degrees(j.hip), degrees(j.knee), -degrees(j.ankle));
         [
             -self.table.ankle.at(h, k, plantar), // the source's ankle moment is plantarflexion +
             self.table.knee.at(h, k, plantar),
@@ -88,8 +89,8 @@ impl PassiveJoints {
 
     /// Damping moments of one leg (N m) opposing the joint angular velocities `rates` (rad/s, order
     /// ankle, knee, hip).
-    pub fn damping_nm(&self, rates: [f64; 3]) -> JointMoments {
-        rates.map(|w| -self.table.damping.nms_per_rad * w)
+    pub fn damping_nm<T: Real>(&self, rates: [T; 3]) -> JointMoments<T> {
+        rates.map(|w| w * -self.table.damping.nms_per_rad)
     }
 }
 

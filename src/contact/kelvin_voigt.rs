@@ -3,6 +3,7 @@
 //! contact loss.
 
 use super::Spring;
+use crate::numeric::Real;
 use serde::{Deserialize, Serialize};
 
 /// A buttocks contact: spring law, damping (N s/m) and undeformed tissue thickness L (m).
@@ -23,7 +24,7 @@ impl KelvinVoigt {
     /// assert_eq!(kv.force_n(0.09, -1.0), 0.0);        // gap open
     /// assert!(kv.force_n(0.04, 0.0) < 0.0);           // compressed: pushes
     /// ```
-    pub fn force_n(&self, l_m: f64, dl_dt_m_s: f64) -> f64 {
+    pub fn force_n<T: Real>(&self, l_m: T, dl_dt_m_s: T) -> T {
         self.force_and_gradient(l_m, dl_dt_m_s, None)
     }
 
@@ -53,7 +54,7 @@ impl KelvinVoigt {
     /// assert!((f - (53.0 * (0.5 - 4.0) - 3.71)).abs() < 1e-9);
     /// assert_eq!(g, [0.5 - 4.0, -0.01]);                   // ∂F/∂μ, ∂F/∂c
     /// ```
-    pub fn force_and_gradient(&self, l_m: f64, dl_dt_m_s: f64, gradient: Option<&mut [f64]>) -> f64 {
+    pub fn force_and_gradient<T: Real>(&self, l_m: T, dl_dt_m_s: T, gradient: Option<&mut [T]>) -> T {
         let lambda = l_m / self.undeformed_thickness_m; // eq 4.7
         let n = self.spring.parameter_count();
         let mut gradient = gradient;
@@ -61,18 +62,18 @@ impl KelvinVoigt {
             let g = gradient.as_deref_mut().map(|g| &mut g[..n]);
             self.spring.force_and_gradient(lambda, self.undeformed_thickness_m, g)
         } else {
-            0.0 // gap open
+            T::zero() // gap open
         };
-        let f_d = self.c_ns_per_m * dl_dt_m_s; // eq 4.8, x = ΔL = l - L so dx/dt = dl/dt
+        let f_d = dl_dt_m_s * self.c_ns_per_m; // eq 4.8, x = ΔL = l - L so dx/dt = dl/dt
                                                // eq 4.9 for F_spring < 0; eq 4.10: (force, factor on ∂F_spring, factor on ∂F_d)
         let (force, spring_factor, damper_factor) = elastogap(f_spring, f_d);
         if let Some(g) = gradient {
             if spring_factor == 0.0 {
-                g[..n].fill(0.0);
+                g[..n].fill(T::zero());
             } else {
                 g[..n].iter_mut().for_each(|v| *v *= spring_factor); // partials written above (λ < 1)
             }
-            g[n] = damper_factor * dl_dt_m_s;
+            g[n] = dl_dt_m_s * damper_factor;
         }
         force
     }
@@ -80,11 +81,11 @@ impl KelvinVoigt {
 
 /// eqs 4.9-4.10 for spring force `f_spring` and damper force `f_d` (N): (contact force, factor on
 /// the spring force, factor on the damper force).
-fn elastogap(f_spring: f64, f_d: f64) -> (f64, f64, f64) {
+fn elastogap<T: Real>(f_spring: T, f_d: T) -> (T, f64, f64) {
     if f_spring >= 0.0 || f_d > -f_spring {
-        (0.0, 0.0, 0.0) // open, or released faster than the spring: the damper cancels it
+        (T::zero(), 0.0, 0.0) // open, or released faster than the spring: the damper cancels it
     } else if f_d < f_spring {
-        (2.0 * f_spring, 2.0, 0.0) // compressed faster: the damper saturates at F_spring
+        (f_spring * 2.0, 2.0, 0.0) // compressed faster: the damper saturates at F_spring
     } else {
         (f_spring + f_d, 1.0, 1.0)
     }

@@ -1,6 +1,7 @@
 //! Spring laws of the buttocks model. Each gives the force (N) of the spring for a stretch λ = l / L
 //! (eq 4.7); the force is negative in compression (λ < 1) and zero at λ = 1.
 
+use crate::numeric::Real;
 use serde::{Deserialize, Serialize};
 
 /// A spring law. Parameters describe the total seat force of both buttocks (Table 4.1's form).
@@ -27,7 +28,7 @@ impl Spring {
     /// assert_eq!(mr.force_n(1.0, 0.08), 0.0);
     /// assert!(mr.force_n(0.55, 0.08) < -400.0);
     /// ```
-    pub fn force_n(&self, lambda: f64, l0_m: f64) -> f64 {
+    pub fn force_n<T: Real>(&self, lambda: T, l0_m: f64) -> T {
         self.force_and_gradient(lambda, l0_m, None)
     }
 
@@ -79,21 +80,21 @@ impl Spring {
 
     /// The force (N) and, when `gradient` is given, the partials of [`Spring::force_gradient`], in
     /// one pass (each power of λ is computed once).
-    pub fn force_and_gradient(&self, lambda: f64, l0_m: f64, gradient: Option<&mut [f64]>) -> f64 {
+    pub fn force_and_gradient<T: Real>(&self, lambda: T, l0_m: f64, gradient: Option<&mut [T]>) -> T {
         match self {
             Spring::Linear { k_n_per_m } => {
                 let basis = (lambda - 1.0) * l0_m; // eq 4.3, x = ΔL
                 if let Some(g) = gradient {
                     g[0] = basis;
                 }
-                k_n_per_m * basis
+                basis * *k_n_per_m
             }
             Spring::NeoHookean { mu_n } => {
                 let basis = lambda - lambda.powi(-2); // eq 4.4
                 if let Some(g) = gradient {
                     g[0] = basis;
                 }
-                mu_n * basis
+                basis * *mu_n
             }
             Spring::MooneyRivlin { mu1_n, mu2_n } => {
                 let (b1, b2) = (lambda - lambda.powi(-2), lambda.powi(-3) - 1.0); // eq 4.5
@@ -101,19 +102,19 @@ impl Spring {
                     g[0] = b1;
                     g[1] = b2;
                 }
-                mu1_n * b1 + mu2_n * b2
+                b1 * *mu1_n + b2 * *mu2_n
             }
             Spring::Ogden { terms } => {
                 // eq B.14: Σ μj (λ^(αj−1) − λ^(−αj/2−1)), powers as exp(· ln λ) with ln λ once
                 let ln = lambda.ln();
-                let mut force = 0.0;
+                let mut force = T::zero();
                 let mut g = gradient;
                 for (j, &(mu, alpha)) in terms.iter().enumerate() {
-                    let (up, down) = (((alpha - 1.0) * ln).exp(), ((-alpha / 2.0 - 1.0) * ln).exp());
-                    force += mu * (up - down);
+                    let (up, down) = ((ln * (alpha - 1.0)).exp(), (ln * (-alpha / 2.0 - 1.0)).exp());
+                    force += (up - down) * mu;
                     if let Some(g) = g.as_deref_mut() {
                         g[2 * j] = up - down;
-                        g[2 * j + 1] = mu * ln * (up + 0.5 * down);
+                        g[2 * j + 1] = ln * mu * (up + down * 0.5);
                     }
                 }
                 force

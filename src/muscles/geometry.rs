@@ -442,7 +442,62 @@ impl MuscleModel {
             })
             .collect()
     }
+
+    /// How the moment arms change with the posture at joint angles `j` (rad): `[i][k][l]` =
+    /// ∂r_ik/∂θ_l (m/rad) of muscle i's arm about joint k, that is −∂²l/∂θ_k∂θ_l, by central
+    /// second differences of the path length of step [`ARM_RATE_STEP_RAD`]; 0 for the joints a
+    /// muscle does not cross.
+    ///
+    /// ```
+    /// use sts_lab::muscles::{MuscleModel, NEUTRAL};
+    /// let m = MuscleModel::thesis(0.4386, 0.3685).unwrap();
+    /// let rates = m.moment_arm_rates(NEUTRAL);
+    /// assert_eq!(rates[0][1][2], rates[0][2][1]); // symmetric: second partials
+    /// ```
+    pub fn moment_arm_rates(&self, j: JointAngles) -> Vec<[[f64; 3]; 3]> {
+        let h = ARM_RATE_STEP_RAD;
+        let pose = |d: [f64; 3]| {
+            self.pose(JointAngles {
+                ankle: j.ankle + d[0] * h,
+                knee: j.knee + d[1] * h,
+                hip: j.hip + d[2] * h,
+            })
+        };
+        let unit = |k: usize, s: f64| std::array::from_fn(|i| if i == k { s } else { 0.0 });
+        let centre = pose([0.0; 3]);
+        let axes: [[Pose; 2]; 3] = std::array::from_fn(|k| [pose(unit(k, 1.0)), pose(unit(k, -1.0))]);
+        let pairs = [(0, 1), (0, 2), (1, 2)];
+        let corners: [[Pose; 4]; 3] = pairs.map(|(k, l)| {
+            [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)].map(|(a, b)| {
+                let mut d = unit(k, a);
+                d[l] = b;
+                pose(d)
+            })
+        });
+        self.muscles
+            .iter()
+            .map(|m| {
+                let spans = m.spans();
+                let length = |p: &Pose| self.length_m(m, p);
+                let l0 = length(&centre);
+                let mut rates = [[0.0; 3]; 3];
+                for k in (0..3).filter(|&k| spans[k]) {
+                    rates[k][k] = -(length(&axes[k][0]) - 2.0 * l0 + length(&axes[k][1])) / (h * h);
+                }
+                for (c, &(k, l)) in pairs.iter().enumerate().filter(|(_, (k, l))| spans[*k] && spans[*l]) {
+                    let [pp, pm, mp, mm] = corners[c].each_ref().map(length);
+                    rates[k][l] = -(pp - pm - mp + mm) / (4.0 * h * h);
+                    rates[l][k] = rates[k][l];
+                }
+                rates
+            })
+            .collect()
+    }
 }
+
+/// Step (rad) of [`MuscleModel::moment_arm_rates`]' second differences: rounding ε l / h² is
+/// ~1e-10 m/rad at 1e-3 rad (1e-6 at the arms' own 1e-5), truncation h² l⁗ / 12 ~ 1e-8 m/rad.
+pub const ARM_RATE_STEP_RAD: f64 = 1e-3;
 
 /// All joints at 0 (standing upright, foot flat), rad.
 pub const NEUTRAL: JointAngles = JointAngles {

@@ -118,12 +118,90 @@ impl SharingProblem {
         box_qp(&h, &g, &self.f_min_n, &self.f_max_n, start)
     }
 
-    /// The integrand of eq 5.12 for forces `f_n` (N) at joint moments `q_nm` (N m): the squared
+    /// How eq 5.12's forces `f_n` (from [`SharingProblem::relaxed`] at moments `q_nm` N m with
+    /// weight `rho`) change with the moment arms and the moments, at their active set: the forces
+    /// on a bound stay there, and the free ones F satisfy J_F m + ρ² D_F F = 0 (m = Jᵀ F − Q the
+    /// mismatch, D the diagonal of 1/PCSA²), so along a change (dJ, dQ)
+    /// (J_F J_Fᵀ + ρ² D_F) dF_F = J_F dQ − dJ_F m − J_F (dJᵀ F). `None` when that matrix is
+    /// numerically singular.
+    ///
+    /// ```
+    /// use sts_lab::muscles::sharing::SharingProblem;
+    /// let p = SharingProblem { moment_arms_m: vec![[0.0, 0.0, 0.05], [0.0, 0.0, 0.03]],
+    ///     pcsa_cm2: vec![10.0, 20.0], f_min_n: vec![0.0, 0.0], f_max_n: vec![1e4, 1e4] };
+    /// // both free, one joint: J Jᵀ + ρ² D has rank one plus ρ² D, and by Sherman-Morrison
+    /// // ∂F_i/∂Q = r_i PCSA_i² / (ρ² + Σ r_j² PCSA_j²), worked by hand
+    /// let f = p.relaxed(&[0.0, 0.0, 30.0], 1e-3, &[1.0, 1.0]);
+    /// let d = p.sensitivity(&f, &[0.0, 0.0, 30.0], 1e-3).unwrap();
+    /// let (df, _) = d.change(&[[0.0; 3]; 2], &[0.0, 0.0, 1.0]);
+    /// let sum = 1e-6 + 0.05f64.powi(2) * 100.0 + 0.03f64.powi(2) * 400.0;
+    /// assert!((df[0] - 0.05 * 100.0 / sum).abs() < 1e-6 && (df[1] - 0.03 * 400.0 / sum).abs() < 1e-6);
+    /// ```
+    pub fn sensitivity<'a>(&'a self, f_n: &'a [f64], q_nm: &[f64; 3], rho: f64) -> Option<Sensitivity<'a>> {
+        let free: Vec<usize> = (0..self.n())
+            .filter(|&i| f_n[i] > self.f_min_n[i] && f_n[i] < self.f_max_n[i])
+            .collect();
+        let arms = |a: usize, k: usize| self.moment_arms_m[free[a]][k];
+        let a = DMatrix::from_fn(free.len(), free.len(), |a, b| {
+            let diagonal = if a == b {
+                (rho / self.pcsa_cm2[free[a]]).powi(2)
+            } else {
+                0.0
+            };
+            (0..3).map(|k| arms(a, k) * arms(b, k)).sum::<f64>() + diagonal
+        });
+        let moments = self.moments_nm(f_n);
+        Some(Sensitivity {
+            problem: self,
+            forces_n: f_n,
+            mismatch_nm: std::array::from_fn(|k| moments[k] - q_nm[k]),
+            cholesky: a.cholesky()?,
+            free,
+        })
+    }
+
+    /// The integrand of eq 5.12 for forces    /// The integrand of eq 5.12 for forces `f_n` (N) at joint moments `q_nm` (N m): the squared
     /// moment mismatch (N² m²) and ρ² times the squared stresses.
     pub fn relaxed_terms(&self, f_n: &[f64], q_nm: &[f64; 3], rho: f64) -> (f64, f64) {
         let m = self.moments_nm(f_n);
         let mismatch = (0..3).map(|k| (m[k] - q_nm[k]).powi(2)).sum();
         (mismatch, rho * rho * self.stress_sq(f_n))
+    }
+}
+
+/// Eq 5.12's solution at its active set, ready for its directional derivatives
+/// ([`SharingProblem::sensitivity`]).
+pub struct Sensitivity<'a> {
+    problem: &'a SharingProblem,
+    forces_n: &'a [f64],
+    mismatch_nm: [f64; 3],
+    cholesky: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    free: Vec<usize>,
+}
+
+impl Sensitivity<'_> {
+    /// Along a change `d_arms_m` of the moment arms (m, muscle × joint) and `d_q_nm` of the
+    /// moments (N m): the change of the forces dF (N) and of the mismatch dJᵀ F + Jᵀ dF − dQ (N m).
+    pub fn change(&self, d_arms_m: &[[f64; 3]], d_q_nm: &[f64; 3]) -> (Vec<f64>, [f64; 3]) {
+        let p = self.problem;
+        let moved: [f64; 3] = std::array::from_fn(|k| d_arms_m.iter().zip(self.forces_n).map(|(d, f)| d[k] * f).sum());
+        let rhs = DVector::from_iterator(
+            self.free.len(),
+            self.free.iter().map(|&i| {
+                let r = &p.moment_arms_m[i];
+                (0..3)
+                    .map(|k| r[k] * (d_q_nm[k] - moved[k]) - d_arms_m[i][k] * self.mismatch_nm[k])
+                    .sum::<f64>()
+            }),
+        );
+        let change = self.cholesky.solve(&rhs);
+        let mut df = vec![0.0; p.n()];
+        for (a, &i) in self.free.iter().enumerate() {
+            df[i] = change[a];
+        }
+        let through_forces = p.moments_nm(&df);
+        let mismatch = std::array::from_fn(|k| moved[k] + through_forces[k] - d_q_nm[k]);
+        (df, mismatch)
     }
 }
 

@@ -15,12 +15,16 @@
 
 use super::controls::Controls;
 use super::evaluate::{
-    chain_state, grid, objective_terms, runs, sample, sample_with, values_of, PathValue, Run, Sample, MAX_OBJECTIVE,
+    grid, objective_terms, runs, sample, sample_with, values_of, PathValue, Run, Sample, MAX_OBJECTIVE,
 };
 use super::termination::{kkt_residual, Returned, StageOutcome, Termination, ACTIVE_TOLERANCE, KKT_TOLERANCE};
 use super::PredictModel;
+use crate::body::JointAngles;
+use crate::numeric::Real;
 use crate::qp::{DenseQp, QpStop};
+use nalgebra::{Const, U1};
 use nalgebra::{DMatrix, DVector};
+use num_dual::DualSVec64;
 use rayon::prelude::*;
 
 /// Signed constraints per sample: reach, toe, heel, lift, slip forward, slip back.
@@ -53,14 +57,15 @@ fn add(p: &[f64], d: &[f64]) -> Vec<f64> {
 /// A sample's signed constraints, scaled (≤ 0 feasible): eq 3.4 reach over the foot length; the
 /// foot's [`crate::body::feasibility::Foot::constraints`] with moments over body weight × foot
 /// length and forces over body weight.
-fn sample_constraints(model: &PredictModel, s: &Sample) -> [f64; CONSTRAINTS] {
+fn sample_constraints<T: Real>(model: &PredictModel, s: &Sample<T>) -> [T; CONSTRAINTS] {
     let f = &model.foot;
     let length = f.toe_m + f.heel_m;
     let weight = model.body.mass_kg * model.chain.gravity_m_s2;
     let reach = model.chain.leg.length_m + model.chain.thigh.length_m - model.reach_margin_m;
     let [toe, heel, lift, forward, back] = f.constraints(s.ankle_force_n[0], s.ankle_force_n[1], s.ankle_moment_nm);
+    let [x, y] = s.hip_cmd_m;
     [
-        (s.hip_cmd_m[0].hypot(s.hip_cmd_m[1]) - reach) / length,
+        ((x * x + y * y).sqrt() - reach) / length,
         toe / (weight * length),
         heel / (weight * length),
         lift / weight,
@@ -81,6 +86,9 @@ pub enum Objective {
     /// eq 3.16 as printed (eq 5.13 with muscles): cost_torque + cost_muscles + cost_error, without
     /// constraints.
     WeightedSum,
+    /// cost_error alone (eq 3.14), without constraints: the feasibility stage's least squares
+    /// (its residuals are [`super::evaluate::Evaluation::error_residuals`]).
+    Errors,
 }
 
 impl Objective {
@@ -100,13 +108,14 @@ impl Objective {
         match (self, &model.muscles) {
             (Objective::Mismatch, Some(m)) => ((3..6).collect(), 1.0 / m.w_m.sqrt()),
             (Objective::WeightedSum, _) => (objective.chain(ERRORS).collect(), 1.0),
+            (Objective::Errors, _) => (ERRORS.collect(), 1.0),
             _ => (objective.collect(), 1.0),
         }
     }
 
     /// Whether eqs 3.1-3.4 are constraints of the stage (not of the weighted sum).
     fn constrained(self) -> bool {
-        self != Objective::WeightedSum
+        !matches!(self, Objective::WeightedSum | Objective::Errors)
     }
 }
 
@@ -178,12 +187,12 @@ const QUANTITIES: usize = MAX_OBJECTIVE + CONSTRAINTS + 4;
 const CONSTRAINED: std::ops::Range<usize> = MAX_OBJECTIVE..MAX_OBJECTIVE + CONSTRAINTS;
 const ERRORS: std::ops::Range<usize> = MAX_OBJECTIVE + CONSTRAINTS..QUANTITIES;
 
-fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
+fn sample_quantities<T: Real>(model: &PredictModel, s: &Sample<T>) -> [T; QUANTITIES] {
     let c = sample_constraints(model, s);
     let (t, _) = objective_terms(model, s);
     let w = model.weights;
     let scales = [w.hip, w.tip, w.lift, w.slip];
-    let errors: [f64; 4] = std::array::from_fn(|e| scales[e].sqrt() * s.errors[e]);
+    let errors: [T; 4] = std::array::from_fn(|e| s.errors[e] * scales[e].sqrt());
     std::array::from_fn(|q| match q {
         _ if q < MAX_OBJECTIVE => t[q],
         _ if CONSTRAINED.contains(&q) => c[q - MAX_OBJECTIVE],
@@ -194,23 +203,17 @@ fn sample_quantities(model: &PredictModel, s: &Sample) -> [f64; QUANTITIES] {
 /// The Jacobians of the torque residuals and the constraints, one column per parameter
 /// (`columns[i]` = (∂r/∂p_i, ∂c/∂p_i)), by the chain rule through the path values: a sample's
 /// quantities depend on the parameters only through the nine path values at its time (value,
-/// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. The first factor
-/// is central differences of the model at each run's sample ([`quantity_partials`]), the second
-/// exact ([`Controls::param_rates`]). Parallel, fixed order.
-fn jacobians(
-    model: &PredictModel,
-    base: &Controls,
-    p: &[f64],
-    h: f64,
-    objective: Objective,
-) -> Vec<(Vec<f64>, Vec<f64>)> {
+/// dv/dt, d²v/dt² of hip X, hip Y, HAT), so ∂q/∂p = ∂q/∂(values) · ∂(values)/∂p. Both factors
+/// are exact: the first at each run's sample by dual numbers ([`quantity_partials`]), the second
+/// through the Bézier values and the time map ([`Controls::param_rates`]). Parallel, fixed order.
+fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], objective: Objective) -> Vec<(Vec<f64>, Vec<f64>)> {
     let g = Gridded::new(model, base, p);
     let partials: Vec<[[f64; QUANTITIES]; 9]> = g
         .runs
         .par_iter()
         .map(|run| {
             let (v, t) = g.at(run);
-            quantity_partials(model, v, t, h)
+            quantity_partials(model, v, t)
         })
         .collect();
     let (terms, factor) = objective.terms(model);
@@ -239,27 +242,74 @@ fn jacobians(
         .collect()
 }
 
-/// ∂(sample quantities)/∂(path values) of the sample at time `t_s` (s) with path values `v`, by
-/// central differences of step `h`: nine columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²).
-/// The joint angles depend on the values alone, so the rate columns share the sample's
-/// force-sharing problem (its moment arms).
-fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64, h: f64) -> [[f64; QUANTITIES]; 9] {
-    let problem = (model.muscles.as_ref()).map(|m| m.problem(chain_state(model, v).joints()));
-    std::array::from_fn(|column| {
-        let shared = if column % 3 == 0 { None } else { problem.as_ref() };
-        let shifted = |d: f64| {
-            let mut v = v;
-            let value = &mut v[column / 3];
-            match column % 3 {
-                0 => value.0 += d,
-                1 => value.1 += d,
-                _ => value.2 += d,
-            }
-            sample_quantities(model, &sample_with(model, v, t_s, shared))
+/// A dual number carrying the derivatives with respect to a sample's nine path values.
+type Dual9 = DualSVec64<9>;
+
+/// The Jacobian of the `objective`'s residuals at the parameters `p` of `base`, one column per
+/// parameter, by the chain rule ([`jacobians`]).
+pub fn residual_jacobian(model: &PredictModel, base: &Controls, p: &[f64], objective: Objective) -> Vec<Vec<f64>> {
+    jacobians(model, base, p, objective)
+        .into_iter()
+        .map(|(dr, _)| dr)
+        .collect()
+}
+
+/// ∂(sample quantities)/∂(path values) of the sample at time `t_s` (s) with path values `v`:
+/// nine columns (hip X, hip Y, HAT; each value, dv/dt, d²v/dt²). The mechanics (inverse
+/// kinematics, contact, inverse dynamics, passive moments, feet) by dual numbers; with muscles,
+/// eq 5.12's terms by the chain rule through the joint angles and the active moments: the forces
+/// differentiated at their active set ([`crate::muscles::sharing::SharingProblem::sensitivity`])
+/// with the moment arms' posture rates
+/// ([`crate::muscles::MuscleModel::moment_arm_rates`], second differences of the path lengths).
+fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> [[f64; QUANTITIES]; 9] {
+    let seeded: [PathValue<Dual9>; 3] = std::array::from_fn(|j| {
+        let seed = |c: usize, x: f64| Dual9::from_re(x).derivative(3 * j + c);
+        (seed(0, v[j].0), seed(1, v[j].1), seed(2, v[j].2))
+    });
+    let angles = {
+        let j = super::evaluate::chain_state(model, v).joints();
+        [j.ankle, j.knee, j.hip]
+    };
+    let problem = (model.muscles.as_ref()).map(|m| m.problem(posture(angles)));
+    let dual = sample_with(model, seeded, t_s, problem.as_ref());
+    let q = sample_quantities(model, &dual);
+    let rates = |x: &Dual9| x.eps.unwrap_generic(Const::<9>, U1);
+    let columns: Vec<_> = q.iter().map(rates).collect();
+    let mut out: [[f64; QUANTITIES]; 9] = std::array::from_fn(|c| std::array::from_fn(|k| columns[k][c]));
+    if let (Some(m), Some(p), Some(state)) = (&model.muscles, &problem, &dual.muscles) {
+        let joints = dual.state.joints();
+        let angle_rates = [joints.ankle, joints.knee, joints.hip].map(|a| rates(&a));
+        let moment_rates = dual.active_nm.map(|a| rates(&a));
+        let q = dual.active_nm.map(|a| a.re);
+        let arm_rates = m.model.moment_arm_rates(posture(angles));
+        let Some(sensitivity) = p.sensitivity(&state.forces_n, &q, m.rho) else {
+            return out;
         };
-        let (a, b) = (shifted(h), shifted(-h));
-        std::array::from_fn(|q| (a[q] - b[q]) / (2.0 * h))
-    })
+        let root = m.w_m.sqrt();
+        for (c, column) in out.iter_mut().enumerate() {
+            let d_angles = angle_rates.map(|r| r[c]);
+            let d_arms: Vec<[f64; 3]> = (arm_rates.iter())
+                .map(|r| r.map(|row| row.iter().zip(&d_angles).map(|(a, b)| a * b).sum()))
+                .collect();
+            let (df, d_mismatch) = sensitivity.change(&d_arms, &moment_rates.map(|r| r[c]));
+            for k in 0..3 {
+                column[3 + k] = root * d_mismatch[k];
+            }
+            for (i, d) in df.iter().enumerate() {
+                column[6 + i] = root * m.rho * d / p.pcsa_cm2[i];
+            }
+        }
+    }
+    out
+}
+
+/// Joint angles (rad) from an array (ankle, knee, hip).
+fn posture(a: [f64; 3]) -> JointAngles {
+    JointAngles {
+        ankle: a[0],
+        knee: a[1],
+        hip: a[2],
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -372,25 +422,50 @@ fn merit(r: &[f64], c: &[f64], rho: f64) -> f64 {
     0.5 * cost_of(r) + rho * c.iter().map(|v| v.max(0.0)).sum::<f64>()
 }
 
+/// Whether a trial with constraints `trial` breaks the `objective`'s rule that steps add no
+/// violation beyond [`VIOLATION_TOLERANCE`] to the current constraints `now`.
+fn adds_violation(objective: Objective, now: &[f64], trial: &[f64]) -> bool {
+    objective.stays_feasible() && worst(trial) > worst(now).max(VIOLATION_TOLERANCE)
+}
+
 /// How the stage's loop ended, before the KKT check of the returned point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Stop {
     SmallGains,
     Stalled,
     Evaluations,
+    Goal,
+}
+
+/// What a stage is for, when that is less than its optimum: it stops at the first feasible
+/// iterate whose residuals are all at most `residual_below` (a cheap sign that it may hold) and
+/// for whose motion `holds` is true.
+pub struct Goal<'a> {
+    pub residual_below: f64,
+    pub holds: &'a (dyn Fn(&Controls) -> bool + Sync),
+}
+
+impl Goal<'_> {
+    fn reached(&self, model: &PredictModel, base: &Controls, it: &Iterate) -> bool {
+        worst(&it.c) <= VIOLATION_TOLERANCE
+            && it.r.iter().all(|v| v.abs() <= self.residual_below)
+            && (self.holds)(&base.with_params(&it.p, model))
+    }
 }
 
 /// Minimise cost_torque from `start` (whose constraints in `model` should hold) subject to the
 /// constraints, until [`SETTLE_STEPS`] accepted steps in a row gain less than `tolerance`
 /// (relative), λ exceeds its bound, or `max_evaluations` trials are spent. Returns the cheapest
 /// iterate whose constraints hold to [`VIOLATION_TOLERANCE`] (labelled
-/// [`Returned::BestFeasible`] when it is not the last), with its KKT residual. `model` is the
-/// tightened model; `h` the difference step.
+/// [`Returned::BestFeasible`] when it is not the last), with its KKT residual; or, with a `goal`,
+/// the first iterate that reaches it. `model` is the tightened model; `h` the difference step of
+/// the muscles' posture.
 pub fn minimise(
     model: &PredictModel,
     start: &Controls,
-    (h, tolerance, max_evaluations): (f64, f64, usize),
+    (tolerance, max_evaluations): (f64, usize),
     objective: Objective,
+    goal: Option<&Goal>,
 ) -> (Controls, ConstrainedReport) {
     let p = start.params(model);
     let (r, c) = residuals_and_constraints(model, start, &p, objective);
@@ -402,7 +477,7 @@ pub fn minimise(
     };
     let mut lambda = LAMBDA_START;
     let (mut evaluations, mut iterations, mut jacobian_count, mut qps) = (1, 0, 1, 0);
-    let mut linear = Linearisation::new(jacobians(model, start, &now.p, h, objective));
+    let mut linear = Linearisation::new(jacobians(model, start, &now.p, objective));
     let mut small_gains = 0;
     let mut rho = 0.0f64;
     let mut best: Option<Iterate> = None;
@@ -425,7 +500,9 @@ pub fn minimise(
         // second-order correction: a step that does not lower the merit because of the constraints'
         // curvature is projected back with the same linearisation (one more QP and evaluation)
         if let (Some(q), Some((tr, tc))) = (&trial, &values) {
-            if merit(tr, tc, rho) >= current && worst(tc) > VIOLATION_TOLERANCE {
+            if (merit(tr, tc, rho) >= current || adds_violation(objective, &now.c, tc))
+                && worst(tc) > VIOLATION_TOLERANCE
+            {
                 let zero = vec![0.0; now.p.len()];
                 trial = linear.step(&hessian, &zero, tc).map(|(d, _)| add(q, &d));
                 qps += 1;
@@ -436,10 +513,7 @@ pub fn minimise(
             }
         }
         let accepted = match (trial, values) {
-            (Some(q), Some((tr, tc)))
-                if merit(&tr, &tc, rho) < current
-                    && (!objective.stays_feasible() || worst(&tc) <= worst(&now.c).max(VIOLATION_TOLERANCE)) =>
-            {
+            (Some(q), Some((tr, tc))) if merit(&tr, &tc, rho) < current && !adds_violation(objective, &now.c, &tc) => {
                 let gain = (current - merit(&tr, &tc, rho)) / current;
                 if feasible(&now.c) && best.as_ref().is_none_or(|b| cost_of(&now.r) < cost_of(&b.r)) {
                     best = Some(now);
@@ -453,10 +527,14 @@ pub fn minimise(
             Some(gain) => {
                 lambda = (lambda / 3.0).max(LAMBDA_MIN);
                 small_gains = if gain < tolerance { small_gains + 1 } else { 0 };
-                linear = Linearisation::new(jacobians(model, start, &now.p, h, objective));
+                linear = Linearisation::new(jacobians(model, start, &now.p, objective));
                 jacobian_count += 1;
                 if small_gains >= SETTLE_STEPS {
                     stop = Stop::SmallGains;
+                    break;
+                }
+                if goal.is_some_and(|g| g.reached(model, start, &now)) {
+                    stop = Stop::Goal;
                     break;
                 }
             }
@@ -469,19 +547,21 @@ pub fn minimise(
             }
         }
     }
-    // the last iterate unless an earlier feasible one is cheaper; the start when none is feasible
+    // the last iterate when it reached the goal or unless an earlier feasible one is cheaper; the
+    // start when none is feasible
     let cheaper = |a: &Iterate, b: &Option<Iterate>| b.as_ref().is_none_or(|b| cost_of(&a.r) <= cost_of(&b.r));
-    let (kept, returned) = if feasible(&now.c) && cheaper(&now, &best) {
+    let (kept, returned) = if stop == Stop::Goal || (feasible(&now.c) && cheaper(&now, &best)) {
         (now, Returned::Last)
     } else {
         let (b, returned) = best.map_or((start_point, Returned::Start), |b| (b, Returned::BestFeasible));
-        linear = Linearisation::new(jacobians(model, start, &b.p, h, objective));
+        linear = Linearisation::new(jacobians(model, start, &b.p, objective));
         jacobian_count += 1;
         (b, returned)
     };
     let kkt = kkt_at(&kept, &linear);
     let violation = worst(&kept.c).max(0.0);
     let termination = match stop {
+        Stop::Goal => Termination::GoalReached,
         _ if kkt <= KKT_TOLERANCE && violation <= VIOLATION_TOLERANCE => Termination::Converged,
         Stop::SmallGains => Termination::Settled,
         Stop::Stalled => Termination::Stalled,
@@ -549,6 +629,7 @@ mod tests {
         let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
         chain_rule_matches(&m, Objective::Cost);
         chain_rule_matches(&m, Objective::WeightedSum);
+        chain_rule_matches(&m, Objective::Errors);
         // with muscles the objective adds eq 5.12's mismatch and stress terms, through the same
         // nine path values; the second stage's objective is the mismatch alone
         let with_muscles = m.with_muscles().unwrap();
@@ -584,6 +665,74 @@ mod tests {
         assert!(constraints.is_empty());
     }
 
+    /// Path values drawn uniformly at random (a fixed stream): the hip from 5 cm behind to 25 cm in
+    /// front of the ankle and 45-85 cm above it (seated on the chair to standing, some beyond
+    /// reach), the HAT from −0.2 to 0.8 rad; rates ±0.6 unit/s, accelerations ±3 unit/s².
+    fn random_values(draws: usize) -> Vec<[PathValue; 3]> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            lo + (hi - lo) * (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..draws)
+            .map(|_| {
+                let mut value = |lo: f64, hi: f64| (uniform(lo, hi), uniform(-0.6, 0.6), uniform(-3.0, 3.0));
+                [value(-0.05, 0.25), value(0.45, 0.85), value(-0.2, 0.8)]
+            })
+            .collect()
+    }
+
+    /// Every exact partial of a sample's quantities (torque-driven: moments, constraints, weighted
+    /// errors) against fourth-order central differences (step 1e-4, truncation ~h⁴, rounding
+    /// ~1e-12 here) at 40 random path values, to 1e-6 relative (floor 1: the quantities are N m,
+    /// N and m scaled to order one). Draws whose stencil crosses a kink (contact onset, the
+    /// elastogap's branches, a foot error's zero) are told apart by the second-order difference
+    /// disagreeing with the fourth-order one, and skipped; most draws must count.
+    #[test]
+    fn sample_partials_match_fourth_order_differences() {
+        let spring = crate::contact::Spring::MooneyRivlin {
+            mu1_n: 213.0,
+            mu2_n: 33.3,
+        };
+        let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        let h = 1e-4;
+        let mut counted = 0;
+        for v in random_values(40) {
+            let exact = quantity_partials(&m, v, 1.0);
+            let at = |column: usize, d: f64| {
+                let mut v = v;
+                let value = &mut v[column / 3];
+                *[&mut value.0, &mut value.1, &mut value.2][column % 3] += d;
+                sample_quantities(&m, &sample(&m, v, 1.0))
+            };
+            let mut smooth = true;
+            let mut checks = Vec::new();
+            for (column, got) in exact.iter().enumerate() {
+                let [a, b, c, d] = [-2.0, -1.0, 1.0, 2.0].map(|k| at(column, k * h));
+                for q in 0..QUANTITIES {
+                    let fourth = (a[q] - 8.0 * b[q] + 8.0 * c[q] - d[q]) / (12.0 * h);
+                    let second = (c[q] - b[q]) / (2.0 * h);
+                    let size = fourth.abs().max(1.0);
+                    smooth &= (fourth - second).abs() < 1e-3 * size;
+                    checks.push((column, q, got[q], fourth, size));
+                }
+            }
+            if !smooth {
+                continue;
+            }
+            counted += 1;
+            for (column, q, got, want, size) in checks {
+                assert!(
+                    (got - want).abs() <= 1e-6 * size,
+                    "{v:?} column {column} quantity {q}: {got} vs {want}"
+                );
+            }
+        }
+        assert!(counted >= 30, "only {counted} of 40 draws away from kinks");
+    }
+
     fn chain_rule_matches(m: &PredictModel, objective: Objective) {
         let w = Window {
             window_s: 5.0,
@@ -597,7 +746,7 @@ mod tests {
         let mut p = c.params(m);
         *p.last_mut().unwrap() = 0.04; // standing hip AP off the ankle: it moves the hip height too
         let h = 1e-6;
-        let chain = jacobians(m, &c, &p, h, objective);
+        let chain = jacobians(m, &c, &p, objective);
         for (i, (dr, dc)) in chain.iter().enumerate() {
             let at = |d: f64| {
                 let mut q = p.clone();

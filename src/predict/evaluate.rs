@@ -10,31 +10,34 @@ use crate::body::{chain_ik, rotate_forward, Vec2};
 use crate::motion::Path;
 use crate::muscles::sharing::SharingProblem;
 use crate::muscles::MuscleState;
+use crate::numeric::Real;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
-/// hip flexion positive: the joint-angle convention of docs/data-contract.md).
+/// hip flexion positive: the joint-angle convention of docs/data-contract.md). Its quantities are
+/// any [`Real`]: `f64`, or dual numbers that carry their derivatives with respect to the path
+/// values (the muscle state is of the values alone).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Sample {
+pub struct Sample<T = f64> {
     pub t_s: f64,
     /// Commanded hip (X, Y) relative to the ankle, m, and HAT inclination, rad.
-    pub hip_cmd_m: Vec2,
-    pub hat_cmd_rad: f64,
+    pub hip_cmd_m: Vec2<T>,
+    pub hat_cmd_rad: T,
     /// Segment angles and derivatives (leg, thigh, HAT).
-    pub state: ChainState,
+    pub state: ChainState<T>,
     /// Hip reached (equals the command inside the workspace), m from the ankle.
-    pub hip_m: Vec2,
-    pub net_nm: [f64; 3],
-    pub passive_nm: [f64; 3],
-    pub active_nm: [f64; 3],
+    pub hip_m: Vec2<T>,
+    pub net_nm: [T; 3],
+    pub passive_nm: [T; 3],
+    pub active_nm: [T; 3],
     /// Buttocks-chair force on the body (friction X, normal Y), N, at the mean IT point `it_m`.
-    pub seat_force_n: Vec2,
-    pub it_m: Vec2,
+    pub seat_force_n: Vec2<T>,
+    pub it_m: Vec2<T>,
     /// The leg's loads on both feet at the ankles (A_X, A_Y N; A_M N m).
-    pub ankle_force_n: Vec2,
-    pub ankle_moment_nm: f64,
-    pub feet: FootCheck,
+    pub ankle_force_n: Vec2<T>,
+    pub ankle_moment_nm: T,
+    pub feet: FootCheck<T>,
     /// error_h (m), error_t (m), error_l (N), error_s (N): eqs 3.4, 3.1, 3.2, 3.3.
-    pub errors: [f64; 4],
+    pub errors: [T; 4],
     /// With muscles: eq 5.12's forces for the active moments of one leg.
     pub muscles: Option<MuscleState>,
 }
@@ -70,7 +73,7 @@ fn trapezoid_weights(n: usize, dt_s: f64) -> impl Iterator<Item = f64> {
 }
 
 /// A path's value with its first and second time derivatives (unit, unit/s, unit/s²).
-pub type PathValue = (f64, f64, f64);
+pub type PathValue<T = f64> = (T, T, T);
 
 /// The model at time `t_s` for the path values `v` (hip X and Y in m, HAT inclination in rad, each
 /// with its time derivatives).
@@ -80,7 +83,7 @@ pub fn sample(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> Sample {
 
 /// The chain's inverse kinematics for the path values `v`: segment angles from the positions
 /// alone, their rates from the velocities and accelerations too.
-pub fn chain_state(model: &PredictModel, v: [PathValue; 3]) -> ChainState {
+pub fn chain_state<T: Real>(model: &PredictModel, v: [PathValue<T>; 3]) -> ChainState<T> {
     let [(x, dx, ddx), (y, dy, ddy), hat] = v;
     let c = &model.chain;
     chain_ik(
@@ -92,9 +95,14 @@ pub fn chain_state(model: &PredictModel, v: [PathValue; 3]) -> ChainState {
     .0
 }
 
-/// [`sample`], with eq 5.12 on the force-sharing `problem` when given (it must be the one at this
-/// sample's joint angles: samples that differ only in path rates share it).
-pub fn sample_with(model: &PredictModel, v: [PathValue; 3], t_s: f64, problem: Option<&SharingProblem>) -> Sample {
+/// [`sample`] for path values of any [`Real`], with eq 5.12 on the force-sharing `problem` when
+/// given (it must be the one at this sample's joint angles).
+pub fn sample_with<T: Real>(
+    model: &PredictModel,
+    v: [PathValue<T>; 3],
+    t_s: f64,
+    problem: Option<&SharingProblem>,
+) -> Sample<T> {
     let [(x, _, _), (y, _, _), hat] = v;
     let c = &model.chain;
     let state = chain_state(model, v);
@@ -108,7 +116,7 @@ pub fn sample_with(model: &PredictModel, v: [PathValue; 3], t_s: f64, problem: O
     // tissue thickness above the seat (the ankle is foot.ankle_height_m above the floor)
     let l = it[1] + model.foot.ankle_height_m - model.chair_height_m;
     let normal = -model.buttocks.force_n(l, it_vel[1]);
-    let friction = -model.seat_friction * normal * (it_vel[0] / model.seat_friction_velocity_m_s).tanh();
+    let friction = normal * -model.seat_friction * (it_vel[0] / model.seat_friction_velocity_m_s).tanh();
     let seat = [friction, normal];
     let loads = c.inverse_dynamics(
         &state,
@@ -120,7 +128,7 @@ pub fn sample_with(model: &PredictModel, v: [PathValue; 3], t_s: f64, problem: O
     let elastic = model.passive.elastic_nm(state.joints());
     let damping = model.passive.damping_nm(state.joint_rates());
     let net = [loads.ankle_nm / 2.0, loads.knee_nm / 2.0, loads.hip_nm / 2.0];
-    let passive: [f64; 3] = std::array::from_fn(|i| elastic[i] + damping[i]);
+    let passive: [T; 3] = std::array::from_fn(|i| elastic[i] + damping[i]);
     let active = std::array::from_fn(|i| net[i] - passive[i]);
     let feet = model
         .foot
@@ -140,9 +148,12 @@ pub fn sample_with(model: &PredictModel, v: [PathValue; 3], t_s: f64, problem: O
         ankle_moment_nm: loads.ankle_moment_nm,
         errors: [error_h, feet.error_t, feet.error_l, feet.error_s],
         feet,
-        muscles: model.muscles.as_ref().map(|m| match problem {
-            Some(p) => m.state_in(p, active),
-            None => m.state(state.joints(), active),
+        muscles: model.muscles.as_ref().map(|m| {
+            let active = active.map(|q| q.re());
+            match problem {
+                Some(p) => m.state_in(p, active),
+                None => m.state(real_joints(&state), active),
+            }
         }),
     }
 }
@@ -154,20 +165,35 @@ pub const MAX_OBJECTIVE: usize = 16;
 /// A sample's objective terms before the quadrature weight, whose squares are the integrands of
 /// eq 3.15 (the moments of [`PredictModel::effort`], N m) and, with muscles, eq 5.12 (√w_m (Jᵀ F − Q), N m, and √w_m ρ F/PCSA),
 /// with how many there are (3 or 16).
-pub fn objective_terms(model: &PredictModel, s: &Sample) -> ([f64; MAX_OBJECTIVE], usize) {
+/// The muscle terms are of the values alone (constants of a dual-numbered sample).
+pub fn objective_terms<T: Real>(model: &PredictModel, s: &Sample<T>) -> ([T; MAX_OBJECTIVE], usize) {
     let n = objective_len(model);
-    let mut t = [0.0; MAX_OBJECTIVE];
+    let mut t = [T::zero(); MAX_OBJECTIVE];
     t[..3].copy_from_slice(&model.effort.moments_nm(s.net_nm, s.active_nm));
     if let (Some(m), Some(state)) = (&model.muscles, &s.muscles) {
-        let root = m.w_m.sqrt();
-        for k in 0..3 {
-            t[3 + k] = root * state.mismatch_nm[k];
-        }
-        for i in 0..10 {
-            t[6 + i] = root * m.rho * state.stress_n_per_cm2[i];
-        }
+        t[3..n].copy_from_slice(&muscle_terms(m, state).map(T::from));
     }
     (t, n)
+}
+
+/// eq 5.12's terms of a muscle state before the quadrature weight: √w_m (Jᵀ F − Q) (N m), then
+/// √w_m ρ F/PCSA (N/cm²).
+fn muscle_terms(m: &crate::muscles::Musculature, state: &MuscleState) -> [f64; MAX_OBJECTIVE - 3] {
+    let root = m.w_m.sqrt();
+    std::array::from_fn(|i| match i {
+        _ if i < 3 => root * state.mismatch_nm[i],
+        _ => root * m.rho * state.stress_n_per_cm2[i - 3],
+    })
+}
+
+/// The joint angles (rad) of a chain state's values.
+fn real_joints<T: Real>(state: &ChainState<T>) -> crate::body::JointAngles {
+    let j = state.joints();
+    crate::body::JointAngles {
+        ankle: j.ankle.re(),
+        knee: j.knee.re(),
+        hip: j.hip.re(),
+    }
 }
 
 /// How many objective terms a sample of `model` has: 3 torque-driven, 16 with muscles.

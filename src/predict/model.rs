@@ -134,9 +134,9 @@ impl Effort {
     }
 
     /// The moments (N m) eq 3.15 squares, from one leg's `net_nm` and `active_nm`.
-    pub fn moments_nm(self, net_nm: [f64; 3], active_nm: [f64; 3]) -> [f64; 3] {
+    pub fn moments_nm<T: crate::numeric::Real>(self, net_nm: [T; 3], active_nm: [T; 3]) -> [T; 3] {
         let m = if self.net { net_nm } else { active_nm };
-        m.map(|v| self.legs * v)
+        m.map(|v| v * self.legs)
     }
 }
 

@@ -50,12 +50,10 @@ pub enum Stage {
 
 /// The feasibility stage at one degree as nonlinear least squares: with the trapezoidal weights
 /// cost_error (eq 3.14) is exactly Σ r² over the error residuals of [`Evaluation`]. Holds the
-/// model, the controls whose layout the parameters follow, the central-difference step and the
-/// current parameters.
+/// model, the controls whose layout the parameters follow and the current parameters.
 pub struct StsProblem<'a> {
     pub model: &'a PredictModel,
     pub base: Controls,
-    pub step: f64,
     params: DVector<f64>,
     /// Jacobians computed so far.
     jacobians: std::sync::atomic::AtomicUsize,
@@ -63,11 +61,10 @@ pub struct StsProblem<'a> {
 
 impl<'a> StsProblem<'a> {
     /// The problem starting from `controls`.
-    pub fn new(model: &'a PredictModel, controls: &Controls, step: f64) -> Self {
+    pub fn new(model: &'a PredictModel, controls: &Controls) -> Self {
         StsProblem {
             model,
             base: controls.clone(),
-            step,
             params: DVector::from_vec(controls.params(model)),
             jacobians: std::sync::atomic::AtomicUsize::new(0),
         }
@@ -102,20 +99,11 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for StsProblem<'_> {
         Some(DVector::from_vec(r))
     }
 
-    /// Central differences, one column per parameter, evaluated in parallel in a fixed order.
+    /// The chain rule through the path values, exact ([`super::constrained::residual_jacobian`]).
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         self.jacobians.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let p = self.params.as_slice();
-        let columns: Vec<Vec<f64>> = (0..p.len())
-            .into_par_iter()
-            .map(|i| {
-                let (mut a, mut b) = (p.to_vec(), p.to_vec());
-                a[i] += self.step;
-                b[i] -= self.step;
-                let (ra, rb) = (self.residuals_at(&a), self.residuals_at(&b));
-                ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * self.step)).collect()
-            })
-            .collect();
+        let columns = super::constrained::residual_jacobian(self.model, &self.base, p, Objective::Errors);
         let m = columns.first().map_or(0, Vec::len);
         let data: Vec<f64> = columns.concat();
         data.iter()
@@ -156,8 +144,6 @@ impl Solver {
 /// Settings of the routine.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RoutineSettings {
-    /// Central-difference step on the parameters (logits and m / rad).
-    pub fd_step: f64,
     /// Whole-motion evaluations allowed per stage (Jacobians not counted).
     pub max_evaluations: usize,
     /// Highest motion-component degree (the initial cubic is 3).
@@ -198,7 +184,6 @@ impl RoutineSettings {
     /// Every setting in its valid range, or the name of the first that is not.
     pub fn check(&self) -> std::result::Result<(), &'static str> {
         let ok = |c: bool, name| if c { Ok(()) } else { Err(name) };
-        ok(self.fd_step > 0.0 && self.fd_step.is_finite(), "fd_step")?;
         ok(self.max_evaluations > 0, "max_evaluations")?;
         ok(self.max_degree >= 3, "max_degree")?;
         ok(self.relative_cost_tolerance >= 0.0, "relative_cost_tolerance")?;
@@ -313,7 +298,7 @@ fn run_feasibility(
         muscles: None,
         ..tight_model(model, s)
     };
-    let problem = StsProblem::new(&tight, controls, s.fd_step);
+    let problem = StsProblem::new(&tight, controls);
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()
         .with_ftol(s.tolerance)
@@ -402,8 +387,16 @@ fn muscle_feasible(
         return start;
     }
     let tight = tight_model(model, s);
-    let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
-    let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch);
+    let numerics = (s.tolerance, s.max_evaluations);
+    let solvable = |c: &Controls| {
+        let e = evaluate(model, &c.paths);
+        e.cost_error == 0.0 && muscles_solvable(model, &e)
+    };
+    let goal = super::constrained::Goal {
+        residual_below: MISMATCH_BELOW,
+        holds: &solvable,
+    };
+    let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch, Some(&goal));
     let run = (rep.evaluations, rep.outcome);
     let (found, feasible, _) = logged(model, (Stage::Muscles, found), run, history);
     if feasible && muscles_solvable(model, &evaluate(model, &found.paths)) {
@@ -412,6 +405,11 @@ fn muscle_feasible(
         start
     }
 }
+
+/// The muscles stage checks eq 5.9 only when no residual √w (Jᵀ F − Q) is above this (N m √s):
+/// with eq 5.9 solvable, eq 5.12's mismatch is of order ρ² F/(PCSA² r) ~ 1e-4 N m, and one sample
+/// of 10 ms weighs √0.01 = 0.1; a mismatch above 0.1 N m rules eq 5.9 out without solving it.
+const MISMATCH_BELOW: f64 = 0.01;
 
 /// Whether eq 5.9 has a solution at every sample of `e` (true without muscles).
 pub fn muscles_solvable(model: &PredictModel, e: &Evaluation) -> bool {
@@ -437,14 +435,14 @@ fn optimise_degree(
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> Option<Controls> {
-    let numerics = (s.fd_step, s.tolerance, s.max_evaluations);
+    let numerics = (s.tolerance, s.max_evaluations);
     if s.solver == Solver::WeightedSum {
-        let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum);
+        let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum, None);
         let run = (rep.evaluations, rep.outcome);
         return Some(logged(model, (Stage::Full, found), run, history).0);
     }
     let tight = tight_model(model, s);
-    let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost);
+    let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost, None);
     let run = (rep.evaluations, rep.outcome);
     let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
     if feasible {
@@ -513,7 +511,6 @@ mod tests {
 
     fn settings(max_degree: usize) -> RoutineSettings {
         RoutineSettings {
-            fd_step: 1e-6,
             max_evaluations: 3000,
             max_degree,
             relative_cost_tolerance: 1e-3,
@@ -585,7 +582,6 @@ mod tests {
             f(&mut s);
             s.check()
         };
-        assert_eq!(bad(|s| s.fd_step = 0.0), Err("fd_step"));
         assert_eq!(bad(|s| s.max_degree = 2), Err("max_degree"));
         assert_eq!(bad(|s| s.tolerance = f64::NAN), Err("tolerance"));
         assert_eq!(bad(|s| s.feasibility_margin_m = 0.1), Err("feasibility_margin_m"));

@@ -22,6 +22,9 @@ pub enum Termination {
     Stalled,
     /// The evaluation budget ran out.
     Evaluations,
+    /// The stage's goal holds at its last iterate, before its optimum (the muscles stage: eq 5.9
+    /// has a solution at every sample of a feasible motion).
+    GoalReached,
     /// The solver could not go on (a QP without a solution, a point that cannot be evaluated).
     Failed,
 }
@@ -40,6 +43,7 @@ impl Termination {
             Termination::Settled => "settled",
             Termination::Stalled => "stalled",
             Termination::Evaluations => "evaluations",
+            Termination::GoalReached => "goal_reached",
             Termination::Failed => "failed",
         }
     }

@@ -390,6 +390,106 @@ fn timed_prediction(
     })
 }
 
+/// Seeds of the synthetic cohorts [`fitted`] fits the buttocks on by default (not the default
+/// experiment's own seed).
+pub const FITTED_SEEDS: [u64; 10] = [3, 5, 7, 11, 13, 17, 19, 23, 29, 31];
+
+/// Trials per participant of each fitted cohort (a small cohort: minutes for ten seeds).
+const FITTED_TRIALS: usize = 3;
+
+/// The prediction on buttocks a lab's own data would give: for each of `seeds`, synth writes a
+/// cohort ([`FITTED_TRIALS`] trials per participant) in `dir`, ingest reads it and fit-buttocks
+/// fits it; then the Chapter 4 case, the Chapter 5 case and the three Chapter 3 cases together run
+/// on the chosen fit (every core). One figure per seed and case, then min/median/max per case over
+/// the seeds. `dir` is removed afterwards.
+pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>> {
+    let studies = crate::study::Study::embedded()?;
+    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
+    let mut out = Vec::new();
+    let mut per_case: Vec<(String, Vec<f64>)> = Vec::new();
+    for &seed in seeds {
+        let buttocks = fitted_cohort(&dir.join(format!("seed_{seed}")), seed, quiet)?;
+        for name in ["chapter4", "chapter5", "chapter3"] {
+            let study = (studies.iter().find(|s| s.name == name))
+                .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
+            let t = Instant::now();
+            let mut evaluations = 0;
+            let mut costs = Vec::new();
+            for case in &study.cases {
+                let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
+                let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
+                if case.muscles {
+                    model = model.with_muscles()?;
+                }
+                let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
+                let p = crate::predict::routine::predict(&model, &initial, &settings);
+                evaluations += p.history.iter().map(|r| r.evaluations).sum::<usize>();
+                costs.push(format!(
+                    "{:.0}{}",
+                    p.evaluation.cost,
+                    if p.feasible { "" } else { " infeasible" }
+                ));
+            }
+            let seconds = t.elapsed().as_secs_f64();
+            let label = format!("{name} ({} case(s))", study.cases.len());
+            out.push(BenchResult {
+                name: format!("fitted seed {seed}: {label}, cost {}", costs.join(" / ")),
+                seconds,
+                items: evaluations,
+                bytes: 0,
+            });
+            match per_case.iter_mut().find(|(l, _)| *l == label) {
+                Some((_, v)) => v.push(seconds),
+                None => per_case.push((label, vec![seconds])),
+            }
+        }
+    }
+    std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    for (label, mut seconds) in per_case {
+        seconds.sort_by(f64::total_cmp);
+        let (min, max) = (seconds[0], seconds[seconds.len() - 1]);
+        out.push(BenchResult {
+            name: format!(
+                "fitted buttocks, {} seeds: {label}, min {min:.2} s, max {max:.2} s (max/min {:.1}), median",
+                seconds.len(),
+                max / min
+            ),
+            seconds: crate::stats::median_sorted(&seconds).unwrap_or(0.0),
+            items: seconds.len(),
+            bytes: 0,
+        });
+    }
+    Ok(out)
+}
+
+/// synth (seed `seed`, [`FITTED_TRIALS`] trials), ingest and fit-buttocks in `dir`: the folder
+/// holding fit-buttocks' `chosen.toml`.
+fn fitted_cohort(dir: &Path, seed: u64, quiet: bool) -> Result<std::path::PathBuf> {
+    let raw = dir.join("raw_data");
+    synth::run(&SynthOptions {
+        out: raw.clone(),
+        seed: Some(seed),
+        trials: Some(FITTED_TRIALS),
+        quiet,
+        ..Default::default()
+    })?;
+    let ingested = dir.join("analysis/ingest");
+    ingest::run(&IngestOptions {
+        raw,
+        out: ingested.clone(),
+        config: Default::default(),
+        quiet,
+    })?;
+    let buttocks = dir.join("analysis/buttocks");
+    fit_buttocks::run(&FitOptions {
+        ingest: ingested,
+        out: buttocks.clone(),
+        experiment: None,
+        quiet,
+    })?;
+    Ok(buttocks)
+}
+
 /// The scaling runs: (time samples over the window, highest degree).
 const SCALING: [(usize, usize); 5] = [(251, 8), (501, 8), (1001, 8), (501, 6), (501, 10)];
 
