@@ -251,14 +251,51 @@ fn timed_ingest(raw: &Path, out: &Path, what: &str, quiet: bool) -> Result<Bench
     })
 }
 
-/// The prediction figures: one evaluation, the Chapter 4 case on one core, the muscle-driven
-/// Chapter 5 case on the whole machine (the issues' figures).
+/// The prediction figures: one evaluation, the Chapter 4 case on one core and on the whole
+/// machine, the muscle-driven Chapter 5 case and the three Chapter 3 cases together on the whole
+/// machine.
 pub fn predict() -> Result<Vec<BenchResult>> {
     let mut out = vec![predict_evaluation()?];
     out.extend(muscles()?);
     out.push(predict_case("chapter4", Some(1))?);
+    out.push(predict_case("chapter4", None)?);
     out.push(predict_case("chapter5", None)?);
+    out.push(chapter_3()?);
     Ok(out)
+}
+
+/// The three Chapter 3 cases (Table 4.1's buttocks, 42 / 46 / 51 cm) in parallel on every core, as
+/// `sts-lab predict` runs a study's cases; items are the whole-motion evaluations.
+fn chapter_3() -> Result<BenchResult> {
+    use rayon::prelude::*;
+    let study = (crate::study::Study::embedded()?.into_iter())
+        .find(|s| s.name == "chapter3")
+        .ok_or_else(|| Error::Bug("embedded studies: expected chapter3".into()))?;
+    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
+    let window = crate::data::prediction_window()?;
+    let t = Instant::now();
+    let runs: Vec<(f64, usize)> = study
+        .cases
+        .par_iter()
+        .map(|case| {
+            let b = crate::study::Buttocks::table_4_1(case.buttocks.model)?;
+            let model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
+            let initial = crate::predict::controls::initial_controls(&model, window);
+            let p = crate::predict::routine::predict(&model, &initial, &settings);
+            Ok((p.evaluation.cost, p.history.iter().map(|r| r.evaluations).sum()))
+        })
+        .collect::<Result<_>>()?;
+    let costs: Vec<String> = runs.iter().map(|(c, _)| format!("{c:.0}")).collect();
+    Ok(BenchResult {
+        name: format!(
+            "predict: chapter3's {} cases in parallel, costs {}",
+            runs.len(),
+            costs.join(" / ")
+        ),
+        seconds: t.elapsed().as_secs_f64(),
+        items: runs.iter().map(|(_, e)| e).sum(),
+        bytes: 0,
+    })
 }
 
 /// Repetitions of the muscle micro-benchmarks (eq 5.9 by clarabel is ~100 times slower).
@@ -399,9 +436,9 @@ const FITTED_TRIALS: usize = 3;
 
 /// The prediction on buttocks a lab's own data would give: for each of `seeds`, synth writes a
 /// cohort ([`FITTED_TRIALS`] trials per participant) in `dir`, ingest reads it and fit-buttocks
-/// fits it; then the Chapter 4 case, the Chapter 5 case and the three Chapter 3 cases together run
-/// on the chosen fit (every core). One figure per seed and case, then min/median/max per case over
-/// the seeds. `dir` is removed afterwards.
+/// fits it; then the Chapter 4 and Chapter 5 cases run on the chosen fit (every core; Chapter 3's
+/// studies use Table 4.1's buttocks, as the thesis does). One figure per seed and case, then
+/// min/median/max per case over the seeds. `dir` is removed afterwards.
 pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>> {
     let studies = crate::study::Study::embedded()?;
     let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
@@ -409,34 +446,21 @@ pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>
     let mut per_case: Vec<(String, Vec<f64>)> = Vec::new();
     for &seed in seeds {
         let buttocks = fitted_cohort(&dir.join(format!("seed_{seed}")), seed, quiet)?;
-        for name in ["chapter4", "chapter5", "chapter3"] {
+        for name in ["chapter4", "chapter5"] {
             let study = (studies.iter().find(|s| s.name == name))
                 .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
-            let t = Instant::now();
-            let mut evaluations = 0;
-            let mut costs = Vec::new();
-            for case in &study.cases {
-                let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
-                let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
-                if case.muscles {
-                    model = model.with_muscles()?;
-                }
-                let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
-                let p = crate::predict::routine::predict(&model, &initial, &settings);
-                evaluations += p.history.iter().map(|r| r.evaluations).sum::<usize>();
-                costs.push(format!(
-                    "{:.0}{}",
-                    p.evaluation.cost,
-                    if p.feasible { "" } else { " infeasible" }
-                ));
+            let case = &study.cases[0]; // Study::parse: at least one case
+            let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
+            let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
+            if case.muscles {
+                model = model.with_muscles()?;
             }
-            let seconds = t.elapsed().as_secs_f64();
-            let label = format!("{name} ({} case(s))", study.cases.len());
+            let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
+            let r = timed_prediction(name, (&model, &initial, &settings), None)?;
+            let (seconds, label) = (r.seconds, format!("{name} case"));
             out.push(BenchResult {
-                name: format!("fitted seed {seed}: {label}, cost {}", costs.join(" / ")),
-                seconds,
-                items: evaluations,
-                bytes: 0,
+                name: format!("fitted seed {seed} ({}): {}", b.model.key(), r.name),
+                ..r
             });
             match per_case.iter_mut().find(|(l, _)| *l == label) {
                 Some((_, v)) => v.push(seconds),
