@@ -25,7 +25,7 @@ const ANALOG_HZ: f64 = 2000.0;
 
 /// A raw folder with the fixture's lab.toml (`edit` applied), the sample's participants.csv and
 /// calibration files, and nothing else.
-fn lab_folder(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+fn lab_folder(name: &str, edit: impl Fn(String) -> String) -> common::Scratch {
     let raw = fresh_dir("c3d", name);
     std::fs::create_dir_all(raw.join("calibration")).unwrap();
     let lab = std::fs::read_to_string(fixture().join("lab.toml")).unwrap();
@@ -51,7 +51,7 @@ fn resample(x: &[f64], rate_hz: f64, n: usize) -> Vec<f64> {
 }
 
 /// The NDI comparator: the sample's 3D exports as they are, its plate channels at 2000 Hz.
-fn ndi_folder(name: &str) -> PathBuf {
+fn ndi_folder(name: &str) -> common::Scratch {
     let raw = lab_folder(name, |t| t);
     let sample = root().join("raw_data/sample");
     for (p, t) in TRIALS {
@@ -83,7 +83,7 @@ fn ndi_folder(name: &str) -> PathBuf {
 }
 
 /// A raw folder with the fixture's C3D files.
-fn c3d_folder(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+fn c3d_folder(name: &str, edit: impl Fn(String) -> String) -> common::Scratch {
     let raw = lab_folder(name, edit);
     for (p, t) in TRIALS {
         std::fs::create_dir_all(raw.join(p)).unwrap();
@@ -205,7 +205,8 @@ fn ndi_pairs_and_c3d_files_share_a_folder() {
     );
     // one trial as both kinds is an error naming it
     std::fs::copy(fixture().join("P13/P13_T01.c3d"), raw.join("P13/P13_T01.c3d")).unwrap();
-    let Err(e) = ingest_run(&raw, &fresh_dir("c3d", "out_twice")) else {
+    let out = fresh_dir("c3d", "out_twice");
+    let Err(e) = ingest_run(&raw, &out) else {
         panic!("a trial given twice must be an error")
     };
     assert!(

@@ -5,9 +5,9 @@
 mod common;
 use common::{assert_same_files, experiment_copy, f, fit, fresh_dir, ingested, rows, sts};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn tmp(name: &str) -> PathBuf {
+fn tmp(name: &str) -> common::Scratch {
     fresh_dir("fit", name)
 }
 

@@ -11,7 +11,7 @@ fn sample() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample")
 }
 
-fn tmp(name: &str) -> PathBuf {
+fn tmp(name: &str) -> common::Scratch {
     fresh_dir("ingest", name)
 }
 
@@ -249,9 +249,10 @@ fn missing_or_singular_calibration_names_the_file() {
                 std::fs::write(&cal, bad).unwrap();
             }
         }
+        let out = tmp("cal_out");
         let e = run(&IngestOptions {
             raw: raw.clone(),
-            out: tmp("cal_out"),
+            out: out.to_path_buf(),
             config: IngestConfig::default(),
             quiet: true,
         })

@@ -6,7 +6,7 @@ mod common;
 use common::{assert_same_files, f, fresh_dir, predict_with, rows, sts, STUDY};
 use std::path::{Path, PathBuf};
 
-fn tmp(name: &str) -> PathBuf {
+fn tmp(name: &str) -> common::Scratch {
     let d = fresh_dir("predict", name);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -75,7 +75,8 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     assert!(summary["history"].as_array().is_some_and(|h| h.len() >= 2));
     assert!((summary["model"]["hat"]["mass_kg"].as_float().unwrap() - 0.0).abs() > 1.0);
     // determinism: a second run writes byte-identical files (the solve time is printed, not written)
-    let again = predict(&tmp("again"));
+    let again_dir = tmp("again");
+    let again = predict(&again_dir);
     assert_same_files(
         &case,
         &again,
@@ -99,7 +100,8 @@ fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
     // the whole degree loop (3-8) on the Table 4.1 Mooney-Rivlin case; the
     // Kralj events of the predicted feet reaction time an STS of 0.8-3.5 s that starts after quiet
     // sitting has ended (0.5 s), not at once
-    let case = run_study(&tmp("full"), STUDY, 8);
+    let dir = tmp("full");
+    let case = run_study(&dir, STUDY, 8);
     let summary: toml::Table = std::fs::read_to_string(case.join("summary.toml"))
         .unwrap()
         .parse()

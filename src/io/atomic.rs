@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 /// let dir = std::env::temp_dir().join("sts_lab_doc_atomic");
 /// sts_lab::io::write_atomic(&dir.join("a.txt"), b"hello").unwrap();
 /// assert_eq!(std::fs::read(dir.join("a.txt")).unwrap(), b"hello");
+/// std::fs::remove_dir_all(&dir).unwrap();
 /// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let parent = path

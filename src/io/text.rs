@@ -19,6 +19,7 @@ const BOM: &str = "\u{feff}";
 /// std::fs::write(dir.join("b.csv"), b"a,b\n1,\xFF\n").unwrap();
 /// let e = sts_lab::io::text::read_text(&dir.join("b.csv")).unwrap_err().to_string();
 /// assert!(e.contains("b.csv:2:3"), "{e}");
+/// std::fs::remove_dir_all(&dir).unwrap();
 /// ```
 pub fn read_text(path: &Path) -> Result<String> {
     decode(std::fs::read(path).map_err(|e| Error::io(path, e))?, path)

@@ -4,11 +4,36 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// A test's scratch directory: removed when it goes out of scope, unless the test is panicking
+/// (then it stays for a look at what the failing run wrote).
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = PathBuf;
+    fn deref(&self) -> &PathBuf {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 /// A fresh (removed, not created) scratch directory for test binary `binary`, case `name`.
-pub fn fresh_dir(binary: &str, name: &str) -> PathBuf {
+pub fn fresh_dir(binary: &str, name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("sts_lab_{binary}_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
-    d
+    Scratch(d)
 }
 
 /// Run the sts-lab binary with `args`.
