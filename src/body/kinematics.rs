@@ -78,6 +78,17 @@ pub struct JointAngles<T = f64> {
     pub hip: T,
 }
 
+impl<T: Real> JointAngles<T> {
+    /// The angles' values (rad), without the derivatives they may carry.
+    pub fn re(&self) -> JointAngles {
+        JointAngles {
+            ankle: self.ankle.re(),
+            knee: self.knee.re(),
+            hip: self.hip.re(),
+        }
+    }
+}
+
 impl<T: Real> SegmentAngles<T> {
     /// Joint angles: ankle = φ_leg, knee = φ_leg − φ_thigh, hip = φ_hat − φ_thigh.
     pub fn joints(&self) -> JointAngles<T> {

@@ -110,12 +110,22 @@ impl SharingProblem {
     /// assert_eq!(f, vec![610.0, 1220.0]);
     /// ```
     pub fn relaxed(&self, q_nm: &[f64; 3], rho: f64, start: &[f64]) -> Vec<f64> {
-        let n = self.n();
-        let j = DMatrix::from_fn(n, 3, |i, k| self.moment_arms_m[i][k]);
-        let d2 = DVector::from_iterator(n, self.pcsa_cm2.iter().map(|a| rho * rho / (a * a)));
-        let h = (&j * j.transpose() + DMatrix::from_diagonal(&d2)) * 2.0;
+        let j = self.arms_matrix();
+        let h = self.normal_matrix(rho) * 2.0;
         let g = &j * DVector::from_row_slice(q_nm) * -2.0;
         box_qp(&h, &g, &self.f_min_n, &self.f_max_n, start)
+    }
+
+    /// J (m, muscle × joint) as a matrix.
+    fn arms_matrix(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.n(), 3, |i, k| self.moment_arms_m[i][k])
+    }
+
+    /// J Jᵀ + ρ² D (D the diagonal of 1/PCSA²): half the Hessian of eq 5.12's inner problem.
+    fn normal_matrix(&self, rho: f64) -> DMatrix<f64> {
+        let j = self.arms_matrix();
+        let d2 = DVector::from_iterator(self.n(), self.pcsa_cm2.iter().map(|a| rho * rho / (a * a)));
+        &j * j.transpose() + DMatrix::from_diagonal(&d2)
     }
 
     /// How eq 5.12's forces `f_n` (from [`SharingProblem::relaxed`] at moments `q_nm` N m with
@@ -141,15 +151,7 @@ impl SharingProblem {
         let free: Vec<usize> = (0..self.n())
             .filter(|&i| f_n[i] > self.f_min_n[i] && f_n[i] < self.f_max_n[i])
             .collect();
-        let arms = |a: usize, k: usize| self.moment_arms_m[free[a]][k];
-        let a = DMatrix::from_fn(free.len(), free.len(), |a, b| {
-            let diagonal = if a == b {
-                (rho / self.pcsa_cm2[free[a]]).powi(2)
-            } else {
-                0.0
-            };
-            (0..3).map(|k| arms(a, k) * arms(b, k)).sum::<f64>() + diagonal
-        });
+        let a = self.normal_matrix(rho).select_rows(&free).select_columns(&free);
         let moments = self.moments_nm(f_n);
         Some(Sensitivity {
             problem: self,

@@ -19,7 +19,6 @@ use super::evaluate::{
 };
 use super::termination::{kkt_residual, Returned, StageOutcome, Termination, ACTIVE_TOLERANCE, KKT_TOLERANCE};
 use super::PredictModel;
-use crate::body::JointAngles;
 use crate::numeric::Real;
 use crate::qp::{DenseQp, QpStop};
 use nalgebra::{Const, U1};
@@ -266,22 +265,19 @@ fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> [[f64
         let seed = |c: usize, x: f64| Dual9::from_re(x).derivative(3 * j + c);
         (seed(0, v[j].0), seed(1, v[j].1), seed(2, v[j].2))
     });
-    let angles = {
-        let j = super::evaluate::chain_state(model, v).joints();
-        [j.ankle, j.knee, j.hip]
-    };
-    let problem = (model.muscles.as_ref()).map(|m| m.problem(posture(angles)));
+    let joints = super::evaluate::chain_state(model, v).joints();
+    let problem = (model.muscles.as_ref()).map(|m| m.problem(joints));
     let dual = sample_with(model, seeded, t_s, problem.as_ref());
     let q = sample_quantities(model, &dual);
     let rates = |x: &Dual9| x.eps.unwrap_generic(Const::<9>, U1);
     let columns: Vec<_> = q.iter().map(rates).collect();
     let mut out: [[f64; QUANTITIES]; 9] = std::array::from_fn(|c| std::array::from_fn(|k| columns[k][c]));
     if let (Some(m), Some(p), Some(state)) = (&model.muscles, &problem, &dual.muscles) {
-        let joints = dual.state.joints();
-        let angle_rates = [joints.ankle, joints.knee, joints.hip].map(|a| rates(&a));
+        let dual_joints = dual.state.joints();
+        let angle_rates = [dual_joints.ankle, dual_joints.knee, dual_joints.hip].map(|a| rates(&a));
         let moment_rates = dual.active_nm.map(|a| rates(&a));
         let q = dual.active_nm.map(|a| a.re);
-        let arm_rates = m.model.moment_arm_rates(posture(angles));
+        let arm_rates = m.model.moment_arm_rates(joints);
         let Some(sensitivity) = p.sensitivity(&state.forces_n, &q, m.rho) else {
             return out;
         };
@@ -301,15 +297,6 @@ fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> [[f64
         }
     }
     out
-}
-
-/// Joint angles (rad) from an array (ankle, knee, hip).
-fn posture(a: [f64; 3]) -> JointAngles {
-    JointAngles {
-        ankle: a[0],
-        knee: a[1],
-        hip: a[2],
-    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -416,6 +403,11 @@ fn worst(c: &[f64]) -> f64 {
     c.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v))
 }
 
+/// Whether the constraints `c` hold to [`VIOLATION_TOLERANCE`].
+fn feasible(c: &[f64]) -> bool {
+    worst(c) <= VIOLATION_TOLERANCE
+}
+
 /// ℓ1 merit ½‖r‖² + ρ Σ max(0, c): exact for ρ above the multipliers, so its minima are feasible,
 /// while the iterates may cross infeasible motions (as the thesis' weighted errors let fmincon do).
 fn merit(r: &[f64], c: &[f64], rho: f64) -> f64 {
@@ -447,7 +439,7 @@ pub struct Goal<'a> {
 
 impl Goal<'_> {
     fn reached(&self, model: &PredictModel, base: &Controls, it: &Iterate) -> bool {
-        worst(&it.c) <= VIOLATION_TOLERANCE
+        feasible(&it.c)
             && it.r.iter().all(|v| v.abs() <= self.residual_below)
             && (self.holds)(&base.with_params(&it.p, model))
     }
@@ -458,8 +450,7 @@ impl Goal<'_> {
 /// (relative), λ exceeds its bound, or `max_evaluations` trials are spent. Returns the cheapest
 /// iterate whose constraints hold to [`VIOLATION_TOLERANCE`] (labelled
 /// [`Returned::BestFeasible`] when it is not the last), with its KKT residual; or, with a `goal`,
-/// the first iterate that reaches it. `model` is the tightened model; `h` the difference step of
-/// the muscles' posture.
+/// the first iterate that reaches it. `model` is the tightened model.
 pub fn minimise(
     model: &PredictModel,
     start: &Controls,
@@ -481,7 +472,6 @@ pub fn minimise(
     let mut small_gains = 0;
     let mut rho = 0.0f64;
     let mut best: Option<Iterate> = None;
-    let feasible = |c: &[f64]| worst(c) <= VIOLATION_TOLERANCE;
     let mut stop = Stop::Evaluations;
     while evaluations < max_evaluations {
         iterations += 1;

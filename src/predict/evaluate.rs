@@ -152,7 +152,7 @@ pub fn sample_with<T: Real>(
             let active = active.map(|q| q.re());
             match problem {
                 Some(p) => m.state_in(p, active),
-                None => m.state(real_joints(&state), active),
+                None => m.state(state.joints().re(), active),
             }
         }),
     }
@@ -184,16 +184,6 @@ fn muscle_terms(m: &crate::muscles::Musculature, state: &MuscleState) -> [f64; M
         _ if i < 3 => root * state.mismatch_nm[i],
         _ => root * m.rho * state.stress_n_per_cm2[i - 3],
     })
-}
-
-/// The joint angles (rad) of a chain state's values.
-fn real_joints<T: Real>(state: &ChainState<T>) -> crate::body::JointAngles {
-    let j = state.joints();
-    crate::body::JointAngles {
-        ankle: j.ankle.re(),
-        knee: j.knee.re(),
-        hip: j.hip.re(),
-    }
 }
 
 /// How many objective terms a sample of `model` has: 3 torque-driven, 16 with muscles.

@@ -397,9 +397,10 @@ fn muscle_feasible(
         holds: &solvable,
     };
     let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch, Some(&goal));
+    let reached = rep.outcome.termination == Termination::GoalReached; // `solvable` holds already
     let run = (rep.evaluations, rep.outcome);
     let (found, feasible, _) = logged(model, (Stage::Muscles, found), run, history);
-    if feasible && muscles_solvable(model, &evaluate(model, &found.paths)) {
+    if feasible && (reached || muscles_solvable(model, &evaluate(model, &found.paths))) {
         found
     } else {
         start

@@ -268,19 +268,14 @@ pub fn predict() -> Result<Vec<BenchResult>> {
 /// `sts-lab predict` runs a study's cases; items are the whole-motion evaluations.
 fn chapter_3() -> Result<BenchResult> {
     use rayon::prelude::*;
-    let study = (crate::study::Study::embedded()?.into_iter())
-        .find(|s| s.name == "chapter3")
-        .ok_or_else(|| Error::Bug("embedded studies: expected chapter3".into()))?;
+    let study = embedded_study("chapter3")?;
     let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
-    let window = crate::data::prediction_window()?;
     let t = Instant::now();
     let runs: Vec<(f64, usize)> = study
         .cases
         .par_iter()
         .map(|case| {
-            let b = crate::study::Buttocks::table_4_1(case.buttocks.model)?;
-            let model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
-            let initial = crate::predict::controls::initial_controls(&model, window);
+            let (model, initial) = case_on(case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)?;
             let p = crate::predict::routine::predict(&model, &initial, &settings);
             Ok((p.evaluation.cost, p.history.iter().map(|r| r.evaluations).sum()))
         })
@@ -354,13 +349,24 @@ const EVALUATIONS: usize = 200;
 /// The case of the embedded study `name` with its buttocks model's Table 4.1 parameters (the
 /// thesis' own L, κ = 1; muscles when the study has them), and its initial paths.
 fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predict::controls::Controls)> {
-    use crate::study::{Buttocks, Study};
-    let study = Study::embedded()?
-        .into_iter()
+    let case = &embedded_study(name)?.cases[0]; // Study::parse: at least one case
+    case_on(case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)
+}
+
+/// The embedded study `name`.
+fn embedded_study(name: &str) -> Result<crate::study::Study> {
+    (crate::study::Study::embedded()?.into_iter())
         .find(|s| s.name == name)
-        .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
-    let case = &study.cases[0]; // Study::parse: at least one case
-    let mut model = Buttocks::table_4_1(case.buttocks.model)?.predict_model(case.chair_height_m, case.w_t_n2)?;
+        .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))
+}
+
+/// The prediction model of `case` on the buttocks `b` (with muscles when the case has them) and
+/// its initial paths.
+fn case_on(
+    case: &crate::study::Case,
+    b: &crate::study::Buttocks,
+) -> Result<(crate::predict::PredictModel, crate::predict::controls::Controls)> {
+    let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
     if case.muscles {
         model = model.with_muscles()?;
     }
@@ -440,22 +446,15 @@ const FITTED_TRIALS: usize = 3;
 /// studies use Table 4.1's buttocks, as the thesis does). One figure per seed and case, then
 /// min/median/max per case over the seeds. `dir` is removed afterwards.
 pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>> {
-    let studies = crate::study::Study::embedded()?;
     let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     let mut out = Vec::new();
     let mut per_case: Vec<(String, Vec<f64>)> = Vec::new();
     for &seed in seeds {
         let buttocks = fitted_cohort(&dir.join(format!("seed_{seed}")), seed, quiet)?;
         for name in ["chapter4", "chapter5"] {
-            let study = (studies.iter().find(|s| s.name == name))
-                .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
-            let case = &study.cases[0]; // Study::parse: at least one case
+            let case = &embedded_study(name)?.cases[0]; // Study::parse: at least one case
             let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
-            let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
-            if case.muscles {
-                model = model.with_muscles()?;
-            }
-            let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
+            let (model, initial) = case_on(case, &b)?;
             let r = timed_prediction(name, (&model, &initial, &settings), None)?;
             let (seconds, label) = (r.seconds, format!("{name} case"));
             out.push(BenchResult {
