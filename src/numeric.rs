@@ -16,9 +16,9 @@
 /// assert_eq!(area(2.0), a.re);
 /// assert!((a.eps.unwrap_generic(nalgebra::Const::<1>, nalgebra::U1)[0] - 4.0 * std::f64::consts::PI).abs() < 1e-12);
 /// ```
-pub trait Real: num_dual::DualNum<f64> + Copy {}
+pub trait Real: num_dual::DualNum<f64> + Copy + nalgebra::Scalar {}
 
-impl<T: num_dual::DualNum<f64> + Copy> Real for T {}
+impl<T: num_dual::DualNum<f64> + Copy + nalgebra::Scalar> Real for T {}
 
 /// max(x, 0) for any [`Real`] (its derivative 0 where x ≤ 0).
 pub fn positive_part<T: Real>(x: T) -> T {
@@ -27,6 +27,15 @@ pub fn positive_part<T: Real>(x: T) -> T {
     } else {
         T::zero()
     }
+}
+
+/// The length of `v` for any [`Real`] (nalgebra's `norm` asks for more than `Real` promises).
+///
+/// ```
+/// assert_eq!(sts_lab::numeric::norm(&nalgebra::Vector3::new(3.0, 0.0, 4.0)), 5.0);
+/// ```
+pub fn norm<T: Real>(v: &nalgebra::Vector3<T>) -> T {
+    v.dot(v).sqrt()
 }
 
 /// The constant `v` as a [`Real`] (no derivatives).

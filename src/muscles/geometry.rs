@@ -2,19 +2,24 @@
 //! centres: pelvis and thigh at the hip, leg at the knee, foot at the ankle; x anterior, z proximal
 //! along the segment, y = z × x medial for the right leg) posed by the joint angles, 3-D paths through
 //! attachment and via points and around cylinders (Appendix D), the quadriceps' cylinder at the
-//! patellar pulley (eqs 5.1-5.8), lengths and moment arms (−∂l/∂θ).
+//! patellar pulley (eqs 5.1-5.8), lengths and moment arms (−∂l/∂θ), differentiated exactly: the
+//! lengths are written for any [`Real`], and dual numbers seeded on the joint angles carry the
+//! moment arms (first derivatives) and their posture rates (second derivatives) along.
 //!
 //! The pelvis frame turns with the HAT (the same assumption as the ischial tuberosities of the
 //! prediction model); the foot is flat, its frame aligned with the lab's.
 
 use super::patella::Pulley;
 use super::wrapping::{self, Cylinder};
-use crate::body::{along, rotate_forward, JointAngles};
+use crate::body::{along, JointAngles};
 use crate::data;
 use crate::error::{Error, Result};
-use nalgebra::Vector3;
+use crate::numeric::{norm, Real};
+use nalgebra::{Const, Vector3, U1};
+use num_dual::{Dual2SVec64, DualSVec64};
 use serde::Deserialize;
 use std::collections::BTreeMap;
+use std::ops::Mul;
 
 /// The body frames of Table 5.1, distal first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
@@ -70,26 +75,46 @@ impl Muscle {
 }
 
 /// The body posed at some joint angles: each frame's origin (m, lab frame X anterior, Y up, Z right,
-/// origin at the ankle) and its segment angle (rad from vertical, forward +).
+/// origin at the ankle), the sine and cosine of its segment angle (from vertical, forward +) and
+/// the knee flexion (rad).
 #[derive(Debug, Clone, Copy)]
-pub struct Pose {
-    origin_m: [Vector3<f64>; 4],
-    phi_rad: [f64; 4],
-    knee_rad: f64,
+pub struct Pose<T: Real = f64> {
+    origin_m: [Vector3<T>; 4],
+    sin_cos: [(T, T); 4],
+    knee_rad: T,
 }
 
-impl Pose {
+impl<T: Real> Pose<T> {
     /// A point `p_m` (m) of `frame` in the lab frame: (x, z) turn with the segment, y is medial (−Z).
-    pub fn point(&self, frame: Frame, p_m: Vector3<f64>) -> Vector3<f64> {
-        self.origin_m[frame as usize] + self.direction(frame, p_m)
+    pub fn point(&self, frame: Frame, p_m: Vector3<f64>) -> Vector3<T> {
+        self.place(frame, p_m)
     }
 
-    /// A direction of `frame` in the lab frame.
-    pub fn direction(&self, frame: Frame, v: Vector3<f64>) -> Vector3<f64> {
-        let xy = rotate_forward([v.x, v.z], self.phi_rad[frame as usize]);
-        Vector3::new(xy[0], xy[1], -v.y)
+    /// A direction `v` of `frame` in the lab frame.
+    pub fn direction(&self, frame: Frame, v: Vector3<f64>) -> Vector3<T> {
+        self.turn(frame, v)
+    }
+
+    /// [`Pose::point`] of a point fixed in its frame (`f64`) or moving in it (`T`).
+    fn place<V: Real>(&self, frame: Frame, p_m: Vector3<V>) -> Vector3<T>
+    where
+        T: Mul<V, Output = T> + From<V>,
+    {
+        self.origin_m[frame as usize] + self.turn(frame, p_m)
+    }
+
+    fn turn<V: Real>(&self, frame: Frame, v: Vector3<V>) -> Vector3<T>
+    where
+        T: Mul<V, Output = T> + From<V>,
+    {
+        let (s, c) = self.sin_cos[frame as usize];
+        // (x, z) turned forward by the segment angle, as body::rotate_forward
+        Vector3::new(c * v.x + s * v.z, c * v.z - s * v.x, -T::from(v.y))
     }
 }
+
+/// A cylinder of a path in the lab frame, the points before and after it (m) and its sense.
+type CylinderOnPath<T> = (Cylinder<T>, Vector3<T>, Vector3<T>, f64);
 
 /// The muscle model: the ten muscles, the patellar pulley and the segment lengths it is placed on.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,8 +124,6 @@ pub struct MuscleModel {
     /// Ankle-knee and knee-hip distances, m.
     pub leg_m: f64,
     pub thigh_m: f64,
-    /// Central-difference step of the moment arms, rad.
-    pub moment_arm_step_rad: f64,
 }
 
 #[derive(Deserialize)]
@@ -149,11 +172,6 @@ struct PulleyRaw {
     condyle_radius_m: f64,
 }
 
-#[derive(Deserialize)]
-struct Numerics {
-    moment_arm_step_rad: f64,
-}
-
 /// A point of Table 5.1 replaced, with the reason in the data file.
 #[derive(Deserialize)]
 struct Correction {
@@ -166,7 +184,6 @@ struct Correction {
 struct MusclesToml {
     groups: BTreeMap<String, Vec<String>>,
     pulley: PulleyRaw,
-    numerics: Numerics,
     corrections: Vec<Correction>,
 }
 
@@ -289,7 +306,6 @@ impl MuscleModel {
             },
             leg_m,
             thigh_m,
-            moment_arm_step_rad: extra.numerics.moment_arm_step_rad,
         };
         model.set_senses()?;
         Ok(model)
@@ -324,35 +340,31 @@ impl MuscleModel {
 
     /// The frames posed at joint angles `j` (rad): ankle dorsiflexion = φ_leg (foot flat), knee
     /// flexion = φ_leg − φ_thigh, hip flexion = φ_HAT − φ_thigh.
-    pub fn pose(&self, j: JointAngles) -> Pose {
+    pub fn pose<T: Real>(&self, j: JointAngles<T>) -> Pose<T> {
         let phi_leg = j.ankle;
         let phi_thigh = phi_leg - j.knee;
         let phi_pelvis = j.hip + phi_thigh;
-        let lift = |v: [f64; 2]| Vector3::new(v[0], v[1], 0.0);
-        let knee = lift(along(phi_leg)) * self.leg_m;
-        let hip = knee + lift(along(phi_thigh)) * self.thigh_m;
+        let lift = |v: [T; 2], l_m: f64| Vector3::new(v[0] * l_m, v[1] * l_m, T::zero());
+        let knee = lift(along(phi_leg), self.leg_m);
+        let hip = knee + lift(along(phi_thigh), self.thigh_m);
+        let zero = T::zero();
         Pose {
             origin_m: [Vector3::zeros(), knee, hip, hip],
-            phi_rad: [0.0, phi_leg, phi_thigh, phi_pelvis],
+            sin_cos: [zero, phi_leg, phi_thigh, phi_pelvis].map(|phi| phi.sin_cos()),
             knee_rad: j.knee,
         }
     }
 
     /// The patella cylinder's centre in the thigh frame (m) at knee flexion `knee_rad`: the pulley
     /// point (X anterior, Y proximal of the knee centre) below the hip by the thigh length.
-    pub fn patella_centre_m(&self, knee_rad: f64) -> Vector3<f64> {
+    pub fn patella_centre_m<T: Real>(&self, knee_rad: T) -> Vector3<T> {
         let p = self.pulley.at(knee_rad);
-        Vector3::new(p.x_m, 0.0, p.y_m - self.thigh_m)
+        Vector3::new(p.x_m, T::zero(), p.y_m - self.thigh_m)
     }
 
     /// The cylinder at `path[i]` in the lab frame with the points on either side of it and its sense;
     /// `None` when `path[i]` is a point (or a cylinder without neighbours).
-    fn cylinder(
-        &self,
-        pose: &Pose,
-        path: &[PathPoint],
-        i: usize,
-    ) -> Option<(Cylinder, Vector3<f64>, Vector3<f64>, f64)> {
+    fn cylinder<T: Real>(&self, pose: &Pose<T>, path: &[PathPoint], i: usize) -> Option<CylinderOnPath<T>> {
         let PathPoint::Cylinder {
             frame,
             centre,
@@ -364,11 +376,11 @@ impl MuscleModel {
             return None;
         };
         let centre_local = match centre {
-            Centre::Fixed(c) => c,
+            Centre::Fixed(c) => c.map(T::from),
             Centre::Patella => self.patella_centre_m(pose.knee_rad),
         };
         let c = Cylinder {
-            centre_m: pose.point(frame, centre_local),
+            centre_m: pose.place::<T>(frame, centre_local),
             axis: pose.direction(frame, axis),
             radius_m,
         };
@@ -381,10 +393,10 @@ impl MuscleModel {
 
     /// Length (m) of `muscle`'s path in `pose`: straight segments between points, the wrap
     /// (Appendix D) between the points on either side of each cylinder.
-    pub fn length_m(&self, muscle: &Muscle, pose: &Pose) -> f64 {
+    pub fn length_m<T: Real>(&self, muscle: &Muscle, pose: &Pose<T>) -> T {
         let path = &muscle.path;
-        let mut total = 0.0;
-        let mut previous: Option<Vector3<f64>> = None;
+        let mut total = T::zero();
+        let mut previous: Option<Vector3<T>> = None;
         for (i, point) in path.iter().enumerate() {
             match point {
                 PathPoint::Point { frame, p_m } => {
@@ -392,7 +404,7 @@ impl MuscleModel {
                     // a point after a cylinder was already reached by the wrap
                     let after_cylinder = i > 0 && matches!(path[i - 1], PathPoint::Cylinder { .. });
                     if let (Some(prev), false) = (previous, after_cylinder) {
-                        total += (here - prev).norm();
+                        total += norm(&(here - prev));
                     }
                     previous = Some(here);
                 }
@@ -406,98 +418,78 @@ impl MuscleModel {
         total
     }
 
-    /// Lengths (m) of all muscles at joint angles `j` (rad), in [`MUSCLE_ORDER`].
-    pub fn lengths_m(&self, j: JointAngles) -> Vec<f64> {
+    /// Lengths (m) of all muscles at joint angles `j` (rad), in [`MUSCLE_ORDER`], for any [`Real`].
+    pub fn lengths_m<T: Real>(&self, j: JointAngles<T>) -> Vec<T> {
         let pose = self.pose(j);
         self.muscles.iter().map(|m| self.length_m(m, &pose)).collect()
     }
 
     /// Moment arms (m) of every muscle about the ankle, knee and hip at joint angles `j` (rad):
-    /// r = −∂l/∂θ by central differences of the path length (step `moment_arm_step_rad`), exactly 0
-    /// about the joints a muscle does not cross. Positive: tension turns the joint in the positive
-    /// sense of its angle (dorsiflexion, knee flexion, hip flexion), the convention of the joint
-    /// moments, so that the muscles' joint moments are Jᵀ F with J this matrix (muscle × joint).
+    /// r = −∂l/∂θ, exact (the path lengths differentiated by dual numbers), 0 about the joints a
+    /// muscle does not cross. Positive: tension turns the joint in the positive sense of its angle
+    /// (dorsiflexion, knee flexion, hip flexion), the convention of the joint moments, so that the
+    /// muscles' joint moments are Jᵀ F with J this matrix (muscle × joint).
+    ///
+    /// ```
+    /// use sts_lab::muscles::{MuscleModel, NEUTRAL};
+    /// let m = MuscleModel::thesis(0.4386, 0.3685).unwrap();
+    /// let arms = m.moment_arms_m(NEUTRAL);
+    /// assert!(arms[7][0] < 0.0 && arms[7][1] == 0.0); // the soleus plantarflexes, spans no knee
+    /// ```
     pub fn moment_arms_m(&self, j: JointAngles) -> Vec<[f64; 3]> {
-        let h = self.moment_arm_step_rad;
-        let shifted = |k: usize, d: f64| {
-            let mut a = [j.ankle, j.knee, j.hip];
-            a[k] += d;
-            self.pose(JointAngles {
-                ankle: a[0],
-                knee: a[1],
-                hip: a[2],
-            })
-        };
-        let poses: [[Pose; 2]; 3] = std::array::from_fn(|k| [shifted(k, h), shifted(k, -h)]);
-        self.muscles
+        let seeded = seed(j, |x, k| DualSVec64::<3>::from_re(x).derivative(k));
+        self.lengths_m(seeded)
             .iter()
-            .map(|m| {
-                let spans = m.spans();
-                std::array::from_fn(|k| {
-                    if !spans[k] {
-                        return 0.0;
-                    }
-                    -(self.length_m(m, &poses[k][0]) - self.length_m(m, &poses[k][1])) / (2.0 * h)
-                })
+            .zip(&self.muscles)
+            .map(|(l, m)| {
+                let dl = l.eps.unwrap_generic(Const::<3>, U1);
+                spanned(m, |k| -dl[k])
             })
             .collect()
     }
 
-    /// How the moment arms change with the posture at joint angles `j` (rad): `[i][k][l]` =
-    /// ∂r_ik/∂θ_l (m/rad) of muscle i's arm about joint k, that is −∂²l/∂θ_k∂θ_l, by central
-    /// second differences of the path length of step [`ARM_RATE_STEP_RAD`]; 0 for the joints a
+    /// The moment arms (m, as [`MuscleModel::moment_arms_m`]) and how they change with the posture
+    /// at joint angles `j` (rad): `rates[i][k][l]` = ∂r_ik/∂θ_l (m/rad) of muscle i's arm about
+    /// joint k, that is −∂²l/∂θ_k∂θ_l, exact (second-order dual numbers); 0 for the joints a
     /// muscle does not cross.
     ///
     /// ```
     /// use sts_lab::muscles::{MuscleModel, NEUTRAL};
     /// let m = MuscleModel::thesis(0.4386, 0.3685).unwrap();
-    /// let rates = m.moment_arm_rates(NEUTRAL);
+    /// let (arms, rates) = m.moment_arms_with_rates(NEUTRAL);
+    /// let first_order = m.moment_arms_m(NEUTRAL); // the same derivatives, to rounding
+    /// assert!(arms.iter().flatten().zip(first_order.iter().flatten()).all(|(a, b)| (a - b).abs() < 1e-15));
     /// assert_eq!(rates[0][1][2], rates[0][2][1]); // symmetric: second partials
     /// ```
-    pub fn moment_arm_rates(&self, j: JointAngles) -> Vec<[[f64; 3]; 3]> {
-        let h = ARM_RATE_STEP_RAD;
-        let pose = |d: [f64; 3]| {
-            self.pose(JointAngles {
-                ankle: j.ankle + d[0] * h,
-                knee: j.knee + d[1] * h,
-                hip: j.hip + d[2] * h,
+    pub fn moment_arms_with_rates(&self, j: JointAngles) -> (Vec<[f64; 3]>, Vec<[[f64; 3]; 3]>) {
+        let seeded = seed(j, |x, k| Dual2SVec64::<3>::from_re(x).derivative(k));
+        (self.lengths_m(seeded).iter().zip(&self.muscles))
+            .map(|(l, m)| {
+                let (dl, d2l) = (
+                    l.v1.unwrap_generic(U1, Const::<3>),
+                    l.v2.unwrap_generic(Const::<3>, Const::<3>),
+                );
+                let rates = spanned(m, |k| spanned(m, |n| -d2l[(k, n)]));
+                (spanned(m, |k| -dl[k]), rates)
             })
-        };
-        let unit = |k: usize, s: f64| std::array::from_fn(|i| if i == k { s } else { 0.0 });
-        let centre = pose([0.0; 3]);
-        let axes: [[Pose; 2]; 3] = std::array::from_fn(|k| [pose(unit(k, 1.0)), pose(unit(k, -1.0))]);
-        let pairs = [(0, 1), (0, 2), (1, 2)];
-        let corners: [[Pose; 4]; 3] = pairs.map(|(k, l)| {
-            [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)].map(|(a, b)| {
-                let mut d = unit(k, a);
-                d[l] = b;
-                pose(d)
-            })
-        });
-        self.muscles
-            .iter()
-            .map(|m| {
-                let spans = m.spans();
-                let length = |p: &Pose| self.length_m(m, p);
-                let l0 = length(&centre);
-                let mut rates = [[0.0; 3]; 3];
-                for k in (0..3).filter(|&k| spans[k]) {
-                    rates[k][k] = -(length(&axes[k][0]) - 2.0 * l0 + length(&axes[k][1])) / (h * h);
-                }
-                for (c, &(k, l)) in pairs.iter().enumerate().filter(|(_, (k, l))| spans[*k] && spans[*l]) {
-                    let [pp, pm, mp, mm] = corners[c].each_ref().map(length);
-                    rates[k][l] = -(pp - pm - mp + mm) / (4.0 * h * h);
-                    rates[l][k] = rates[k][l];
-                }
-                rates
-            })
-            .collect()
+            .unzip()
     }
 }
 
-/// Step (rad) of [`MuscleModel::moment_arm_rates`]' second differences: rounding ε l / h² is
-/// ~1e-10 m/rad at 1e-3 rad (1e-6 at the arms' own 1e-5), truncation h² l⁗ / 12 ~ 1e-8 m/rad.
-pub const ARM_RATE_STEP_RAD: f64 = 1e-3;
+/// The joint angles `j` (rad) as dual numbers, the `k`-th seeded by `seed(value, k)`.
+fn seed<T: Real>(j: JointAngles, seed: impl Fn(f64, usize) -> T) -> JointAngles<T> {
+    JointAngles {
+        ankle: seed(j.ankle, 0),
+        knee: seed(j.knee, 1),
+        hip: seed(j.hip, 2),
+    }
+}
+
+/// `value(k)` for the joints `m` crosses, 0 (or zeros) for the others.
+fn spanned<V: Default>(m: &Muscle, value: impl Fn(usize) -> V) -> [V; 3] {
+    let spans = m.spans();
+    std::array::from_fn(|k| if spans[k] { value(k) } else { V::default() })
+}
 
 /// All joints at 0 (standing upright, foot flat), rad.
 pub const NEUTRAL: JointAngles = JointAngles {
@@ -524,6 +516,75 @@ mod tests {
             (printed - corrected - 2.0 * 0.1773).abs() < 0.02,
             "{printed} vs {corrected}"
         );
+    }
+
+    /// The exact moment arms against fourth-order central differences of the path lengths (step
+    /// 1e-3 rad: truncation ~h⁴ l⁽⁵⁾ ~1e-12 m, rounding ~ε l / h ~1e-13 m), and their posture rates
+    /// against fourth-order differences of the exact arms, at 40 random postures over the sit-to-stand
+    /// range (ankle ±30°, knee 0-110°, hip −10-120°), to 1e-6 relative (floor 1 cm). Draws whose
+    /// stencil crosses a kink (the onset of a wrap, the pulley's branches) are told apart by the
+    /// second-order difference disagreeing with the fourth-order one, and skipped; most must count.
+    #[test]
+    fn moment_arms_and_rates_match_fourth_order_differences() {
+        use crate::synth::random::uniform;
+        use rand::SeedableRng;
+        let m = MuscleModel::thesis(0.44, 0.37).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut counted = 0;
+        for _ in 0..40 {
+            let j = JointAngles {
+                ankle: uniform(&mut rng, -0.5, 0.5),
+                knee: uniform(&mut rng, 0.0, 1.9),
+                hip: uniform(&mut rng, -0.17, 2.1),
+            };
+            let (arms, rates) = m.moment_arms_with_rates(j);
+            let mut smooth = true;
+            let mut checks = Vec::new();
+            for k in 0..3 {
+                let mut compare = |f: &dyn Fn(JointAngles) -> Vec<f64>, got: Vec<f64>, what: &str| {
+                    for (i, (fourth, second)) in differences(f, j, k).into_iter().enumerate() {
+                        let size = fourth.abs().max(1e-2);
+                        smooth &= (fourth - second).abs() < 1e-4 * size;
+                        checks.push((format!("{what} muscle {i} joint {k}"), got[i], fourth, size));
+                    }
+                };
+                let minus_lengths = |q| m.lengths_m(q).iter().map(|l| -l).collect();
+                compare(&minus_lengths, arms.iter().map(|r| r[k]).collect(), "arm");
+                for l in 0..3 {
+                    let arm = |q| m.moment_arms_m(q).iter().map(|r| r[l]).collect();
+                    compare(&arm, rates.iter().map(|r| r[l][k]).collect(), "rate of arm");
+                }
+            }
+            if !smooth {
+                continue;
+            }
+            counted += 1;
+            for (what, got, want, size) in checks {
+                assert!((got - want).abs() <= 1e-6 * size, "{j:?} {what}: {got} vs {want}");
+            }
+        }
+        assert!(counted >= 30, "only {counted} of 40 postures away from kinks");
+    }
+
+    /// ∂f/∂θ_k at `j` by fourth- and by second-order central differences of step 1e-3 rad, per
+    /// element of `f`.
+    fn differences(f: &dyn Fn(JointAngles) -> Vec<f64>, j: JointAngles, k: usize) -> Vec<(f64, f64)> {
+        let h = 1e-3;
+        let [a, b, c, d] = [-2.0, -1.0, 1.0, 2.0].map(|s| {
+            let mut angles = [j.ankle, j.knee, j.hip];
+            angles[k] += s * h;
+            f(JointAngles {
+                ankle: angles[0],
+                knee: angles[1],
+                hip: angles[2],
+            })
+        });
+        (0..a.len())
+            .map(|i| {
+                let fourth = (a[i] - 8.0 * b[i] + 8.0 * c[i] - d[i]) / (12.0 * h);
+                (fourth, (c[i] - b[i]) / (2.0 * h))
+            })
+            .collect()
     }
 
     /// Sitting with the leg vertical, the thigh horizontal and the pelvis upright (ankle 0, knee 90°,

@@ -79,8 +79,19 @@ impl Musculature {
 
     /// The force-sharing problem at joint angles `j` (rad).
     pub fn problem(&self, j: JointAngles) -> sharing::SharingProblem {
+        self.problem_with(self.model.moment_arms_m(j))
+    }
+
+    /// The force-sharing problem at joint angles `j` (rad) with its moment arms' posture rates
+    /// (m/rad, [`MuscleModel::moment_arms_with_rates`]).
+    pub fn problem_with_arm_rates(&self, j: JointAngles) -> (sharing::SharingProblem, Vec<[[f64; 3]; 3]>) {
+        let (arms, rates) = self.model.moment_arms_with_rates(j);
+        (self.problem_with(arms), rates)
+    }
+
+    fn problem_with(&self, moment_arms_m: Vec<[f64; 3]>) -> sharing::SharingProblem {
         sharing::SharingProblem {
-            moment_arms_m: self.model.moment_arms_m(j),
+            moment_arms_m,
             ..self.strength.clone()
         }
     }

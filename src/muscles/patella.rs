@@ -2,6 +2,8 @@
 //! sits for a knee flexion angle. Femoral frame of Brand et al. (Figure 5.3): origin at the knee joint
 //! centre, X anterior, Y proximal, m.
 
+use crate::numeric::Real;
+
 /// The two radii of the pulley, m.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 pub struct Pulley {
@@ -14,15 +16,15 @@ pub struct Pulley {
 /// The pulley's stages for one knee angle: Brand's rod (X_B, Y_pre, eqs 5.1 and 5.5) and the centre
 /// brought one patellar thickness toward the knee (X, Y, eqs 5.7-5.8), m in the femoral frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PulleyPoint {
-    pub x_b_m: f64,
-    pub y_pre_m: f64,
-    pub x_m: f64,
-    pub y_m: f64,
+pub struct PulleyPoint<T = f64> {
+    pub x_b_m: T,
+    pub y_pre_m: T,
+    pub x_m: T,
+    pub y_m: T,
 }
 
 impl Pulley {
-    /// The pulley at knee flexion `theta_rad` (rad, flexion positive).
+    /// The pulley at knee flexion `theta_rad` (rad, flexion positive), for any [`Real`].
     ///
     /// ```
     /// use sts_lab::muscles::Pulley;
@@ -31,19 +33,23 @@ impl Pulley {
     /// assert!((s.x_b_m - 0.0363).abs() < 1e-12 && s.y_pre_m.abs() < 1e-12);
     /// assert!((s.x_m - 0.02).abs() < 1e-12);   // one thickness back toward the knee
     /// ```
-    pub fn at(&self, theta_rad: f64) -> PulleyPoint {
+    pub fn at<T: Real>(&self, theta_rad: T) -> PulleyPoint<T> {
         let (rf, tp) = (self.condyle_radius_m, self.patella_thickness_m);
         let (s, c) = theta_rad.sin_cos();
-        let on_condyles = (rf + tp) * c > rf;
-        let x_b = if on_condyles { (rf + tp) * c } else { rf }; // eq 5.1
-        let y_b1 = -(rf + tp) * s; // eq 5.3
+        let on_condyles = c * (rf + tp) > rf;
+        let x_b = if on_condyles { c * (rf + tp) } else { T::from(rf) }; // eq 5.1
+        let y_b1 = -s * (rf + tp); // eq 5.3
         let y_pre = if on_condyles {
             y_b1
         } else {
-            let y_b2 = y_b1 - (rf - (rf + tp) * c) / theta_rad.tan(); // eq 5.4
-            y_b2.min(y_b1) // eq 5.5
+            let y_b2 = y_b1 - (-c * (rf + tp) + rf) / theta_rad.tan(); // eq 5.4
+            if y_b2 < y_b1 {
+                y_b2 // eq 5.5
+            } else {
+                y_b1
+            }
         };
-        let length_pre = x_b.hypot(y_pre); // eq 5.6
+        let length_pre = (x_b * x_b + y_pre * y_pre).sqrt(); // eq 5.6
         let shrink = (length_pre - tp) / length_pre;
         PulleyPoint {
             x_b_m: x_b,

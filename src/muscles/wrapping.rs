@@ -11,34 +11,35 @@
 //! other side of the axis, the path wraps the long way round. Unrolled, the cylinder's surface is a plane, so the axial coordinates of the contact
 //! points follow by similar triangles (eqs D.11-D.12) and the length is √(L_2D² + Δz²).
 
+use crate::numeric::{norm, Real};
 use nalgebra::Vector3;
 
-/// A cylinder: a point on its axis, the axis direction (any length) and the radius, m.
+/// A cylinder: a point on its axis, the axis direction (any length), m, and the radius, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cylinder {
-    pub centre_m: Vector3<f64>,
-    pub axis: Vector3<f64>,
+pub struct Cylinder<T: Real = f64> {
+    pub centre_m: Vector3<T>,
+    pub axis: Vector3<T>,
     pub radius_m: f64,
 }
 
 /// The path between two points around a cylinder.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Wrap {
+pub enum Wrap<T: Real = f64> {
     /// No contact: the straight line, its length, m.
-    Straight { length_m: f64 },
+    Straight { length_m: T },
     /// Contact: arrival and departure points (m) and the whole length P -> arrival -> arc ->
     /// departure -> S, m.
     Arc {
-        arrival_m: Vector3<f64>,
-        departure_m: Vector3<f64>,
-        arc_rad: f64,
-        length_m: f64,
+        arrival_m: Vector3<T>,
+        departure_m: Vector3<T>,
+        arc_rad: T,
+        length_m: T,
     },
 }
 
-impl Wrap {
+impl<T: Real> Wrap<T> {
     /// Length of the path, m.
-    pub fn length_m(&self) -> f64 {
+    pub fn length_m(&self) -> T {
         match self {
             Wrap::Straight { length_m } | Wrap::Arc { length_m, .. } => *length_m,
         }
@@ -58,7 +59,9 @@ pub fn sense(p: Vector3<f64>, s: Vector3<f64>, c: &Cylinder) -> f64 {
 }
 
 /// The path from `p` to `s` (m, any common frame) around `c`, travelling round the axis in `sense`
-/// (+1 or −1, see [`sense`]). A point inside the cylinder cannot wrap: straight line.
+/// (+1 or −1, see [`sense`]). A point inside the cylinder cannot wrap: straight line. For any
+/// [`Real`]: with dual numbers the length carries its derivatives (the branch, straight or wrapped,
+/// is the one of the values).
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -68,16 +71,16 @@ pub fn sense(p: Vector3<f64>, s: Vector3<f64>, c: &Cylinder) -> f64 {
 /// let w = wrap(Vector3::new(0.05, 0.02, 0.0), Vector3::new(-0.05, 0.02, 0.0), &c, 1.0);
 /// assert!((w.length_m() - 0.1).abs() < 1e-12);
 /// ```
-pub fn wrap(p: Vector3<f64>, s: Vector3<f64>, c: &Cylinder, sense: f64) -> Wrap {
+pub fn wrap<T: Real>(p: Vector3<T>, s: Vector3<T>, c: &Cylinder<T>, sense: f64) -> Wrap<T> {
     let straight = Wrap::Straight {
-        length_m: (s - p).norm(),
+        length_m: norm(&(s - p)),
     };
     let r = c.radius_m;
-    let z = c.axis.normalize(); // eq D.1
+    let z = c.axis / norm(&c.axis); // eq D.1
     let (rel_p, rel_s) = (p - c.centre_m, s - c.centre_m);
     let (z_p, z_d) = (z.dot(&rel_p), z.dot(&rel_s));
     let (p2, s2) = (rel_p - z * z_p, rel_s - z * z_d);
-    let (base_a, base_b) = (p2.norm(), s2.norm());
+    let (base_a, base_b) = (norm(&p2), norm(&s2));
     if base_a <= r || base_b <= r {
         return straight;
     }
@@ -86,25 +89,31 @@ pub fn wrap(p: Vector3<f64>, s: Vector3<f64>, c: &Cylinder, sense: f64) -> Wrap 
     let e1 = p2 / base_a;
     let e2 = z.cross(&e1);
     let beta = s2.dot(&e2).atan2(s2.dot(&e1));
-    let (a0, b0) = ((r / base_a).acos(), (r / base_b).acos()); // eqs D.7: cos = x / r = r / base
-                                                               // the angle from P round to S in the sense of the wrap, 0-2π: beyond π the straight line
-                                                               // passes the wrong side, and the path wraps the long way round to stay on its side
-    let travel = (sense * beta).rem_euclid(std::f64::consts::TAU);
+    let (a0, b0) = ((T::from(r) / base_a).acos(), (T::from(r) / base_b).acos()); // eqs D.7: cos = x / r = r / base
+                                                                                 // the angle from P round to S in the sense of the wrap, 0-2π: beyond π the straight line passes
+                                                                                 // the wrong side, and the path wraps the long way round to stay on its side
+    let turned = beta * sense;
+    let travel = turned - (turned.re() / std::f64::consts::TAU).floor() * std::f64::consts::TAU;
     let arc = travel - a0 - b0;
     if arc <= 0.0 {
         return straight;
     }
-    let (alpha_a, alpha_b) = (sense * a0, sense * (a0 + arc));
-    let (t_a, t_b) = ((base_a * base_a - r * r).sqrt(), (base_b * base_b - r * r).sqrt()); // eq D.5
-    let l2 = t_a + r * arc + t_b;
+    let (alpha_a, alpha_b) = (a0 * sense, (a0 + arc) * sense);
+    let tangent = |base: T| (base * base - r * r).sqrt(); // eq D.5
+    let (t_a, t_b) = (tangent(base_a), tangent(base_b));
+    let l2 = t_a + arc * r + t_b;
     let z_a = z_p + (z_d - z_p) * t_a / l2; // eq D.11
-    let z_b = z_p + (z_d - z_p) * (t_a + r * arc) / l2; // eq D.12
-    let on_circle = |angle: f64, axial: f64| c.centre_m + (e1 * angle.cos() + e2 * angle.sin()) * r + z * axial;
+    let z_b = z_p + (z_d - z_p) * (t_a + arc * r) / l2; // eq D.12
+    let on_circle = |angle: T, axial: T| {
+        let (sin, cos) = angle.sin_cos();
+        c.centre_m + (e1 * cos + e2 * sin) * T::from(r) + z * axial
+    };
+    let dz = z_d - z_p;
     Wrap::Arc {
         arrival_m: on_circle(alpha_a, z_a),
         departure_m: on_circle(alpha_b, z_b),
         arc_rad: arc,
-        length_m: l2.hypot(z_d - z_p),
+        length_m: (l2 * l2 + dz * dz).sqrt(),
     }
 }
 

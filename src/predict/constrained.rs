@@ -259,14 +259,20 @@ pub fn residual_jacobian(model: &PredictModel, base: &Controls, p: &[f64], objec
 /// eq 5.12's terms by the chain rule through the joint angles and the active moments: the forces
 /// differentiated at their active set ([`crate::muscles::sharing::SharingProblem::sensitivity`])
 /// with the moment arms' posture rates
-/// ([`crate::muscles::MuscleModel::moment_arm_rates`], second differences of the path lengths).
+/// ([`crate::muscles::MuscleModel::moment_arms_with_rates`], second-order dual numbers).
 fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> [[f64; QUANTITIES]; 9] {
     let seeded: [PathValue<Dual9>; 3] = std::array::from_fn(|j| {
         let seed = |c: usize, x: f64| Dual9::from_re(x).derivative(3 * j + c);
         (seed(0, v[j].0), seed(1, v[j].1), seed(2, v[j].2))
     });
     let joints = super::evaluate::chain_state(model, v).joints();
-    let problem = (model.muscles.as_ref()).map(|m| m.problem(joints));
+    let (problem, arm_rates) = match &model.muscles {
+        Some(m) => {
+            let (p, rates) = m.problem_with_arm_rates(joints);
+            (Some(p), rates)
+        }
+        None => (None, Vec::new()),
+    };
     let dual = sample_with(model, seeded, t_s, problem.as_ref());
     let q = sample_quantities(model, &dual);
     let rates = |x: &Dual9| x.eps.unwrap_generic(Const::<9>, U1);
@@ -277,7 +283,6 @@ fn quantity_partials(model: &PredictModel, v: [PathValue; 3], t_s: f64) -> [[f64
         let angle_rates = [dual_joints.ankle, dual_joints.knee, dual_joints.hip].map(|a| rates(&a));
         let moment_rates = dual.active_nm.map(|a| rates(&a));
         let q = dual.active_nm.map(|a| a.re);
-        let arm_rates = m.model.moment_arm_rates(joints);
         let Some(sensitivity) = p.sensitivity(&state.forces_n, &q, m.rho) else {
             return out;
         };
@@ -674,10 +679,10 @@ mod tests {
             .collect()
     }
 
-    /// Every exact partial of a sample's quantities (torque-driven: moments, constraints, weighted
-    /// errors) against fourth-order central differences (step 1e-4, truncation ~h⁴, rounding
-    /// ~1e-12 here) at 40 random path values, to 1e-6 relative (floor 1: the quantities are N m,
-    /// N and m scaled to order one). Draws whose stencil crosses a kink (contact onset, the
+    /// Every exact partial of a sample's quantities (moments, constraints, weighted errors; with
+    /// muscles also eq 5.12's mismatch and stresses) against fourth-order central differences
+    /// (step 1e-4, truncation ~h⁴, rounding ~1e-12 here) at 40 random path values, to 1e-6
+    /// relative (floor 1: the quantities are N m, N and m scaled to order one). Draws whose stencil crosses a kink (contact onset, the
     /// elastogap's branches, a foot error's zero) are told apart by the second-order difference
     /// disagreeing with the fourth-order one, and skipped; most draws must count.
     #[test]
@@ -687,15 +692,24 @@ mod tests {
             mu2_n: 33.3,
         };
         let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        assert!(partials_counted(&m) >= 30);
+        // with muscles the quantities add eq 5.12's mismatch and stresses: the moment arms and
+        // their posture rates, the forces at their active set (whose changes are kinks too)
+        assert!(partials_counted(&m.with_muscles().unwrap()) >= 30);
+    }
+
+    /// How many of 40 random path values away from kinks have every partial of their sample
+    /// within 1e-6 relative of the fourth-order differences (it panics at the first that is not).
+    fn partials_counted(m: &PredictModel) -> usize {
         let h = 1e-4;
         let mut counted = 0;
         for v in random_values(40) {
-            let exact = quantity_partials(&m, v, 1.0);
+            let exact = quantity_partials(m, v, 1.0);
             let at = |column: usize, d: f64| {
                 let mut v = v;
                 let value = &mut v[column / 3];
                 *[&mut value.0, &mut value.1, &mut value.2][column % 3] += d;
-                sample_quantities(&m, &sample(&m, v, 1.0))
+                sample_quantities(m, &sample(m, v, 1.0))
             };
             let mut smooth = true;
             let mut checks = Vec::new();
@@ -720,7 +734,7 @@ mod tests {
                 );
             }
         }
-        assert!(counted >= 30, "only {counted} of 40 draws away from kinks");
+        counted
     }
 
     fn chain_rule_matches(m: &PredictModel, objective: Objective) {
@@ -747,12 +761,8 @@ mod tests {
             for (got, a, b) in [(dr, &ra, &rb), (dc, &ca, &cb)] {
                 let want: Vec<f64> = a.iter().zip(b.iter()).map(|(x, y)| (x - y) / (2.0 * h)).collect();
                 let size = want.iter().fold(1e-3f64, |acc, v| acc.max(v.abs()));
-                // with muscles, eq 5.12's forces are piecewise smooth in the moments (the bounds'
-                // active set) and the moment arms are central differences themselves (rounding
-                // ~eps·l/(h_arm·h) in these differences): a missing or wrong chain term is O(1)
-                let tolerance = if m.muscles.is_some() { 1e-2 } else { 1e-4 };
                 for (row, (g, w)) in got.iter().zip(&want).enumerate() {
-                    assert!((g - w).abs() < tolerance * size, "param {i} row {row}: {g} vs {w}");
+                    assert!((g - w).abs() < 1e-4 * size, "param {i} row {row}: {g} vs {w}");
                 }
             }
         }
