@@ -1,5 +1,6 @@
 //! `sts-lab sweep`: a case equals the plain prediction of the same inputs; a rerun reuses finished
-//! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named.
+//! cases; shards merged in any order give the unsharded table byte for byte; bad axes are named; a
+//! low chair where the least squares stall is risen from.
 
 mod common;
 use common::{copy_tree, fresh_dir, ok, parquet_untimed, sts, sweep, untimed};
@@ -148,4 +149,29 @@ fn bad_axes_are_named() {
         assert!(err.contains("bad.toml") && err.contains(expected), "{axis}: {err}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// de Leva's reference female rises from a 40 cm chair (Chapter 4, Table 4.1's buttocks). There the
+/// feasibility stage's least squares stall with errors left at every degree; the constrained stage
+/// behind them finds the motion with zero cost_error.
+#[test]
+fn the_reference_female_rises_from_a_40_cm_chair() {
+    let dir = fresh_dir("sweep", "low_chair");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("low.toml");
+    let plan = "name = \"low\"\nbase_study = \"chapter4\"\nbase_case = \"chair_46cm\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_female\"]\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.40]\n";
+    std::fs::write(&file, plan).unwrap();
+    let a = dir.join("analysis/sweeps/low");
+    ok(&sweep(&file, &a, &[]));
+    let results = std::fs::read_to_string(a.join("results.csv")).unwrap();
+    let row = results.lines().nth(1).unwrap();
+    assert!(row.contains(",true,,"), "{results}");
+    let case = std::fs::read_dir(a.join("cases"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let summary = std::fs::read_to_string(case.join("summary.toml")).unwrap();
+    assert!(summary.contains("stage = \"feasibility_constrained\""), "{summary}");
 }

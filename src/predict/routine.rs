@@ -41,6 +41,10 @@ use rayon::prelude::*;
 pub enum Stage {
     /// cost_error alone (eq 3.14).
     Feasibility,
+    /// When the feasibility stage's least squares stall: the constrained stage on cost (eq 3.16)
+    /// under eqs 3.1-3.4, until its first motion with zero cost_error.
+    #[serde(rename = "feasibility_constrained")]
+    FeasibilityConstrained,
     /// With muscles (section 5.2.3's second problem): cost_error and the muscles' moment mismatch,
     /// until eq 5.9 has a solution at every sample.
     Muscles,
@@ -350,9 +354,10 @@ fn lm_outcome(problem: &StsProblem, report: &levenberg_marquardt::MinimizationRe
     }
 }
 
-/// The feasibility stage (section 3.2.3): cost_error to zero from `initial`; a degree that cannot
-/// reach zero is elevated (the values of its new points become free) and tried again, up to the
-/// highest degree. The first motion with zero cost_error, if any.
+/// The feasibility stage (section 3.2.3): cost_error to zero from `initial` (by least squares, then
+/// by the constrained stage where they stall); a degree that cannot reach zero is elevated (the
+/// values of its new points become free) and tried again, up to the highest degree. The first
+/// motion with zero cost_error, if any.
 fn feasibility(
     model: &PredictModel,
     initial: &Controls,
@@ -365,11 +370,41 @@ fn feasibility(
         if feasible {
             return Some(found);
         }
+        let (found, feasible) = constrained_feasibility(model, &found, s, history);
+        if feasible {
+            return Some(found);
+        }
         if found.paths[0].degree() >= s.max_degree {
             return None;
         }
         controls = found.elevate();
     }
+}
+
+/// Levenberg-Marquardt stalls where cost_error's max(0, ·) kinks (every trial step rejected at a
+/// KKT residual far from zero): the constrained stage linearises the constraints themselves, and
+/// stops at its first iterate with zero cost_error in the true model. The motion it returns, with
+/// whether it is feasible.
+fn constrained_feasibility(
+    model: &PredictModel,
+    start: &Controls,
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> (Controls, bool) {
+    let tight = PredictModel {
+        muscles: None,
+        ..tight_model(model, s)
+    };
+    let numerics = (s.tolerance, s.max_evaluations);
+    let no_errors = |c: &Controls| evaluate(model, &c.paths).cost_error == 0.0;
+    let goal = super::constrained::Goal {
+        residual_below: f64::INFINITY,
+        holds: &no_errors,
+    };
+    let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost, Some(&goal));
+    let run = (rep.evaluations, rep.outcome);
+    let (found, feasible, _) = logged(model, (Stage::FeasibilityConstrained, found), run, history);
+    (found, feasible)
 }
 
 /// Section 5.2.3's second problem, with muscles: from the feasible `start`, a motion that also has a
