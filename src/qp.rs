@@ -153,7 +153,9 @@ impl DenseQp<'_> {
             row *= *di;
         }
         let mut normal = self.hessian.clone();
-        normal.gemm_tr(1.0, &da, self.a, 1.0);
+        // (D A)ᵀ A by gemm on the transposed copy: nalgebra's gemm_tr is dot products, its gemm
+        // the cache-blocked matrixmultiply kernel (~3× faster at these sizes)
+        normal.gemm(1.0, &da.transpose(), self.a, 1.0);
         Some(Normal {
             a: self.a,
             s: s.clone(),
