@@ -13,7 +13,7 @@
 
 use super::xml::{vec3, Document};
 use crate::muscles::geometry::{Centre, Frame, PathPoint};
-use crate::muscles::{Muscle, MuscleModel, Musculature, NEUTRAL};
+use crate::muscles::{Muscle, MuscleModel, Musculature, Pose, NEUTRAL};
 use nalgebra::Vector3;
 
 /// OpenSim wrap cylinders are finite: long enough that no contact point of a path falls beyond
@@ -98,6 +98,7 @@ pub(super) struct MusclePath {
 /// The muscles' paths, with the patella cylinder where the pulley puts it at knee flexion
 /// `patella_knee_rad` (rad).
 pub(super) fn paths(m: &MuscleModel, patella_knee_rad: f64) -> Vec<MusclePath> {
+    let neutral = m.pose(NEUTRAL);
     m.muscles
         .iter()
         .map(|muscle| {
@@ -124,7 +125,8 @@ pub(super) fn paths(m: &MuscleModel, patella_knee_rad: f64) -> Vec<MusclePath> {
                             Centre::Patella => format!("{}_patella", muscle.name),
                             Centre::Fixed(_) => format!("{}_cylinder{}", muscle.name, out.wraps.len() + 1),
                         };
-                        let cylinder = wrap_cylinder(m, (muscle, i), (frame, centre_m, axis, radius_m), name);
+                        let placed = (frame, centre_m, axis, radius_m);
+                        let cylinder = wrap_cylinder(m, &neutral, (muscle, i), placed, name);
                         let before = out.points.len();
                         out.wraps.push((cylinder, [before, before + 1]));
                     }
@@ -136,10 +138,11 @@ pub(super) fn paths(m: &MuscleModel, patella_knee_rad: f64) -> Vec<MusclePath> {
 }
 
 /// The cylinder at `muscle.path[i]`, in `frame` with its centre (m), axis and radius (m), as an
-/// OpenSim wrap object named `name`; its quadrant is the side the muscle passes at the neutral
-/// posture.
+/// OpenSim wrap object named `name`; its quadrant is the side the muscle passes at the `neutral`
+/// posture (the model posed at [`NEUTRAL`]).
 fn wrap_cylinder(
     m: &MuscleModel,
+    neutral: &Pose,
     (muscle, i): (&Muscle, usize),
     (frame, centre_m, axis, radius_m): (Frame, Vector3<f64>, Vector3<f64>, f64),
     name: String,
@@ -147,7 +150,6 @@ fn wrap_cylinder(
     let rotation = z_onto(direction(axis.normalize()));
     // the neighbours at the neutral posture, where every body frame is the lab's turned by
     // nothing: lab point − the body's origin
-    let neutral = m.pose(NEUTRAL);
     let origin = neutral.point(frame, Vector3::zeros()) - Vector3::y() * body_of(m, frame).1;
     let side = |k: Option<usize>| match k.and_then(|k| muscle.path.get(k)) {
         Some(PathPoint::Point { frame: f, p_m }) => neutral.point(*f, *p_m) - origin,

@@ -320,15 +320,9 @@ struct Linearisation {
 
 impl Linearisation {
     fn new(columns: Vec<(Vec<f64>, Vec<f64>)>) -> Linearisation {
-        let n = columns.len();
-        let mut gram = DMatrix::zeros(n, n);
-        for i in 0..n {
-            for j in i..n {
-                let v = dot(&columns[i].0, &columns[j].0);
-                gram[(i, j)] = v;
-                gram[(j, i)] = v;
-            }
-        }
+        let rows = columns.first().map_or(0, |c| c.0.len());
+        let j = DMatrix::from_iterator(rows, columns.len(), columns.iter().flat_map(|c| c.0.iter().copied()));
+        let gram = j.transpose() * &j; // gemm (matrixmultiply's kernel) on the transposed copy
         Linearisation {
             columns,
             gram,

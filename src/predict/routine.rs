@@ -510,21 +510,22 @@ pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) ->
     loop {
         let before = best.cost;
         let solved = optimise_degree(model, &controls, s, &mut history);
-        if let Some(found) = &solved {
+        let found_one = solved.is_some();
+        if let Some(found) = solved {
             let e = evaluate(model, &found.paths);
             if e.cost < best.cost {
                 best = e;
-                controls = found.clone();
+                controls = found;
             }
         }
         // converged when successive degrees gain less than the tolerance `settle_degrees` times in
         // a row (one flat degree may be a stalled solve rather than convergence); a degree whose
         // stage found no feasible motion is neither flat nor a gain
         let gain = before - best.cost;
-        flat = match solved {
-            None => flat,
-            Some(_) if gain <= s.relative_cost_tolerance * best.cost.abs() => flat + 1,
-            Some(_) => 0,
+        flat = match found_one {
+            false => flat,
+            true if gain <= s.relative_cost_tolerance * best.cost.abs() => flat + 1,
+            true => 0,
         };
         if flat >= s.settle_degrees || controls.paths[0].degree() >= s.max_degree {
             break;
@@ -655,7 +656,8 @@ mod tests {
             let feasible = o.max_violation <= super::super::constrained::VIOLATION_TOLERANCE;
             assert_eq!(o.termination.converged(), stationary && feasible, "{r:?}");
             assert!(o.iterations >= 1 && o.jacobians >= 1, "{r:?}");
-            assert_eq!(o.qps > 0, r.stage == Stage::Full, "{r:?}");
+            let constrained = matches!(r.stage, Stage::Full | Stage::FeasibilityConstrained);
+            assert_eq!(o.qps > 0, constrained, "{r:?}");
         }
     }
 }
