@@ -355,9 +355,9 @@ fn lm_outcome(problem: &StsProblem, report: &levenberg_marquardt::MinimizationRe
 }
 
 /// The feasibility stage (section 3.2.3): cost_error to zero from `initial` (by least squares, then
-/// by the constrained stage where they stall); a degree that cannot reach zero is elevated (the
-/// values of its new points become free) and tried again, up to the highest degree. The first
-/// motion with zero cost_error, if any.
+/// by the constrained stage where they stall, [`STALLED_KKT`]); a degree that cannot reach zero
+/// is elevated (the values of its new points become free) and tried again, up to the highest
+/// degree. The first motion with zero cost_error, if any.
 fn feasibility(
     model: &PredictModel,
     initial: &Controls,
@@ -370,7 +370,12 @@ fn feasibility(
         if feasible {
             return Some(found);
         }
-        let (found, feasible) = constrained_feasibility(model, &found, s, history);
+        let kkt = history.last().map_or(f64::NAN, |r| r.outcome.kkt_residual);
+        let (found, feasible) = if kkt.is_nan() || kkt > STALLED_KKT {
+            constrained_feasibility(model, &found, s, history)
+        } else {
+            (found, false)
+        };
         if feasible {
             return Some(found);
         }
@@ -380,6 +385,12 @@ fn feasibility(
         controls = found.elevate();
     }
 }
+
+/// Levenberg-Marquardt has stalled, not found a local minimum of cost_error, when its KKT residual
+/// (projected gradient relative to the cost) stays above this: the minima it settles at on the
+/// built-in cases' cubics have 0.004-0.07, its stalls at the errors' kinks 0.7-15 (measured on the
+/// chair-height sweep). Only a stall is handed to [`constrained_feasibility`].
+const STALLED_KKT: f64 = 0.25;
 
 /// Levenberg-Marquardt stalls where cost_error's max(0, ·) kinks (every trial step rejected at a
 /// KKT residual far from zero): the constrained stage linearises the constraints themselves, and
