@@ -8,7 +8,21 @@
 //! survives degree elevation: eq 3.13 turns intervals of at least f·span/n into intervals of at least
 //! f·span/(n + 1), so an elevated path is represented exactly.
 
+use super::bezier::Sampler;
 use super::Bezier;
+use rayon::prelude::*;
+
+/// Times per parallel chunk of [`Path::values_at`] and [`Path::partials_at`] (each chunk inverts
+/// t -> u from its own start: a few Newton steps more per chunk).
+const CHUNK: usize = 64;
+
+/// Where a time falls on a path: before the motion component, after it, or inside it (with the
+/// chunk's sampler of the motion component).
+enum At<'s> {
+    Sitting,
+    Standing,
+    Motion(&'s mut Sampler, f64),
+}
 
 /// Largest spread of the interval logits that is honoured (e^−30 ≈ 1e-13).
 const LOGIT_RANGE: f64 = 30.0;
@@ -132,19 +146,30 @@ impl Path {
     /// assert_eq!(v[1], p.value_at(2.5));
     /// ```
     pub fn values_at(&self, times_s: &[f64]) -> Vec<(f64, f64, f64)> {
+        self.sampled(times_s, |at| match at {
+            At::Sitting => (self.sit, 0.0, 0.0),
+            At::Standing => (self.stand, 0.0, 0.0),
+            At::Motion(sampler, t) => sampler.value_at(t),
+        })
+    }
+
+    /// `f` at each of `times_s` (s), in order: in parallel over fixed chunks of [`CHUNK`] times,
+    /// each with its own sampler (so the result does not depend on the number of threads).
+    fn sampled<T: Send>(&self, times_s: &[f64], f: impl Fn(At) -> T + Sync) -> Vec<T> {
         let (a, b) = self.window.motion_span();
         let motion = self.motion();
-        let mut sampler = motion.sampler();
         times_s
-            .iter()
-            .map(|&t| {
-                if t <= a {
-                    (self.sit, 0.0, 0.0)
-                } else if t >= b {
-                    (self.stand, 0.0, 0.0)
-                } else {
-                    sampler.value_at(t)
-                }
+            .par_chunks(CHUNK)
+            .flat_map_iter(|chunk| {
+                let mut sampler = motion.sampler();
+                chunk
+                    .iter()
+                    .map(|&t| match t {
+                        _ if t <= a => f(At::Sitting),
+                        _ if t >= b => f(At::Standing),
+                        _ => f(At::Motion(&mut sampler, t)),
+                    })
+                    .collect::<Vec<T>>()
             })
             .collect()
     }
@@ -167,21 +192,15 @@ impl Path {
     /// assert_eq!(d[1][p.parameter_count() - 1], [1.0, 0.0, 0.0]); // standing: the value is stand
     /// ```
     pub fn partials_at(&self, times_s: &[f64]) -> Vec<Vec<[f64; 3]>> {
-        let (a, b) = self.window.motion_span();
         let (n, interior) = (self.degree(), self.interior_values.len());
         let (sit, stand) = (n + interior, n + interior + 1);
-        let motion = self.motion();
-        let mut sampler = motion.sampler();
         let time_rates = self.time_rates();
-        times_s
-            .iter()
-            .map(|&t| {
-                let mut out = vec![[0.0; 3]; self.parameter_count()];
-                if t <= a {
-                    out[sit][0] = 1.0;
-                } else if t >= b {
-                    out[stand][0] = 1.0;
-                } else {
+        self.sampled(times_s, |at| {
+            let mut out = vec![[0.0; 3]; self.parameter_count()];
+            match at {
+                At::Sitting => out[sit][0] = 1.0,
+                At::Standing => out[stand][0] = 1.0,
+                At::Motion(sampler, t) => {
                     let c = sampler.partials_at(t);
                     for (i, value) in c.value.iter().enumerate() {
                         let owner = match i {
@@ -197,9 +216,9 @@ impl Path {
                         }
                     }
                 }
-                out
-            })
-            .collect()
+            }
+            out
+        })
     }
 
     /// ∂t_i/∂θ_m of the control times of [`Path::times`] (s): row i per control point, column m per

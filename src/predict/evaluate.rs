@@ -11,6 +11,7 @@ use crate::motion::Path;
 use crate::muscles::sharing::SharingProblem;
 use crate::muscles::MuscleState;
 use crate::numeric::Real;
+use rayon::prelude::*;
 
 /// The model at one time sample. Joint moments are per leg (N m, ankle dorsiflexion, knee flexion,
 /// hip flexion positive: the joint-angle convention of docs/data-contract.md). Its quantities are
@@ -255,18 +256,26 @@ pub fn values_of(values: &[Vec<PathValue>; 3], k: usize) -> [PathValue; 3] {
 /// The samples of the paths at `times` (s, ascending). Consecutive samples with the same path
 /// values (quiet sitting and standing) are computed once.
 pub fn samples_at(model: &PredictModel, paths: &[Path; 3], times: &[f64]) -> Vec<Sample> {
-    samples_of(model, &paths.each_ref().map(|p| p.values_at(times)), times)
+    let values = paths.each_ref().map(|p| p.values_at(times));
+    let runs = runs(&values, &vec![0.0; times.len()]);
+    samples_of(model, &values, times, &runs)
 }
 
-/// The samples at `times` (s) of the path `values` there, each run computed once.
-fn samples_of(model: &PredictModel, values: &[Vec<PathValue>; 3], times: &[f64]) -> Vec<Sample> {
-    let mut samples: Vec<Sample> = Vec::with_capacity(times.len());
-    for (k, &t) in times.iter().enumerate() {
-        let s = match samples.last() {
-            Some(prev) if repeats(values, k) => Sample { t_s: t, ..prev.clone() },
-            _ => sample(model, values_of(values, k), t),
-        };
-        samples.push(s);
+/// The samples at `times` (s) of the path `values` there: each of the `runs` computed once (in
+/// parallel, in a fixed order), its sample repeated at the run's other times.
+fn samples_of(model: &PredictModel, values: &[Vec<PathValue>; 3], times: &[f64], runs: &[Run]) -> Vec<Sample> {
+    let computed: Vec<Sample> = runs
+        .par_iter()
+        .map(|run| sample(model, values_of(values, run.first), times[run.first]))
+        .collect();
+    let mut samples = Vec::with_capacity(times.len());
+    for (run, s) in runs.iter().zip(computed) {
+        let last = run.first + run.len - 1;
+        samples.extend((run.first..last).map(|k| Sample {
+            t_s: times[k],
+            ..s.clone()
+        }));
+        samples.push(Sample { t_s: times[last], ..s });
     }
     samples
 }
@@ -276,12 +285,13 @@ fn samples_of(model: &PredictModel, values: &[Vec<PathValue>; 3], times: &[f64])
 pub fn evaluate(model: &PredictModel, paths: &[Path; 3]) -> Evaluation {
     let (times, weights) = grid(model, paths[0].window.window_s);
     let values = paths.each_ref().map(|p| p.values_at(&times));
-    let samples = samples_of(model, &values, &times);
+    let runs = runs(&values, &weights);
+    let samples = samples_of(model, &values, &times, &runs);
     let w = model.weights;
     let scales = [w.hip, w.tip, w.lift, w.slip].map(f64::sqrt);
     let mut error_residuals = Vec::new();
     let (mut cost_torque, mut cost_muscles) = (0.0, 0.0);
-    for run in runs(&values, &weights) {
+    for run in &runs {
         let s = &samples[run.first];
         let (wk, root) = (run.weight_s, run.weight_s.sqrt());
         let (terms, n) = objective_terms(model, s);

@@ -263,18 +263,35 @@ fn tight_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
     m
 }
 
+/// The model of the feasibility stages: [`tight_model`] without muscles (cost_error, eq 3.14, does
+/// not depend on them; the motion found is evaluated and logged with them).
+fn feasibility_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel {
+    PredictModel {
+        muscles: None,
+        ..tight_model(model, s)
+    }
+}
+
 /// Residual given to every entry of a motion that cannot be evaluated: far above any real residual,
 /// small enough that the squared norm of a few thousand stays finite.
 const UNEVALUABLE: f64 = 1e100;
 
-/// A stage's result evaluated in the true `model` and appended to `history`: the controls, whether
-/// their cost_error is exactly zero, and their cost (eq 3.16, eq 5.13 with muscles).
+/// A stage's result in the true model: the controls, whether their cost_error is exactly zero,
+/// their cost (eq 3.16, eq 5.13 with muscles) and what the stage said of them.
+struct Found {
+    controls: Controls,
+    feasible: bool,
+    cost: f64,
+    outcome: StageOutcome,
+}
+
+/// A stage's result evaluated in the true `model` and appended to `history`.
 fn logged(
     model: &PredictModel,
     (stage, found): (Stage, Controls),
     (evaluations, outcome): (usize, StageOutcome),
     history: &mut Vec<StageReport>,
-) -> (Controls, bool, f64) {
+) -> Found {
     let e = evaluate(model, &found.paths);
     history.push(StageReport {
         degree: found.paths[0].degree(),
@@ -285,7 +302,12 @@ fn logged(
         cost_error: e.cost_error,
         cost_muscles: e.cost_muscles,
     });
-    (found, e.cost_error == 0.0, e.cost)
+    Found {
+        controls: found,
+        feasible: e.cost_error == 0.0,
+        cost: e.cost,
+        outcome,
+    }
 }
 
 /// One feasibility stage: Levenberg-Marquardt (MINPACK's lmder with diagonal scaling) on
@@ -295,13 +317,8 @@ fn run_feasibility(
     controls: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
-) -> (Controls, bool, f64) {
-    // cost_error (eq 3.14) does not depend on the muscles: the stage works without them, and the
-    // motion it finds is evaluated (and logged) with them
-    let tight = PredictModel {
-        muscles: None,
-        ..tight_model(model, s)
-    };
+) -> Found {
+    let tight = feasibility_model(model, s);
     let problem = StsProblem::new(&tight, controls);
     let n = problem.params.len();
     let (problem, report) = LevenbergMarquardt::new()
@@ -366,23 +383,20 @@ fn feasibility(
 ) -> Option<Controls> {
     let mut controls = initial.clone();
     loop {
-        let (found, feasible, _) = run_feasibility(model, &controls, s, history);
-        if feasible {
-            return Some(found);
-        }
-        let kkt = history.last().map_or(f64::NAN, |r| r.outcome.kkt_residual);
-        let (found, feasible) = if kkt.is_nan() || kkt > STALLED_KKT {
-            constrained_feasibility(model, &found, s, history)
+        let least_squares = run_feasibility(model, &controls, s, history);
+        let kkt = least_squares.outcome.kkt_residual;
+        let found = if !least_squares.feasible && (kkt.is_nan() || kkt > STALLED_KKT) {
+            constrained_feasibility(model, &least_squares.controls, s, history)
         } else {
-            (found, false)
+            least_squares
         };
-        if feasible {
-            return Some(found);
+        if found.feasible {
+            return Some(found.controls);
         }
-        if found.paths[0].degree() >= s.max_degree {
+        if found.controls.paths[0].degree() >= s.max_degree {
             return None;
         }
-        controls = found.elevate();
+        controls = found.controls.elevate();
     }
 }
 
@@ -394,18 +408,14 @@ const STALLED_KKT: f64 = 0.25;
 
 /// Levenberg-Marquardt stalls where cost_error's max(0, ·) kinks (every trial step rejected at a
 /// KKT residual far from zero): the constrained stage linearises the constraints themselves, and
-/// stops at its first iterate with zero cost_error in the true model. The motion it returns, with
-/// whether it is feasible.
+/// stops at its first iterate with zero cost_error in the true model.
 fn constrained_feasibility(
     model: &PredictModel,
     start: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
-) -> (Controls, bool) {
-    let tight = PredictModel {
-        muscles: None,
-        ..tight_model(model, s)
-    };
+) -> Found {
+    let tight = feasibility_model(model, s);
     let numerics = (s.tolerance, s.max_evaluations);
     let no_errors = |c: &Controls| evaluate(model, &c.paths).cost_error == 0.0;
     let goal = super::constrained::Goal {
@@ -414,8 +424,7 @@ fn constrained_feasibility(
     };
     let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost, Some(&goal));
     let run = (rep.evaluations, rep.outcome);
-    let (found, feasible, _) = logged(model, (Stage::FeasibilityConstrained, found), run, history);
-    (found, feasible)
+    logged(model, (Stage::FeasibilityConstrained, found), run, history)
 }
 
 /// Section 5.2.3's second problem, with muscles: from the feasible `start`, a motion that also has a
@@ -445,9 +454,9 @@ fn muscle_feasible(
     let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch, Some(&goal));
     let reached = rep.outcome.termination == Termination::GoalReached; // `solvable` holds already
     let run = (rep.evaluations, rep.outcome);
-    let (found, feasible, _) = logged(model, (Stage::Muscles, found), run, history);
-    if feasible && (reached || muscles_solvable(model, &evaluate(model, &found.paths))) {
-        found
+    let found = logged(model, (Stage::Muscles, found), run, history);
+    if found.feasible && (reached || muscles_solvable(model, &evaluate(model, &found.controls.paths))) {
+        found.controls
     } else {
         start
     }
@@ -486,18 +495,18 @@ fn optimise_degree(
     if s.solver == Solver::WeightedSum {
         let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum, None);
         let run = (rep.evaluations, rep.outcome);
-        return Some(logged(model, (Stage::Full, found), run, history).0);
+        return Some(logged(model, (Stage::Full, found), run, history).controls);
     }
     let tight = tight_model(model, s);
     let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost, None);
     let run = (rep.evaluations, rep.outcome);
-    let (found, feasible, _) = logged(model, (Stage::Full, found), run, history);
-    if feasible {
-        return Some(found);
+    let found = logged(model, (Stage::Full, found), run, history);
+    if found.feasible {
+        return Some(found.controls);
     }
     let start_cost = evaluate(model, &start.paths).cost;
-    let (polished, feasible, cost) = run_feasibility(model, &found, s, history);
-    (feasible && cost < start_cost).then_some(polished)
+    let polished = run_feasibility(model, &found.controls, s, history);
+    (polished.feasible && polished.cost < start_cost).then_some(polished.controls)
 }
 
 /// Predict: the feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4)
