@@ -403,4 +403,34 @@ mod tests {
             }
         }
     }
+
+    /// Sampling in parallel chunks gives the same values and partials, to the bit, in a pool of one
+    /// thread and of three, and each time's value is the curve's own there (its own sampler started
+    /// afresh, de Casteljau's point at the inverted u) across every chunk boundary.
+    #[test]
+    fn chunked_sampling_is_independent_of_the_threads() {
+        let mut p = Path::initial(window(), 0.12, 0.31, 1.1, 2.4).elevate().elevate();
+        p.interior_values = vec![0.5, -0.2];
+        p.time_logits = vec![-0.4, 0.3, 1.1, -0.8, 0.2];
+        let times: Vec<f64> = (0..=500).map(|k| 0.01 * k as f64).collect();
+        let in_pool = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| (p.values_at(&times), p.partials_at(&times)))
+        };
+        let (one, three) = (in_pool(1), in_pool(3));
+        assert_eq!(one, three);
+        let motion = p.motion();
+        let (a, b) = p.window.motion_span();
+        for (k, &t) in times.iter().enumerate().filter(|(_, t)| **t > a && **t < b) {
+            let alone = motion.value_at(t);
+            let v = one.0[k];
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.abs().max(1.0);
+            assert!(
+                close(v.0, alone.0) && close(v.1, alone.1) && close(v.2, alone.2),
+                "t {t}: {v:?} vs {alone:?}"
+            );
+            let point = motion.eval(motion.u_at(t));
+            assert!((point[0] - t).abs() < 1e-12 && (point[1] - v.0).abs() < 1e-12, "t {t}");
+        }
+    }
 }
