@@ -164,18 +164,23 @@ fn the_constrained_fallback_rescues_a_stalled_feasibility_stage() {
     std::fs::write(&file, plan).unwrap();
     let a = dir.join("analysis/sweeps/low");
     ok(&sweep(&file, &a, &[]));
+    let results = std::fs::read_to_string(a.join("results.csv")).unwrap();
     let rescued = std::fs::read_dir(a.join("cases")).unwrap().filter(|case| {
-        let summary = std::fs::read_to_string(case.as_ref().unwrap().path().join("summary.toml")).unwrap();
+        let case = case.as_ref().unwrap().path();
+        let name = case.file_name().unwrap().to_string_lossy().into_owned();
+        let rose = results.lines().any(|row| row.contains(&format!(",{name},true,,")));
+        let summary = std::fs::read_to_string(case.join("summary.toml")).unwrap();
         let summary: toml::Table = summary.parse().unwrap();
         let history = summary["history"].as_array().unwrap();
         let is = |r: &toml::Value, stage: &str| r["stage"].as_str() == Some(stage);
-        // a fallback whose motion has zero cost_error, with the full stage running after it
-        summary["feasible"].as_bool() == Some(true)
+        // a case that rose, through a fallback whose motion has zero cost_error, with the full stage
+        // running after it
+        rose && summary["feasible"].as_bool() == Some(true)
             && history.iter().enumerate().any(|(k, r)| {
                 is(r, "feasibility_constrained")
                     && r["cost_error"].as_float() == Some(0.0)
                     && history[k + 1..].iter().any(|later| is(later, "full"))
             })
     });
-    assert!(rescued.count() >= 1);
+    assert!(rescued.count() >= 1, "{results}");
 }

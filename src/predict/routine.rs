@@ -276,13 +276,19 @@ fn feasibility_model(model: &PredictModel, s: &RoutineSettings) -> PredictModel 
 /// small enough that the squared norm of a few thousand stays finite.
 const UNEVALUABLE: f64 = 1e100;
 
-/// A stage's result in the true model: the controls, whether their cost_error is exactly zero,
-/// their cost (eq 3.16, eq 5.13 with muscles) and what the stage said of them.
+/// A stage's result: the controls, their evaluation in the true model and what the stage said of
+/// them.
 struct Found {
     controls: Controls,
-    feasible: bool,
-    cost: f64,
+    evaluation: Evaluation,
     outcome: StageOutcome,
+}
+
+impl Found {
+    /// Whether the motion's cost_error is exactly zero in the true model.
+    fn feasible(&self) -> bool {
+        self.evaluation.cost_error == 0.0
+    }
 }
 
 /// A stage's result evaluated in the true `model` and appended to `history`.
@@ -304,8 +310,7 @@ fn logged(
     });
     Found {
         controls: found,
-        feasible: e.cost_error == 0.0,
-        cost: e.cost,
+        evaluation: e,
         outcome,
     }
 }
@@ -380,18 +385,18 @@ fn feasibility(
     initial: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
-) -> Option<Controls> {
+) -> Option<Found> {
     let mut controls = initial.clone();
     loop {
         let least_squares = run_feasibility(model, &controls, s, history);
         let kkt = least_squares.outcome.kkt_residual;
-        let found = if !least_squares.feasible && (kkt.is_nan() || kkt > STALLED_KKT) {
+        let found = if !least_squares.feasible() && (kkt.is_nan() || kkt > STALLED_KKT) {
             constrained_feasibility(model, &least_squares.controls, s, history)
         } else {
             least_squares
         };
-        if found.feasible {
-            return Some(found.controls);
+        if found.feasible() {
+            return Some(found);
         }
         if found.controls.paths[0].degree() >= s.max_degree {
             return None;
@@ -432,13 +437,8 @@ fn constrained_feasibility(
 /// mismatch of eq 5.12 (w_m ∫ ‖Jᵀ F − Q‖² dt) subject to zero errors. `start` itself when it
 /// already has one, when there are no muscles, or when the stage finds none (the degree loop goes on
 /// from the feasible motion; the outputs say at which samples eq 5.9 has no solution).
-fn muscle_feasible(
-    model: &PredictModel,
-    start: Controls,
-    s: &RoutineSettings,
-    history: &mut Vec<StageReport>,
-) -> Controls {
-    if model.muscles.is_none() || muscles_solvable(model, &evaluate(model, &start.paths)) {
+fn muscle_feasible(model: &PredictModel, start: Found, s: &RoutineSettings, history: &mut Vec<StageReport>) -> Found {
+    if model.muscles.is_none() || muscles_solvable(model, &start.evaluation) {
         return start;
     }
     let tight = tight_model(model, s);
@@ -451,12 +451,13 @@ fn muscle_feasible(
         residual_below: MISMATCH_BELOW,
         holds: &solvable,
     };
-    let (found, rep) = super::constrained::minimise(&tight, &start, numerics, Objective::Mismatch, Some(&goal));
+    let (found, rep) =
+        super::constrained::minimise(&tight, &start.controls, numerics, Objective::Mismatch, Some(&goal));
     let reached = rep.outcome.termination == Termination::GoalReached; // `solvable` holds already
     let run = (rep.evaluations, rep.outcome);
     let found = logged(model, (Stage::Muscles, found), run, history);
-    if found.feasible && (reached || muscles_solvable(model, &evaluate(model, &found.controls.paths))) {
-        found.controls
+    if found.feasible() && (reached || muscles_solvable(model, &found.evaluation)) {
+        found
     } else {
         start
     }
@@ -490,23 +491,23 @@ fn optimise_degree(
     start: &Controls,
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
-) -> Option<Controls> {
+) -> Option<Found> {
     let numerics = (s.tolerance, s.max_evaluations);
     if s.solver == Solver::WeightedSum {
         let (found, rep) = super::constrained::minimise(model, start, numerics, Objective::WeightedSum, None);
         let run = (rep.evaluations, rep.outcome);
-        return Some(logged(model, (Stage::Full, found), run, history).controls);
+        return Some(logged(model, (Stage::Full, found), run, history));
     }
     let tight = tight_model(model, s);
     let (found, rep) = super::constrained::minimise(&tight, start, numerics, Objective::Cost, None);
     let run = (rep.evaluations, rep.outcome);
     let found = logged(model, (Stage::Full, found), run, history);
-    if found.feasible {
-        return Some(found.controls);
+    if found.feasible() {
+        return Some(found);
     }
     let start_cost = evaluate(model, &start.paths).cost;
     let polished = run_feasibility(model, &found.controls, s, history);
-    (polished.feasible && polished.cost < start_cost).then_some(polished.controls)
+    (polished.feasible() && polished.evaluation.cost < start_cost).then_some(polished)
 }
 
 /// Predict: the feasibility stage, then the degree-elevation loop on the full cost (Figure 3.4)
@@ -515,8 +516,7 @@ fn optimise_degree(
 /// such motion was found.
 pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Prediction {
     let mut history = Vec::new();
-    let Some(mut controls) =
-        feasibility(model, initial, s, &mut history).map(|c| muscle_feasible(model, c, s, &mut history))
+    let Some(start) = feasibility(model, initial, s, &mut history).map(|f| muscle_feasible(model, f, s, &mut history))
     else {
         return Prediction {
             evaluation: evaluate(model, &initial.paths),
@@ -525,18 +525,14 @@ pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) ->
             feasible: false,
         };
     };
-    let mut best = evaluate(model, &controls.paths);
+    let (mut controls, mut best) = (start.controls, start.evaluation);
     let mut flat = 0;
     loop {
         let before = best.cost;
         let solved = optimise_degree(model, &controls, s, &mut history);
         let found_one = solved.is_some();
-        if let Some(found) = solved {
-            let e = evaluate(model, &found.paths);
-            if e.cost < best.cost {
-                best = e;
-                controls = found;
-            }
+        if let Some(found) = solved.filter(|f| f.evaluation.cost < best.cost) {
+            (controls, best) = (found.controls, found.evaluation);
         }
         // converged when successive degrees gain less than the tolerance `settle_degrees` times in
         // a row (one flat degree may be a stalled solve rather than convergence); a degree whose
