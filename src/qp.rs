@@ -8,6 +8,13 @@
 //! normal equations (H + Aᵀ (Z/S) A) Δx = …, one Cholesky factorisation of an n × n matrix and
 //! O(m n²) work for m rows and n unknowns: for the prediction's step QPs (n ≤ ~60 parameters,
 //! a few hundred rows) far less than a sparse solver's factorisation of the (n + m)² KKT matrix.
+//!
+//! Near a solution the normal equations grow ill-conditioned (an active row's z/s without bound),
+//! so four safeguards keep it honest: each direction is refined against the unreduced Newton
+//! equations; a matrix that fails to factorise is shifted; the centring target never falls below a
+//! tenth of the gap the tolerance allows; and a corrector that would raise the gap is replaced by
+//! the plain centred step, backtracked. A run whose residuals stop falling ends
+//! [`QpStop::Stalled`] rather than spending every iteration.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -25,8 +32,11 @@ pub struct DenseQp<'a> {
 pub enum QpStop {
     /// Primal and dual residuals and the complementarity gap within the tolerance.
     Solved,
-    /// [`MAX_ITERATIONS`] spent (an infeasible problem ends here).
+    /// [`MAX_ITERATIONS`] spent.
     Iterations,
+    /// The largest scaled residual (of the three in [`DenseQp::solve`]) did not halve in
+    /// [`STALL_WINDOW`] iterations: an infeasible problem ends here.
+    Stalled,
     /// The normal equations lost positive definiteness (H not positive definite).
     NotPositiveDefinite,
     /// An iterate stopped being finite.
@@ -45,6 +55,12 @@ pub struct QpSolution {
 /// Interior-point iterations before [`QpStop::Iterations`] (a solvable step QP takes 10-30).
 pub const MAX_ITERATIONS: usize = 200;
 
+/// Iterations without halving the largest scaled residual before [`QpStop::Stalled`].
+pub const STALL_WINDOW: usize = 20;
+
+/// The centring target's floor, as a fraction of the gap the tolerance allows.
+const GAP_FLOOR: f64 = 0.1;
+
 /// Fraction of the step to the boundary of s, z ≥ 0 that an iteration takes.
 const TO_BOUNDARY: f64 = 0.995;
 
@@ -57,7 +73,8 @@ struct Direction {
 
 impl DenseQp<'_> {
     /// Solve to the relative `tolerance`: ‖Hx + g + Aᵀz‖∞ ≤ tol (1 + ‖g‖∞),
-    /// ‖Ax + s − b‖∞ ≤ tol (1 + ‖b‖∞) and sᵀz ≤ tol (1 + |½ xᵀHx + gᵀx|).
+    /// ‖Ax + s − b‖∞ ≤ tol (1 + ‖b‖∞) and sᵀz ≤ tol (1 + |½ xᵀHx + gᵀx|), or stop where the
+    /// largest of these three scaled residuals stops falling ([`QpStop::Stalled`]).
     ///
     /// ```
     /// use nalgebra::{dmatrix, dvector};
@@ -77,6 +94,8 @@ impl DenseQp<'_> {
         let scale_p = 1.0 + self.b.amax();
         let mut stop = QpStop::Iterations;
         let mut iterations = 0;
+        // the largest scaled residual to halve, and the iteration that last halved it
+        let mut progress = (f64::INFINITY, 0);
         while iterations < MAX_ITERATIONS {
             let (rd, rp) = self.residuals(&x, &s, &z);
             let gap = s.dot(&z);
@@ -85,11 +104,17 @@ impl DenseQp<'_> {
                 stop = QpStop::NotFinite;
                 break;
             }
-            if rd.amax() <= tolerance * scale_d
-                && rp.amax() <= tolerance * scale_p
-                && gap <= tolerance * (1.0 + objective.abs())
-            {
+            let residual = (rd.amax() / scale_d)
+                .max(rp.amax() / scale_p)
+                .max(gap / (1.0 + objective.abs()));
+            if residual <= tolerance {
                 stop = QpStop::Solved;
+                break;
+            }
+            if residual <= 0.5 * progress.0 {
+                progress = (residual, iterations);
+            } else if iterations - progress.1 >= STALL_WINDOW {
+                stop = QpStop::Stalled;
                 break;
             }
             iterations += 1;
@@ -107,10 +132,10 @@ impl DenseQp<'_> {
                 0.0
             };
             let sigma = if mu > 0.0 { (mu_affine / mu).powi(3) } else { 0.0 };
-            // corrector: centring σμ and the second-order term Δs_aff Δz_aff
-            let rc = s.component_mul(&z) + affine.ds.component_mul(&affine.dz) - DVector::from_element(m, sigma * mu);
-            let d = normal.direction(&rd, &rp, &rc);
-            let alpha = (TO_BOUNDARY * step_to_boundary(&s, &d.ds, &z, &d.dz)).min(1.0);
+            // the centring target stays above a tenth of the gap the tolerance asks for: pushing the
+            // gap below it only inflates z/s and spoils the normal equations' accuracy
+            let floor = GAP_FLOOR * tolerance * (1.0 + objective.abs()) / m as f64;
+            let (d, alpha) = corrector(&normal, &rd, &rp, &s, &z, &affine, (sigma * mu).max(floor));
             x += alpha * &d.dx;
             s += alpha * &d.ds;
             z += alpha * &d.dz;
@@ -157,26 +182,52 @@ impl DenseQp<'_> {
         // the cache-blocked matrixmultiply kernel (~3× faster at these sizes)
         normal.gemm(1.0, &da.transpose(), self.a, 1.0);
         Some(Normal {
+            hessian: self.hessian,
             a: self.a,
             s: s.clone(),
             d,
-            cholesky: normal.cholesky()?,
+            cholesky: regularised_cholesky(normal)?,
         })
     }
 }
 
+/// Relative diagonal shifts tried, smallest first, when the normal matrix fails to factorise.
+const REGULARISATION: [f64; 3] = [1e-12, 1e-10, 1e-8];
+
+/// The Cholesky factor of `normal`, or of `normal + δ I` with the smallest δ (relative to its largest
+/// diagonal entry) in [`REGULARISATION`] that factorises. Near the solution an active row's z/s grows
+/// without bound, and H + Aᵀ D A, positive definite in exact arithmetic, can fail to factorise in
+/// floating point; the refinement in [`Normal::direction`] corrects the shifted factor's direction.
+fn regularised_cholesky(normal: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+    let scale = normal.diagonal().amax();
+    std::iter::once(0.0).chain(REGULARISATION).find_map(|relative| {
+        let mut shifted = normal.clone();
+        shifted.set_diagonal(&normal.diagonal().add_scalar(relative * scale));
+        shifted.cholesky()
+    })
+}
+
 /// The factorised normal equations of one interior-point iterate.
 struct Normal<'a> {
+    hessian: &'a DMatrix<f64>,
     a: &'a DMatrix<f64>,
     s: DVector<f64>,
     d: DVector<f64>,
     cholesky: nalgebra::Cholesky<f64, nalgebra::Dyn>,
 }
 
+/// Iterative-refinement steps at most per Newton direction.
+const REFINEMENTS: usize = 2;
+
 impl Normal<'_> {
     /// The Newton direction for the residuals `rd`, `rp` and the complementarity target `rc`:
     /// H Δx + Aᵀ Δz = −rd, A Δx + Δs = −rp, S Δz + Z Δs = −rc, through the normal equations
     /// (H + Aᵀ D A) Δx = −rd − Aᵀ (D rp − S⁻¹ rc).
+    ///
+    /// The last two equations hold by construction; the first is refined: its residual
+    /// e = −rd − H Δx − Aᵀ Δz, solved again with the same factor, corrects Δx (and Δz = D A δx,
+    /// Δs = −A δx) while it shrinks, since with large z/s the factor is accurate only to
+    /// cond · ε (S. J. Wright, Primal-Dual Interior-Point Methods, SIAM 1997, chapter 11).
     fn direction(&self, rd: &DVector<f64>, rp: &DVector<f64>, rc: &DVector<f64>) -> Direction {
         let rc_over_s = rc.component_div(&self.s);
         let w = self.d.component_mul(rp) - &rc_over_s;
@@ -186,9 +237,79 @@ impl Normal<'_> {
         let a_dx = self.a * &dx;
         let dz = self.d.component_mul(&(&a_dx + rp)) - rc_over_s;
         let ds = -rp - a_dx;
-        Direction { dx, ds, dz }
+        self.refined(Direction { dx, ds, dz }, rd)
+    }
+
+    /// `direction` after up to [`REFINEMENTS`] corrections of its stationarity residual.
+    fn refined(&self, mut direction: Direction, rd: &DVector<f64>) -> Direction {
+        let mut e = self.stationarity(&direction, rd);
+        for _ in 0..REFINEMENTS {
+            let dx = self.cholesky.solve(&e);
+            let a_dx = self.a * &dx;
+            let candidate = Direction {
+                dx: &direction.dx + &dx,
+                ds: &direction.ds - &a_dx,
+                dz: &direction.dz + self.d.component_mul(&a_dx),
+            };
+            let e_candidate = self.stationarity(&candidate, rd);
+            if e_candidate.amax() >= e.amax() {
+                break;
+            }
+            (direction, e) = (candidate, e_candidate);
+        }
+        direction
+    }
+
+    /// −rd − H Δx − Aᵀ Δz: zero for the exact Newton direction.
+    fn stationarity(&self, direction: &Direction, rd: &DVector<f64>) -> DVector<f64> {
+        let mut e = -rd;
+        e.gemv(-1.0, self.hessian, &direction.dx, 1.0);
+        e.gemv_tr(-1.0, self.a, &direction.dz, 1.0);
+        e
     }
 }
+
+/// Mehrotra's corrector: the Newton direction to the centring target `sigma_mu` with the
+/// second-order term Δs_aff ∘ Δz_aff, and its step α (a fraction [`TO_BOUNDARY`] of the way to
+/// s, z ≥ 0, at most 1).
+///
+/// Mehrotra's heuristic can raise the gap sᵀz and cycle (Salahi, Peng & Terlaky, SIAM J. Optim.
+/// 18, 2007). Where the corrected step would raise it, the step is the plain centred direction
+/// instead, whose gap falls at the rate −(1 − σ) sᵀz at α = 0 (the third Newton equation), with α
+/// halved until the gap falls by a tenth of that rate ([`GAP_DECREASE`]).
+fn corrector(
+    normal: &Normal<'_>,
+    rd: &DVector<f64>,
+    rp: &DVector<f64>,
+    s: &DVector<f64>,
+    z: &DVector<f64>,
+    affine: &Direction,
+    sigma_mu: f64,
+) -> (Direction, f64) {
+    let sz = s.component_mul(z);
+    let target = DVector::from_element(s.len(), sigma_mu);
+    let gap = sz.sum();
+    let gap_after = |d: &Direction, alpha: f64| (s + alpha * &d.ds).dot(&(z + alpha * &d.dz));
+    let step = |d: &Direction| (TO_BOUNDARY * step_to_boundary(s, &d.ds, z, &d.dz)).min(1.0);
+    let corrected = normal.direction(rd, rp, &(&sz + affine.ds.component_mul(&affine.dz) - &target));
+    let alpha = step(&corrected);
+    if gap_after(&corrected, alpha) <= gap {
+        return (corrected, alpha);
+    }
+    let centred = normal.direction(rd, rp, &(&sz - &target));
+    let rate = (gap - sigma_mu * s.len() as f64).max(0.0);
+    let mut alpha = step(&centred);
+    while alpha > MIN_STEP && gap_after(&centred, alpha) > gap - GAP_DECREASE * alpha * rate {
+        alpha *= 0.5;
+    }
+    (centred, alpha)
+}
+
+/// Fraction of the centred direction's first-order gap decrease a safeguarded step must achieve.
+const GAP_DECREASE: f64 = 0.1;
+
+/// The safeguarded step stops halving here.
+const MIN_STEP: f64 = 1e-8;
 
 /// The largest α in [0, 1] with s + α Δs ≥ 0 and z + α Δz ≥ 0.
 fn step_to_boundary(s: &DVector<f64>, ds: &DVector<f64>, z: &DVector<f64>, dz: &DVector<f64>) -> f64 {
@@ -204,6 +325,7 @@ mod tests {
     use super::*;
     use nalgebra::{dmatrix, dvector};
     use proptest::prelude::*;
+    use proptest::test_runner::{RngSeed, TestCaseError};
 
     fn solved(h: &DMatrix<f64>, g: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f64>, tolerance: f64) -> QpSolution {
         DenseQp {
@@ -246,38 +368,127 @@ mod tests {
         assert_ne!(s.stop, QpStop::Solved);
     }
 
+    /// A random feasible QP from `seed` (xorshift): H = LLᵀ + I, rows through a known feasible
+    /// point with slacks in [0, 1).
+    fn random_problem(n: usize, m: usize, seed: u64) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
+        let mut state = seed | 1;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state as f64 / u64::MAX as f64) * 2.0 - 1.0
+        };
+        let l = DMatrix::from_fn(n, n, |_, _| next());
+        let h = &l * l.transpose() + DMatrix::identity(n, n);
+        let g = DVector::from_fn(n, |_, _| 3.0 * next());
+        let a = DMatrix::from_fn(m, n, |_, _| next());
+        let feasible = DVector::from_fn(n, |_, _| next());
+        let b = &a * &feasible + DVector::from_fn(m, |_, _| next().abs());
+        (h, g, a, b)
+    }
+
+    /// Solved to 1e-10, the solution satisfies the KKT conditions (stationarity, primal
+    /// feasibility, z ≥ 0, complementarity) and matches clarabel's, an independent solver.
+    fn check_random_problem(n: usize, m: usize, seed: u64) -> Result<(), TestCaseError> {
+        let (h, g, a, b) = random_problem(n, m, seed);
+        check_problem(&h, &g, &a, &b, 1e-10)
+    }
+
+    /// Solved to the relative `tolerance`, the KKT conditions hold to ten times it (stationarity
+    /// against 1 + ‖g‖∞, feasibility against 1 + ‖b‖∞, z ≥ 0, complementarity against
+    /// 1 + |objective|), and the answer matches clarabel's, an independent solver.
+    fn check_problem(
+        h: &DMatrix<f64>,
+        g: &DVector<f64>,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        tolerance: f64,
+    ) -> Result<(), TestCaseError> {
+        let s = solved(h, g, a, b, tolerance);
+        prop_assert_eq!(s.stop, QpStop::Solved);
+        let within = |value: f64, scale: f64| value <= 10.0 * tolerance * (1.0 + scale);
+        let stationarity = h * &s.x + g + a.transpose() * &s.z;
+        prop_assert!(within(stationarity.amax(), g.amax()), "{}", stationarity.amax());
+        let slack = b - a * &s.x;
+        prop_assert!(within(-slack.min().min(0.0), b.amax()) && s.z.min() >= 0.0);
+        let objective = 0.5 * s.x.dot(&(h * &s.x)) + g.dot(&s.x);
+        prop_assert!(within(slack.dot(&s.z).abs(), objective.abs()));
+        // an x whose objective is within ε of the optimum lies within √(2ε / λmin(H)) of it:
+        // clarabel's gap tolerance bounds how far its answer may stray from ours
+        if let Some(want) = clarabel_solution(h, g, a, b) {
+            let curvature = h.symmetric_eigenvalues().min();
+            let bound = (2.0 * (CLARABEL_TOLERANCE + tolerance) * (1.0 + objective.abs()) / curvature).sqrt();
+            prop_assert!((&s.x - &want).norm() < bound, "{} vs {}", s.x, want);
+        }
+        Ok(())
+    }
+
+    /// A step QP of a built-in prediction (the fixture's first line says which) on which the
+    /// normal matrix fails to factorise near the solution unshifted, and the iterates stall if the
+    /// gap is driven to zero: with the shifted, refined factor and the centring floor it is solved
+    /// to the prediction's tolerance.
+    #[test]
+    fn an_ill_conditioned_step_qp_is_solved() {
+        let text = include_str!("../tests/fixtures/qp_ill_conditioned_step.csv");
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .filter(|v| !v.is_empty())
+                    .map(|v| v.parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        let (n, m) = (rows[0][0] as usize, rows[0][1] as usize);
+        let h = DMatrix::from_fn(n, n, |i, j| rows[1 + i][j]);
+        let g = DVector::from_column_slice(&rows[1 + n]);
+        let a = DMatrix::from_fn(m, n, |i, j| rows[2 + n + i][j]);
+        let b = DVector::from_column_slice(&rows[2 + n + m]);
+        check_problem(&h, &g, &a, &b, 1e-6).unwrap();
+    }
+
+    /// Near the solution the normal equations' direction is accurate only to cond · ε: unrefined,
+    /// the dual residual stops falling short of 1e-10 and the iterations stall; refined, the
+    /// tolerance is reached.
+    #[test]
+    fn refinement_reaches_a_tight_tolerance() {
+        check_random_problem(7, 17, 1585182228397547128).unwrap();
+    }
+
+    /// Mehrotra's corrector alone cycles on this problem, the gap rising and falling between
+    /// 4e-3 and 1e-2 for all the iterations; the safeguarded step converges.
+    #[test]
+    fn a_cycling_corrector_is_safeguarded() {
+        check_random_problem(7, 18, 10286113742145798034).unwrap();
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
-        /// Random feasible QPs (H = LLᵀ + I, rows through a known feasible point): the solution
-        /// satisfies the KKT conditions (stationarity, primal feasibility, z ≥ 0, complementarity)
-        /// and matches clarabel's, an independent solver.
+        #![proptest_config(ProptestConfig {
+            cases: 1000,
+            rng_seed: RngSeed::Fixed(0x5157_5fab),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
         #[test]
-        fn random_problems_meet_kkt_and_match_clarabel(
-            n in 1usize..8, m in 0usize..20, seed in any::<u64>()
-        ) {
-            let mut state = seed | 1;
-            let mut next = || { state ^= state << 13; state ^= state >> 7; state ^= state << 17; (state as f64 / u64::MAX as f64) * 2.0 - 1.0 };
-            let l = DMatrix::from_fn(n, n, |_, _| next());
-            let h = &l * l.transpose() + DMatrix::identity(n, n);
-            let g = DVector::from_fn(n, |_, _| 3.0 * next());
-            let a = DMatrix::from_fn(m, n, |_, _| next());
-            let feasible = DVector::from_fn(n, |_, _| next());
-            let b = &a * &feasible + DVector::from_fn(m, |_, _| next().abs());
-            let s = solved(&h, &g, &a, &b, 1e-10);
-            prop_assert_eq!(s.stop, QpStop::Solved);
-            let stationarity = &h * &s.x + &g + a.transpose() * &s.z;
-            prop_assert!(stationarity.amax() < 1e-7, "{}", stationarity.amax());
-            let slack = &b - &a * &s.x;
-            prop_assert!(slack.min() > -1e-7 && s.z.min() >= 0.0);
-            prop_assert!(slack.dot(&s.z).abs() < 1e-7);
-            let want = clarabel_solution(&h, &g, &a, &b);
-            prop_assert!((&s.x - &want).amax() < 1e-5, "{} vs {}", s.x, want);
+        fn random_problems_meet_kkt_and_match_clarabel(n in 1usize..8, m in 0usize..20, seed in any::<u64>()) {
+            check_random_problem(n, m, seed)?;
         }
     }
 
-    fn clarabel_solution(h: &DMatrix<f64>, g: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    /// clarabel's gap and feasibility tolerances.
+    const CLARABEL_TOLERANCE: f64 = 1e-9;
+
+    /// clarabel's x where it reports the problem solved (a near-degenerate random problem can
+    /// exhaust its iterations, and then only the KKT checks above judge).
+    fn clarabel_solution(
+        h: &DMatrix<f64>,
+        g: &DVector<f64>,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+    ) -> Option<DVector<f64>> {
         use clarabel::algebra::CscMatrix;
-        use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT};
+        use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
         let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> { m.row_iter().map(|r| r.iter().copied().collect()).collect() };
         let upper = DMatrix::from_fn(h.nrows(), h.ncols(), |i, j| if i <= j { h[(i, j)] } else { 0.0 });
         let a_csc = if a.nrows() == 0 {
@@ -285,7 +496,13 @@ mod tests {
         } else {
             CscMatrix::from(&rows(a))
         };
-        let settings = DefaultSettingsBuilder::default().verbose(false).build().unwrap();
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .tol_gap_abs(CLARABEL_TOLERANCE)
+            .tol_gap_rel(CLARABEL_TOLERANCE)
+            .tol_feas(CLARABEL_TOLERANCE)
+            .build()
+            .unwrap();
         let mut solver = DefaultSolver::new(
             &CscMatrix::from(&rows(&upper)),
             g.as_slice(),
@@ -296,6 +513,6 @@ mod tests {
         )
         .unwrap();
         solver.solve();
-        DVector::from_vec(solver.solution.x.clone())
+        (solver.solution.status == SolverStatus::Solved).then(|| DVector::from_vec(solver.solution.x.clone()))
     }
 }

@@ -9,6 +9,7 @@
 
 use proptest::prelude::*;
 use proptest::sample::Index;
+use proptest::test_runner::RngSeed;
 use std::path::{Path, PathBuf};
 use sts_lab::error::Error;
 use sts_lab::io::text::decode;
@@ -226,6 +227,8 @@ fn cases() -> ProptestConfig {
             .and_then(|c| c.parse().ok())
             .unwrap_or(256),
         failure_persistence: None,
+        // the same cases on every run: a failure reproduces, and CI does not depend on chance
+        rng_seed: RngSeed::Fixed(0x7265_6164),
         ..ProptestConfig::default()
     }
 }

@@ -6,7 +6,7 @@
 use super::provenance::{config, provenance, write_with_provenance};
 use crate::check::{count_line, Check};
 use crate::error::{Error, Location, Result};
-use crate::predict::case::CaseResult;
+use crate::predict::case::{cross_checks, CaseResult};
 use crate::predict::record::{CaseRecord, CASE_RECORD};
 use crate::validation::{chair_checks, chair_series, normative, thesis_rmse, validate_case, StudyValidation};
 use rayon::prelude::*;
@@ -125,9 +125,11 @@ pub struct Validated {
     pub checks: Vec<Check>,
 }
 
-/// The one-line count of every check of `results`' predictions and of their validation `v`.
+/// The one-line count of every check of `results`' predictions (each case's and those across
+/// cases) and of their validation `v`.
 pub fn count_all(results: &[CaseResult], v: &Validated) -> String {
     let mut checks: Vec<Check> = results.iter().flat_map(|r| r.checks.iter().cloned()).collect();
+    checks.extend(cross_checks(results));
     checks.extend(v.checks.iter().cloned());
     count_line(&checks)
 }
