@@ -488,7 +488,7 @@ mod tests {
         b: &DVector<f64>,
     ) -> Option<DVector<f64>> {
         use clarabel::algebra::CscMatrix;
-        use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+        use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
         let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> { m.row_iter().map(|r| r.iter().copied().collect()).collect() };
         let upper = DMatrix::from_fn(h.nrows(), h.ncols(), |i, j| if i <= j { h[(i, j)] } else { 0.0 });
         let a_csc = if a.nrows() == 0 {
@@ -496,13 +496,7 @@ mod tests {
         } else {
             CscMatrix::from(&rows(a))
         };
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .tol_gap_abs(CLARABEL_TOLERANCE)
-            .tol_gap_rel(CLARABEL_TOLERANCE)
-            .tol_feas(CLARABEL_TOLERANCE)
-            .build()
-            .unwrap();
+        let settings = crate::muscles::sharing::clarabel_settings(CLARABEL_TOLERANCE).unwrap();
         let mut solver = DefaultSolver::new(
             &CscMatrix::from(&rows(&upper)),
             g.as_slice(),

@@ -12,7 +12,9 @@
 //! N, PCSA in cm² (stresses in N/cm², the unit of eq 5.10's specific tension), moments in N m.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT};
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// The muscles' side of force sharing: moment arms (m, muscle × joint), PCSA (cm²) and the
@@ -31,6 +33,17 @@ pub const ACTIVE_SET_TOLERANCE: f64 = 1e-10;
 
 /// clarabel's gap and feasibility tolerances for eq 5.9.
 const CLARABEL_TOLERANCE: f64 = 1e-9;
+
+/// clarabel's settings, quiet, with its gap and feasibility tolerances at `tolerance`.
+pub(crate) fn clarabel_settings(tolerance: f64) -> Option<DefaultSettings<f64>> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(tolerance)
+        .tol_gap_rel(tolerance)
+        .tol_feas(tolerance)
+        .build()
+        .ok()
+}
 
 impl SharingProblem {
     fn n(&self) -> usize {
@@ -84,13 +97,7 @@ impl SharingProblem {
         b.extend(&self.f_max_n);
         b.extend(self.f_min_n.iter().map(|f| -f));
         let cones = [ZeroConeT(joints.len()), NonnegativeConeT(2 * n)];
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .tol_gap_abs(CLARABEL_TOLERANCE)
-            .tol_gap_rel(CLARABEL_TOLERANCE)
-            .tol_feas(CLARABEL_TOLERANCE)
-            .build()
-            .ok()?;
+        let settings = clarabel_settings(CLARABEL_TOLERANCE)?;
         let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, settings).ok()?;
         solver.solve();
         matches!(solver.solution.status, SolverStatus::Solved).then(|| solver.solution.x.clone())
