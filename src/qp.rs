@@ -134,7 +134,11 @@ impl DenseQp<'_> {
             let sigma = if mu > 0.0 { (mu_affine / mu).powi(3) } else { 0.0 };
             // the centring target stays above a tenth of the gap the tolerance asks for: pushing the
             // gap below it only inflates z/s and spoils the normal equations' accuracy
-            let floor = GAP_FLOOR * tolerance * (1.0 + objective.abs()) / m as f64;
+            let floor = if m > 0 {
+                GAP_FLOOR * tolerance * (1.0 + objective.abs()) / m as f64
+            } else {
+                0.0
+            };
             let (d, alpha) = corrector(&normal, &rd, &rp, &s, &z, &affine, (sigma * mu).max(floor));
             x += alpha * &d.dx;
             s += alpha * &d.ds;

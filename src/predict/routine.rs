@@ -484,11 +484,12 @@ pub fn muscles_solvable(model: &PredictModel, e: &Evaluation) -> bool {
 /// the constrained full stage on the tightened model: the motion it returns violates the tightened
 /// constraints by far less than the margins, so it has zero cost_error in the true model; one
 /// that has not is polished by the feasibility stage and kept only if that makes it feasible at a
-/// cost below `start`'s (`None` when neither gave such a motion). With [`Solver::WeightedSum`]
-/// eq 3.16 itself on the true model, whatever cost_error its optimum keeps.
+/// cost below `start_cost` (`start`'s own cost, N² m² s; `None` when neither gave such a motion).
+/// With [`Solver::WeightedSum`] eq 3.16 itself on the true model, whatever cost_error its optimum
+/// keeps.
 fn optimise_degree(
     model: &PredictModel,
-    start: &Controls,
+    (start, start_cost): (&Controls, f64),
     s: &RoutineSettings,
     history: &mut Vec<StageReport>,
 ) -> Option<Found> {
@@ -505,7 +506,6 @@ fn optimise_degree(
     if found.feasible() {
         return Some(found);
     }
-    let start_cost = evaluate(model, &start.paths).cost;
     let polished = run_feasibility(model, &found.controls, s, history);
     (polished.feasible() && polished.evaluation.cost < start_cost).then_some(polished)
 }
@@ -529,7 +529,7 @@ pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) ->
     let mut flat = 0;
     loop {
         let before = best.cost;
-        let solved = optimise_degree(model, &controls, s, &mut history);
+        let solved = optimise_degree(model, (&controls, best.cost), s, &mut history);
         let found_one = solved.is_some();
         if let Some(found) = solved.filter(|f| f.evaluation.cost < best.cost) {
             (controls, best) = (found.controls, found.evaluation);
