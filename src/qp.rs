@@ -89,7 +89,8 @@ impl DenseQp<'_> {
     pub fn solve(&self, tolerance: f64) -> QpSolution {
         let (m, n) = self.a.shape();
         let mut x = DVector::zeros(n);
-        let (mut s, mut z) = self.start();
+        let at = self.a.transpose();
+        let (mut s, mut z) = self.start(&at);
         let scale_d = 1.0 + self.gradient.amax();
         let scale_p = 1.0 + self.b.amax();
         let mut stop = QpStop::Iterations;
@@ -119,7 +120,7 @@ impl DenseQp<'_> {
             }
             iterations += 1;
             let mu = if m > 0 { gap / m as f64 } else { 0.0 };
-            let Some(normal) = self.normal(&s, &z) else {
+            let Some(normal) = self.normal(&at, &s, &z) else {
                 stop = QpStop::NotPositiveDefinite;
                 break;
             };
@@ -149,12 +150,12 @@ impl DenseQp<'_> {
 
     /// Nocedal & Wright's starting point: the affine step from x = 0, s = z = 1, with every slack
     /// and multiplier then raised to at least 1.
-    fn start(&self) -> (DVector<f64>, DVector<f64>) {
+    fn start(&self, at: &DMatrix<f64>) -> (DVector<f64>, DVector<f64>) {
         let (m, n) = self.a.shape();
         let ones = DVector::from_element(m, 1.0);
         let (rd, rp) = self.residuals(&DVector::zeros(n), &ones, &ones);
         match self
-            .normal(&ones, &ones)
+            .normal(at, &ones, &ones)
             .map(|normal| normal.direction(&rd, &rp, &ones))
         {
             Some(d) => (
@@ -174,17 +175,15 @@ impl DenseQp<'_> {
     }
 
     /// The normal-equations matrix H + Aᵀ D A at the slacks `s` and multipliers `z` (D = Z S⁻¹),
-    /// factorised; `None` when it is not positive definite.
-    fn normal(&self, s: &DVector<f64>, z: &DVector<f64>) -> Option<Normal<'_>> {
+    /// factorised, from `at` = Aᵀ; `None` when it is not positive definite.
+    fn normal(&self, at: &DMatrix<f64>, s: &DVector<f64>, z: &DVector<f64>) -> Option<Normal<'_>> {
         let d = z.component_div(s);
-        let mut da = self.a.clone();
-        for (mut row, di) in da.row_iter_mut().zip(d.iter()) {
-            row *= *di;
+        let mut atd = at.clone();
+        for (mut column, di) in atd.column_iter_mut().zip(d.iter()) {
+            column *= *di;
         }
         let mut normal = self.hessian.clone();
-        // (D A)ᵀ A by gemm on the transposed copy: nalgebra's gemm_tr is dot products, its gemm
-        // the cache-blocked matrixmultiply kernel (~3× faster at these sizes)
-        normal.gemm(1.0, &da.transpose(), self.a, 1.0);
+        gemm_in_halves(&mut normal, &atd, self.a, 1.0);
         Some(Normal {
             hessian: self.hessian,
             a: self.a,
@@ -193,6 +192,28 @@ impl DenseQp<'_> {
             cholesky: regularised_cholesky(normal)?,
         })
     }
+}
+
+/// Columns per half below which [`gemm_in_halves`] runs one product (nalgebra's gemm leaves
+/// matrixmultiply's kernel at five columns or fewer).
+const HALF_COLUMNS: usize = 6;
+
+/// `out` = `left` · `right` + `beta` `out` by gemm (matrixmultiply's cache-blocked kernel;
+/// nalgebra's gemm_tr on the untransposed left factor is dot products, ~3× slower at the QPs'
+/// sizes), the two halves of the columns in parallel: each entry is the same sum over the rows of
+/// `right` in either half, so the result does not depend on the split or the threads.
+pub(crate) fn gemm_in_halves(out: &mut DMatrix<f64>, left: &DMatrix<f64>, right: &DMatrix<f64>, beta: f64) {
+    let n = out.ncols();
+    let half = n / 2;
+    if half < HALF_COLUMNS || n - half < HALF_COLUMNS {
+        out.gemm(1.0, left, right, beta);
+        return;
+    }
+    let (mut first, mut second) = out.columns_range_pair_mut(0..half, half..n);
+    rayon::join(
+        || first.gemm(1.0, left, &right.columns_range(0..half), beta),
+        || second.gemm(1.0, left, &right.columns_range(half..n), beta),
+    );
 }
 
 /// Relative diagonal shifts tried, smallest first, when the normal matrix fails to factorise.

@@ -65,9 +65,22 @@ pub struct JointLoads<T = f64> {
     pub ankle_moment_nm: T,
 }
 
-/// d/dφ of the unit vector along a segment at angle φ ([`along`]).
-fn du<T: Real>(phi: T) -> Vec2<T> {
-    [phi.cos(), -phi.sin()]
+/// A segment's unit vector at angle φ ([`along`]: (sin φ, cos φ)) and its derivative in φ
+/// ((cos φ, −sin φ)), from one sine and one cosine.
+#[derive(Clone, Copy)]
+struct Axis<T> {
+    along: Vec2<T>,
+    du: Vec2<T>,
+}
+
+impl<T: Real> Axis<T> {
+    fn at(phi: T) -> Axis<T> {
+        let along = along(phi);
+        Axis {
+            along,
+            du: [along[1], -along[0]],
+        }
+    }
 }
 
 fn add<T: Real>(a: Vec2<T>, b: Vec2<T>) -> Vec2<T> {
@@ -80,9 +93,10 @@ fn scale<T: Real + std::ops::Mul<K, Output = T>, K: Real>(a: Vec2<T>, k: K) -> V
     [a[0] * k, a[1] * k]
 }
 
-/// Acceleration (m/s²) of a point `r` m along a segment at (φ, φ', φ'') relative to its distal end.
-fn point_acc<T: Real>(r: f64, phi: T, dphi: T, ddphi: T) -> Vec2<T> {
-    add(scale(du(phi), ddphi * r), scale(along(phi), -(dphi * dphi * r)))
+/// Acceleration (m/s²) of a point `r` m along a segment on `axis` at (φ', φ'') relative to its
+/// distal end.
+fn point_acc<T: Real>(r: f64, axis: Axis<T>, dphi: T, ddphi: T) -> Vec2<T> {
+    add(scale(axis.du, ddphi * r), scale(axis.along, -(dphi * dphi * r)))
 }
 
 /// Positions (m, from the ankle) of knee, hip and the three CoMs; and the CoM accelerations (m/s²).
@@ -112,22 +126,23 @@ impl Chain {
     /// Positions, velocities and accelerations of the chain at `s`.
     pub fn kinematics<T: Real>(&self, s: &ChainState<T>) -> ChainKinematics<T> {
         let l = self.links();
-        let (p, dp, ddp) = (s.phi, s.dphi, s.ddphi);
+        let (dp, ddp) = (s.dphi, s.ddphi);
+        let a = s.phi.map(Axis::at);
         let zero = [T::zero(); 2];
-        let knee = scale(along(p[0]), l[0].1);
-        let hip = add(knee, scale(along(p[1]), l[1].1));
+        let knee = scale(a[0].along, l[0].1);
+        let hip = add(knee, scale(a[1].along, l[1].1));
         let bases = [zero, knee, hip];
         let base_vel = [
             zero,
-            scale(du(p[0]), dp[0] * l[0].1),
-            add(scale(du(p[0]), dp[0] * l[0].1), scale(du(p[1]), dp[1] * l[1].1)),
+            scale(a[0].du, dp[0] * l[0].1),
+            add(scale(a[0].du, dp[0] * l[0].1), scale(a[1].du, dp[1] * l[1].1)),
         ];
-        let knee_acc = point_acc(l[0].1, p[0], dp[0], ddp[0]);
-        let hip_acc = add(knee_acc, point_acc(l[1].1, p[1], dp[1], ddp[1]));
+        let knee_acc = point_acc(l[0].1, a[0], dp[0], ddp[0]);
+        let hip_acc = add(knee_acc, point_acc(l[1].1, a[1], dp[1], ddp[1]));
         let base_acc = [zero, knee_acc, hip_acc];
-        let com = std::array::from_fn(|i| add(bases[i], scale(along(p[i]), l[i].2)));
-        let com_vel = std::array::from_fn(|i| add(base_vel[i], scale(du(p[i]), dp[i] * l[i].2)));
-        let com_acc = std::array::from_fn(|i| add(base_acc[i], point_acc(l[i].2, p[i], dp[i], ddp[i])));
+        let com = std::array::from_fn(|i| add(bases[i], scale(a[i].along, l[i].2)));
+        let com_vel = std::array::from_fn(|i| add(base_vel[i], scale(a[i].du, dp[i] * l[i].2)));
+        let com_acc = std::array::from_fn(|i| add(base_acc[i], point_acc(l[i].2, a[i], dp[i], ddp[i])));
         ChainKinematics {
             knee,
             hip,
@@ -173,8 +188,18 @@ impl Chain {
     /// assert!((j.ankle_force_n[1] + (2.0 * 3.0 + 2.0 * 8.0 + 40.0) * 9.81).abs() < 1e-9);
     /// ```
     pub fn inverse_dynamics<T: Real>(&self, s: &ChainState<T>, on_hat: &[HatForce<T>]) -> JointLoads<T> {
+        self.inverse_dynamics_of(s, &self.kinematics(s), on_hat)
+    }
+
+    /// [`Chain::inverse_dynamics`] with the chain's kinematics `k` at `s` ([`Chain::kinematics`])
+    /// already at hand.
+    pub fn inverse_dynamics_of<T: Real>(
+        &self,
+        s: &ChainState<T>,
+        k: &ChainKinematics<T>,
+        on_hat: &[HatForce<T>],
+    ) -> JointLoads<T> {
         let l = self.links();
-        let k = self.kinematics(s);
         let g = [T::zero(), constant(-self.gravity_m_s2)];
         let joints = [[T::zero(); 2], k.knee, k.hip]; // distal joint of each segment
                                                       // HAT: F_hip (from thigh) = m a − m g − Σ F_ext; M_hip about +Z from the moment balance at its CoM
@@ -336,10 +361,10 @@ mod tests {
             let r = 0.1;
             let point = add(k.hip, scale(along(s.phi[2]), r));
             let hip_vel = add(
-                scale(du(s.phi[0]), c.leg.length_m * s.dphi[0]),
-                scale(du(s.phi[1]), c.thigh.length_m * s.dphi[1]),
+                scale(Axis::at(s.phi[0]).du, c.leg.length_m * s.dphi[0]),
+                scale(Axis::at(s.phi[1]).du, c.thigh.length_m * s.dphi[1]),
             );
-            let v_point = add(hip_vel, scale(du(s.phi[2]), r * s.dphi[2]));
+            let v_point = add(hip_vel, scale(Axis::at(s.phi[2]).du, r * s.dphi[2]));
             let f = HatForce {
                 force_n: [40.0 * t.cos(), 300.0 + 20.0 * t],
                 point_m: point,

@@ -48,6 +48,8 @@ const QP_TOLERANCE: f64 = 1e-6;
 const LAMBDA_START: f64 = 1e-3;
 const LAMBDA_MAX: f64 = 1e10;
 const LAMBDA_MIN: f64 = 1e-12;
+/// λ's factor after a rejected trial.
+const LAMBDA_GROWTH: f64 = 4.0;
 
 fn add(p: &[f64], d: &[f64]) -> Vec<f64> {
     p.iter().zip(d).map(|(x, y)| x + y).collect()
@@ -120,6 +122,7 @@ impl Objective {
 
 /// A candidate motion on the cost grid: its controls, the grid's times (s), the path values there
 /// and their [`Run`]s (quiet sitting and standing each one run, computed once).
+#[derive(Clone)]
 struct Gridded {
     controls: Controls,
     times: Vec<f64>,
@@ -150,14 +153,19 @@ impl Gridded {
 
 /// Objective residuals (√w times the selected quantities of each run's sample, w the run's summed
 /// weight) and the scaled constraints of every run (none for the weighted sum), for the parameters
-/// `p` of `base`.
+/// `p` of `base` (the stage evaluates through [`Iterate::at`], which keeps the motion too).
+#[cfg(test)]
 fn residuals_and_constraints(
     model: &PredictModel,
     base: &Controls,
     p: &[f64],
     objective: Objective,
 ) -> (Vec<f64>, Vec<f64>) {
-    let g = Gridded::new(model, base, p);
+    residuals_on(model, &Gridded::new(model, base, p), objective)
+}
+
+/// [`residuals_and_constraints`] of the motion `g`.
+fn residuals_on(model: &PredictModel, g: &Gridded, objective: Objective) -> (Vec<f64>, Vec<f64>) {
     let quantities: Vec<[f64; QUANTITIES]> = g
         .runs
         .par_iter()
@@ -206,7 +214,11 @@ fn sample_quantities<T: Real>(model: &PredictModel, s: &Sample<T>) -> [T; QUANTI
 /// are exact: the first at each run's sample by dual numbers ([`quantity_partials`]), the second
 /// through the Bézier values and the time map ([`Controls::param_rates`]). Parallel, fixed order.
 fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], objective: Objective) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let g = Gridded::new(model, base, p);
+    jacobians_on(model, &Gridded::new(model, base, p), p, objective)
+}
+
+/// [`jacobians`] at the motion `g` of the parameters `p`.
+fn jacobians_on(model: &PredictModel, g: &Gridded, p: &[f64], objective: Objective) -> Vec<(Vec<f64>, Vec<f64>)> {
     let partials: Vec<[[f64; QUANTITIES]; 9]> = g
         .runs
         .par_iter()
@@ -224,21 +236,37 @@ fn jacobians(model: &PredictModel, base: &Controls, p: &[f64], objective: Object
             let mut dr = Vec::with_capacity(terms.len() * times.len());
             let mut dc = Vec::with_capacity(CONSTRAINTS * times.len());
             for (k, (d, run)) in partials.iter().zip(&g.runs).enumerate() {
-                let chain = |q: usize| {
-                    rates
-                        .iter()
-                        .map(|(j, rate)| (0..3).map(|c| d[3 * j + c][q] * rate[k][c]).sum::<f64>())
-                        .sum::<f64>()
-                };
+                let chain = chain_rule(d, rates.iter().map(|(j, rate)| (*j, rate[k])));
                 let root = run.weight_s.sqrt();
-                dr.extend(terms.iter().map(|&q| factor * root * chain(q)));
+                dr.extend(terms.iter().map(|&q| factor * root * chain[q]));
                 if objective.constrained() {
-                    dc.extend(CONSTRAINED.map(chain));
+                    dc.extend_from_slice(&chain[CONSTRAINED]);
                 }
             }
             (dr, dc)
         })
         .collect()
+}
+
+/// ∂q/∂p_i = Σ_j Σ_c ∂q/∂v_jc · ∂v_jc/∂p_i for every quantity q of a sample, from its partials
+/// `d` (column 3 j + c: value, dv/dt, d²v/dt² of path j) and the parameter's `rates` (per path it
+/// moves: ∂(value, dv/dt, d²v/dt²)/∂p_i). Each sum runs in the order of a float iterator's `sum`,
+/// from its start, over whole rows at a time.
+fn chain_rule(d: &[[f64; QUANTITIES]; 9], rates: impl Iterator<Item = (usize, [f64; 3])>) -> [f64; QUANTITIES] {
+    let start: f64 = std::iter::empty::<f64>().sum();
+    let mut total = [start; QUANTITIES];
+    for (j, rate) in rates {
+        let mut path = [start; QUANTITIES];
+        for (c, r) in rate.iter().enumerate() {
+            for (sum, x) in path.iter_mut().zip(&d[3 * j + c]) {
+                *sum += x * r;
+            }
+        }
+        for (sum, x) in total.iter_mut().zip(&path) {
+            *sum += x;
+        }
+    }
+    total
 }
 
 /// A dual number carrying the derivatives with respect to a sample's nine path values.
@@ -322,7 +350,8 @@ impl Linearisation {
     fn new(columns: Vec<(Vec<f64>, Vec<f64>)>) -> Linearisation {
         let rows = columns.first().map_or(0, |c| c.0.len());
         let j = DMatrix::from_iterator(rows, columns.len(), columns.iter().flat_map(|c| c.0.iter().copied()));
-        let gram = j.transpose() * &j; // gemm (matrixmultiply's kernel) on the transposed copy
+        let mut gram = DMatrix::zeros(columns.len(), columns.len());
+        crate::qp::gemm_in_halves(&mut gram, &j.transpose(), &j, 0.0);
         Linearisation {
             columns,
             gram,
@@ -349,6 +378,35 @@ impl Linearisation {
     /// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of
     /// active), by [`DenseQp`]: the step and its largest multiplier; `None` unless it is solved.
     fn step(&mut self, hessian: &DMatrix<f64>, gradient: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
+        let (b, a) = self.bounds(c);
+        solve_step(hessian, gradient, a, &b)
+    }
+
+    /// [`Linearisation::step`] with the damped `hessian` and, when the pool has a thread to spare,
+    /// the step at damping `ahead` too, solved alongside: a rejected trial's next QP (same
+    /// linearisation, more damping), ready when it is asked for.
+    fn steps(
+        &mut self,
+        hessian: &DMatrix<f64>,
+        ahead: f64,
+        gradient: &[f64],
+        c: &[f64],
+    ) -> (Option<Step>, Option<Ahead>) {
+        let further = (rayon::current_num_threads() > 1).then(|| self.damped(ahead));
+        let (b, a) = self.bounds(c);
+        let Some(further) = further else {
+            return (solve_step(hessian, gradient, a, &b), None);
+        };
+        let (now, later) = rayon::join(
+            || solve_step(hessian, gradient, a, &b),
+            || solve_step(&further, gradient, a, &b),
+        );
+        (now, Some((ahead, later)))
+    }
+
+    /// The QP's rows for the constraints `c`, those within [`ACTIVE_BAND`] of active: their −c
+    /// and their G (kept while the rows stay the same).
+    fn bounds(&mut self, c: &[f64]) -> (DVector<f64>, &DMatrix<f64>) {
         let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
         let b = DVector::from_iterator(rows.len(), rows.iter().map(|&k| -c[k]));
         let a = match self.rows.take() {
@@ -358,16 +416,28 @@ impl Linearisation {
                 &self.rows.insert((rows, a)).1
             }
         };
-        let gradient = DVector::from_column_slice(gradient);
-        let qp = DenseQp {
-            hessian,
-            gradient: &gradient,
-            a,
-            b: &b,
-        };
-        let solution = qp.solve(QP_TOLERANCE);
-        (solution.stop == QpStop::Solved).then(|| (solution.x.as_slice().to_vec(), solution.z.max().max(0.0)))
+        (b, a)
     }
+}
+
+/// A step and its largest multiplier.
+type Step = (Vec<f64>, f64);
+
+/// A step solved ahead, with the damping it was solved at.
+type Ahead = (f64, Option<Step>);
+
+/// min ½ δᵀ H δ + gᵀ δ subject to G δ ≤ b by [`DenseQp`]: the step and its largest multiplier;
+/// `None` unless it is solved.
+fn solve_step(hessian: &DMatrix<f64>, gradient: &[f64], a: &DMatrix<f64>, b: &DVector<f64>) -> Option<Step> {
+    let gradient = DVector::from_column_slice(gradient);
+    let qp = DenseQp {
+        hessian,
+        gradient: &gradient,
+        a,
+        b,
+    };
+    let solution = qp.solve(QP_TOLERANCE);
+    (solution.stop == QpStop::Solved).then(|| (solution.x.as_slice().to_vec(), solution.z.max().max(0.0)))
 }
 
 /// Accepted steps in a row that must each gain less than the tolerance before the stage stops (one
@@ -387,11 +457,28 @@ pub struct ConstrainedReport {
     pub outcome: StageOutcome,
 }
 
-/// The iterate the stage keeps: its parameters, objective residuals and constraints.
+/// The iterate the stage keeps: its parameters, its motion on the grid (for the Jacobians at it),
+/// objective residuals and constraints.
+#[derive(Clone)]
 struct Iterate {
     p: Vec<f64>,
+    g: Gridded,
     r: Vec<f64>,
     c: Vec<f64>,
+}
+
+impl Iterate {
+    /// The parameters `p` of `base` evaluated for the `objective`.
+    fn at(model: &PredictModel, base: &Controls, p: Vec<f64>, objective: Objective) -> Iterate {
+        let g = Gridded::new(model, base, &p);
+        let (r, c) = residuals_on(model, &g, objective);
+        Iterate { p, g, r, c }
+    }
+
+    /// The Jacobians at this iterate, linearised.
+    fn linearised(&self, model: &PredictModel, objective: Objective) -> Linearisation {
+        Linearisation::new(jacobians_on(model, &self.g, &self.p, objective))
+    }
 }
 
 fn cost_of(r: &[f64]) -> f64 {
@@ -457,57 +544,56 @@ pub fn minimise(
     objective: Objective,
     goal: Option<&Goal>,
 ) -> (Controls, ConstrainedReport) {
-    let p = start.params(model);
-    let (r, c) = residuals_and_constraints(model, start, &p, objective);
-    let mut now = Iterate { p, r, c };
-    let start_point = Iterate {
-        p: now.p.clone(),
-        r: now.r.clone(),
-        c: now.c.clone(),
-    };
+    let mut now = Iterate::at(model, start, start.params(model), objective);
+    let start_point = now.clone();
     let mut lambda = LAMBDA_START;
     let (mut evaluations, mut iterations, mut jacobian_count, mut qps) = (1, 0, 1, 0);
-    let mut linear = Linearisation::new(jacobians(model, start, &now.p, objective));
+    let mut linear = now.linearised(model, objective);
     let mut small_gains = 0;
     let mut rho = 0.0f64;
     let mut best: Option<Iterate> = None;
+    // the step a rejection asks for next, solved alongside the last one
+    let mut ahead: Option<Ahead> = None;
     let mut stop = Stop::Evaluations;
     while evaluations < max_evaluations {
         iterations += 1;
         let hessian = linear.damped(lambda);
-        let solved = linear.step(&hessian, &linear.gradient(&now.r), &now.c);
+        let solved = match ahead.take() {
+            Some((damping, step)) if damping == lambda => step,
+            _ => {
+                let gradient = linear.gradient(&now.r);
+                let (step, next) = linear.steps(&hessian, lambda * LAMBDA_GROWTH, &gradient, &now.c);
+                ahead = next;
+                step
+            }
+        };
         qps += 1;
         if let Some((_, dual)) = &solved {
             rho = rho.max(MERIT_MARGIN * dual);
         }
         let current = merit(&now.r, &now.c, rho);
-        let mut trial = solved.map(|(d, _)| add(&now.p, &d));
-        let mut values = trial
-            .as_ref()
-            .map(|q| residuals_and_constraints(model, start, q, objective));
+        let mut trial = solved.map(|(d, _)| Iterate::at(model, start, add(&now.p, &d), objective));
         evaluations += 1;
         // second-order correction: a step that does not lower the merit because of the constraints'
         // curvature is projected back with the same linearisation (one more QP and evaluation)
-        if let (Some(q), Some((tr, tc))) = (&trial, &values) {
-            if (merit(tr, tc, rho) >= current || adds_violation(objective, &now.c, tc))
-                && worst(tc) > VIOLATION_TOLERANCE
+        if let Some(t) = &trial {
+            if (merit(&t.r, &t.c, rho) >= current || adds_violation(objective, &now.c, &t.c))
+                && worst(&t.c) > VIOLATION_TOLERANCE
             {
                 let zero = vec![0.0; now.p.len()];
-                trial = linear.step(&hessian, &zero, tc).map(|(d, _)| add(q, &d));
+                let corrected = linear.step(&hessian, &zero, &t.c).map(|(d, _)| add(&t.p, &d));
+                trial = corrected.map(|q| Iterate::at(model, start, q, objective));
                 qps += 1;
-                values = trial
-                    .as_ref()
-                    .map(|q| residuals_and_constraints(model, start, q, objective));
                 evaluations += 1;
             }
         }
-        let accepted = match (trial, values) {
-            (Some(q), Some((tr, tc))) if merit(&tr, &tc, rho) < current && !adds_violation(objective, &now.c, &tc) => {
-                let gain = (current - merit(&tr, &tc, rho)) / current;
+        let accepted = match trial {
+            Some(t) if merit(&t.r, &t.c, rho) < current && !adds_violation(objective, &now.c, &t.c) => {
+                let gain = (current - merit(&t.r, &t.c, rho)) / current;
                 if feasible(&now.c) && best.as_ref().is_none_or(|b| cost_of(&now.r) < cost_of(&b.r)) {
                     best = Some(now);
                 }
-                now = Iterate { p: q, r: tr, c: tc };
+                now = t;
                 Some(gain)
             }
             _ => None,
@@ -515,8 +601,9 @@ pub fn minimise(
         match accepted {
             Some(gain) => {
                 lambda = (lambda / 3.0).max(LAMBDA_MIN);
+                ahead = None;
                 small_gains = if gain < tolerance { small_gains + 1 } else { 0 };
-                linear = Linearisation::new(jacobians(model, start, &now.p, objective));
+                linear = now.linearised(model, objective);
                 jacobian_count += 1;
                 if small_gains >= SETTLE_STEPS {
                     stop = Stop::SmallGains;
@@ -528,7 +615,7 @@ pub fn minimise(
                 }
             }
             None => {
-                lambda *= 4.0;
+                lambda *= LAMBDA_GROWTH;
                 if lambda > LAMBDA_MAX {
                     stop = Stop::Stalled;
                     break;
@@ -543,7 +630,7 @@ pub fn minimise(
         (now, Returned::Last)
     } else {
         let (b, returned) = best.map_or((start_point, Returned::Start), |b| (b, Returned::BestFeasible));
-        linear = Linearisation::new(jacobians(model, start, &b.p, objective));
+        linear = b.linearised(model, objective);
         jacobian_count += 1;
         (b, returned)
     };

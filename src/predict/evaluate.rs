@@ -119,8 +119,9 @@ pub fn sample_with<T: Real>(
     let normal = -model.buttocks.force_n(l, it_vel[1]);
     let friction = normal * -model.seat_friction * (it_vel[0] / model.seat_friction_velocity_m_s).tanh();
     let seat = [friction, normal];
-    let loads = c.inverse_dynamics(
+    let loads = c.inverse_dynamics_of(
         &state,
+        &kin,
         &[HatForce {
             force_n: seat,
             point_m: it,
