@@ -337,14 +337,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The problem linearised at an iterate, for its step QPs: the Jacobians' columns (∂r/∂p_i,
-/// ∂c/∂p_i), JᵀJ of the residuals, and the constraint rows of the last QP (kept while the QPs of
-/// this linearisation, a rejected trial retried with more damping or a second-order correction,
-/// have the same rows: only H, g and c change).
+/// ∂c/∂p_i) and JᵀJ of the residuals.
 struct Linearisation {
     columns: Vec<(Vec<f64>, Vec<f64>)>,
     gram: DMatrix<f64>,
-    rows: Option<(Vec<usize>, DMatrix<f64>)>,
 }
+
+/// A step QP of a [`Linearisation`]: the damped Hessian, the gradient and the constraints c.
+type StepQp<'a> = (&'a DMatrix<f64>, &'a [f64], &'a [f64]);
 
 impl Linearisation {
     fn new(columns: Vec<(Vec<f64>, Vec<f64>)>) -> Linearisation {
@@ -352,11 +352,7 @@ impl Linearisation {
         let j = DMatrix::from_iterator(rows, columns.len(), columns.iter().flat_map(|c| c.0.iter().copied()));
         let mut gram = DMatrix::zeros(columns.len(), columns.len());
         crate::qp::gemm_in_halves(&mut gram, &j.transpose(), &j, 0.0);
-        Linearisation {
-            columns,
-            gram,
-            rows: None,
-        }
+        Linearisation { columns, gram }
     }
 
     /// JᵀJ with damping λ on its diagonal (relative to each column's own curvature, floored so
@@ -376,47 +372,27 @@ impl Linearisation {
     }
 
     /// min ½ δᵀ H δ + gᵀ δ subject to c + G δ ≤ 0 (the rows of c within [`ACTIVE_BAND`] of
-    /// active), by [`DenseQp`]: the step and its largest multiplier; `None` unless it is solved.
-    fn step(&mut self, hessian: &DMatrix<f64>, gradient: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
-        let (b, a) = self.bounds(c);
-        solve_step(hessian, gradient, a, &b)
-    }
-
-    /// [`Linearisation::step`] with the damped `hessian` and, when the pool has a thread to spare,
-    /// the step at damping `ahead` too, solved alongside: a rejected trial's next QP (same
-    /// linearisation, more damping), ready when it is asked for.
-    fn steps(
-        &mut self,
-        hessian: &DMatrix<f64>,
-        ahead: f64,
-        gradient: &[f64],
-        c: &[f64],
-    ) -> (Option<Step>, Option<Ahead>) {
-        let further = (rayon::current_num_threads() > 1).then(|| self.damped(ahead));
-        let (b, a) = self.bounds(c);
-        let Some(further) = further else {
-            return (solve_step(hessian, gradient, a, &b), None);
-        };
-        let (now, later) = rayon::join(
-            || solve_step(hessian, gradient, a, &b),
-            || solve_step(&further, gradient, a, &b),
-        );
-        (now, Some((ahead, later)))
-    }
-
-    /// The QP's rows for the constraints `c`, those within [`ACTIVE_BAND`] of active: their −c
-    /// and their G (kept while the rows stay the same).
-    fn bounds(&mut self, c: &[f64]) -> (DVector<f64>, &DMatrix<f64>) {
+    /// active) for `(H, g, c)`, by [`DenseQp`]: the step and its largest multiplier; `None` unless
+    /// it is solved.
+    fn step(&self, (hessian, gradient, c): StepQp) -> Option<Step> {
         let rows: Vec<usize> = (0..c.len()).filter(|&k| c[k] > -ACTIVE_BAND).collect();
         let b = DVector::from_iterator(rows.len(), rows.iter().map(|&k| -c[k]));
-        let a = match self.rows.take() {
-            Some((kept, a)) if kept == rows => &self.rows.insert((rows, a)).1,
-            _ => {
-                let a = DMatrix::from_fn(rows.len(), self.columns.len(), |r, j| self.columns[j].1[rows[r]]);
-                &self.rows.insert((rows, a)).1
+        let a = DMatrix::from_fn(rows.len(), self.columns.len(), |r, j| self.columns[j].1[rows[r]]);
+        solve_step(hessian, gradient, &a, &b)
+    }
+
+    /// [`Linearisation::step`] of `qp` and, when the pool has a thread to spare, of the QP at
+    /// damping λ with the gradient and constraints of `ahead` (λ, g, c) alongside: the QP a
+    /// rejected trial asks for next (same linearisation, more damping), ready when it is.
+    fn step_alongside(&self, qp: StepQp, ahead: Option<(f64, &[f64], &[f64])>) -> (Option<Step>, Option<Ahead>) {
+        match ahead.filter(|_| rayon::current_num_threads() > 1) {
+            None => (self.step(qp), None),
+            Some((lambda, gradient, c)) => {
+                let hessian = self.damped(lambda);
+                let (now, later) = rayon::join(|| self.step(qp), || self.step((&hessian, gradient, c)));
+                (now, Some((lambda, later)))
             }
-        };
-        (b, a)
+        }
     }
 }
 
@@ -558,12 +534,14 @@ pub fn minimise(
     while evaluations < max_evaluations {
         iterations += 1;
         let hessian = linear.damped(lambda);
+        let gradient = linear.gradient(&now.r);
+        // a rejection's next QP, (λ, g, c): solved alongside whenever a QP runs without one ready
+        let next = (lambda * LAMBDA_GROWTH, gradient.as_slice(), now.c.as_slice());
         let solved = match ahead.take() {
             Some((damping, step)) if damping == lambda => step,
             _ => {
-                let gradient = linear.gradient(&now.r);
-                let (step, next) = linear.steps(&hessian, lambda * LAMBDA_GROWTH, &gradient, &now.c);
-                ahead = next;
+                let (step, later) = linear.step_alongside((&hessian, &gradient, &now.c), Some(next));
+                ahead = later;
                 step
             }
         };
@@ -581,7 +559,9 @@ pub fn minimise(
                 && worst(&t.c) > VIOLATION_TOLERANCE
             {
                 let zero = vec![0.0; now.p.len()];
-                let corrected = linear.step(&hessian, &zero, &t.c).map(|(d, _)| add(&t.p, &d));
+                let (step, later) = linear.step_alongside((&hessian, &zero, &t.c), ahead.is_none().then_some(next));
+                ahead = ahead.or(later);
+                let corrected = step.map(|(d, _)| add(&t.p, &d));
                 trial = corrected.map(|q| Iterate::at(model, start, q, objective));
                 qps += 1;
                 evaluations += 1;
@@ -683,14 +663,14 @@ mod tests {
     /// catches such a step).
     #[test]
     fn qp_step_by_hand() {
-        let mut linear = Linearisation::new(vec![(vec![1.0, 0.0], vec![1.0]), (vec![0.0, 1.0], vec![1.0])]);
+        let linear = Linearisation::new(vec![(vec![1.0, 0.0], vec![1.0]), (vec![0.0, 1.0], vec![1.0])]);
         let hessian = linear.damped(0.0);
         assert_eq!(hessian, DMatrix::identity(2, 2));
         let gradient = [-1.0, -1.0];
-        let (binding, dual) = linear.step(&hessian, &gradient, &[-0.02]).unwrap();
+        let (binding, dual) = linear.step((&hessian, &gradient, &[-0.02])).unwrap();
         assert!(binding.iter().all(|d| (d - 0.01).abs() < 1e-6), "{binding:?}");
         assert!((dual - 0.99).abs() < 1e-6, "{dual}"); // stationarity: δ_i − 1 + z = 0
-        let (free, _) = linear.step(&hessian, &gradient, &[-1.0]).unwrap();
+        let (free, _) = linear.step((&hessian, &gradient, &[-1.0])).unwrap();
         assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
     }
 
