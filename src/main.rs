@@ -230,8 +230,8 @@ enum Command {
         #[arg(long)]
         predict_only: bool,
         /// Only the prediction cases on buttocks fitted to small synthetic cohorts of these seeds
-        /// (comma-separated; synth --trials 3, ingest, fit-buttocks each): per seed, then
-        /// min/median/max per case
+        /// (comma-separated; synth --trials 3, ingest, fit-buttocks each): per seed the median of
+        /// 3 runs per case, then min/median/max per case
         #[arg(long, value_delimiter = ',', num_args = 0.., conflicts_with_all = ["predict_only", "scaling"])]
         fitted: Option<Vec<u64>>,
     },

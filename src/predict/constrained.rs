@@ -674,15 +674,20 @@ mod tests {
         assert!(free.iter().all(|d| (d - 1.0).abs() < 1e-6), "{free:?}");
     }
 
-    /// The chain-rule Jacobians against central differences of the whole evaluation (every sample
-    /// through the model again) on a degree-5 motion with seat contact, rise and standing.
-    #[test]
-    fn chain_rule_jacobians_match_whole_differences() {
+    /// The 46 cm case's model with the buttocks of Table 4.1's Mooney-Rivlin (μ1 213 N, μ2 33.3 N).
+    fn case_model() -> PredictModel {
         let spring = crate::contact::Spring::MooneyRivlin {
             mu1_n: 213.0,
             mu2_n: 33.3,
         };
-        let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap()
+    }
+
+    /// The chain-rule Jacobians against central differences of the whole evaluation (every sample
+    /// through the model again) on a degree-5 motion with seat contact, rise and standing.
+    #[test]
+    fn chain_rule_jacobians_match_whole_differences() {
+        let m = case_model();
         chain_rule_matches(&m, Objective::Cost);
         chain_rule_matches(&m, Objective::WeightedSum);
         chain_rule_matches(&m, Objective::Errors);
@@ -748,11 +753,7 @@ mod tests {
     /// disagreeing with the fourth-order one, and skipped; most draws must count.
     #[test]
     fn sample_partials_match_fourth_order_differences() {
-        let spring = crate::contact::Spring::MooneyRivlin {
-            mu1_n: 213.0,
-            mu2_n: 33.3,
-        };
-        let m = PredictModel::thesis(0.46, spring, 371.0, 1.089, 1.3e3).unwrap();
+        let m = case_model();
         assert!(partials_counted(&m) >= 30);
         // with muscles the quantities add eq 5.12's mismatch and stresses: the moment arms and
         // their posture rates, the forces at their active set (whose changes are kinks too)
@@ -796,6 +797,27 @@ mod tests {
             }
         }
         counted
+    }
+
+    /// The stage gives the same bits in a pool of one thread (no QP solved ahead) as in a pool of
+    /// two (each rejection's next QP solved alongside), over 60 trials from the elevated initial
+    /// motion of the 46 cm case, rejected trials among them.
+    #[test]
+    fn solving_ahead_leaves_the_result_unchanged() {
+        let m = case_model();
+        let w = Window {
+            window_s: 5.0,
+            rest_s: 0.5,
+        };
+        let start = initial_controls(&m, w).elevate();
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| minimise(&m, &start, (1e-4, 60), Objective::Cost, None))
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one, two);
+        let outcome = one.1.outcome;
+        assert!(outcome.iterations + 1 > outcome.jacobians, "{outcome:?}"); // some trial rejected
     }
 
     fn chain_rule_matches(m: &PredictModel, objective: Objective) {

@@ -440,11 +440,16 @@ pub const FITTED_SEEDS: [u64; 10] = [3, 5, 7, 11, 13, 17, 19, 23, 29, 31];
 /// Trials per participant of each fitted cohort (a small cohort: minutes for ten seeds).
 const FITTED_TRIALS: usize = 3;
 
+/// Runs of each case on each fitted buttocks; a seed's figure is their median (the machines are
+/// shared: one run can be a quarter slower than the next).
+const FITTED_REPEATS: usize = 3;
+
 /// The prediction on buttocks a lab's own data would give: for each of `seeds`, synth writes a
 /// cohort ([`FITTED_TRIALS`] trials per participant) in `dir`, ingest reads it and fit-buttocks
 /// fits it; then the Chapter 4 and Chapter 5 cases run on the chosen fit (every core; Chapter 3's
-/// studies use Table 4.1's buttocks, as the thesis does). One figure per seed and case, then
-/// min/median/max per case over the seeds. `dir` is removed afterwards.
+/// studies use Table 4.1's buttocks, as the thesis does), [`FITTED_REPEATS`] times each. One
+/// figure per seed and case (the median of its runs, with their range), then min/median/max per
+/// case over the seeds. `dir` is removed afterwards.
 pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>> {
     let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     let mut out = Vec::new();
@@ -455,7 +460,7 @@ pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>
             let case = &embedded_study(name)?.cases[0]; // Study::parse: at least one case
             let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
             let (model, initial) = case_on(case, &b)?;
-            let r = timed_prediction(name, (&model, &initial, &settings), None)?;
+            let r = repeated_prediction(name, (&model, &initial, &settings))?;
             let (seconds, label) = (r.seconds, format!("{name} case"));
             out.push(BenchResult {
                 name: format!("fitted seed {seed} ({}): {}", b.model.key(), r.name),
@@ -483,6 +488,34 @@ pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>
         });
     }
     Ok(out)
+}
+
+/// [`FITTED_REPEATS`] timed predictions of one case on every core: the median time, named with
+/// the runs' range (the motion and its cost are the same each time).
+fn repeated_prediction(
+    label: &str,
+    case: (
+        &crate::predict::PredictModel,
+        &crate::predict::controls::Controls,
+        &crate::predict::routine::RoutineSettings,
+    ),
+) -> Result<BenchResult> {
+    let runs = (0..FITTED_REPEATS)
+        .map(|_| timed_prediction(label, case, None))
+        .collect::<Result<Vec<_>>>()?;
+    let mut seconds: Vec<f64> = runs.iter().map(|r| r.seconds).collect();
+    seconds.sort_by(f64::total_cmp);
+    let median = crate::stats::median_sorted(&seconds).unwrap_or(0.0);
+    let (fastest, slowest) = (seconds[0], seconds[seconds.len() - 1]);
+    let first = runs.into_iter().next().ok_or_else(|| Error::Bug("no run".into()))?;
+    Ok(BenchResult {
+        name: format!(
+            "{} (median of {FITTED_REPEATS} runs, {fastest:.2}-{slowest:.2} s)",
+            first.name
+        ),
+        seconds: median,
+        ..first
+    })
 }
 
 /// synth (seed `seed`, [`FITTED_TRIALS`] trials), ingest and fit-buttocks in `dir`: the folder
