@@ -381,18 +381,22 @@ impl Linearisation {
         solve_step(hessian, gradient, &a, &b)
     }
 
-    /// [`Linearisation::step`] of `qp` and, when the pool has a thread to spare, of the QP at
+    /// [`Linearisation::step`] of `qp` and, when a thread of the pool is idle, of the QP at
     /// damping λ with the gradient and constraints of `ahead` (λ, g, c) alongside: the QP a
-    /// rejected trial asks for next (same linearisation, more damping), ready when it is.
+    /// rejected trial asks for next (same linearisation, more damping), ready when it is. An
+    /// idle thread takes that QP as rayon's second task; when none does (one thread, or every
+    /// thread busy with other cases), it is not solved, so no work is spent on it.
     fn step_alongside(&self, qp: StepQp, ahead: Option<(f64, &[f64], &[f64])>) -> (Option<Step>, Option<Ahead>) {
-        match ahead.filter(|_| rayon::current_num_threads() > 1) {
-            None => (self.step(qp), None),
-            Some((lambda, gradient, c)) => {
-                let hessian = self.damped(lambda);
-                let (now, later) = rayon::join(|| self.step(qp), || self.step((&hessian, gradient, c)));
-                (now, Some((lambda, later)))
-            }
-        }
+        let Some((lambda, gradient, c)) = ahead else {
+            return (self.step(qp), None);
+        };
+        rayon::join_context(
+            |_| self.step(qp),
+            |context| {
+                let hessian = context.migrated().then(|| self.damped(lambda))?;
+                Some((lambda, self.step((&hessian, gradient, c))))
+            },
+        )
     }
 }
 
@@ -800,7 +804,7 @@ mod tests {
     }
 
     /// The stage gives the same bits in a pool of one thread (no QP solved ahead) as in a pool of
-    /// two (each rejection's next QP solved alongside), over 60 trials from the elevated initial
+    /// two (the idle thread solving each rejection's next QP alongside), over 60 trials from the elevated initial
     /// motion of the 46 cm case, rejected trials among them.
     #[test]
     fn solving_ahead_leaves_the_result_unchanged() {
