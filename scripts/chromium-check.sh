@@ -16,7 +16,9 @@ if ! command -v chromium >/dev/null; then
     { apt-get update >>"$out/apt.log" 2>&1 && apt-get install -y chromium >>"$out/apt.log" 2>&1; }
 fi
 # offline: every host name fails to resolve
-flags=(--headless --no-sandbox --disable-gpu --allow-file-access-from-files
+# a profile of its own in OUT_DIR, so the machine's ~/.config is never written
+flags=(--headless --no-sandbox --disable-gpu --allow-file-access-from-files --user-data-dir="$out/profile"
+  --no-first-run --disable-background-networking --disable-component-update --disable-sync
   --host-resolver-rules="MAP * ~NOTFOUND" --virtual-time-budget=30000)
 sed "s#REPORT_URL#file://$report/index.html#" "$(dirname "$0")/chromium-check.html" >"$out/check.html"
 chromium "${flags[@]}" --enable-logging=stderr --v=0 --dump-dom "file://$out/check.html" \

@@ -6,10 +6,10 @@
 #   scripts/opensim-check.sh EXPORT_DIR CASE_DIR [--moment-tolerance N_M]
 #   scripts/opensim-check.sh --trials EXPORT_DIR RAW_DIR   (an `export opensim --ingest` folder:
 #     scripts/opensim_check_trials.py)
-# The venv: $STS_LAB_OPENSIM_VENV, default ~/.cache/sts-lab/opensim-venv.
+# The venv: $STS_LAB_OPENSIM_VENV, default target/opensim-venv in this repository.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-venv=${STS_LAB_OPENSIM_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/sts-lab/opensim-venv}
+venv=${STS_LAB_OPENSIM_VENV:-$here/../target/opensim-venv}
 # Concurrent checks share one venv: the first builds it under a lock, the others wait for it.
 mkdir -p "$(dirname "$venv")"
 exec 9>"$venv.lock"
@@ -23,7 +23,7 @@ if ! "$venv/bin/python" -c "import opensim" 2>/dev/null; then
   fi
   rm -rf "$venv"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet opensim==4.6 numpy
+  "$venv/bin/pip" install --quiet --no-cache-dir opensim==4.6 numpy
 fi
 flock -u 9
 exec 9>&-

@@ -73,6 +73,9 @@ fn edit_number(path: &Path, from: &str, tag: &str, change: impl Fn(f64) -> Strin
 
 #[test]
 fn opensim_reproduces_a_chapter_4_prediction() {
+    if !common::real_component("opensim") {
+        return;
+    }
     let dir = fresh_dir("opensim", "chapter4");
     let (case, export) = predicted_and_exported(&dir, "chapter4");
     assert_all_pass(&[], &export, &case, 3);
@@ -94,6 +97,9 @@ fn opensim_reproduces_a_chapter_4_prediction() {
 /// the centre of mass and the moments.
 #[test]
 fn opensim_reproduces_the_chapter_5_muscles() {
+    if !common::real_component("opensim") {
+        return;
+    }
     let dir = fresh_dir("opensim", "chapter5");
     let (case, export) = predicted_and_exported(&dir, "chapter5");
     assert_all_pass(&[], &export, &case, 3 + 10);
@@ -117,6 +123,9 @@ fn opensim_reproduces_the_chapter_5_muscles() {
 /// mass) when standing and when sitting.
 #[test]
 fn opensim_reads_the_ingested_trials() {
+    if !common::real_component("opensim") {
+        return;
+    }
     let dir = fresh_dir("opensim", "trials");
     let raw = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
     let out = dir.join("trials");

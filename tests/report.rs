@@ -54,6 +54,9 @@ fn results_md_has_the_form_of_docs(md: &str) {
 /// (the contents' anchors included), nothing refers to another host, and the console stays empty.
 /// The first screen's screenshot is left in the tests' scratch folder.
 fn opens_in_chromium(reports: &Path, figures: usize) {
+    if !common::real_component("chromium") {
+        return;
+    }
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report_in_chromium");
     let (found, console) = chromium_check(reports, &out);
     for empty in ["\"loaded\":true", "\"broken\":[]", "\"dead\":[]", "\"external\":[]"] {

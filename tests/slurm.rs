@@ -1,10 +1,11 @@
-//! The sweep on a real Slurm: `scripts/slurm-local.sh` starts a single-node cluster (installing
-//! slurm-wlm and munge if missing; run as root), a 6-case sweep runs as a 3-task job array with a
-//! merge job after it, and its table equals the local run's byte for byte. The script stops the
-//! daemons it started, whatever the test's outcome.
+//! The sweep on a real Slurm: `scripts/slurm-local.sh` starts a single-node cluster private to the
+//! test (its configuration, munge key, spool and logs in the test's temporary folder; slurm-wlm and
+//! munge installed if missing; run as root, with STS_LAB_REAL_COMPONENTS=slurm), a 6-case sweep runs
+//! as a 3-task job array with a merge job after it, and its table equals the local run's byte for
+//! byte. The script stops the daemons it started, whatever the test's outcome.
 
 mod common;
-use common::{fresh_dir, ok, parquet_untimed, sweep, untimed};
+use common::{fresh_dir, ok, parquet_untimed, sweep, sweep_env, untimed};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -47,13 +48,22 @@ impl Drop for Cluster {
 
 #[test]
 fn a_sweep_as_a_slurm_job_array_equals_the_local_run() {
+    if !common::real_component("slurm") {
+        return;
+    }
     let dir = fresh_dir("slurm", "array");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("slurm.toml");
     std::fs::write(&file, SWEEP).unwrap();
     let cluster = Cluster::start(&dir.join("cluster"));
     let (local, remote) = (dir.join("local"), dir.join("remote"));
-    let said = ok(&sweep(&file, &remote, &["--slurm", "--shards", "3", "--cpus", "1"]));
+    let conf = dir.join("cluster/slurm.conf");
+    let said = ok(&sweep_env(
+        &file,
+        &remote,
+        &["--slurm", "--shards", "3", "--cpus", "1"],
+        &[("SLURM_CONF", conf.to_str().unwrap())],
+    ));
     assert!(
         said.contains("3 array tasks") && said.contains("submitted job array"),
         "{said}"

@@ -207,6 +207,11 @@ pub fn ok(o: &std::process::Output) -> String {
 
 /// `sts-lab sweep FILE --out OUT` on Table 4.1's buttocks without a cohort, with `more` options.
 pub fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
+    sweep_env(file, out, more, &[])
+}
+
+/// [`sweep`] with the environment variables `env`.
+pub fn sweep_env(file: &Path, out: &Path, more: &[&str], env: &[(&str, &str)]) -> std::process::Output {
     let mut args = vec![
         "sweep",
         file.to_str().unwrap(),
@@ -217,7 +222,7 @@ pub fn sweep(file: &Path, out: &Path, more: &[&str]) -> std::process::Output {
         "/nonexistent",
     ];
     args.extend(more);
-    sts(&args)
+    sts_env(&args, env)
 }
 
 /// A results table without its last two columns (`wall_time_s,solve_time_s`).
@@ -232,4 +237,20 @@ pub fn parquet_untimed(path: &Path) -> polars::prelude::DataFrame {
     use polars::prelude::{ParquetReader, SerReader};
     let df = ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap();
     df.drop_many(["wall_time_s", "solve_time_s"])
+}
+
+/// The environment variable that enables the tests of real components (`slurm`, `chromium`,
+/// `opensim`, comma-separated, or `all`). They install Debian or pip packages and start daemons
+/// (each into a temporary folder or `target/`), so a plain `cargo test` leaves them out.
+pub const REAL_COMPONENTS: &str = "STS_LAB_REAL_COMPONENTS";
+
+/// Whether the tests of the real component `name` run; when they do not, a line says that they
+/// were skipped and how to enable them.
+pub fn real_component(name: &str) -> bool {
+    let enabled = std::env::var(REAL_COMPONENTS).unwrap_or_default();
+    let on = enabled.split(',').any(|c| c.trim() == name || c.trim() == "all");
+    if !on {
+        eprintln!("skipped: the {name} test needs {REAL_COMPONENTS}={name} (or =all, as .ci/run sets; as root)");
+    }
+    on
 }
