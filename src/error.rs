@@ -72,12 +72,12 @@ impl Error {
     pub fn input(location: Location, message: impl Into<String>) -> Self {
         Error::Input {
             location,
-            message: message.into(),
+            message: bounded(message.into()),
         }
     }
     /// A rejection with its reason.
     pub fn rejected(reason: impl Into<String>) -> Self {
-        Error::Rejected(reason.into())
+        Error::Rejected(bounded(reason.into()))
     }
     /// An I/O error on a path.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
@@ -103,3 +103,17 @@ impl PartialEq for Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The most characters of an input error's message or a rejection's reason: whatever a message
+/// quotes from a file, it stays one readable line.
+pub const MAX_MESSAGE_CHARS: usize = 600;
+
+/// `message` cut to [`MAX_MESSAGE_CHARS`] characters, with how much was left out.
+fn bounded(message: String) -> String {
+    let n = message.chars().count();
+    if n <= MAX_MESSAGE_CHARS {
+        return message;
+    }
+    let head: String = message.chars().take(MAX_MESSAGE_CHARS).collect();
+    format!("{head}… ({} more characters)", n - MAX_MESSAGE_CHARS)
+}

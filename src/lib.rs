@@ -35,3 +35,8 @@ pub mod synth;
 pub mod validation;
 
 pub use error::{Error, Result};
+
+/// The SHA-256 of the sources this build was compiled from (`src/`, `experiments/`, `Cargo.toml`,
+/// `Cargo.lock`; build.rs): a sweep case's identity includes it, so a rebuilt binary never reuses
+/// a case another build ran.
+pub const SOURCE_SHA256: &str = env!("STS_LAB_SOURCE_SHA256");

@@ -2,8 +2,10 @@
 //! (0 success, 1 user error, 2 bug).
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use sts_lab::stages::progress::note;
 use sts_lab::stages::{all, bench, departures, export, fit_buttocks, ingest, predict, report, synth, validate};
 
 #[derive(Parser)]
@@ -16,6 +18,10 @@ struct Cli {
     /// Print nothing but errors (no progress bars, no summaries).
     #[arg(long, global = true)]
     quiet: bool,
+    /// Replace an output folder that sts-lab did not write (one without its .sts-lab-output
+    /// file); for `sweep`, also redo every case, even those finished with the same inputs.
+    #[arg(long, global = true)]
+    force: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -171,9 +177,6 @@ enum Command {
         /// Experiment whose [predict] settings and [departures] are used; default: the embedded experiments/default.toml.
         #[arg(long)]
         experiment: Option<PathBuf>,
-        /// Redo every case, even those finished with the same inputs.
-        #[arg(long)]
-        force: bool,
         /// List the cases (identity and name); run nothing.
         #[arg(long)]
         dry_run: bool,
@@ -183,6 +186,9 @@ enum Command {
         /// Only combine the finished cases into results.csv and results.parquet.
         #[arg(long, conflicts_with = "shard")]
         merge: bool,
+        /// Run a sweep of more than 10 000 cases whole (without it such a sweep asks for this or a --shard).
+        #[arg(long)]
+        yes: bool,
         /// Submit the sweep as a Slurm job array (one task per shard) and a merge job that waits for it.
         #[arg(long, conflicts_with_all = ["shard", "merge", "dry_run"])]
         slurm: bool,
@@ -259,8 +265,10 @@ enum ExportTarget {
     },
 }
 
-fn run(cli: Cli) -> sts_lab::Result<()> {
-    let quiet = cli.quiet;
+/// Run the command; what it says on the console is returned, to be written once it is done.
+fn run(cli: Cli) -> sts_lab::Result<String> {
+    let mut said = String::new();
+    let (quiet, force) = (cli.quiet, cli.force);
     match cli.command {
         Command::Synth {
             dir,
@@ -287,8 +295,8 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             };
             let s = synth::run(&opts)?;
             if !quiet {
-                println!(
-                    "synth: {} participants, {} trials ({} defective), {:.1} MB of exports in {}",
+                said += &format!(
+                    "synth: {} participants, {} trials ({} defective), {:.1} MB of exports in {}\n",
                     s.participants,
                     s.trials,
                     s.defective,
@@ -314,10 +322,11 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 raw,
                 out,
                 config,
+                force,
                 quiet,
             })?;
             if !quiet {
-                print!("{}", ingest::report(&s)?);
+                said += &ingest::report(&s)?;
             }
         }
         Command::FitButtocks {
@@ -329,10 +338,11 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 ingest,
                 out,
                 experiment,
+                force,
                 quiet,
             })?;
             if !quiet {
-                print!("{}", fit_buttocks::report(&s)?);
+                said += &fit_buttocks::report(&s)?;
             }
         }
         Command::Predict {
@@ -350,6 +360,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 out: out.clone(),
                 experiment,
                 table_4_1,
+                force,
                 quiet,
             })?;
             let table = if validate {
@@ -358,10 +369,10 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 None
             };
             if !quiet {
-                print!("{}", predict::report(&r));
+                said += &predict::report(&r);
                 if let Some(t) = &table {
-                    print!("{}", t.text);
-                    println!("predict: {}", validate::count_all(&r, t));
+                    said += &t.text;
+                    said += &format!("predict: {}\n", validate::count_all(&r, t));
                 }
             }
         }
@@ -369,23 +380,23 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             let results = validate::replayed(&predict)?;
             let table = validate::run(&results, &ingest, &predict)?;
             if !quiet {
-                print!("{}", table.text);
-                println!("validate: {}", validate::count_all(&results, &table));
+                said += &table.text;
+                said += &format!("validate: {}\n", validate::count_all(&results, &table));
             }
         }
         Command::Export {
             target: ExportTarget::Opensim { case, ingest, raw, out },
         } => match case {
             Some(case) if !ingest => {
-                let (dir, e) = export::opensim(&case, out.as_deref())?;
+                let (dir, e) = export::opensim(&case, out.as_deref(), force)?;
                 if !quiet {
-                    print!("{}", export::report(&dir, &e));
+                    said += &export::report(&dir, &e);
                 }
             }
             _ => {
-                let (dir, e) = export::opensim_trials(&raw, out.as_deref(), quiet)?;
+                let (dir, e) = export::opensim_trials(&raw, out.as_deref(), force, quiet)?;
                 if !quiet {
-                    print!("{}", export::trials_report(&dir, &e));
+                    said += &export::trials_report(&dir, &e);
                 }
             }
         },
@@ -398,12 +409,13 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 analysis,
                 out,
                 single_file,
+                force,
             })?;
             if !quiet {
                 for s in &r.skipped {
-                    println!("report: skipped {s}");
+                    said += &format!("report: skipped {s}\n");
                 }
-                println!("report: {} figures, {}", r.figures.len(), r.index.display());
+                said += &format!("report: {} figures, {}\n", r.figures.len(), r.index.display());
             }
         }
         Command::Departures {
@@ -415,19 +427,20 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             markdown,
         } => {
             if markdown {
-                print!("{}", sts_lab::departures::markdown()?);
+                said += &sts_lab::departures::markdown()?;
             } else if list {
-                print!("{}", sts_lab::departures::summary()?);
+                said += &sts_lab::departures::summary()?;
             } else {
                 let s = departures::run(&departures::DeparturesOptions {
                     raw,
                     out,
                     experiment,
                     only,
+                    force,
                     quiet,
                 })?;
                 if !quiet {
-                    print!("{}", departures::report(&s));
+                    said += &departures::report(&s);
                 }
             }
         }
@@ -438,10 +451,10 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
             table_4_1,
             ingest,
             experiment,
-            force,
             dry_run,
             shard,
             merge,
+            yes,
             slurm,
             slurm_script_only,
             shards,
@@ -461,6 +474,7 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 dry_run,
                 shard,
                 merge,
+                yes,
                 quiet,
             };
             if slurm {
@@ -474,33 +488,36 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                         script_only: slurm_script_only,
                     },
                 )?;
-                print!("{}", sweep::submitted(&s));
+                said += &sweep::submitted(&s);
             } else {
                 let s = sweep::run(&opts)?;
                 if !quiet || dry_run {
-                    print!("{}", sweep::report(&s, dry_run));
+                    said += &sweep::report(&s, dry_run);
                 }
             }
         }
         Command::All { root, timings } => {
-            let s = all::run(&all::AllOptions { root, quiet })?;
+            let s = all::run(&all::AllOptions { root, force, quiet })?;
             if !quiet {
-                println!("all: synth {} trials ({} defective)", s.synth.trials, s.synth.defective);
-                print!("{}", ingest::report(&s.ingest)?);
-                print!("{}", fit_buttocks::report(&s.buttocks)?);
-                print!("{}", predict::report(&s.predictions));
-                print!("{}", s.validation.text);
-                println!(
-                    "all: report with {} figures ({} skipped): {}",
+                said += &format!(
+                    "all: synth {} trials ({} defective)\n",
+                    s.synth.trials, s.synth.defective
+                );
+                said += &ingest::report(&s.ingest)?;
+                said += &fit_buttocks::report(&s.buttocks)?;
+                said += &predict::report(&s.predictions);
+                said += &s.validation.text;
+                said += &format!(
+                    "all: report with {} figures ({} skipped): {}\n",
                     s.report.figures.len(),
                     s.report.skipped.len(),
                     s.report.index.display()
                 );
-                println!("all: {}", validate::count_all(&s.predictions, &s.validation));
+                said += &format!("all: {}\n", validate::count_all(&s.predictions, &s.validation));
             }
             if timings {
                 for st in s.timings {
-                    println!("timing {:<12} {:>8.2} s", st.stage, st.seconds);
+                    said += &format!("timing {:<12} {:>8.2} s\n", st.stage, st.seconds);
                 }
             }
         }
@@ -527,22 +544,22 @@ fn run(cli: Cli) -> sts_lab::Result<()> {
                 (bench::run(&dir, quiet)?, "sts-lab bench")
             };
             if markdown {
-                print!("{}", bench::markdown(&results, &bench::BenchContext::here(), command));
-                return Ok(());
+                said += &bench::markdown(&results, &bench::BenchContext::here(), command);
+                return Ok(said);
             }
             for r in results {
                 if json {
-                    println!(
-                        "{{\"name\":\"{}\",\"seconds\":{:.3},\"items\":{},\"bytes\":{}}}",
+                    said += &format!(
+                        "{{\"name\":\"{}\",\"seconds\":{:.3},\"items\":{},\"bytes\":{}}}\n",
                         r.name, r.seconds, r.items, r.bytes
                     );
                 } else {
-                    println!("{}", r.line());
+                    said += &format!("{}\n", r.line());
                 }
             }
         }
     }
-    Ok(())
+    Ok(said)
 }
 
 fn main() -> ExitCode {
@@ -555,14 +572,28 @@ fn main() -> ExitCode {
         }
     };
     match std::panic::catch_unwind(|| run(cli)) {
-        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Ok(text)) => emit(&text),
         Ok(Err(e)) => {
-            eprintln!("sts-lab: {e}");
+            note(&format!("sts-lab: {e}"));
             ExitCode::from(e.exit_code() as u8)
         }
         Err(_) => {
-            eprintln!("sts-lab: internal error (a bug): please report it with the command line");
+            note("sts-lab: internal error (a bug): please report it with the command line");
             ExitCode::from(2)
         }
+    }
+}
+
+/// Write the command's console text to stdout. A reader that stopped reading (a closed pipe, as
+/// `| head -1` leaves) ends the command quietly with its own exit code; any other failure (a full
+/// disk) is an error saying so.
+fn emit(text: &str) -> ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            note(&format!("sts-lab: cannot write to the standard output: {e}"));
+            ExitCode::from(1)
+        }
+        _ => ExitCode::SUCCESS,
     }
 }

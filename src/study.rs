@@ -250,6 +250,57 @@ impl Buttocks {
         })
     }
 
+    /// These buttocks when every parameter is a number and physical: the model's count of
+    /// parameters, a damping c ≥ 0, a positive initial stiffness (k, μ, μ1 + μ2; eqs 4.4-4.7) and
+    /// a thickness factor κ > 0; otherwise an error at `path` naming the parameter.
+    ///
+    /// ```
+    /// use sts_lab::contact::fit::Model;
+    /// let b = sts_lab::study::Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
+    /// let p = std::path::Path::new("chosen.toml");
+    /// assert!(b.clone().checked(p).is_ok());
+    /// let nan = sts_lab::study::Buttocks { params: vec![f64::NAN, 1.0, 1.0], ..b };
+    /// assert!(nan.checked(p).unwrap_err().to_string().contains("mu1"));
+    /// ```
+    pub fn checked(self, path: &Path) -> Result<Buttocks> {
+        let names = self.model.parameter_names();
+        let bad = |what: String| Err(Error::input(Location::file(path), what));
+        if self.params.len() != names.len() {
+            return bad(format!(
+                "{} parameters for {}: expected {} ({})",
+                self.params.len(),
+                self.model.key(),
+                names.len(),
+                names.join(", ")
+            ));
+        }
+        if let Some((k, v)) = names.iter().zip(&self.params).find(|(_, v)| !v.is_finite()) {
+            return bad(format!("parameter {k} = {v}: expected a finite number"));
+        }
+        let c = self.params[names.len() - 1];
+        let initial = match self.model {
+            Model::Linear => Some(("k", self.params[0])),
+            Model::NeoHookean => Some(("mu", self.params[0])),
+            Model::MooneyRivlin => Some(("mu1 + mu2", self.params[0] + self.params[1])),
+            Model::Ogden => None,
+        };
+        if c < 0.0 {
+            return bad(format!("parameter c = {c} N s/m: expected a damping of at least 0"));
+        }
+        if let Some((what, v)) = initial.filter(|(_, v)| *v <= 0.0) {
+            return bad(format!(
+                "{what} = {v}: expected a positive stiffness (a softening or unstable tissue is not physical)"
+            ));
+        }
+        if !(self.thickness_factor.is_finite() && self.thickness_factor > 0.0) {
+            return bad(format!(
+                "thickness_factor = {}: expected a positive number",
+                self.thickness_factor
+            ));
+        }
+        Ok(self)
+    }
+
     /// The thesis' prediction model on a chair of `chair_height_m` (m) with these buttocks and the
     /// tipping weight `w_t_n2` (N²).
     pub fn predict_model(&self, chair_height_m: f64, w_t_n2: f64) -> Result<PredictModel> {
@@ -272,12 +323,15 @@ pub fn buttocks(wanted: &StudyButtocks, dir: &Path, table_4_1: bool) -> Result<B
         ButtocksSource::Table41 => Buttocks::table_4_1(wanted.model),
         ButtocksSource::Chosen if table_4_1 && !path.exists() => Buttocks::table_4_1(wanted.model),
         ButtocksSource::Chosen => {
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                Error::input(
-                    Location::file(&path),
-                    format!("cannot read ({e}): run `sts-lab fit-buttocks` first, or pass --table-4-1"),
-                )
-            })?;
+            let text = crate::io::text::read_input(&path, crate::io::text::MAX_SETTINGS_BYTES)
+                .and_then(|b| crate::io::text::decode(b, &path))
+                .map_err(|e| match e {
+                    Error::Io { source, .. } => Error::input(
+                        Location::file(&path),
+                        format!("cannot read ({source}): run `sts-lab fit-buttocks` first, or pass --table-4-1"),
+                    ),
+                    e => e,
+                })?;
             let c: crate::contact::files::Chosen =
                 toml::from_str(&text).map_err(|e| crate::io::lab::toml_error(&path, &text, &e))?;
             let params = c
@@ -290,12 +344,13 @@ pub fn buttocks(wanted: &StudyButtocks, dir: &Path, table_4_1: bool) -> Result<B
                     })
                 })
                 .collect::<Result<Vec<f64>>>()?;
-            Ok(Buttocks {
+            Buttocks {
                 model: c.model,
                 params,
                 thickness_factor: c.thickness_factor,
                 source: path.display().to_string(),
-            })
+            }
+            .checked(&path)
         }
     }
 }

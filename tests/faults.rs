@@ -53,12 +53,59 @@ fn leftovers(target: &Path) -> Vec<String> {
         .collect()
 }
 
-/// Kill the run `args` (whose outputs go to `target`) after each of `delays_ms`, with `target` first
-/// holding `old_dir`'s outputs: each time `target` holds exactly the old or the new (`new_dir`)
-/// outputs; then a full run completes and leaves nothing of the killed ones.
+/// Start the run `args` (whose outputs go to `target`) and kill it (SIGKILL) once `moment` says so
+/// of its staging folder (`.target.staging-PID`: whether it exists, and whether it existed
+/// before), polled every millisecond; whether the run was still running when killed.
+fn kill_at(args: &[&str], target: &Path, moment: fn(bool, bool) -> bool) -> bool {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
+        .args(args)
+        .spawn()
+        .unwrap();
+    let name = target.file_name().unwrap().to_string_lossy().to_string();
+    let staging = target.with_file_name(format!(".{name}.staging-{}", child.id()));
+    let mut seen = false;
+    let start = std::time::Instant::now();
+    let landed = loop {
+        let exists = staging.exists();
+        if moment(exists, seen) {
+            break child.try_wait().unwrap().is_none() && child.kill().is_ok();
+        }
+        seen |= exists;
+        if child.try_wait().unwrap().is_some() || start.elapsed() > Duration::from_secs(300) {
+            break false;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let _ = child.kill();
+    child.wait().unwrap();
+    landed
+}
+
+/// Kill the run `args` (whose outputs go to `target`, first holding `old_dir`'s) while it writes its
+/// staging folder, then just after it put the staging folder in place (retried until a kill lands
+/// on a running process), then after each of `delays_ms`: a kill before the commit leaves the old
+/// outputs, one after it the new (`new_dir`), any other exactly one of the two; then a full run
+/// completes and leaves nothing of the killed ones.
 fn killed_runs_leave_one_runs_outputs(args: &[&str], target: &Path, old_dir: &Path, new_dir: &Path, delays_ms: &[u64]) {
     let (old, new) = (outputs(old_dir), outputs(new_dir));
-    let mut seen_new = false;
+    copy_dir(old_dir, target);
+    assert!(
+        kill_at(args, target, |exists, _| exists),
+        "{args:?}: no kill landed before the commit"
+    );
+    assert!(
+        outputs(target) == old,
+        "{args:?} killed before its commit: not the old outputs"
+    );
+    let after = (0..10).any(|_| {
+        copy_dir(old_dir, target);
+        kill_at(args, target, |exists, seen| seen && !exists)
+    });
+    assert!(after, "{args:?}: no kill landed after the commit in 10 runs");
+    assert!(
+        outputs(target) == new,
+        "{args:?} killed after its commit: not the new outputs"
+    );
     for &delay_ms in delays_ms {
         copy_dir(old_dir, target);
         let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
@@ -73,13 +120,11 @@ fn killed_runs_leave_one_runs_outputs(args: &[&str], target: &Path, old_dir: &Pa
             got == old || got == new,
             "{args:?} killed after {delay_ms} ms: a mix of two runs' outputs"
         );
-        seen_new |= got == new;
     }
     let o = sts(args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(outputs(target), new);
     assert_eq!(leftovers(target), Vec::<String>::new());
-    eprintln!("{args:?}: a kill found the new outputs in place at least once: {seen_new}");
 }
 
 /// A folder holding what a lab keeps beside synth's cohort (a README, a sample), then synth's
@@ -257,9 +302,11 @@ fn a_second_run_on_the_same_folder_is_refused() {
     let sample = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
     let target = dir.join("ingest");
     std::fs::create_dir_all(&dir).unwrap();
-    // a lock held by a running process (this test)
+    // a lock held by a running process (this test) of this host
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    let host = host.trim();
     let lock = dir.join(".ingest.lock");
-    std::fs::write(&lock, std::process::id().to_string()).unwrap();
+    std::fs::write(&lock, format!("{host} {}", std::process::id())).unwrap();
     let o = sts(&ingest_args(sample.to_str().unwrap(), target.to_str().unwrap(), "6"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
@@ -272,7 +319,15 @@ fn a_second_run_on_the_same_folder_is_refused() {
     let mut gone = std::process::Command::new("true").spawn().unwrap();
     let pid = gone.id();
     gone.wait().unwrap();
-    std::fs::write(&lock, pid.to_string()).unwrap();
+    // on a folder shared between a cluster's nodes, another node's lock cannot be known dead
+    std::fs::write(&lock, format!("node-b {pid}")).unwrap();
+    let o = sts(&ingest_args(sample.to_str().unwrap(), target.to_str().unwrap(), "6"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("in use") && err.contains("on node-b"),
+        "{err}"
+    );
+    std::fs::write(&lock, format!("{host} {pid}")).unwrap();
     let o = sts(&ingest_args(sample.to_str().unwrap(), target.to_str().unwrap(), "6"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(target.join("trials.csv").exists() && !lock.exists());

@@ -22,6 +22,7 @@ fn sample_against_truth() {
         raw: sample(),
         out: out.clone(),
         config: IngestConfig::default(),
+        force: false,
         quiet: true,
     })
     .unwrap();
@@ -89,6 +90,7 @@ fn sample_against_truth() {
         raw: sample(),
         out: again.clone(),
         config: IngestConfig::default(),
+        force: false,
         quiet: true,
     })
     .unwrap();
@@ -153,6 +155,7 @@ fn broken_trial(
         raw: raw.clone(),
         out: out.clone(),
         config: IngestConfig::default(),
+        force: false,
         quiet: true,
     })
     .unwrap();
@@ -254,6 +257,7 @@ fn missing_or_singular_calibration_names_the_file() {
             raw: raw.clone(),
             out: out.to_path_buf(),
             config: IngestConfig::default(),
+            force: false,
             quiet: true,
         })
         .unwrap_err()
@@ -311,6 +315,7 @@ fn ingest_with_rule(raw: &Path, rule: Option<&str>, name: &str) -> (sts_lab::sta
         raw: copy.clone(),
         out: out.clone(),
         config: IngestConfig::default(),
+        force: false,
         quiet: true,
     })
     .unwrap();

@@ -17,6 +17,9 @@ enum Stage {
     Predict(&'static [(&'static str, f64)]),
     /// A sweep of Chapter 4 with this `[[axis]]` table, then `sweep --dry-run`.
     Sweep(&'static str),
+    /// A copy of the sample's fit-buttocks outputs, then `predict` of a one-case study on its
+    /// chosen buttocks.
+    Chosen,
 }
 
 /// What must happen.
@@ -36,6 +39,35 @@ struct Mutation {
     /// Edits the copied inputs in the folder given.
     edit: fn(&Path),
     expect: Expect,
+}
+
+/// `file` without the data lines of frames `from..to` and with its frame count lowered to match:
+/// only the Frame column shows that frames are missing.
+fn drop_frames(file: &Path, from: usize, to: usize) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            let frame = l.split(',').next().and_then(|c| c.parse::<usize>().ok());
+            !frame.is_some_and(|f| (from..to).contains(&f))
+        })
+        .collect();
+    let frames = kept
+        .iter()
+        .filter(|l| l.split(',').next().is_some_and(|c| c.parse::<usize>().is_ok()))
+        .count();
+    let header = text.lines().find(|l| l.starts_with("Number of frames")).unwrap();
+    let out = kept
+        .join("\n")
+        .replacen(header, &format!("Number of frames: {frames}"), 1);
+    std::fs::write(file, out + "\n").unwrap();
+}
+
+/// `file` with the value of the line starting `key = ` set to `value`.
+fn set_key(file: &Path, key: &str, value: &str) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let line = text.lines().find(|l| l.starts_with(&format!("{key} = "))).unwrap();
+    std::fs::write(file, text.replacen(line, &format!("{key} = {value}"), 1)).unwrap();
 }
 
 /// Replace `from` by `to` in `file` (which must contain it).
@@ -124,6 +156,14 @@ const DEFORMATION: usize = 6;
 const RATE: usize = 7;
 
 /// A study of Table 4.1 linear buttocks with the cases (name, chair height in m) given.
+/// A one-case study (46 cm) on the chosen buttocks.
+fn study_on_chosen() -> String {
+    study(&[("chair_46cm", 0.46)]).replace(
+        "source = \"table_4_1\"\nmodel = \"linear\"",
+        "source = \"chosen\"\nmodel = \"mooney_rivlin\"",
+    )
+}
+
 fn study(cases: &[(&str, f64)]) -> String {
     let mut text = String::from(
         "name = \"mutated\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n",
@@ -135,6 +175,42 @@ fn study(cases: &[(&str, f64)]) -> String {
 }
 
 const MUTATIONS: &[Mutation] = &[
+    Mutation {
+        name: "two landmarks mapped to one marker",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("lab.toml"), "R_MM = \"R_MM\"", "R_MM = \"R_LFE\""),
+        expect: Expect::UserError(&["lab.toml", "R_LFE and R_MM are both mapped to the marker 'R_LFE'"]),
+    },
+    Mutation {
+        name: "frames missing from the middle of an export",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| drop_frames(&raw.join("P05/P05_T01_3d.csv"), 400, 420),
+        expect: Expect::Rejected(&["P05_T01_3d.csv", "frame 420 follows frame 399", "consecutive frames"]),
+    },
+    Mutation {
+        name: "a participant of -70 kg",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("participants.csv"), "P05,female,24,72.6", "P05,female,24,-70"),
+        expect: Expect::UserError(&["participants.csv:2:4", "participant_mass_kg = -70", "[10, 650]"]),
+    },
+    Mutation {
+        name: "a participant of 0 m",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("participants.csv"), "0.88,1.73", "0.88,0"),
+        expect: Expect::UserError(&["participants.csv:2:6", "participant_height_m = 0", "[0.5, 2.75]"]),
+    },
+    Mutation {
+        name: "mu1 = nan in chosen.toml",
+        stage: Stage::Chosen,
+        edit: |buttocks| set_key(&buttocks.join("chosen.toml"), "mu1", "nan"),
+        expect: Expect::UserError(&["chosen.toml", "parameter mu1 = NaN", "expected a finite number"]),
+    },
+    Mutation {
+        name: "a negative damping in chosen.toml",
+        stage: Stage::Chosen,
+        edit: |buttocks| set_key(&buttocks.join("chosen.toml"), "c", "-5.0"),
+        expect: Expect::UserError(&["chosen.toml", "parameter c = -5", "damping of at least 0"]),
+    },
     Mutation {
         name: "negative chair height",
         stage: Stage::Ingest(&[]),
@@ -481,12 +557,15 @@ fn every_mutation_has_its_outcome() {
     std::fs::create_dir_all(&root).unwrap();
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
     let ingest = ingested(&root);
+    let fitted = root.join("buttocks");
+    assert!(fit(&ingest, &fitted).status.success());
     for (k, m) in MUTATIONS.iter().enumerate() {
         let dir = root.join(format!("m{k}"));
         let out = dir.join("out");
         let out_s = out.to_str().unwrap().to_string();
         std::fs::create_dir_all(&out).unwrap();
         std::fs::write(out.join(PREVIOUS), "a previous run's output").unwrap();
+        std::fs::write(out.join(sts_lab::io::MARKER), "").unwrap();
         let o = match m.stage {
             Stage::Ingest(extra) => {
                 let raw = dir.join("raw");
@@ -517,6 +596,25 @@ fn every_mutation_has_its_outcome() {
                 let s = sweep.to_str().unwrap();
                 sts(&["sweep", s, "--out", &out_s, "--table-4-1", "--dry-run", "--quiet"])
             }
+            Stage::Chosen => {
+                let buttocks = dir.join("buttocks");
+                copy_tree(&fitted, &buttocks);
+                (m.edit)(&buttocks);
+                let study = dir.join("study.toml");
+                let text = study_on_chosen();
+                std::fs::write(&study, text).unwrap();
+                let b = buttocks.to_str().unwrap();
+                sts(&[
+                    "predict",
+                    "--study",
+                    study.to_str().unwrap(),
+                    "--buttocks",
+                    b,
+                    "--out",
+                    &out_s,
+                    "--quiet",
+                ])
+            }
             Stage::Predict(cases) => {
                 std::fs::create_dir_all(&dir).unwrap();
                 let study = dir.join("study.toml");
@@ -542,11 +640,17 @@ fn every_mutation_has_its_outcome() {
         };
         check(m, &o, rejected);
         if let Expect::UserError(_) = m.expect {
-            let left: Vec<String> = std::fs::read_dir(&out)
+            let mut left: Vec<String> = std::fs::read_dir(&out)
                 .unwrap()
                 .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
                 .collect();
-            assert_eq!(left, [PREVIOUS], "{}: a refused run keeps the previous outputs", m.name);
+            left.sort();
+            assert_eq!(
+                left,
+                [sts_lab::io::MARKER, PREVIOUS],
+                "{}: a refused run keeps the previous outputs",
+                m.name
+            );
         }
     }
 }
@@ -570,6 +674,8 @@ fn every_gate_has_a_mutation() {
 fn a_fit_without_a_usable_trial_keeps_the_previous_outputs() {
     let root = fresh_dir("mutations", "nofit");
     let ingest = ingested(&root);
+    let fitted = root.join("buttocks");
+    assert!(fit(&ingest, &fitted).status.success());
     let out = root.join("buttocks");
     let o = fit(&ingest, &out);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));

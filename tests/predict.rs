@@ -232,7 +232,7 @@ fn validate_replays(out: &Path, ingest: &Path) -> String {
             let to = copy.join(study.file_name().unwrap()).join(f.file_name().unwrap());
             if f.is_dir() {
                 common::copy_tree(&f, &to);
-            } else {
+            } else if !f.ends_with(sts_lab::io::MARKER) {
                 validation.push(f.strip_prefix(out).unwrap().to_path_buf());
             }
         }

@@ -5,7 +5,7 @@
 //! byte. The script stops the daemons it started, whatever the test's outcome.
 
 mod common;
-use common::{fresh_dir, ok, parquet_untimed, sweep, sweep_env, untimed};
+use common::{fresh_dir, ok, sweep, sweep_env};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -79,16 +79,13 @@ fn a_sweep_as_a_slurm_job_array_equals_the_local_run() {
         std::thread::sleep(Duration::from_millis(500));
     }
     std::thread::sleep(Duration::from_millis(500));
-    let csv = |d: &Path| untimed(&std::fs::read_to_string(d.join("results.csv")).unwrap());
-    assert!(
-        csv(&local) == csv(&remote),
-        "results.csv: the job array's table differs from the local run's"
-    );
-    assert!(
-        parquet_untimed(&local.join("results.parquet"))
-            .equals_missing(&parquet_untimed(&remote.join("results.parquet"))),
-        "results.parquet: the job array's table differs from the local run's"
-    );
+    for table in ["results.csv", "results.parquet"] {
+        let read = |d: &Path| std::fs::read(d.join(table)).unwrap();
+        assert!(
+            read(&local) == read(&remote),
+            "{table}: the job array's table differs from the local run's"
+        );
+    }
     let logs = std::fs::read_dir(remote.join("slurm"))
         .unwrap()
         .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".out"))
@@ -122,8 +119,8 @@ fn slurm_scripts_without_submitting() {
     assert!(said.contains("2 array tasks") && !said.contains("submitted"), "{said}");
     let array = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
     for line in [
-        "#SBATCH --partition=short",
-        "#SBATCH --time=00:30:00",
+        "#SBATCH --partition=\"short\"",
+        "#SBATCH --time=\"00:30:00\"",
         "--table-4-1",
         "--shard \"$((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT\"",
     ] {

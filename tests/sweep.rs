@@ -3,7 +3,7 @@
 //! low chair where the least squares stall is risen from.
 
 mod common;
-use common::{copy_tree, fresh_dir, ok, parquet_untimed, sts, sweep, untimed};
+use common::{copy_tree, fresh_dir, ok, sts, sweep};
 
 const STUDY: &str = "name = \"one\"\ntitle = \"t\"\nw_t_n2 = 1300.0\nthesis_duration_s = 1.55\n[buttocks]\nsource = \"table_4_1\"\nmodel = \"linear\"\n[[case]]\nname = \"chair\"\nchair_height_m = 0.46\n";
 
@@ -56,13 +56,17 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     for column in ["capacity_ratio_knee", "solver_status", "evaluations"] {
         assert!(rows[0].split(',').any(|c| c == column), "{column} in {}", rows[0]);
     }
+    assert!(rows[0].ends_with(",solver_status,evaluations"), "{}", rows[0]);
+    // the machine's timings are a table of their own, joined on the case
+    let timings = std::fs::read_to_string(a.join("timings.csv")).unwrap();
+    let t: Vec<&str> = timings.lines().collect();
+    assert_eq!(t[0], "case,wall_time_s,solve_time_s", "{timings}");
     assert!(
-        rows[0].ends_with(",evaluations,wall_time_s,solve_time_s"),
-        "{}",
-        rows[0]
+        t[1].starts_with("chair_height_m-0p46,") && t[2].starts_with("chair_height_m-0p5,"),
+        "{timings}"
     );
-    let wall_s: f64 = rows[1].rsplit(',').nth(1).unwrap().parse().unwrap();
-    assert!(wall_s > 0.0, "{}", rows[1]);
+    let wall_s: f64 = t[1].split(',').nth(1).unwrap().parse().unwrap();
+    assert!(wall_s > 0.0, "{timings}");
 
     let reports = dir.join("reports");
     let analysis = dir.join("analysis");
@@ -92,22 +96,45 @@ fn a_sweep_is_its_predictions_resumable_and_shardable() {
     ok(&sweep(&file, &b, &["--shard", "1/2"]));
     ok(&sweep(&file, &b, &["--merge"]));
     let merged = std::fs::read_to_string(b.join("results.csv")).unwrap();
-    assert_eq!(untimed(&merged), untimed(&results), "sharded and unsharded differ");
-    let parquet = |d: &std::path::Path| parquet_untimed(&d.join("results.parquet"));
+    assert_eq!(merged, results, "sharded and unsharded differ");
     assert!(
-        parquet(&b).equals_missing(&parquet(&a)),
+        std::fs::read(b.join("results.parquet")).unwrap() == std::fs::read(a.join("results.parquet")).unwrap(),
         "sharded and unsharded Parquet differ"
     );
 
     // the table is a function of the cases' folders alone, timings included
     let c = dir.join("c");
     copy_tree(&a.join("cases"), &c.join("cases"));
+    std::fs::copy(a.join(sts_lab::io::MARKER), c.join(sts_lab::io::MARKER)).unwrap();
     ok(&sweep(&file, &c, &["--merge"]));
     assert_eq!(std::fs::read_to_string(c.join("results.csv")).unwrap(), results);
     assert_eq!(
         std::fs::read(c.join("results.parquet")).unwrap(),
         std::fs::read(a.join("results.parquet")).unwrap()
     );
+    assert_eq!(
+        std::fs::read_to_string(c.join("timings.csv")).unwrap(),
+        timings,
+        "the timings are the cases' own"
+    );
+
+    // a case folder changed after it ran is not reused: --merge counts it missing, a run redoes it
+    let paths = c.join("cases/chair_height_m-0p46/paths.csv");
+    let text = std::fs::read_to_string(&paths).unwrap();
+    std::fs::write(&paths, text.replacen("0.", "1.", 1)).unwrap();
+    let o = sweep(&file, &c, &["--merge"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("1 of 2 cases have no results yet"),
+        "{err}"
+    );
+    let again = ok(&sweep(&file, &c, &[]));
+    assert!(
+        again.contains("chair_height_m-0p46: ran again (its folder had changed since it ran)")
+            && again.contains("chair_height_m-0p5: reused"),
+        "{again}"
+    );
+    assert_eq!(std::fs::read_to_string(c.join("results.csv")).unwrap(), results);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

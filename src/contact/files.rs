@@ -178,9 +178,21 @@ pub struct Dropped {
 }
 
 impl Fits {
-    /// Read `fits.toml` at `path`.
+    /// Read `fits.toml` at `path`; a parameter, κ or SSE that is not a finite number is an error
+    /// naming the model and the key.
     pub fn read(path: &Path) -> Result<Fits> {
-        crate::io::read_toml(path)
+        let fits: Fits = crate::io::read_toml(path)?;
+        for (model, m) in &fits.models.0 {
+            let values = m.parameters.0.iter().map(|(k, v)| (k.as_str(), *v));
+            let more = [("thickness_factor", m.thickness_factor), ("sse", m.sse)];
+            if let Some((k, v)) = values.chain(more).find(|(_, v)| !v.is_finite()) {
+                return Err(crate::Error::input(
+                    crate::error::Location::file(path),
+                    format!("[{model}] {k} = {v}: expected a finite number"),
+                ));
+            }
+        }
+        Ok(fits)
     }
     /// The fit of `model`.
     pub fn model(&self, model: Model) -> Option<&ModelFitFile> {

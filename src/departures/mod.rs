@@ -109,6 +109,54 @@ pub enum Scope {
     Study,
 }
 
+/// A departure's key: every key of the registry (departures.toml), and only those (a test holds
+/// the two equal), so that code cannot ask for a departure that does not exist.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Key {
+    ThicknessFactor,
+    SeatOffFx,
+    CostTorqueMoments,
+    SittingHat,
+    IntermediateShares,
+    Solver,
+    RhoUnits,
+    VastiOrigin,
+    CondyleRadius,
+    SeatFriction,
+}
+
+impl Key {
+    /// Every key, in the registry's order.
+    pub const ALL: [Key; 10] = [
+        Key::ThicknessFactor,
+        Key::SeatOffFx,
+        Key::CostTorqueMoments,
+        Key::SittingHat,
+        Key::IntermediateShares,
+        Key::Solver,
+        Key::RhoUnits,
+        Key::VastiOrigin,
+        Key::CondyleRadius,
+        Key::SeatFriction,
+    ];
+
+    /// The key as the registry and the `[departures]` tables write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Key::ThicknessFactor => "thickness_factor",
+            Key::SeatOffFx => "seat_off_fx",
+            Key::CostTorqueMoments => "cost_torque_moments",
+            Key::SittingHat => "sitting_hat",
+            Key::IntermediateShares => "intermediate_shares",
+            Key::Solver => "solver",
+            Key::RhoUnits => "rho_units",
+            Key::VastiOrigin => "vasti_origin",
+            Key::CondyleRadius => "condyle_radius",
+            Key::SeatFriction => "seat_friction",
+        }
+    }
+}
+
 /// The alternatives a run chose: per key, the name set in a `[departures]` table; keys not set
 /// take their default.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,8 +189,8 @@ impl Choices {
     /// use sts_lab::departures::{Choices, Scope};
     /// let t: toml::Table = toml::from_str("intermediate_shares = \"thirds\"").unwrap();
     /// let c = Choices::parse(&t, std::path::Path::new("s.toml"), Scope::Study).unwrap();
-    /// assert_eq!(c.get("intermediate_shares"), "thirds");
-    /// assert_eq!(c.get("sitting_hat"), "relaxed");
+    /// assert_eq!(c.get(sts_lab::departures::Key::IntermediateShares), "thirds");
+    /// assert_eq!(c.get(sts_lab::departures::Key::SittingHat), "relaxed");
     /// let t: toml::Table = toml::from_str("kappa = \"on\"").unwrap();
     /// let e = Choices::parse(&t, std::path::Path::new("s.toml"), Scope::Study).unwrap_err();
     /// assert!(e.to_string().contains("s.toml") && e.to_string().contains("kappa"));
@@ -182,9 +230,40 @@ impl Choices {
         self
     }
 
-    /// The alternative chosen for `key` (its default when not set; "" for a key the registry lacks).
-    pub fn get(&self, key: &str) -> &str {
-        self.chosen.get(key).map_or("", String::as_str)
+    /// The alternative chosen for `key` (its default when not set).
+    ///
+    /// ```
+    /// use sts_lab::departures::{Choices, Key};
+    /// assert_eq!(Choices::default().get(Key::Solver), "feasible_sqp");
+    /// ```
+    pub fn get(&self, key: Key) -> &str {
+        self.named(key.name()).unwrap_or_default()
+    }
+
+    /// Whether `key`'s chosen alternative is `alternative`, which must be one of the registry's
+    /// alternatives of `key` (a misspelt one is an error, never a silent "no").
+    ///
+    /// ```
+    /// use sts_lab::departures::{Choices, Key};
+    /// assert_eq!(Choices::default().is(Key::VastiOrigin, "as_printed"), Ok(false));
+    /// assert!(Choices::default().is(Key::VastiOrigin, "as_pirnted").is_err());
+    /// ```
+    pub fn is(&self, key: Key, alternative: &str) -> Result<bool> {
+        let known = registry()?
+            .iter()
+            .any(|d| d.key == key.name() && d.names().contains(&alternative));
+        if !known {
+            return Err(Error::Bug(format!(
+                "departures: {} has no alternative '{alternative}'",
+                key.name()
+            )));
+        }
+        Ok(self.get(key) == alternative)
+    }
+
+    /// The alternative chosen for the registry key `key`, or `None` for a key the registry lacks.
+    pub fn named(&self, key: &str) -> Option<&str> {
+        self.chosen.get(key).map(String::as_str)
     }
 
     /// These choices with `key` set to the alternative `name` (the sensitivity study's runs; any
@@ -192,7 +271,7 @@ impl Choices {
     ///
     /// ```
     /// let c = sts_lab::departures::Choices::default().choosing("seat_off_fx", "reaction").unwrap();
-    /// assert_eq!(c.get("seat_off_fx"), "reaction");
+    /// assert_eq!(c.get(sts_lab::departures::Key::SeatOffFx), "reaction");
     /// assert!(sts_lab::departures::Choices::default().choosing("seat_off_fx", "sideways").is_err());
     /// ```
     pub fn choosing(&self, key: &str, name: &str) -> Result<Choices> {
@@ -212,13 +291,14 @@ impl Choices {
     /// The value of the alternative chosen for `key` (see [`Alternative::value`]).
     ///
     /// ```
-    /// let c = sts_lab::departures::Choices::default();
-    /// assert_eq!(c.values("intermediate_shares"), Some(vec![0.5, 0.8]));
-    /// assert_eq!(c.values("sitting_hat"), None); // a rule, not a value
+    /// use sts_lab::departures::{Choices, Key};
+    /// let c = Choices::default();
+    /// assert_eq!(c.values(Key::IntermediateShares), Some(vec![0.5, 0.8]));
+    /// assert_eq!(c.values(Key::SittingHat), None); // a rule, not a value
     /// ```
-    pub fn values(&self, key: &str) -> Option<Vec<f64>> {
+    pub fn values(&self, key: Key) -> Option<Vec<f64>> {
         let r = registry().ok()?;
-        let d = r.iter().find(|d| d.key == key)?;
+        let d = r.iter().find(|d| d.key == key.name())?;
         let a = d.alternatives.iter().find(|a| a.name == self.get(key))?;
         let number = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
         match a.value.as_ref()? {
@@ -322,6 +402,15 @@ pub fn summary() -> Result<String> {
 mod tests {
     use super::*;
 
+    /// The typed keys are the registry's keys, in its order: neither can name a departure the other
+    /// lacks.
+    #[test]
+    fn the_keys_are_the_registrys() {
+        let registry: Vec<String> = registry().unwrap().iter().map(|d| d.key.clone()).collect();
+        let keys: Vec<&str> = Key::ALL.iter().map(|k| k.name()).collect();
+        assert_eq!(keys, registry);
+    }
+
     #[test]
     fn the_registry_reads_and_defaults_match_the_model_data() {
         let r = registry().unwrap();
@@ -331,10 +420,10 @@ mod tests {
         let model: toml::Table = toml::from_str(crate::data::PREDICT_MODEL_TOML).unwrap();
         let shares = model["initial_paths"]["intermediate_shares"].as_array().unwrap();
         let shares: Vec<f64> = shares.iter().map(|v| v.as_float().unwrap()).collect();
-        assert_eq!(c.values("intermediate_shares"), Some(shares));
+        assert_eq!(c.values(Key::IntermediateShares), Some(shares));
         let mu = model["seat_friction"]["coefficient"].as_float().unwrap();
-        assert_eq!(c.values("seat_friction"), Some(vec![mu]));
-        assert_eq!(c.values("condyle_radius"), Some(vec![0.020]));
+        assert_eq!(c.values(Key::SeatFriction), Some(vec![mu]));
+        assert_eq!(c.values(Key::CondyleRadius), Some(vec![0.020]));
     }
 
     /// experiments/studies/thesis_exact.toml sets every selectable study departure that has a thesis
@@ -345,7 +434,7 @@ mod tests {
         let study = crate::study::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
         for d in registry().unwrap().iter().filter(|d| d.set_in == "study") {
             let want = d.thesis_alternative.as_deref().unwrap_or(&d.default);
-            assert_eq!(study.departures.get(&d.key), want, "{}", d.key);
+            assert_eq!(study.departures.named(&d.key), Some(want), "{}", d.key);
         }
     }
 
@@ -374,14 +463,20 @@ mod tests {
         )
         .unwrap();
         assert_eq!(
-            (c.get("thickness_factor"), c.get("sitting_hat")),
+            (
+                c.get(crate::departures::Key::ThicknessFactor),
+                c.get(crate::departures::Key::SittingHat)
+            ),
             ("fitted_kappa", "fixed")
         );
-        assert_eq!(c.values("sitting_hat"), Some(vec![0.10]));
+        assert_eq!(c.values(Key::SittingHat), Some(vec![0.10]));
         let study = parse("sitting_hat = \"relaxed\"", Scope::Study).unwrap();
         let merged = c.overlaid(&study);
         assert_eq!(
-            (merged.get("thickness_factor"), merged.get("sitting_hat")),
+            (
+                merged.get(crate::departures::Key::ThicknessFactor),
+                merged.get(crate::departures::Key::SittingHat)
+            ),
             ("fitted_kappa", "relaxed")
         );
     }

@@ -85,7 +85,7 @@ pub fn planned(runs: Vec<Run>, base: &Choices, lab: SeatOffRule) -> Result<Vec<P
                 .collect();
             Ok(Planned {
                 convention: convention(&run, lab),
-                thickness: choices.get("thickness_factor").to_string(),
+                thickness: choices.get(super::Key::ThicknessFactor).to_string(),
                 run,
                 cases,
             })

@@ -50,7 +50,11 @@ impl Run {
 pub fn plan(base: &Choices) -> Result<Vec<Run>> {
     let mut runs = vec![Run { departure: None }];
     for d in registry()? {
-        for a in d.alternatives.iter().filter(|a| a.name != base.get(&d.key)) {
+        for a in d
+            .alternatives
+            .iter()
+            .filter(|a| Some(a.name.as_str()) != base.named(&d.key))
+        {
             runs.push(Run {
                 departure: Some((d.key.clone(), a.name.clone())),
             });
@@ -66,7 +70,7 @@ pub fn case_identity(choices: &Choices, muscles: bool) -> Result<String> {
     let keys: Vec<String> = registry()?
         .iter()
         .filter(|d| d.set_in == "study" && (muscles || d.stage != "predict (muscles)"))
-        .map(|d| format!("{}={}", d.key, choices.get(&d.key)))
+        .map(|d| format!("{}={}", d.key, choices.named(&d.key).unwrap_or_default()))
         .collect();
     Ok(keys.join(";"))
 }
@@ -222,7 +226,7 @@ fn rows(outcomes: &[RunOutcome]) -> Vec<Vec<(String, Cell)>> {
 const DECIMALS: usize = 6;
 
 /// The results table as CSV: one row per run.
-pub fn results_csv(outcomes: &[RunOutcome]) -> String {
+pub fn results_csv(outcomes: &[RunOutcome]) -> Result<String> {
     cells_csv(&rows(outcomes))
 }
 
@@ -232,7 +236,7 @@ pub fn results_parquet(outcomes: &[RunOutcome]) -> Result<Vec<u8>> {
 }
 
 /// Rows of named cells (all rows with the same names) as CSV.
-pub(crate) fn cells_csv(rows: &[Vec<(String, Cell)>]) -> String {
+pub(crate) fn cells_csv(rows: &[Vec<(String, Cell)>]) -> Result<String> {
     let header: Vec<&str> = rows
         .first()
         .map_or(Vec::new(), |r| r.iter().map(|(n, _)| n.as_str()).collect());
@@ -286,7 +290,7 @@ pub(crate) fn cells_parquet(rows: &[Vec<(String, Cell)>]) -> Result<Vec<u8>> {
 /// The changes as CSV: per run other than the default, per numeric output where both it and the
 /// default have a value: departure, alternative, output, the default's value, the run's, the change
 /// and the change relative to |default| (empty when the default is 0).
-pub fn changes_csv(outcomes: &[RunOutcome]) -> String {
+pub fn changes_csv(outcomes: &[RunOutcome]) -> Result<String> {
     let rows = rows(outcomes);
     let mut t = CsvTable::new(&[
         "departure",
@@ -410,10 +414,10 @@ mod tests {
         for run in &runs[1..] {
             let (k, a) = run.departure.clone().unwrap();
             let c = run.choices(&Choices::default()).unwrap();
-            assert_eq!(c.get(&k), a);
+            assert_eq!(c.named(&k), Some(a.as_str()));
             // every other key at its default
             for d in r.iter().filter(|d| d.key != k) {
-                assert_eq!(c.get(&d.key), d.default);
+                assert_eq!(c.named(&d.key), Some(d.default.as_str()));
             }
         }
     }
@@ -452,7 +456,7 @@ mod tests {
             outcome(Run { departure: None }, 1900.0, 1.30),
             outcome(flipped, 2090.0, 1.17),
         ];
-        let csv = changes_csv(&outcomes);
+        let csv = changes_csv(&outcomes).unwrap();
         let line = |output: &str| {
             csv.lines()
                 .find(|l| l.split(',').nth(2) == Some(output))
@@ -468,7 +472,7 @@ mod tests {
             "seat_friction,mu040,chapter4.chair_46cm.duration_s,1.300000,1.170000,-0.130000,-0.100000"
         );
         assert!(line("fit.mu1_n").ends_with(",0.000000,0.000000"));
-        let results = results_csv(&outcomes);
+        let results = results_csv(&outcomes).unwrap();
         let header = results.lines().next().unwrap();
         assert!(header.starts_with(
             "departure,alternative,reran,fit.model,fit.thickness_factor,fit.mu1_n,fit.mu2_n,chapter4.chair_46cm.rose"
@@ -481,7 +485,7 @@ mod tests {
     fn a_failed_case_keeps_its_reason() {
         let mut bad = outcome(Run { departure: None }, 1.0, 1.0);
         bad.cases[0].1 = Err(crate::Error::rejected("no feasible motion"));
-        let csv = results_csv(&[outcome(Run { departure: None }, 1.0, 1.0), bad]);
+        let csv = results_csv(&[outcome(Run { departure: None }, 1.0, 1.0), bad]).unwrap();
         let rows: Vec<&str> = csv.lines().collect();
         assert_eq!(rows[1].split(',').count(), rows[2].split(',').count());
         assert!(rows[2].contains(",no feasible motion,"), "{}", rows[2]);

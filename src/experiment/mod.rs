@@ -210,6 +210,9 @@ pub struct FitButtocksConfig {
     pub bootstrap: BootstrapSettings,
 }
 
+/// The most bootstrap resamples `[fit_buttocks]` may ask for.
+pub const MAX_RESAMPLES: usize = 100_000;
+
 /// The bootstrap of the fitted parameters' 95 % intervals (`[fit_buttocks]`).
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
 pub struct BootstrapSettings {
@@ -234,14 +237,19 @@ impl Experiment {
     pub fn parse(text: &str, path: &Path) -> Result<Experiment> {
         let mut e: Experiment = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
         e.departures = Choices::parse(&e.departures_table, path, Scope::Experiment)?;
-        e.fit_buttocks.fit.fit_thickness_factor = e.departures.get("thickness_factor") == "fitted_kappa";
+        e.fit_buttocks.fit.fit_thickness_factor = e
+            .departures
+            .is(crate::departures::Key::ThicknessFactor, "fitted_kappa")?;
         let s = &e.synth;
         let bad = |m: &str| Err(Error::input(Location::file(path), m.to_string()));
-        if s.trials_min == 0 || s.trials_min > s.trials_max {
-            return bad("[synth] trials_min/trials_max: expected 1 <= min <= max");
+        if s.trials_min == 0 || s.trials_min > s.trials_max || s.trials_max > 1000 {
+            return bad("[synth] trials_min/trials_max: expected 1 <= min <= max <= 1000");
         }
-        if s.duration_s.is_nan() || s.duration_s <= 4.0 {
-            return bad("[synth] duration_s: expected more than 4 s (sitting, rising and 1 s of quiet standing)");
+        if s.trials_total > 100_000 || s.defective_total > s.trials_total {
+            return bad("[synth] trials_total/defective_total: expected defective <= total <= 100000");
+        }
+        if !(s.duration_s > 4.0 && s.duration_s <= 600.0) {
+            return bad("[synth] duration_s: expected more than 4 s (sitting, rising and 1 s of quiet standing) and at most 600 s");
         }
         if s.defect_kinds.is_empty() && s.defective_total > 0 {
             return bad("[synth] defect_kinds: expected at least one kind when defective_total > 0");
@@ -253,8 +261,20 @@ impl Experiment {
         if f.damping_min_ns_per_m.is_nan() || f.damping_min_ns_per_m < 0.0 {
             return bad("[fit_buttocks] damping_min_ns_per_m: expected a non-negative number (N s/m)");
         }
-        if !(f.max_seconds > 0.0 && f.max_seconds.is_finite()) || f.max_iterations == 0 {
-            return bad("[fit_buttocks] max_seconds and max_iterations: expected positive numbers");
+        if !(f.max_seconds > 0.0 && f.max_seconds.is_finite() && (1..=10_000_000).contains(&f.max_iterations)) {
+            return bad(
+                "[fit_buttocks] max_seconds and max_iterations: expected positive numbers (at most 10^7 iterations)",
+            );
+        }
+        if f.ogden_alpha_starts.len() > 100 || f.memory > 1000 || c.monotone_grid_points > 100_000 {
+            return bad("[fit_buttocks] ogden_alpha_starts, memory, monotone_grid_points: expected at most 100, 1000 and 100000");
+        }
+        // 10^4 resamples give percentile intervals to well within their Monte Carlo error (Efron &
+        // Tibshirani 1993, ch. 13 and 19, ask for 1000 or more); 10^5 bounds the work
+        if e.fit_buttocks.bootstrap.bootstrap_resamples > MAX_RESAMPLES {
+            return bad(&format!(
+                "[fit_buttocks] bootstrap_resamples: expected at most {MAX_RESAMPLES}"
+            ));
         }
         if f.thickness_factor_max.is_nan() || f.thickness_factor_max <= 1.0 {
             return bad("[fit_buttocks] thickness_factor_max: expected a number above 1");

@@ -371,7 +371,7 @@ fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recordi
 }
 
 fn read_c3d(ctx: &Context, path: &Path) -> Result<Recording> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::io::text::read_input(path, crate::io::text::MAX_INPUT_BYTES)?;
     let c = C3dTrial::parse(&bytes, path)?;
     check_rate(&c.markers, ctx.lab.streams.markers_hz, path, "markers_hz")?;
     if (c.analog_hz - ctx.lab.streams.analog_hz).abs() > 1e-9 * ctx.lab.streams.analog_hz {

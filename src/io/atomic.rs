@@ -6,6 +6,9 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// What the [`MARKER`] file says.
+const MARKER_TEXT: &str = "This folder was written by sts-lab; a later run of the same stage may replace it whole.\n";
+
 /// Write `bytes` to `path` atomically (parent directories are created).
 ///
 /// ```
@@ -49,10 +52,123 @@ pub struct OutputDir {
     committed: bool,
 }
 
+/// The file that marks a folder as written by an sts-lab stage. A stage replaces an existing
+/// folder only when it holds this file (or is empty), unless the user passes `--force`.
+pub const MARKER: &str = ".sts-lab-output";
+
+/// What a stage's output folder must stay clear of: its inputs, and folders sts-lab did not write.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Claim<'a> {
+    /// The stage's inputs (files or folders): the output folder may not be one, contain one or lie
+    /// inside one.
+    pub inputs: &'a [&'a Path],
+    /// Replace an existing folder that holds files but no [`MARKER`] (the user's `--force`, or a
+    /// stage that carries every entry it did not write into the new folder).
+    pub replace_unmarked: bool,
+}
+
+impl Claim<'_> {
+    /// Whether `target` may be replaced by a stage's outputs: not the current folder, the home
+    /// folder or the root, nor one holding them; not one of the inputs, holding one or inside one;
+    /// and, when it exists and holds files, written by sts-lab (its [`MARKER`]) unless
+    /// `replace_unmarked`. The error says why in one line.
+    ///
+    /// ```
+    /// use sts_lab::io::atomic::Claim;
+    /// let raw = std::env::temp_dir().join("sts_lab_doc_claim_raw");
+    /// let inputs = [raw.as_path()];
+    /// let claim = Claim { inputs: &inputs, replace_unmarked: false };
+    /// assert!(claim.check(&raw).unwrap_err().to_string().contains("is the input"));
+    /// assert!(claim.check(&raw.join("out")).unwrap_err().to_string().contains("inside the input"));
+    /// assert!(claim.check(&std::env::temp_dir().join("sts_lab_doc_claim_out")).is_ok());
+    /// ```
+    pub fn check(&self, target: &Path) -> Result<()> {
+        let refuse = |why: String| {
+            Error::input(
+                crate::error::Location::file(target),
+                format!("refused as an output folder: {why}; an output never replaces an input or a folder sts-lab did not write"),
+            )
+        };
+        let t = resolved(target).map_err(|e| Error::io(target, e))?;
+        let cwd = std::env::current_dir().and_then(|d| d.canonicalize()).ok();
+        let home = std::env::var_os("HOME").and_then(|h| Path::new(&h).canonicalize().ok());
+        for (what, place) in [("the current folder", cwd), ("the home folder", home)] {
+            match place {
+                Some(p) if p == t => return Err(refuse(format!("it is {what}"))),
+                Some(p) if p.starts_with(&t) => return Err(refuse(format!("it holds {what} ({})", p.display()))),
+                _ => {}
+            }
+        }
+        if t.parent().is_none() {
+            return Err(refuse("it is the root folder".into()));
+        }
+        for input in self.inputs {
+            let i = resolved(input).map_err(|e| Error::io(input, e))?;
+            let shown = input.display();
+            if i == t {
+                return Err(refuse(format!("it is the input {shown}")));
+            } else if i.starts_with(&t) {
+                return Err(refuse(format!("it holds the input {shown}")));
+            } else if t.starts_with(&i) {
+                return Err(refuse(format!("it lies inside the input {shown}")));
+            }
+        }
+        if !self.replace_unmarked && t.is_dir() && !t.join(MARKER).exists() && holds_anything(&t) {
+            return Err(refuse(format!(
+                "it holds files but no {MARKER}, so no sts-lab stage wrote it (pass --force to replace it, or choose another folder)"
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Take `dir` as a scratch folder that the caller removes afterwards: refused where an output
+/// folder without inputs would be ([`Claim::check`]), then created holding the [`MARKER`].
+pub fn claim_scratch(dir: &Path) -> Result<()> {
+    Claim::default().check(dir)?;
+    mark(dir)
+}
+
+/// Put the [`MARKER`] into folder `dir` (created if missing).
+pub fn mark(dir: &Path) -> Result<()> {
+    write_atomic(&dir.join(MARKER), MARKER_TEXT.as_bytes())
+}
+
+/// Whether folder `dir` has any entry (an unreadable folder counts as holding some).
+fn holds_anything(dir: &Path) -> bool {
+    std::fs::read_dir(dir).map_or(true, |mut e| e.next().is_some())
+}
+
+/// `path` absolute, its existing part with symbolic links resolved and the rest (not yet created)
+/// normalised, so that two names of one folder compare equal.
+fn resolved(path: &Path) -> std::io::Result<PathBuf> {
+    use std::path::Component;
+    let abs = std::path::absolute(path)?;
+    let parts: Vec<Component> = abs.components().collect();
+    for k in (1..=parts.len()).rev() {
+        let Ok(mut out) = parts[..k].iter().collect::<PathBuf>().canonicalize() else {
+            continue;
+        };
+        for part in &parts[k..] {
+            match part {
+                Component::ParentDir => {
+                    out.pop();
+                }
+                Component::Normal(n) => out.push(n),
+                _ => {}
+            }
+        }
+        return Ok(out);
+    }
+    Ok(abs)
+}
+
 impl OutputDir {
-    /// Take `target` for this process: lock it, clear what dead runs left, and create an empty
-    /// staging folder. An unwritable place or a live lock is an error before any work.
-    pub fn begin(target: &Path) -> Result<OutputDir> {
+    /// Take `target` for this process once `claim` allows it ([`Claim::check`]): lock it, clear
+    /// what dead runs left, and create an empty staging folder holding the [`MARKER`]. A refused
+    /// target, an unwritable place or a live lock is an error before any work.
+    pub fn begin(target: &Path, claim: &Claim) -> Result<OutputDir> {
+        claim.check(target)?;
         let name = target
             .file_name()
             .ok_or_else(|| Error::Usage(format!("{}: not a folder path", target.display())))?
@@ -87,6 +203,7 @@ impl OutputDir {
         };
         dir.recover(&parent, &name)?;
         std::fs::create_dir_all(&dir.staging).map_err(unwritable)?;
+        mark(&dir.staging)?;
         Ok(dir)
     }
 
@@ -153,28 +270,42 @@ fn alive(pid: u32) -> bool {
     !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
 }
 
-/// Create `lock` holding this process' id; a lock of a running process is an "in use" error, a
-/// dead process' lock is taken over.
+/// This machine's host name (Linux: the kernel's; elsewhere `$HOSTNAME`), which a lock names beside
+/// the process id: on a folder shared between the nodes of a cluster, only a lock of this host can
+/// be known dead.
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::env::var("HOSTNAME"))
+        .unwrap_or_default()
+        .trim()
+        .to_string()
+}
+
+/// Create `lock` (exclusively, which NFS and the other shared file systems of clusters honour)
+/// holding this host's name and this process' id; the lock of a running process, or of a process
+/// on another host, is an "in use" error; a dead process' lock on this host is taken over.
 fn take_lock(lock: &Path) -> Result<()> {
+    let here = host();
     for _ in 0..2 {
         match std::fs::OpenOptions::new().write(true).create_new(true).open(lock) {
             Ok(mut f) => {
                 return f
-                    .write_all(std::process::id().to_string().as_bytes())
+                    .write_all(format!("{here} {}", std::process::id()).as_bytes())
                     .map_err(|e| Error::io(lock, e));
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                 let holder = std::fs::read_to_string(lock).unwrap_or_default();
-                match holder.trim().parse::<u32>() {
-                    Ok(pid) if !alive(pid) => {
+                let (on, pid) = holder.trim().rsplit_once(' ').unwrap_or(("", holder.trim()));
+                match pid.parse::<u32>() {
+                    Ok(pid) if on == here && !alive(pid) => {
                         let _ = std::fs::remove_file(lock);
                     }
                     _ => {
                         return Err(Error::input(
                             crate::error::Location::file(lock),
                             format!(
-                                "output folder in use by another run (process {}): wait for it to finish, or remove the lock file if no run is going",
-                                holder.trim()
+                                "output folder in use by another run (process {pid}{}): wait for it to finish, or remove the lock file if no run is going",
+                                if on.is_empty() { String::new() } else { format!(" on {on}") }
                             ),
                         ))
                     }

@@ -49,14 +49,17 @@ pub struct C3dTrial {
 impl C3dTrial {
     /// Read a C3D file. A file that is not a readable C3D is an error naming it.
     pub fn read(path: &Path) -> Result<C3dTrial> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        Self::parse(&bytes, path)
+        Self::parse(
+            &crate::io::text::read_input(path, crate::io::text::MAX_INPUT_BYTES)?,
+            path,
+        )
     }
 
     /// Parse C3D bytes read from `path` (named in errors). The parser is guarded: whatever the bytes,
     /// the outcome is a trial or an error.
     pub fn parse(bytes: &[u8], path: &Path) -> Result<C3dTrial> {
         let bad = |m: String| Error::input(Location::file(path), m);
+        analog_layout_fits(bytes).map_err(|m| bad(format!("not a readable C3D file: {m}")))?;
         let kept = keep_cal_matrix(bytes);
         let c3d = guarded(|| c3dio::C3d::from_bytes(&kept).map_err(|e| e.to_string()))
             .ok_or_else(|| bad("not a readable C3D file: its blocks do not fit together".into()))?
@@ -66,7 +69,12 @@ impl C3dTrial {
             .iter()
             .find(|(u, _)| u.eq_ignore_ascii_case(&units))
             .map(|&(_, f)| f)
-            .ok_or_else(|| bad(format!("POINT:UNITS: expected mm, cm or m, found '{units}'")))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "POINT:UNITS: expected mm, cm or m, found '{}'",
+                    crate::io::text::excerpt(&units)
+                ))
+            })?;
         let markers = markers(&c3d, &units, path)?;
         let analog = analog_channels(&c3d);
         let matrices = cal_matrices(&c3d);
@@ -164,6 +172,96 @@ fn keep_cal_matrix(bytes: &[u8]) -> Vec<u8> {
         i += 1;
     }
     b
+}
+
+/// The header's analog layout agrees with ANALOG:USED: its analog samples per frame (word 3) are
+/// the channels used times the samples per channel per frame (word 10). The parser sizes its analog
+/// table from word 10 and ANALOG:USED before it checks them against word 3, so a header that claims
+/// more samples than the file holds would have it allocate gigabytes; such a file is refused first.
+fn analog_layout_fits(bytes: &[u8]) -> std::result::Result<(), String> {
+    let Some(p) = Parameters::of(bytes) else {
+        return Ok(()); // no parameter section: the parser says what is wrong
+    };
+    let (per_frame, per_channel) = (p.u16_at(4), p.u16_at(18));
+    let used = p.int("ANALOG", "USED").unwrap_or(0);
+    let (Some(per_frame), Some(per_channel)) = (per_frame, per_channel) else {
+        return Err("the header is shorter than 512 bytes".into());
+    };
+    if per_channel > 0 && used > 0 && usize::from(per_frame) != used * usize::from(per_channel) {
+        return Err(format!(
+            "the header's {per_frame} analog samples per frame are not ANALOG:USED {used} × {per_channel} samples per channel per frame"
+        ));
+    }
+    Ok(())
+}
+
+/// A C3D file's parameter section, read only as far as the analog layout check needs.
+struct Parameters<'a> {
+    bytes: &'a [u8],
+    /// First byte of the parameter section.
+    start: usize,
+    /// MIPS (processor type 86) stores its words big-endian; Intel and DEC little-endian.
+    big_endian: bool,
+}
+
+impl<'a> Parameters<'a> {
+    fn of(bytes: &'a [u8]) -> Option<Parameters<'a>> {
+        let start = 512 * (usize::from(*bytes.first()?).max(1) - 1);
+        let processor = *bytes.get(start + 3)?;
+        Some(Parameters {
+            bytes,
+            start,
+            big_endian: processor == 86,
+        })
+    }
+
+    fn u16_at(&self, at: usize) -> Option<u16> {
+        let b = [*self.bytes.get(at)?, *self.bytes.get(at + 1)?];
+        Some(if self.big_endian {
+            u16::from_be_bytes(b)
+        } else {
+            u16::from_le_bytes(b)
+        })
+    }
+
+    /// The first value of the integer parameter `group:name` (at most 10 000 records are read).
+    fn int(&self, group: &str, name: &str) -> Option<usize> {
+        let mut at = self.start + 4;
+        let mut group_id = None;
+        let mut candidates = Vec::new();
+        for _ in 0..10_000 {
+            let len = usize::from((*self.bytes.get(at)? as i8).unsigned_abs());
+            let id = *self.bytes.get(at + 1)? as i8;
+            let Some(label) = self.bytes.get(at + 2..at + 2 + len).filter(|_| len > 0) else {
+                break;
+            };
+            let next = at + 2 + len;
+            if id < 0 && label.eq_ignore_ascii_case(group.as_bytes()) {
+                group_id = Some(-id);
+            } else if id > 0 && label.eq_ignore_ascii_case(name.as_bytes()) {
+                candidates.push((id, next + 2));
+            }
+            match self.u16_at(next).map(usize::from) {
+                Some(offset) if offset > 0 => at = next + offset,
+                _ => break,
+            }
+        }
+        let g = group_id?;
+        let (_, data) = candidates.into_iter().find(|(id, _)| *id == g)?;
+        self.first_int(data)
+    }
+
+    /// The first value of the parameter whose type byte is at `at`: its type, dimensions, data.
+    fn first_int(&self, at: usize) -> Option<usize> {
+        let kind = *self.bytes.get(at)? as i8;
+        let dims = usize::from(*self.bytes.get(at + 1)?);
+        let data = at + 2 + dims;
+        match kind {
+            1 => self.bytes.get(data).map(|b| usize::from(*b)),
+            2 => self.u16_at(data).map(usize::from),
+            _ => None,
+        }
+    }
 }
 
 /// The 6x6 calibration matrices of FORCE_PLATFORM:CAL_MATRIX (Fortran order: loads row r, channel

@@ -163,6 +163,14 @@ impl Lab {
                 return bad(format!("[landmarks]: expected an entry for the required landmark {l}"));
             }
         }
+        let mut by_marker: BTreeMap<&str, &str> = BTreeMap::new();
+        for (landmark, marker) in &self.landmarks {
+            if let Some(first) = by_marker.insert(marker, landmark) {
+                return bad(format!(
+                    "[landmarks]: {first} and {landmark} are both mapped to the marker '{marker}': expected one marker per landmark"
+                ));
+            }
+        }
         for name in ["seat", "feet"] {
             if self.plate(name).is_none() {
                 return bad(format!("[[plates]]: expected a plate named '{name}'"));

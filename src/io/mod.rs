@@ -10,7 +10,7 @@ pub mod seat_contact;
 pub mod tables;
 pub mod text;
 
-pub use atomic::{write_atomic, OutputDir};
+pub use atomic::{write_atomic, Claim, OutputDir, MARKER};
 
 /// The SHA-256 of `bytes` as hex.
 ///
@@ -25,7 +25,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// The SHA-256 of the file at `path` in lowercase hex, or `unreadable: <why>` (provenance records
 /// what it could not read rather than failing).
 pub fn sha256_file(path: &std::path::Path) -> String {
-    std::fs::read(path).map_or_else(|e| format!("unreadable: {e}"), |b| sha256_hex(&b))
+    text::read_input(path, text::MAX_INPUT_BYTES).map_or_else(|e| format!("unreadable: {e}"), |b| sha256_hex(&b))
 }
 pub use lab::Lab;
 pub use ndi::{NdiTable, MISSING_NDI};
@@ -67,7 +67,7 @@ pub fn made_by(path: &std::path::Path, command: &str) -> crate::Result<std::path
 /// assert!(e.to_string().contains("/nonexistent/x.toml"));
 /// ```
 pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> crate::Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    let text = text::decode(text::read_input(path, text::MAX_SETTINGS_BYTES)?, path)?;
     toml::from_str(&text).map_err(|e| lab::toml_error(path, &text, &e))
 }
 

@@ -74,7 +74,10 @@ impl Header {
             let Some((key, value)) = content.split_once(':') else {
                 return Err(Error::input(
                     Location::at(file, line.number, 1),
-                    format!("expected a header line 'Key: value' or the 'Frame' column header, found '{content}'"),
+                    format!(
+                        "expected a header line 'Key: value' or the 'Frame' column header, found '{}'",
+                        text::excerpt(content)
+                    ),
                 ));
             };
             let key_lower = key.trim().to_ascii_lowercase();
@@ -115,7 +118,10 @@ impl Header {
         let frames: usize = frames_text.parse().map_err(|_| {
             Error::input(
                 Location::at(file, fl, fc),
-                format!("number of frames: expected an integer, found '{frames_text}'"),
+                format!(
+                    "number of frames: expected an integer, found '{}'",
+                    text::excerpt(&frames_text)
+                ),
             )
         })?;
         let frequency_hz: f64 = freq_text
@@ -125,7 +131,10 @@ impl Header {
             .ok_or_else(|| {
                 Error::input(
                     Location::at(file, ql, qc),
-                    format!("frequency: expected a positive number, found '{freq_text}'"),
+                    format!(
+                        "frequency: expected a positive number, found '{}'",
+                        text::excerpt(&freq_text)
+                    ),
                 )
             })?;
         let mut columns: Vec<String> = content
@@ -248,6 +257,7 @@ impl NdiTable {
         // lines are counted only for an error: the normal path keeps the byte offset alone
         let line = |byte: usize| text::LineCounter::new(body, header.columns_line + 1).line_at(byte);
         let mut byte = 0;
+        let mut previous = None;
         while rdr.read_byte_record(&mut rec).map_err(|e| {
             let at = e.position().map_or(byte, |p| p.byte() as usize);
             csv_error(file, line(at), e)
@@ -257,6 +267,10 @@ impl NdiTable {
                 continue;
             }
             check_row_length(&rec, columns.len(), file, || line(byte))?;
+            previous = Some(
+                next_frame(&rec[0], previous)
+                    .map_err(|m| Error::input(Location::at(file, line(byte), 1), format!("Frame: {m}")))?,
+            );
             for (j, col) in data.iter_mut().enumerate() {
                 col.push(parse_cell(&rec[j + 1]).ok_or_else(|| {
                     Error::input(
@@ -264,7 +278,7 @@ impl NdiTable {
                         format!(
                             "column '{}': expected a number, found '{}'",
                             columns[j],
-                            String::from_utf8_lossy(&rec[j + 1])
+                            text::excerpt(&String::from_utf8_lossy(&rec[j + 1]))
                         ),
                     )
                 })?);
@@ -312,7 +326,11 @@ impl NdiTable {
                 };
                 Error::input(
                     at,
-                    format!("Units: expected one of {}, found '{}'", names.join(", "), self.units),
+                    format!(
+                        "Units: expected one of {}, found '{}'",
+                        names.join(", "),
+                        text::excerpt(&self.units)
+                    ),
                 )
             })
     }
@@ -320,6 +338,22 @@ impl NdiTable {
     /// Read and parse an export file.
     pub fn read(path: &Path) -> Result<NdiTable> {
         Self::parse(&text::read_text(path)?, path)
+    }
+}
+
+/// The frame number in `cell`, which must follow `previous` by one: frames missing from the middle
+/// of an export would shift every later time.
+fn next_frame(cell: &[u8], previous: Option<u64>) -> std::result::Result<u64, String> {
+    let text = String::from_utf8_lossy(cell);
+    let frame: u64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a frame number, found '{}'", text::excerpt(&text)))?;
+    match previous {
+        Some(p) if frame != p + 1 => Err(format!(
+            "frame {frame} follows frame {p}: expected consecutive frames (frames missing or out of order)"
+        )),
+        _ => Ok(frame),
     }
 }
 

@@ -60,13 +60,20 @@ pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
                 ),
             ));
         }
+        let gated = |k: usize, quantity: &str| -> Result<f64> {
+            let v = csv.number(row, k)?;
+            crate::plausibility::gate(quantity)?
+                .check(v)
+                .map_err(|m| csv.error(row, k, &m.to_string()))?;
+            Ok(v)
+        };
         out.push(Participant {
             id: cell(0).to_string(),
             sex,
             age_years: csv.number(row, 2)?,
-            mass_kg: csv.number(row, 3)?,
+            mass_kg: gated(3, "participant_mass_kg")?,
             hip_to_floor_m: csv.number(row, 4)?,
-            height_m: csv.number(row, 5)?,
+            height_m: gated(5, "participant_height_m")?,
             training_status: cell(6).to_string(),
         });
     }

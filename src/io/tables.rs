@@ -22,14 +22,25 @@ impl CsvTable {
         self.rows.push(row);
     }
 
-    /// CSV text (RFC 4180 quoting where needed).
-    pub fn to_csv(&self) -> String {
+    /// CSV text (RFC 4180 quoting where needed). A row whose cell count differs from the
+    /// header's is an error (a bug in the table's maker), never a row silently left out.
+    ///
+    /// ```
+    /// let mut t = sts_lab::io::tables::CsvTable::new(&["a", "b"]);
+    /// t.rows.push(vec!["1".into(), "x,y".into()]);
+    /// assert_eq!(t.to_csv().unwrap(), "a,b\n1,\"x,y\"\n");
+    /// t.rows.push(vec!["2".into()]);
+    /// assert!(t.to_csv().is_err());
+    /// ```
+    pub fn to_csv(&self) -> crate::Result<String> {
+        let bug = |e: &dyn std::fmt::Display| crate::Error::Bug(format!("CSV table: {e}"));
         let mut w = csv::Writer::from_writer(Vec::new());
-        let _ = w.write_record(&self.header);
+        w.write_record(&self.header).map_err(|e| bug(&e))?;
         for r in &self.rows {
-            let _ = w.write_record(r);
+            w.write_record(r).map_err(|e| bug(&e))?;
         }
-        String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+        let bytes = w.into_inner().map_err(|e| bug(&e))?;
+        String::from_utf8(bytes).map_err(|e| bug(&e))
     }
 }
 
@@ -211,10 +222,17 @@ impl CsvInput {
     /// column and what was found.
     pub fn number(&self, row: usize, k: usize) -> crate::Result<f64> {
         let cell = self.text(row, k);
-        cell.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| self.error(row, k, &format!("{}: expected a number, found '{cell}'", self.names[k])))
+        cell.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            self.error(
+                row,
+                k,
+                &format!(
+                    "{}: expected a number, found '{}'",
+                    self.names[k],
+                    super::text::excerpt(cell)
+                ),
+            )
+        })
     }
 
     /// An input error at requested column `k` of data row `row` (file:line:column: message).

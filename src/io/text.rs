@@ -22,7 +22,76 @@ const BOM: &str = "\u{feff}";
 /// std::fs::remove_dir_all(&dir).unwrap();
 /// ```
 pub fn read_text(path: &Path) -> Result<String> {
-    decode(std::fs::read(path).map_err(|e| Error::io(path, e))?, path)
+    decode(read_input(path, MAX_INPUT_BYTES)?, path)
+}
+
+/// The largest input file read, bytes: a 600-s recording of 40 analog channels at 4 kHz in CSV is
+/// about 1 GB.
+pub const MAX_INPUT_BYTES: u64 = 2 << 30;
+
+/// The largest settings file (TOML, a case's record), bytes.
+pub const MAX_SETTINGS_BYTES: u64 = 16 << 20;
+
+/// The bytes of the input file `path`, which must be a regular file (a FIFO, device, socket or
+/// folder is refused by name, before it is opened, so a read never blocks) of at most `max_bytes`
+/// bytes; the read itself stops there too, should the file grow.
+///
+/// ```
+/// let e = sts_lab::io::text::read_input(std::path::Path::new("/dev/zero"), 1 << 20).unwrap_err();
+/// assert!(e.to_string().contains("a character device, not a regular file"), "{e}");
+/// ```
+pub fn read_input(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    let too_big = |n: u64| {
+        Error::input(
+            Location::file(path),
+            format!(
+                "{n} bytes: expected at most {max_bytes} bytes ({} MiB) for this input",
+                max_bytes >> 20
+            ),
+        )
+    };
+    if !meta.is_file() {
+        return Err(Error::input(
+            Location::file(path),
+            format!("{}, not a regular file: expected a file", kind(&meta.file_type())),
+        ));
+    }
+    if meta.len() > max_bytes {
+        return Err(too_big(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// What a file that is not a regular file is.
+fn kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        } else if t.is_char_device() {
+            return "a character device";
+        } else if t.is_block_device() {
+            return "a block device";
+        } else if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else {
+        "a special file"
+    }
 }
 
 /// `bytes` read from `path` as UTF-8 text without its byte-order mark (see [`read_text`]).
@@ -43,6 +112,26 @@ pub fn decode(bytes: Vec<u8>, path: &Path) -> Result<String> {
         None => text,
     })
 }
+
+/// At most [`EXCERPT_CHARS`] characters of `s`, for an error message that quotes what it found:
+/// a longer text is cut, with its length said.
+///
+/// ```
+/// assert_eq!(sts_lab::io::text::excerpt("abc"), "abc");
+/// let long = "x".repeat(10_000);
+/// assert!(sts_lab::io::text::excerpt(&long).len() < 80);
+/// ```
+pub fn excerpt(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= EXCERPT_CHARS {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(EXCERPT_CHARS).collect();
+    format!("{head}… ({n} characters)")
+}
+
+/// The most characters of a bad line or cell an error message quotes.
+pub const EXCERPT_CHARS: usize = 40;
 
 /// `text` without a leading byte-order mark.
 pub fn strip_bom(text: &str) -> &str {

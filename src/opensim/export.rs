@@ -55,7 +55,7 @@ pub fn export_case(case_dir: &Path) -> Result<Exported> {
         ("inverse_dynamics_setup.xml".into(), inverse_dynamics_setup(&name, &e)),
         (
             "path_joins.csv".into(),
-            path_joins(&fine, &record.controls.paths).to_csv(),
+            path_joins(&fine, &record.controls.paths).to_csv()?,
         ),
     ];
     let mut notes = Vec::new();

@@ -176,15 +176,27 @@ pub fn case_model(study: &Study, case: &Case, b: &Buttocks) -> Result<PredictMod
     Ok(model)
 }
 
+/// The prediction problem of one case of `study` on the buttocks `b`: its model ([`case_model`]),
+/// the routine `settings` with the solver the study's departures name, and the initial controls
+/// (section 3.2's cubic paths).
+pub fn case_problem(
+    study: &Study,
+    case: &Case,
+    b: &Buttocks,
+    settings: &RoutineSettings,
+) -> Result<(PredictModel, RoutineSettings, Controls)> {
+    let model = case_model(study, case, b)?;
+    let settings = settings.with_departures(&study.departures)?;
+    let initial = initial_controls(&model, crate::data::prediction_window()?);
+    Ok((model, settings, initial))
+}
+
 /// Predict one case of `study` with the buttocks `b` and the routine `settings` (the study's
 /// departures applied), with its events, checks and, with muscles, forces and geometry.
 pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let model = case_model(study, case, b)?;
-    let settings = &settings.with_departures(&study.departures)?;
-    let window = crate::data::prediction_window()?;
-    let initial = initial_controls(&model, window);
+    let (model, settings, initial) = case_problem(study, case, b, settings)?;
     let t = Instant::now();
-    let prediction = predict(&model, &initial, settings);
+    let prediction = predict(&model, &initial, &settings);
     let solve_time_s = t.elapsed().as_secs_f64();
     assess(study, case, model, initial, prediction, solve_time_s)
 }

@@ -8,7 +8,7 @@ use crate::body::passive::PassiveJoints;
 use crate::body::Vec2;
 use crate::contact::{KelvinVoigt, Spring};
 use crate::data;
-use crate::departures::Choices;
+use crate::departures::{Choices, Key};
 use crate::error::Result;
 use serde::Deserialize;
 
@@ -185,25 +185,25 @@ impl PredictModel {
     /// assert_eq!(m.initial_paths.sitting_hat_fixed_rad, None); // the relaxed HAT
     /// ```
     pub fn apply_departures(&mut self, choices: &Choices) -> Result<()> {
-        if self.muscles.is_some() && choices.get("vasti_origin") == "as_printed" {
+        if self.muscles.is_some() && choices.is(Key::VastiOrigin, "as_printed")? {
             let (leg, thigh) = (self.chain.leg.length_m, self.chain.thigh.length_m);
             self.muscles = Some(crate::muscles::Musculature::thesis_as_printed(leg, thigh, &["vasti"])?);
         }
         let ip = &mut self.initial_paths;
-        if let Some(&[a, b]) = choices.values("intermediate_shares").as_deref() {
+        if let Some(&[a, b]) = choices.values(Key::IntermediateShares).as_deref() {
             ip.intermediate_shares = [a, b];
         }
-        ip.sitting_hat_fixed_rad = choices.values("sitting_hat").and_then(|v| v.first().copied());
-        if let Some(&[mu]) = choices.values("seat_friction").as_deref() {
+        ip.sitting_hat_fixed_rad = choices.values(Key::SittingHat).and_then(|v| v.first().copied());
+        if let Some(&[mu]) = choices.values(Key::SeatFriction).as_deref() {
             self.seat_friction = mu;
         }
-        if let (Some(m), Some(&[r])) = (self.muscles.as_mut(), choices.values("condyle_radius").as_deref()) {
+        if let (Some(m), Some(&[r])) = (self.muscles.as_mut(), choices.values(Key::CondyleRadius).as_deref()) {
             m.model.pulley.condyle_radius_m = r;
         }
-        if let (Some(m), Some(&[rho])) = (self.muscles.as_mut(), choices.values("rho_units").as_deref()) {
+        if let (Some(m), Some(&[rho])) = (self.muscles.as_mut(), choices.values(Key::RhoUnits).as_deref()) {
             m.rho = rho;
         }
-        let effort = choices.get("cost_torque_moments");
+        let effort = choices.get(Key::CostTorqueMoments);
         self.effort = Effort::named(effort)
             .ok_or_else(|| crate::error::Error::Bug(format!("cost_torque_moments '{effort}' has no effort")))?;
         Ok(())
@@ -309,7 +309,7 @@ impl PredictModel {
             initial_paths: t.initial_paths,
             body,
             muscles: None,
-            effort: Effort::named(Choices::default().get("cost_torque_moments"))
+            effort: Effort::named(Choices::default().get(Key::CostTorqueMoments))
                 .unwrap_or(Effort { net: false, legs: 1.0 }),
         })
     }

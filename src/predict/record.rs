@@ -61,13 +61,25 @@ impl CaseRecord {
 
     /// Read a record; errors name the file and the line.
     pub fn read(path: &Path) -> Result<CaseRecord> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::input(
+        let bytes = crate::io::text::read_input(path, crate::io::text::MAX_SETTINGS_BYTES).map_err(|e| match e {
+            Error::Io { source, .. } => Error::input(
                 Location::file(path),
-                format!("{e}; run `sts-lab predict` to write the case's {CASE_RECORD}"),
-            )
+                format!("{source}; run `sts-lab predict` to write the case's {CASE_RECORD}"),
+            ),
+            e => e,
         })?;
-        toml::from_str(&text).map_err(|e| Error::input(Location::file(path), e.to_string()))
+        let text = crate::io::text::decode(bytes, path)?;
+        let mut r: CaseRecord = toml::from_str(&text).map_err(|e| Error::input(Location::file(path), e.to_string()))?;
+        for (what, name) in [("study", &r.study), ("case name", &r.case.name)] {
+            if !crate::io::safe_name(name) {
+                return Err(Error::input(
+                    Location::file(path),
+                    format!("{what} '{name}': expected letters, digits, '_' and '-' only (it names an output folder)"),
+                ));
+            }
+        }
+        r.buttocks = r.buttocks.checked(path)?;
+        Ok(r)
     }
 
     /// The case's results rebuilt from the record: its model from the inputs, the motion evaluated

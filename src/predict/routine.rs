@@ -176,20 +176,33 @@ pub struct RoutineSettings {
     pub solver: Solver,
 }
 
+/// The highest Bézier degree a routine may raise its paths to: each degree adds a control point
+/// per path, and beyond 20 the Bernstein basis is ill-conditioned in double precision.
+pub const MAX_DEGREE: usize = 20;
+
 impl RoutineSettings {
     /// These settings with the solver the departures `choices` name.
     pub fn with_departures(&self, choices: &crate::departures::Choices) -> crate::error::Result<RoutineSettings> {
-        let name = choices.get("solver");
+        let name = choices.get(crate::departures::Key::Solver);
         let solver =
             Solver::named(name).ok_or_else(|| crate::error::Error::Bug(format!("solver '{name}' is not a solver")))?;
         Ok(RoutineSettings { solver, ..self.clone() })
     }
 
     /// Every setting in its valid range, or the name of the first that is not.
+    ///
+    /// ```
+    /// let mut s = sts_lab::experiment::load(None, None).unwrap().experiment.predict.routine;
+    /// assert_eq!(s.check(), Ok(()));
+    /// s.max_degree = 1000;
+    /// assert_eq!(s.check(), Err("max_degree"));
+    /// ```
     pub fn check(&self) -> std::result::Result<(), &'static str> {
         let ok = |c: bool, name| if c { Ok(()) } else { Err(name) };
-        ok(self.max_evaluations > 0, "max_evaluations")?;
-        ok(self.max_degree >= 3, "max_degree")?;
+        // upper bounds: work a run can finish (the thesis' routine stops at degree 8 within a few
+        // thousand evaluations)
+        ok((1..=1_000_000).contains(&self.max_evaluations), "max_evaluations")?;
+        ok((3..=MAX_DEGREE).contains(&self.max_degree), "max_degree")?;
         ok(self.relative_cost_tolerance >= 0.0, "relative_cost_tolerance")?;
         ok(self.settle_degrees >= 1, "settle_degrees")?;
         ok(self.tolerance > 0.0 && self.tolerance.is_finite(), "tolerance")?;

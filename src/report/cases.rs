@@ -4,7 +4,7 @@
 //! muscles the normalised forces (5.13), moment arms (5.7) and the patellar pulley (5.4).
 
 use super::{missing, numbers};
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::io::tables::CsvInput;
 use crate::muscles::{Musculature, MUSCLE_ORDER};
 use crate::plot::{Band, Chart, Series};
@@ -45,6 +45,9 @@ fn caption(case: &Case, what: &str, kind: Kind) -> String {
 }
 
 /// The CSV files of a case folder that its figures draw on.
+/// The tables sampled at the motion's times, as paths.csv is: one row per sample each.
+const SAMPLED_TABLES: [&str; 4] = ["reactions.csv", "torques.csv", "muscles.csv", "initial_paths.csv"];
+
 const CASE_TABLES: [&str; 8] = [
     "paths.csv",
     "reactions.csv",
@@ -83,10 +86,21 @@ impl Case {
 
     /// The case in `dir` of `study` whose summary is `summary`: its case.toml and tables read.
     fn of(study: &str, dir: &Path, summary: Summary) -> Case {
-        let tables = CASE_TABLES
+        let mut tables: BTreeMap<&'static str, Result<CsvInput>> = CASE_TABLES
             .iter()
             .map(|f| (*f, CsvInput::read(&dir.join(f), &[])))
             .collect();
+        let samples = tables["paths.csv"].as_ref().ok().map(CsvInput::len);
+        for f in SAMPLED_TABLES {
+            let rows = tables[f].as_ref().ok().map(CsvInput::len);
+            if let (Some(n), Some(rows)) = (samples, rows.filter(|r| Some(*r) != samples)) {
+                let e = Error::input(
+                    Location::file(&dir.join(f)),
+                    format!("{rows} rows where paths.csv has {n}: expected one row per sample of the motion (a truncated or mixed-up file)"),
+                );
+                tables.insert(f, Err(e));
+            }
+        }
         Case {
             study: study.to_string(),
             name: dir
@@ -211,19 +225,9 @@ fn rmse_note(rmse_deg: Option<[f64; 3]>, thesis_deg: Option<[f64; 3]>) -> String
 /// The case folders under `predict` (`<study>/<case>/` with a summary.toml), sorted, each read
 /// once; a case whose summary cannot be read is a note in `skipped`.
 pub fn cases(predict: &Path, skipped: &mut Vec<String>) -> Vec<Case> {
-    // folders only, not the hidden staging folders of a run in progress
-    let visible = |p: &Path| p.is_dir() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
-    let dirs = |p: &Path| super::sorted_entries(p, visible);
     let mut out = Vec::new();
-    for study in dirs(predict) {
-        let study_name = study
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default();
-        for dir in dirs(&study) {
-            if !dir.join("summary.toml").exists() {
-                continue;
-            }
+    for (study_name, study) in super::named_folders(predict, |_| true, skipped) {
+        for (_, dir) in super::named_folders(&study, |p| p.join("summary.toml").exists(), skipped) {
             match Case::read(&study_name, &dir) {
                 Ok(case) => out.push(case),
                 Err(e) => skipped.push(format!("unreadable: {e}")),

@@ -35,8 +35,17 @@ pub struct Index<'a> {
     pub embed: Option<&'a BTreeMap<String, Vec<u8>>>,
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+/// `s` escaped for HTML text and for a quoted attribute value (`&`, `<`, `>`, `"` and `'`).
+///
+/// ```
+/// assert_eq!(sts_lab::report::html::escape("a\"><b onclick='x'>&"), "a&quot;&gt;&lt;b onclick=&#39;x&#39;&gt;&amp;");
+/// ```
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&#39;")
 }
 
 /// An HTML table: header cells and rows of cells (text, escaped here).

@@ -44,5 +44,31 @@ pub fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<PathBuf> 
     v
 }
 
+/// The folders of `dir` that pass `keep`, sorted, each with its name. Hidden folders (a run's
+/// staging) are left out; so is a folder whose name sts-lab would not have given (letters, digits,
+/// `_` and `-` only), with a note in `skipped`, so that no name from the file system reaches a
+/// figure's file name or the HTML unchecked.
+pub fn named_folders(dir: &Path, keep: impl Fn(&Path) -> bool, skipped: &mut Vec<String>) -> Vec<(String, PathBuf)> {
+    let mut out = Vec::new();
+    for p in sorted_entries(dir, |p| p.is_dir() && keep(p)) {
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        if name.starts_with('.') {
+            continue;
+        }
+        if crate::io::safe_name(&name) {
+            out.push((name, p));
+        } else {
+            skipped.push(format!(
+                "{}: a folder name sts-lab does not write (expected letters, digits, '_' and '-' only)",
+                p.display()
+            ));
+        }
+    }
+    out
+}
+
 /// The folder of the print versions, under the report's.
 pub const PRINT_DIR: &str = "print";

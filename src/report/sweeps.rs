@@ -2,7 +2,7 @@
 //! sweep`): each output against each numeric axis (one line per value of a second axis), the
 //! feasibility map, the boundary of a chair-height or strength sweep, and the results table.
 
-use super::html::table as html_table;
+use super::html::{escape, table as html_table};
 use crate::error::Result;
 use crate::io::tables::CsvInput;
 use crate::plot::{Chart, Series};
@@ -222,7 +222,7 @@ impl SweepResults {
 
     /// The section's HTML: the boundary (chair sweeps) and the results table.
     pub fn html(&self) -> String {
-        let mut h = format!("<h3>Sweep {}</h3>\n", self.name);
+        let mut h = format!("<h3>Sweep {}</h3>\n", escape(&self.name));
         if let Some(b) = self.boundary() {
             h += &b;
         }
@@ -235,7 +235,7 @@ impl SweepResults {
                     || ["case", "rose", "why_not", "cost_torque_n2m2s", "duration_s"].contains(&c.as_str())
                     || c.starts_with("peak_")
                     || c.starts_with("capacity_ratio_")
-                    || ["solver_status", "wall_time_s"].contains(&c.as_str())
+                    || *c == "solver_status"
             })
             .map(|(k, _)| k)
             .collect();
@@ -248,7 +248,7 @@ impl SweepResults {
         h += &html_table(&header, &rows);
         h += &format!(
             "<p>All columns: <code>analysis/sweeps/{}/results.csv</code> and <code>results.parquet</code>.</p>\n",
-            self.name
+            escape(&self.name)
         );
         h
     }
@@ -265,16 +265,13 @@ fn trimmed(v: &str) -> String {
 /// Every sweep under `analysis/sweeps/` with a results table, by name (the files read go to
 /// `inputs`); a table that cannot be read is skipped with its reason.
 pub fn read(analysis: &Path, inputs: &mut Vec<PathBuf>, skipped: &mut Vec<String>) -> Vec<SweepResults> {
-    let dirs = super::sorted_entries(&analysis.join("sweeps"), |p| p.join("results.csv").is_file());
+    let dirs = super::named_folders(&analysis.join("sweeps"), |p| p.join("results.csv").is_file(), skipped);
     let mut out = Vec::new();
-    for dir in dirs {
+    for (name, dir) in dirs {
         let path = dir.join("results.csv");
         match read_one(&path) {
             Ok(mut s) => {
-                s.name = dir
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_string())
-                    .unwrap_or_default();
+                s.name = name;
                 inputs.push(path);
                 out.push(s);
             }

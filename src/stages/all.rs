@@ -16,6 +16,8 @@ use std::time::Instant;
 pub struct AllOptions {
     /// Project root: raw_data/, analysis/ and reports/ are written under it.
     pub root: PathBuf,
+    /// Replace output folders that sts-lab did not write.
+    pub force: bool,
     pub quiet: bool,
 }
 
@@ -54,7 +56,7 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     std::fs::create_dir_all(&opts.root).map_err(|e| crate::Error::io(&opts.root, e))?;
     let here = std::env::current_dir().map_err(|e| crate::Error::io(Path::new("."), e))?;
     std::env::set_current_dir(&opts.root).map_err(|e| crate::Error::io(&opts.root, e))?;
-    let summary = run_in_root(opts.quiet);
+    let summary = run_in_root(opts.force, opts.quiet);
     std::env::set_current_dir(&here).map_err(|e| crate::Error::io(&here, e))?;
     let mut summary = summary?;
     summary.report.index = opts.root.join(&summary.report.index);
@@ -62,10 +64,11 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
 }
 
 /// The chain in the working folder.
-fn run_in_root(quiet: bool) -> Result<AllSummary> {
+fn run_in_root(force: bool, quiet: bool) -> Result<AllSummary> {
     let root = Path::new("");
     let opts = AllOptions {
         root: root.to_path_buf(),
+        force,
         quiet,
     };
     let raw = opts.root.join("raw_data");
@@ -82,6 +85,7 @@ fn run_in_root(quiet: bool) -> Result<AllSummary> {
         raw,
         out: out.clone(),
         config: Default::default(),
+        force,
         quiet: opts.quiet,
     })?;
     let t_ingest = t.elapsed().as_secs_f64();
@@ -91,6 +95,7 @@ fn run_in_root(quiet: bool) -> Result<AllSummary> {
         ingest: out.clone(),
         out: buttocks.clone(),
         experiment: None,
+        force,
         quiet: opts.quiet,
     })?;
     let t_fit = t.elapsed().as_secs_f64();
@@ -102,6 +107,7 @@ fn run_in_root(quiet: bool) -> Result<AllSummary> {
         out: predict_out.clone(),
         experiment: None,
         table_4_1: false,
+        force,
         quiet: opts.quiet,
     })?;
     let t_predict = t.elapsed().as_secs_f64();
@@ -113,6 +119,7 @@ fn run_in_root(quiet: bool) -> Result<AllSummary> {
         single_file: false,
         analysis: opts.root.join("analysis"),
         out: opts.root.join("reports"),
+        force,
     })?;
     let timings = vec![
         StageTiming {

@@ -122,6 +122,7 @@ pub fn markdown(results: &[BenchResult], context: &BenchContext, command: &str) 
 /// cohort, ingest reads it back, fit-buttocks fits the four models to it; then the figures of
 /// [`predict`].
 pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
+    crate::io::atomic::claim_scratch(dir)?;
     let raw = dir.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {
@@ -154,6 +155,7 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
         ingest: out,
         out: dir.join("analysis/buttocks"),
         experiment: None,
+        force: false,
         quiet,
     })?;
     let fit_result = BenchResult {
@@ -226,6 +228,7 @@ fn timed_ingest(raw: &Path, out: &Path, what: &str, quiet: bool) -> Result<Bench
             raw: raw.to_path_buf(),
             out: out.to_path_buf(),
             config: Default::default(),
+            force: false,
             quiet,
         })?);
         seconds.push(t.elapsed().as_secs_f64());
@@ -269,13 +272,13 @@ pub fn predict() -> Result<Vec<BenchResult>> {
 fn chapter_3() -> Result<BenchResult> {
     use rayon::prelude::*;
     let study = embedded_study("chapter3")?;
-    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     let t = Instant::now();
     let runs: Vec<(f64, usize)> = study
         .cases
         .par_iter()
         .map(|case| {
-            let (model, initial) = case_on(case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)?;
+            let (model, settings, initial) =
+                problem(&study, case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)?;
             let p = crate::predict::routine::predict(&model, &initial, &settings);
             Ok((p.evaluation.cost, p.history.iter().map(|r| r.evaluations).sum()))
         })
@@ -305,7 +308,7 @@ const MID_RISE_Q_NM: [f64; 3] = [-15.0, -45.0, -35.0];
 /// posture (path lengths with wrapping, central differences), eq 5.12 (the active-set box QP, from
 /// the lower bounds as the prediction runs it) and eq 5.9 (clarabel). Items are the repetitions.
 fn muscles() -> Result<Vec<BenchResult>> {
-    let (model, _) = study_case("chapter5")?;
+    let (model, _, _) = study_case("chapter5")?;
     let m = model
         .muscles
         .ok_or_else(|| Error::Bug("the chapter5 study has no muscles".into()))?;
@@ -346,38 +349,45 @@ fn muscles() -> Result<Vec<BenchResult>> {
 /// Evaluations timed for the predict figure.
 const EVALUATIONS: usize = 200;
 
-/// The case of the embedded study `name` with its buttocks model's Table 4.1 parameters (the
-/// thesis' own L, κ = 1; muscles when the study has them), and its initial paths.
-fn study_case(name: &str) -> Result<(crate::predict::PredictModel, crate::predict::controls::Controls)> {
-    let case = &embedded_study(name)?.cases[0]; // Study::parse: at least one case
-    case_on(case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)
+/// The problem of the first case of the embedded study `name` on its buttocks model's Table 4.1
+/// parameters, as `sts-lab predict --table-4-1` builds it ([`problem`]).
+fn study_case(name: &str) -> Result<Problem> {
+    let study = embedded_study(name)?;
+    let case = &study.cases[0]; // Study::parse: at least one case
+    problem(&study, case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)
 }
 
-/// The embedded study `name`.
+/// The embedded study `name` as `sts-lab predict` reads it: the default experiment's departures
+/// overlaid on the study's own.
 fn embedded_study(name: &str) -> Result<crate::study::Study> {
-    (crate::study::Study::embedded()?.into_iter())
+    let mut study = (crate::study::Study::embedded()?.into_iter())
         .find(|s| s.name == name)
-        .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))
+        .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
+    study.departures = crate::experiment::load(None, None)?
+        .experiment
+        .departures
+        .overlaid(&study.departures);
+    Ok(study)
 }
 
-/// The prediction model of `case` on the buttocks `b` (with muscles when the case has them) and
-/// its initial paths.
-fn case_on(
-    case: &crate::study::Case,
-    b: &crate::study::Buttocks,
-) -> Result<(crate::predict::PredictModel, crate::predict::controls::Controls)> {
-    let mut model = b.predict_model(case.chair_height_m, case.w_t_n2)?;
-    if case.muscles {
-        model = model.with_muscles()?;
-    }
-    let initial = crate::predict::controls::initial_controls(&model, crate::data::prediction_window()?);
-    Ok((model, initial))
+/// A case's prediction problem: its model, the routine settings and the initial controls.
+type Problem = (
+    crate::predict::PredictModel,
+    crate::predict::routine::RoutineSettings,
+    crate::predict::controls::Controls,
+);
+
+/// The problem of `case` of `study` on the buttocks `b` with the default experiment's `[predict]`
+/// settings, built by the function `sts-lab predict` builds its cases with.
+fn problem(study: &crate::study::Study, case: &crate::study::Case, b: &crate::study::Buttocks) -> Result<Problem> {
+    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
+    crate::predict::case::case_problem(study, case, b, &settings)
 }
 
 /// The initial paths of the Chapter 4 case through the prediction model, timed over
 /// [`EVALUATIONS`] evaluations; items are the time samples evaluated.
 fn predict_evaluation() -> Result<BenchResult> {
-    let (model, initial) = study_case("chapter4")?;
+    let (model, _, initial) = study_case("chapter4")?;
     let t = Instant::now();
     let mut samples = 0;
     for _ in 0..EVALUATIONS {
@@ -396,8 +406,7 @@ fn predict_evaluation() -> Result<BenchResult> {
 /// issue's one-core figure; `None`: every core, the muscle-driven issue's wall-time figure); items
 /// are the whole-motion evaluations of its stages.
 fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
-    let (model, initial) = study_case(name)?;
-    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
+    let (model, settings, initial) = study_case(name)?;
     timed_prediction(name, (&model, &initial, &settings), threads)
 }
 
@@ -451,15 +460,16 @@ const FITTED_REPEATS: usize = 3;
 /// figure per seed and case (the median of its runs, with their range), then min/median/max per
 /// case over the seeds. `dir` is removed afterwards.
 pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>> {
-    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     let mut out = Vec::new();
     let mut per_case: Vec<(String, Vec<f64>)> = Vec::new();
+    crate::io::atomic::claim_scratch(dir)?;
     for &seed in seeds {
         let buttocks = fitted_cohort(&dir.join(format!("seed_{seed}")), seed, quiet)?;
         for name in ["chapter4", "chapter5"] {
-            let case = &embedded_study(name)?.cases[0]; // Study::parse: at least one case
+            let study = embedded_study(name)?;
+            let case = &study.cases[0]; // Study::parse: at least one case
             let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
-            let (model, initial) = case_on(case, &b)?;
+            let (model, settings, initial) = problem(&study, case, &b)?;
             let r = repeated_prediction(name, (&model, &initial, &settings))?;
             let (seconds, label) = (r.seconds, format!("{name} case"));
             out.push(BenchResult {
@@ -534,6 +544,7 @@ fn fitted_cohort(dir: &Path, seed: u64, quiet: bool) -> Result<std::path::PathBu
         raw,
         out: ingested.clone(),
         config: Default::default(),
+        force: false,
         quiet,
     })?;
     let buttocks = dir.join("analysis/buttocks");
@@ -541,6 +552,7 @@ fn fitted_cohort(dir: &Path, seed: u64, quiet: bool) -> Result<std::path::PathBu
         ingest: ingested,
         out: buttocks.clone(),
         experiment: None,
+        force: false,
         quiet,
     })?;
     Ok(buttocks)
@@ -553,8 +565,7 @@ const SCALING: [(usize, usize); 5] = [(251, 8), (501, 8), (1001, 8), (501, 6), (
 /// samples (the model's step: the window over samples − 1) and with the highest degree of the
 /// routine, for the runs of [`SCALING`].
 pub fn scaling() -> Result<Vec<BenchResult>> {
-    let (model, initial) = study_case("chapter4")?;
-    let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
+    let (model, settings, initial) = study_case("chapter4")?;
     let window_s = initial.paths[0].window.window_s;
     SCALING
         .iter()

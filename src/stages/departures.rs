@@ -34,6 +34,8 @@ pub struct DeparturesOptions {
     pub experiment: Option<PathBuf>,
     /// Flip only these departures (keys of the registry); empty: every one.
     pub only: Vec<String>,
+    /// Replace an output folder that sts-lab did not write.
+    pub force: bool,
     pub quiet: bool,
 }
 
@@ -63,10 +65,11 @@ fn ingests(opts: &DeparturesOptions, dir: &Path, conventions: &[String]) -> Resu
                 seat_off_fx: Some(rule),
                 ..Default::default()
             },
+            force: false,
             quiet: true,
         })?;
         if !opts.quiet {
-            println!("departures: ingest with seat_off_fx = {c}");
+            super::progress::note(&format!("departures: ingest with seat_off_fx = {c}"));
         }
         out.insert(c.clone(), target);
     }
@@ -87,7 +90,15 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let lab = crate::io::lab::Lab::read(&lab_path)?.events.seat_off_fx;
     let base = loaded.experiment.departures.clone();
     let planned = pipeline::planned(pipeline::selected(plan(&base)?, &opts.only)?, &base, lab)?;
-    let out = crate::io::OutputDir::begin(&opts.out)?;
+    let inputs: Vec<&Path> = [Some(opts.raw.as_path()), opts.experiment.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    let claim = crate::io::Claim {
+        inputs: &inputs,
+        replace_unmarked: opts.force,
+    };
+    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
     let mut conventions: Vec<String> = planned.iter().map(|p| p.convention.clone()).collect();
     conventions.sort();
     conventions.dedup();
@@ -98,7 +109,7 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let mut fit_of_run = Vec::new();
     for p in &planned {
         let contact = ingest_dirs[&p.convention].join("seat_contact.csv");
-        let bytes = std::fs::read(&contact).map_err(|e| Error::io(&contact, e))?;
+        let bytes = crate::io::text::read_input(&contact, crate::io::text::MAX_INPUT_BYTES)?;
         let key = (crate::io::sha256_hex(&bytes), p.thickness.clone());
         if !fits.contains_key(&key) {
             let mut config = loaded.experiment.fit_buttocks.clone();
@@ -155,13 +166,13 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let prov = provenance("departures", &config, &sources)?;
     write_with_provenance(
         &out.path().join("results.csv"),
-        results_csv(&outcomes).as_bytes(),
+        results_csv(&outcomes)?.as_bytes(),
         &prov,
     )?;
     write_with_provenance(&out.path().join("results.parquet"), &results_parquet(&outcomes)?, &prov)?;
     write_with_provenance(
         &out.path().join("changes.csv"),
-        changes_csv(&outcomes).as_bytes(),
+        changes_csv(&outcomes)?.as_bytes(),
         &prov,
     )?;
     out.commit()?;

@@ -13,8 +13,9 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Export the case predicted into `case_dir` into `out` (default:
-/// `analysis/opensim/<study>/<case>/`), replaced whole; returns the folder and what was written.
-pub fn opensim(case_dir: &Path, out: Option<&Path>) -> Result<(PathBuf, Exported)> {
+/// `analysis/opensim/<study>/<case>/`), replaced whole (one sts-lab did not write only when
+/// `force`); returns the folder and what was written.
+pub fn opensim(case_dir: &Path, out: Option<&Path>, force: bool) -> Result<(PathBuf, Exported)> {
     let exported = export_case(case_dir)?;
     let out = out.map_or_else(
         || Path::new("analysis/opensim").join(&exported.study).join(&exported.case),
@@ -22,7 +23,7 @@ pub fn opensim(case_dir: &Path, out: Option<&Path>) -> Result<(PathBuf, Exported
     );
     let config = config([("case", case_dir.display().to_string().into())]);
     let prov = provenance("export", &config, &[case_dir.join(CASE_RECORD)])?;
-    let dir = crate::io::OutputDir::begin(&out)?;
+    let dir = crate::io::OutputDir::begin(&out, &claim(&[case_dir], force))?;
     for (name, text) in &exported.files {
         write_with_provenance(&dir.path().join(name), text.as_bytes(), &prov)?;
     }
@@ -38,14 +39,15 @@ pub struct TrialsExported {
 }
 
 /// Export every trial of the lab's export folder `raw` as OpenSim markers and external loads into
-/// `out` (default `analysis/opensim/trials/`), replaced whole; a trial that cannot be read is
-/// listed with why and the others go on. Progress as [`Progress`], silent when `quiet`.
-pub fn opensim_trials(raw: &Path, out: Option<&Path>, quiet: bool) -> Result<(PathBuf, TrialsExported)> {
+/// `out` (default `analysis/opensim/trials/`), replaced whole (one sts-lab did not write only when
+/// `force`); a trial that cannot be read is listed with why and the others go on. Progress as
+/// [`Progress`], silent when `quiet`.
+pub fn opensim_trials(raw: &Path, out: Option<&Path>, force: bool, quiet: bool) -> Result<(PathBuf, TrialsExported)> {
     let folder = LabFolder::open(raw, &IngestConfig::default())?;
     let out = out.map_or_else(|| PathBuf::from("analysis/opensim/trials"), Path::to_path_buf);
     let config = config([("raw", raw.display().to_string().into())]);
     let prov = provenance("export", &config, &folder.sources)?;
-    let dir = crate::io::OutputDir::begin(&out)?;
+    let dir = crate::io::OutputDir::begin(&out, &claim(&[raw], force))?;
     let progress = Progress::new(folder.inputs.len() as u64, "export", quiet);
     let results: Vec<(String, Result<()>)> = folder
         .inputs
@@ -75,6 +77,14 @@ pub fn opensim_trials(raw: &Path, out: Option<&Path>, quiet: bool) -> Result<(Pa
             rejected,
         },
     ))
+}
+
+/// An export's claim on its output folder: clear of `inputs`.
+fn claim<'a>(inputs: &'a [&'a Path], force: bool) -> crate::io::Claim<'a> {
+    crate::io::Claim {
+        inputs,
+        replace_unmarked: force,
+    }
 }
 
 /// The console summary of [`opensim_trials`].

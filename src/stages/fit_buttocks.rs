@@ -23,6 +23,8 @@ pub struct FitOptions {
     pub out: PathBuf,
     /// Experiment whose `[fit_buttocks]` settings are used; `None`: the embedded default.
     pub experiment: Option<PathBuf>,
+    /// Replace an output folder that sts-lab did not write.
+    pub force: bool,
     pub quiet: bool,
 }
 
@@ -31,7 +33,15 @@ pub struct FitOptions {
 pub fn run(opts: &FitOptions) -> Result<PopulationFit> {
     let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let contact_path = crate::io::made_by(&opts.ingest.join("seat_contact.csv"), "sts-lab ingest RAW")?;
-    let out = crate::io::OutputDir::begin(&opts.out)?;
+    let inputs: Vec<&Path> = [Some(opts.ingest.as_path()), opts.experiment.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    let claim = crate::io::Claim {
+        inputs: &inputs,
+        replace_unmarked: opts.force,
+    };
+    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
     let contact = read_seat_contact(&contact_path)?;
     let progress = Progress::new(Model::ALL.len() as u64, "fit", opts.quiet);
     let summary = fit_population(
@@ -69,7 +79,7 @@ const CHOSEN_HEADER: &str =
 # alpha -, c N s/m. The element's undeformed thickness is thickness_factor x the L measured at\n\
 # contact loss.\n";
 
-fn errors_csv(s: &PopulationFit) -> String {
+fn errors_csv(s: &PopulationFit) -> Result<String> {
     let mut table = CsvTable::new(&["participant", "trial", "model", "sse_per_frame"]);
     for (tr, errs) in s.trials.iter().zip(&s.trial_errors) {
         for (m, e) in Model::ALL.iter().zip(errs) {
@@ -84,7 +94,7 @@ fn errors_csv(s: &PopulationFit) -> String {
     table.to_csv()
 }
 
-fn participant_errors_csv(s: &PopulationFit) -> String {
+fn participant_errors_csv(s: &PopulationFit) -> Result<String> {
     let mut table = CsvTable::new(&["participant", "model", "trials", "sse_per_frame"]);
     for (p, n, errs) in &s.participant_errors {
         for (m, e) in Model::ALL.iter().zip(errs) {
@@ -94,7 +104,7 @@ fn participant_errors_csv(s: &PopulationFit) -> String {
     table.to_csv()
 }
 
-fn simulated_force_csv(s: &PopulationFit) -> String {
+fn simulated_force_csv(s: &PopulationFit) -> Result<String> {
     let mut header: Vec<String> = [
         "participant",
         "trial",
@@ -134,7 +144,7 @@ fn simulated_force_csv(s: &PopulationFit) -> String {
 /// Points of the force-stretch curves over the measured range.
 const CURVE_POINTS: usize = 201;
 
-fn force_stretch_csv(s: &PopulationFit) -> String {
+fn force_stretch_csv(s: &PopulationFit) -> Result<String> {
     let mut header = vec!["stretch".to_string()];
     header.extend(Model::ALL.iter().map(|m| format!("{}_spring_n", m.key())));
     let mut table = CsvTable::new(&header);
@@ -154,12 +164,12 @@ fn write_outputs(out: &Path, s: &PopulationFit, sources: &[PathBuf]) -> Result<(
         ("fits.toml", toml_with_header(FITS_HEADER, &s.fits_file()?)?),
         ("stats.toml", toml_with_header(STATS_HEADER, &s.stats_file())?),
         ("chosen.toml", toml_with_header(CHOSEN_HEADER, &s.chosen_file())?),
-        ("errors.csv", errors_csv(s)),
-        ("participant_errors.csv", participant_errors_csv(s)),
-        ("simulated_force.csv", simulated_force_csv(s)),
-        ("force_stretch.csv", force_stretch_csv(s)),
-        ("rejected.csv", rejected_csv(&s.rejected)),
-        ("outliers.csv", outliers_csv(s)),
+        ("errors.csv", errors_csv(s)?),
+        ("participant_errors.csv", participant_errors_csv(s)?),
+        ("simulated_force.csv", simulated_force_csv(s)?),
+        ("force_stretch.csv", force_stretch_csv(s)?),
+        ("rejected.csv", rejected_csv(&s.rejected)?),
+        ("outliers.csv", outliers_csv(s)?),
     ];
     for (name, text) in files {
         write_with_provenance(&out.join(name), text.as_bytes(), &prov)?;
@@ -167,7 +177,7 @@ fn write_outputs(out: &Path, s: &PopulationFit, sources: &[PathBuf]) -> Result<(
     Ok(())
 }
 
-fn outliers_csv(s: &PopulationFit) -> String {
+fn outliers_csv(s: &PopulationFit) -> Result<String> {
     let mut table = CsvTable::new(&["participant", "trial", "model", "sse_per_frame_n2", "times_median"]);
     for (t, e, k) in outliers(s) {
         let trial = &s.trials[t];
@@ -182,7 +192,7 @@ fn outliers_csv(s: &PopulationFit) -> String {
     table.to_csv()
 }
 
-fn rejected_csv(rejected: &[RejectedTrial]) -> String {
+fn rejected_csv(rejected: &[RejectedTrial]) -> Result<String> {
     let mut table = CsvTable::new(&["participant", "trial", "reason"]);
     for r in rejected {
         table.push(vec![r.participant.clone(), r.trial.clone(), r.reason.clone()]);

@@ -24,6 +24,8 @@ pub struct IngestOptions {
     pub raw: PathBuf,
     pub out: PathBuf,
     pub config: IngestConfig,
+    /// Replace an output folder that sts-lab did not write.
+    pub force: bool,
     pub quiet: bool,
 }
 
@@ -55,7 +57,11 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         skipped,
         sources: folder_sources,
     } = LabFolder::open(&opts.raw, &opts.config)?;
-    let out = crate::io::OutputDir::begin(&opts.out)?;
+    let claim = crate::io::Claim {
+        inputs: &[opts.raw.as_path()],
+        replace_unmarked: opts.force,
+    };
+    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
     let rule = opts.config.seat_off_fx.unwrap_or(ctx.lab.events.seat_off_fx);
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
     let processed = cohort::process(
@@ -169,7 +175,11 @@ fn parquet_columns<'a, R: 'a>(
 }
 
 /// The same series as CSV text.
-fn series_csv<'a, R: 'a>(s: &'a IngestSummary, rows: impl Fn(&'a Accepted) -> &'a [R], fields: &[Field<R>]) -> String {
+fn series_csv<'a, R: 'a>(
+    s: &'a IngestSummary,
+    rows: impl Fn(&'a Accepted) -> &'a [R],
+    fields: &[Field<R>],
+) -> Result<String> {
     let mut header = vec!["participant", "trial"];
     header.extend(fields.iter().map(|f| f.0));
     let mut table = CsvTable::new(&header);
@@ -225,12 +235,12 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         }
         trials.push(row);
     }
-    write_text(&out.join("trials.csv"), &trials.to_csv(), &provenance)?;
+    write_text(&out.join("trials.csv"), &trials.to_csv()?, &provenance)?;
     let mut skipped = CsvTable::new(&["file", "reason"]);
     for k in &s.skipped {
         skipped.push(vec![k.file.display().to_string(), k.reason.clone()]);
     }
-    write_text(&out.join("skipped.csv"), &skipped.to_csv(), &provenance)?;
+    write_text(&out.join("skipped.csv"), &skipped.to_csv()?, &provenance)?;
     fn contact(a: &Accepted) -> &[trial::ContactRow] {
         &a.contact
     }
@@ -239,12 +249,12 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     }
     write_text(
         &out.join("seat_contact.csv"),
-        &series_csv(s, contact, &CONTACT_FIELDS),
+        &series_csv(s, contact, &CONTACT_FIELDS)?,
         &provenance,
     )?;
     write_text(
         &out.join("kinematics.csv"),
-        &series_csv(s, kinematics, &KINEMATICS_FIELDS),
+        &series_csv(s, kinematics, &KINEMATICS_FIELDS)?,
         &provenance,
     )?;
     write_parquet(
@@ -260,7 +270,7 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
     let stats = timing_stats(s);
     write_text(
         &out.join("events_summary.csv"),
-        &events_summary_csv(stats.as_ref()),
+        &events_summary_csv(stats.as_ref())?,
         &provenance,
     )?;
     write_text(
@@ -278,7 +288,7 @@ const PHASES: [(&str, usize, usize); 5] = [
     ("duration", 0, 5),
 ];
 
-fn events_summary_csv(stats: Option<&EventStats>) -> String {
+fn events_summary_csv(stats: Option<&EventStats>) -> Result<String> {
     let mut t = CsvTable::new(&["quantity", "mean_s", "sd_s", "max_s", "min_s"]);
     if let Some(st) = stats {
         for (k, name) in crate::events::EVENT_NAMES.iter().enumerate() {

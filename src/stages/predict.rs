@@ -29,6 +29,8 @@ pub struct PredictOptions {
     pub experiment: Option<PathBuf>,
     /// Use Table 4.1 when `chosen.toml` is missing.
     pub table_4_1: bool,
+    /// Replace an output folder that sts-lab did not write.
+    pub force: bool,
     pub quiet: bool,
 }
 
@@ -68,9 +70,19 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
         .map(|(s, c)| buttocks(&c.buttocks, &opts.buttocks, opts.table_4_1).map(|b| (s, c, b)))
         .collect::<Result<Vec<_>>>()?;
     // each study's folder is replaced whole when all its cases are written
+    let mut inputs: Vec<&Path> = opts.studies.iter().map(PathBuf::as_path).collect();
+    inputs.extend(
+        [Some(opts.buttocks.as_path()), opts.experiment.as_deref()]
+            .into_iter()
+            .flatten(),
+    );
+    let claim = crate::io::Claim {
+        inputs: &inputs,
+        replace_unmarked: opts.force,
+    };
     let dirs = studies
         .iter()
-        .map(|s| crate::io::OutputDir::begin(&opts.out.join(&s.name)))
+        .map(|s| crate::io::OutputDir::begin(&opts.out.join(&s.name), &claim))
         .collect::<Result<Vec<_>>>()?;
     let staging = |s: &Study| {
         let k = studies.iter().position(|t| t.name == s.name).unwrap_or(0);
@@ -118,20 +130,24 @@ pub(crate) fn write_case(
     }
     let prov = provenance("predict", &config, &sources)?;
     let e = &r.prediction.evaluation;
-    write_with_provenance(&dir.join("paths.csv"), paths_table(model, e).to_csv().as_bytes(), &prov)?;
-    write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv().as_bytes(), &prov)?;
+    write_with_provenance(
+        &dir.join("paths.csv"),
+        paths_table(model, e).to_csv()?.as_bytes(),
+        &prov,
+    )?;
+    write_with_provenance(&dir.join("torques.csv"), torques_table(e).to_csv()?.as_bytes(), &prov)?;
     let times: Vec<f64> = e.samples.iter().map(|s| s.t_s).collect();
     let (samples, controls) = initial_tables(&r.initial, &times);
-    write_with_provenance(&dir.join("initial_paths.csv"), samples.to_csv().as_bytes(), &prov)?;
-    write_with_provenance(&dir.join("initial_controls.csv"), controls.to_csv().as_bytes(), &prov)?;
+    write_with_provenance(&dir.join("initial_paths.csv"), samples.to_csv()?.as_bytes(), &prov)?;
+    write_with_provenance(&dir.join("initial_controls.csv"), controls.to_csv()?.as_bytes(), &prov)?;
     write_with_provenance(
         &dir.join("reactions.csv"),
-        reactions_table(model, e).to_csv().as_bytes(),
+        reactions_table(model, e).to_csv()?.as_bytes(),
         &prov,
     )?;
     if let (Some(m), Some((forces, geometry))) = (&model.muscles, &r.muscles) {
         let table = super::predict_muscles::muscle_table(m, e, forces);
-        write_with_provenance(&dir.join("muscles.csv"), table.to_csv().as_bytes(), &prov)?;
+        write_with_provenance(&dir.join("muscles.csv"), table.to_csv()?.as_bytes(), &prov)?;
         super::predict_muscles::write_geometry(&dir.join("geometry"), geometry, &prov)?;
     }
     write_with_provenance(

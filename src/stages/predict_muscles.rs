@@ -30,7 +30,7 @@ pub fn muscle_table(m: &Musculature, e: &Evaluation, forces: &[SampleForces]) ->
 
 /// Write a [`Geometry`] into `dir` (`moment_arms.csv`, `patella.csv`, `geometry.toml`).
 pub fn write_geometry(dir: &Path, g: &Geometry, prov: &str) -> Result<()> {
-    write_with_provenance(&dir.join("moment_arms.csv"), g.moment_arms.to_csv().as_bytes(), prov)?;
-    write_with_provenance(&dir.join("patella.csv"), g.patella.to_csv().as_bytes(), prov)?;
+    write_with_provenance(&dir.join("moment_arms.csv"), g.moment_arms.to_csv()?.as_bytes(), prov)?;
+    write_with_provenance(&dir.join("patella.csv"), g.patella.to_csv()?.as_bytes(), prov)?;
     write_with_provenance(&dir.join("geometry.toml"), g.file.to_toml()?.as_bytes(), prov)
 }

@@ -73,14 +73,14 @@ impl Progress {
         self.bar.inc(1);
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
         if self.lines {
-            eprintln!(
+            note(&format!(
                 "{} {done}/{} {name}{} ({:.0} s, eta {:.0} s)",
                 self.what,
                 self.n,
                 self.failures(),
                 self.bar.elapsed().as_secs_f64(),
                 self.bar.eta().as_secs_f64()
-            );
+            ));
         }
     }
 
@@ -101,6 +101,12 @@ impl Progress {
     pub fn finish(&self) {
         self.bar.finish_and_clear();
     }
+}
+
+/// A progress line on stderr; a closed stderr silences it rather than stopping the run.
+pub fn note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 #[cfg(test)]

@@ -22,6 +22,8 @@ pub struct ReportOptions {
     pub out: PathBuf,
     /// Also write `report.html`: the index with every figure embedded, one file to mail.
     pub single_file: bool,
+    /// Replace an output folder that sts-lab did not write.
+    pub force: bool,
 }
 
 /// What `report` did: the figures, the notes on what it skipped, the index path.
@@ -198,7 +200,11 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
             "nothing to draw: expected the outputs of ingest, fit-buttocks, predict, departures or sweep here; run `sts-lab ingest RAW` (then fit-buttocks and predict) first, or pass --analysis",
         ));
     }
-    let out = crate::io::OutputDir::begin(&opts.out)?;
+    let claim = crate::io::Claim {
+        inputs: &[opts.analysis.as_path()],
+        replace_unmarked: opts.force,
+    };
+    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
     let a = Analysis::read(&opts.analysis)?;
     let mut c = Collector {
         out: out.path(),

@@ -35,6 +35,8 @@ pub struct SweepOptions {
     pub shard: Option<(usize, usize)>,
     /// Only combine the cases' rows into the results table.
     pub merge: bool,
+    /// Run a sweep of more than [`plan::CONFIRM_CASES`] cases whole.
+    pub yes: bool,
     pub quiet: bool,
 }
 
@@ -58,10 +60,56 @@ const ROW: &str = "row.csv";
 const IDENTITY: &str = "identity.txt";
 /// A case's wall time and solve time as measured when it ran (`results::TIMING_COLUMNS`).
 const TIMING: &str = "timing.csv";
-/// The case's row when it finished with the same identity.
-fn finished(dir: &Path, c: &PlannedCase) -> Option<String> {
-    let identity = std::fs::read_to_string(dir.join(IDENTITY)).ok()?;
-    (identity.trim() == c.identity).then(|| std::fs::read_to_string(dir.join(ROW)).ok())?
+/// Every file of a finished case with its SHA-256, written last: a case whose files no longer
+/// match it was changed after it ran, and runs again.
+const MANIFEST: &str = "manifest.txt";
+
+/// What a case's folder holds for the planned case.
+enum Found {
+    /// The case finished with the same identity and its files are as it left them: its row.
+    Finished(String),
+    /// The case finished with the same identity, but its files changed since.
+    Changed,
+    /// No finished case of this identity.
+    Missing,
+}
+
+fn finished(dir: &Path, c: &PlannedCase) -> Found {
+    let Ok(identity) = std::fs::read_to_string(dir.join(IDENTITY)) else {
+        return Found::Missing;
+    };
+    if identity.trim() != c.identity {
+        return Found::Missing;
+    }
+    let manifest = std::fs::read_to_string(dir.join(MANIFEST)).ok();
+    match (manifest, manifest_of(dir).ok(), std::fs::read_to_string(dir.join(ROW))) {
+        (Some(kept), Some(now), Ok(row)) if kept == now => Found::Finished(row),
+        _ => Found::Changed,
+    }
+}
+
+/// Every file under `dir` but the manifest, by relative path, with its SHA-256: `sha  path` lines.
+fn manifest_of(dir: &Path) -> Result<String> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))? {
+            let p = e.map_err(|e| Error::io(&d, e))?.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p != dir.join(MANIFEST) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut text = String::new();
+    for p in files {
+        let bytes = crate::io::text::read_input(&p, crate::io::text::MAX_INPUT_BYTES)?;
+        let name = p.strip_prefix(dir).unwrap_or(&p).to_string_lossy().to_string();
+        text += &format!("{}  {name}\n", crate::io::sha256_hex(&bytes));
+    }
+    Ok(text)
 }
 
 /// Predict one case into `dir` (replaced whole): its outputs, then its identity and row.
@@ -74,7 +122,14 @@ fn run_one(
     experiment: &Path,
 ) -> Result<Result<()>> {
     let started = std::time::Instant::now();
-    let out = crate::io::OutputDir::begin(dir)?;
+    // the sweep's folder is claimed as a whole ([`claim`]); a case's folder is the sweep's own
+    let out = crate::io::OutputDir::begin(
+        dir,
+        &crate::io::Claim {
+            inputs: &[],
+            replace_unmarked: true,
+        },
+    )?;
     let case = &c.study.cases[0];
     let result = run_case(&c.study, case, &c.buttocks, settings);
     let outcome = match &result {
@@ -90,7 +145,7 @@ fn run_one(
         Err(e) => Err(e.clone()),
     };
     write_atomic(&out.path().join(IDENTITY), format!("{}\n", c.identity).as_bytes())?;
-    write_atomic(&out.path().join(ROW), cells_csv(&[row(sweep, c, &outcome)]).as_bytes())?;
+    write_atomic(&out.path().join(ROW), cells_csv(&[row(sweep, c, &outcome)])?.as_bytes())?;
     let solve_s = result.as_ref().map_or(f64::NAN, |r| r.solve_time_s);
     let timing = format!(
         "{TIMING_COLUMNS}\n{:.3},{:.3}\n",
@@ -98,25 +153,31 @@ fn run_one(
         solve_s
     );
     write_atomic(&out.path().join(TIMING), timing.as_bytes())?;
+    write_atomic(&out.path().join(MANIFEST), manifest_of(out.path())?.as_bytes())?;
     out.commit()?;
     Ok(rose)
 }
 
-/// The results table from every case's row and timing, in plan order; `None` with the names of
-/// the cases that have no row yet.
-fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<String, Vec<String>> {
+/// The results table and the timings table from every case's row and timing, in plan order; the
+/// names of the cases that have no row yet (or whose folder changed since it ran) when any has not.
+fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<(String, String), Vec<String>> {
     let mut rows = Vec::new();
+    let mut timings = Vec::new();
     let mut missing = Vec::new();
     for c in cases {
-        match finished(&cases_dir.join(&c.name), c) {
-            Some(text) => rows.push((text, timing_cells(&cases_dir.join(&c.name)))),
-            None => missing.push(c.name.clone()),
+        let dir = cases_dir.join(&c.name);
+        match finished(&dir, c) {
+            Found::Finished(text) => {
+                rows.push(text);
+                timings.push((c.name.clone(), timing_cells(&dir)));
+            }
+            _ => missing.push(c.name.clone()),
         }
     }
     if !missing.is_empty() {
         return Err(missing);
     }
-    Ok(results::table(&rows))
+    Ok((results::table(&rows), results::timings(&timings)))
 }
 
 /// A finished case's `wall_time_s,solve_time_s` cells (empty when it kept none).
@@ -131,6 +192,14 @@ fn timing_cells(dir: &Path) -> String {
 pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     let started = std::time::Instant::now();
     let sweep = Sweep::read(&opts.file)?;
+    if sweep.count() > crate::sweep::plan::CONFIRM_CASES && !opts.yes && opts.shard.is_none() && !opts.dry_run {
+        return Err(Error::Usage(format!(
+            "{}: {} cases, more than {} that run without asking: pass --yes to run them all, or --shard K/N to run a slice",
+            opts.file.display(),
+            sweep.count(),
+            crate::sweep::plan::CONFIRM_CASES
+        )));
+    }
     let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let settings = loaded.experiment.predict.routine.clone();
     let mut base = Study::load(&sweep.base_study)?;
@@ -154,6 +223,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     if opts.dry_run {
         return Ok(summary);
     }
+    claim(opts, &out)?;
     if !opts.merge {
         let normative = crate::validation::normative(&opts.ingest)?;
         let (k, n) = opts.shard.unwrap_or((1, 1));
@@ -165,11 +235,17 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
                 progress.start(&c.name);
                 let dir = cases_dir.join(&c.name);
                 let r = match finished(&dir, c) {
-                    Some(text) if !opts.force => {
+                    Found::Finished(text) if !opts.force => {
                         row_rose(&text, &dir.join(ROW)).map(|rose| (c.name.clone(), "reused", rose))
                     }
-                    _ => run_one(&sweep, c, &dir, &settings, &normative, &loaded.source)
-                        .map(|rose| (c.name.clone(), "ran", rose)),
+                    found => {
+                        let how = match found {
+                            Found::Changed => "ran again (its folder had changed since it ran)",
+                            _ => "ran",
+                        };
+                        run_one(&sweep, c, &dir, &settings, &normative, &loaded.source)
+                            .map(|rose| (c.name.clone(), how, rose))
+                    }
                 };
                 progress.finished(&c.name, !matches!(r, Ok((_, _, Ok(())))));
                 r
@@ -182,10 +258,11 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         }
     }
     match table(&cases_dir, &summary.cases) {
-        Ok(csv) => {
+        Ok((csv, timings)) => {
             write_atomic(&out.join("results.csv"), csv.as_bytes())?;
             let rows = parsed_rows(&csv, &sweep, &out.join("results.csv"))?;
             write_atomic(&out.join("results.parquet"), &cells_parquet(&rows)?)?;
+            write_atomic(&out.join("timings.csv"), timings.as_bytes())?;
             summary.table = Some(out.join("results.csv"));
         }
         Err(missing) if opts.merge => {
@@ -202,6 +279,27 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         Err(missing) => summary.missing = missing,
     }
     Ok(summary)
+}
+
+/// Claim the sweep's folder `out` (refused as [`crate::io::Claim::check`] says, clear of the
+/// sweep's inputs) and mark it as sts-lab's. The folder is not replaced whole: cases are added to
+/// it and the table rewritten.
+fn claim(opts: &SweepOptions, out: &Path) -> Result<()> {
+    let inputs: Vec<&Path> = [
+        Some(opts.file.as_path()),
+        Some(opts.buttocks.as_path()),
+        Some(opts.ingest.as_path()),
+        opts.experiment.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    crate::io::Claim {
+        inputs: &inputs,
+        replace_unmarked: opts.force,
+    }
+    .check(out)?;
+    crate::io::atomic::mark(out)
 }
 
 /// The console summary: per case handled whether it rose, then the counts.
@@ -337,6 +435,7 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
     if opts.force {
         command.push("--force".into());
     }
+    claim(opts, &planned.out)?;
     let slurm_dir = planned.out.join("slurm");
     let job = SlurmJob {
         command,
@@ -347,7 +446,8 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
         partition: s.partition.clone(),
         time: s.time.clone(),
         cpus: s.cpus.max(1),
-    };
+    }
+    .checked()?;
     let (array_script, merge_script) = (slurm_dir.join("sweep.sbatch"), slurm_dir.join("merge.sbatch"));
     write_atomic(&array_script, job.array_script().as_bytes())?;
     write_atomic(&merge_script, job.merge_script().as_bytes())?;

@@ -58,7 +58,17 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
     let subjects = synth::draw_subjects(&loaded.participants, cfg)?;
     let specs = synth::plan_cohort(subjects.len(), cfg, opts.trials, opts.defects)?;
     let kept = foreign_entries(&opts.out, &loaded, &subjects)?;
-    let staged = OutputDir::begin(&opts.out)?;
+    let inputs: Vec<&Path> = [opts.experiment.as_deref(), opts.participants.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    // synth carries every entry it did not write into the new folder (`foreign_entries`), so it
+    // replaces only what it wrote, marked or not
+    let claim = crate::io::Claim {
+        inputs: &inputs,
+        replace_unmarked: true,
+    };
+    let staged = OutputDir::begin(&opts.out, &claim)?;
     let out = staged.path();
     carry_over(&opts.out, out, &kept)?;
     write_lab(out, &loaded)?;
@@ -205,12 +215,12 @@ fn write_trial(out: &Path, s: &Subject, spec: &TrialSpec, d: &TrialData) -> Resu
     write_atomic(&out.join(id).join(format!("{stem}_analog.csv")), a.as_bytes())?;
     write_atomic(
         &out.join("_truth").join(id).join(format!("{stem}_truth.csv")),
-        series_csv(&d.truth).as_bytes(),
+        series_csv(&d.truth)?.as_bytes(),
     )?;
     Ok((m.len() + a.len()) as u64)
 }
 
-fn series_csv(t: &synth::TrialTruth) -> String {
+fn series_csv(t: &synth::TrialTruth) -> Result<String> {
     let s = &t.series;
     let mut tab = CsvTable::new(&[
         "t_s",
@@ -316,8 +326,8 @@ fn write_truth_tables(
         ]);
         tab.push(row);
     }
-    write_atomic(&dir.join("trials.csv"), tab.to_csv().as_bytes())?;
-    write_atomic(&dir.join("participants.csv"), subjects_csv(subjects).as_bytes())?;
+    write_atomic(&dir.join("trials.csv"), tab.to_csv()?.as_bytes())?;
+    write_atomic(&dir.join("participants.csv"), subjects_csv(subjects)?.as_bytes())?;
     let b = &loaded.experiment.synth.buttocks;
     let population = Population {
         source: "thesis Table 4.1",
@@ -341,7 +351,7 @@ fn write_truth_tables(
     write_atomic(&dir.join("README.md"), TRUTH_README.as_bytes())
 }
 
-fn subjects_csv(subjects: &[Subject]) -> String {
+fn subjects_csv(subjects: &[Subject]) -> Result<String> {
     let mut tab = CsvTable::new(&[
         "participant",
         "pelvis_type",

@@ -256,7 +256,7 @@ impl Sweep {
             Some(dir) if base.extension().is_some() && base.is_relative() => dir.join(base),
             _ => base.to_path_buf(),
         };
-        Ok(Sweep {
+        let sweep = Sweep {
             file: path.to_path_buf(),
             name: f.name,
             title: f.title,
@@ -265,7 +265,24 @@ impl Sweep {
             combine: f.combine,
             axes,
             participants,
-        })
+        };
+        if sweep.count() > plan::MAX_CASES {
+            return Err(bad(format!(
+                "{} cases: expected at most {} (split the campaign into several sweep files)",
+                sweep.count(),
+                plan::MAX_CASES
+            )));
+        }
+        Ok(sweep)
+    }
+
+    /// How many cases [`Sweep::cases`] lists (saturating: a count too large for `usize` is
+    /// `usize::MAX`), known without listing them.
+    pub fn count(&self) -> usize {
+        match self.combine {
+            Combine::Zip => self.axes.first().map_or(0, |a| a.values.len()),
+            Combine::Product => self.axes.iter().fold(1usize, |n, a| n.saturating_mul(a.values.len())),
+        }
     }
 
     /// The cases: per case the value of every axis, in axis order; the first axis varies slowest.
@@ -447,18 +464,101 @@ fn quoted(word: &str) -> String {
     }
 }
 
+/// The most CPUs per task `--slurm` asks for (the largest nodes of today's clusters have a few
+/// hundred cores).
+pub const MAX_CPUS: usize = 1024;
+
+/// Whether `t` is a time limit in one of Slurm's forms: `minutes`, `minutes:seconds`,
+/// `hours:minutes:seconds`, `days-hours`, `days-hours:minutes`, `days-hours:minutes:seconds`, or
+/// `UNLIMITED` / `INFINITE`.
+fn slurm_time(t: &str) -> bool {
+    if ["UNLIMITED", "INFINITE"].contains(&t.to_ascii_uppercase().as_str()) {
+        return true;
+    }
+    let number = |s: &str| !s.is_empty() && s.len() <= 6 && s.bytes().all(|b| b.is_ascii_digit());
+    let (days, rest) = t.split_once('-').map_or((None, t), |(d, r)| (Some(d), r));
+    let parts: Vec<&str> = rest.split(':').collect();
+    days.is_none_or(number) && parts.len() <= 3 && parts.iter().all(|p| number(p))
+}
+
+/// Whether `word` can stand in an `#SBATCH` line, double-quoted: printable ASCII without quotes,
+/// backslashes, `$`, backticks or `%` (Slurm's file-name patterns).
+fn sbatch_word(word: &str) -> bool {
+    !word.is_empty()
+        && word.len() <= 4096
+        && word
+            .bytes()
+            .all(|b| (b' '..=b'~').contains(&b) && !b"\"'\\$`%".contains(&b))
+}
+
 impl SlurmJob {
+    /// This job when every value its scripts carry is one Slurm and the shell read as meant: the
+    /// partition (letters, digits, `_`, `-`, `.`, `,`), the time limit ([`slurm_time`]), and the
+    /// folders and command words (printable, no quotes or `$` in the `#SBATCH` lines; the command
+    /// is shell-quoted, but a control character in it is refused too). An error names the value.
+    ///
+    /// ```
+    /// let job = sts_lab::sweep::SlurmJob {
+    ///     command: vec!["/opt/sts-lab".into()], workdir: "/d".into(), slurm_dir: "/d/out/slurm".into(),
+    ///     name: "s".into(), shards: 1, partition: Some("debug\necho pwned".into()), time: None, cpus: 1,
+    /// };
+    /// assert!(job.checked().unwrap_err().to_string().contains("--partition"));
+    /// ```
+    pub fn checked(self) -> crate::Result<SlurmJob> {
+        let bad = |what: &str, value: &str, expected: &str| {
+            Err(Error::Usage(format!(
+                "{what} {:?}: expected {expected}",
+                value.chars().take(60).collect::<String>()
+            )))
+        };
+        let partition = |p: &&str| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || "_-.,".contains(c));
+        if let Some(p) = self.partition.as_deref().filter(partition) {
+            return bad(
+                "--partition",
+                p,
+                "a partition name (letters, digits, '_', '-', '.', ',')",
+            );
+        }
+        if !(1..=MAX_CPUS).contains(&self.cpus) {
+            return bad(
+                "--cpus",
+                &self.cpus.to_string(),
+                &format!("1 to {MAX_CPUS} CPUs per task"),
+            );
+        }
+        if let Some(t) = self.time.as_deref().filter(|t| !slurm_time(t)) {
+            return bad("--time", t, "a Slurm time limit such as 30, 01:00:00 or 2-00:00:00");
+        }
+        for (what, dir) in [
+            ("the Slurm folder", &self.slurm_dir),
+            ("the working folder", &self.workdir),
+        ] {
+            let text = dir.to_string_lossy();
+            if !sbatch_word(&text) {
+                return bad(
+                    what,
+                    &text,
+                    "a path of printable characters without quotes, '\\', '$', '`' or '%'",
+                );
+            }
+        }
+        if let Some(w) = self.command.iter().find(|w| w.chars().any(char::is_control)) {
+            return bad("a command word", w, "no control characters (newlines, tabs)");
+        }
+        Ok(self)
+    }
+
     fn header(&self, job: &str) -> String {
         let mut h = format!(
-            "#!/bin/bash\n#SBATCH --job-name={job}\n#SBATCH --output={}/{job}-%A_%a.out\n#SBATCH --cpus-per-task={}\n",
+            "#!/bin/bash\n#SBATCH --job-name=\"{job}\"\n#SBATCH --output=\"{}/{job}-%A_%a.out\"\n#SBATCH --cpus-per-task={}\n",
             self.slurm_dir.display(),
             self.cpus
         );
         if let Some(p) = &self.partition {
-            h += &format!("#SBATCH --partition={p}\n");
+            h += &format!("#SBATCH --partition=\"{p}\"\n");
         }
         if let Some(t) = &self.time {
-            h += &format!("#SBATCH --time={t}\n");
+            h += &format!("#SBATCH --time=\"{t}\"\n");
         }
         h += &format!(
             "set -euo pipefail\ncd {}\nexport RAYON_NUM_THREADS=${{SLURM_CPUS_PER_TASK:-1}}\n",
@@ -480,7 +580,7 @@ impl SlurmJob {
     ///     shards: 3, partition: Some("debug".into()), time: None, cpus: 2,
     /// };
     /// let s = job.array_script();
-    /// assert!(s.contains("#SBATCH --partition=debug") && s.contains("#SBATCH --cpus-per-task=2"));
+    /// assert!(s.contains("#SBATCH --partition=\"debug\"") && s.contains("#SBATCH --cpus-per-task=2"));
     /// assert!(s.contains("--shard \"$((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT\""));
     /// ```
     pub fn array_script(&self) -> String {

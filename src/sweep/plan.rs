@@ -94,7 +94,7 @@ pub fn plan(sweep: &Sweep, base: &Study, b: &Buttocks, settings: &RoutineSetting
             )
         })?,
     };
-    sweep
+    let planned = sweep
         .cases()
         .into_iter()
         .map(|values| {
@@ -106,12 +106,13 @@ pub fn plan(sweep: &Sweep, base: &Study, b: &Buttocks, settings: &RoutineSetting
                 .map(|p| format!("{:016x}", p.to_bits()))
                 .collect();
             let text = format!(
-                "{c:?}|{}|{}|{:016x}|{}|{settings:?}|{}",
+                "{c:?}|{}|{}|{:016x}|{}|{settings:?}|{}|{}",
                 buttocks.model.key(),
                 bits.join(","),
                 buttocks.thickness_factor.to_bits(),
                 case_identity(&study.departures, c.muscles)?,
                 env!("CARGO_PKG_VERSION"),
+                crate::SOURCE_SHA256,
             );
             Ok(PlannedCase {
                 name: c.name.clone(),
@@ -121,8 +122,29 @@ pub fn plan(sweep: &Sweep, base: &Study, b: &Buttocks, settings: &RoutineSetting
                 buttocks,
             })
         })
-        .collect()
+        .collect::<Result<Vec<PlannedCase>>>()?;
+    let mut names: Vec<(&str, usize)> = planned.iter().enumerate().map(|(k, c)| (c.name.as_str(), k)).collect();
+    names.sort();
+    if let Some(w) = names.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(Error::input(
+            Location::file(&sweep.file),
+            format!(
+                "cases {} and {} are both named '{}' (their values print alike): expected values that differ in their printed form",
+                w[0].1 + 1,
+                w[1].1 + 1,
+                w[0].0
+            ),
+        ));
+    }
+    Ok(planned)
 }
+
+/// The most cases one sweep file may hold; a larger campaign is several sweeps (each its own
+/// table). A sweep of more than [`CONFIRM_CASES`] cases runs only with `--yes` or `--shard`.
+pub const MAX_CASES: usize = 10_000_000;
+
+/// Sweeps of more cases than this ask for `--yes` (or a `--shard`) before they run.
+pub const CONFIRM_CASES: usize = 10_000;
 
 /// Parse `K/N` (1 ≤ K ≤ N).
 ///
@@ -253,7 +275,10 @@ mod tests {
     fn a_departure_axis_sets_the_alternative() {
         let s = sweep("[[axis]]\nparameter = \"departures.seat_friction\"\nvalues = [\"mu025\", \"frictionless\"]\n");
         let cases = planned(&s, "chapter3", Model::Linear).unwrap();
-        assert_eq!(cases[1].study.departures.get("seat_friction"), "frictionless");
+        assert_eq!(
+            cases[1].study.departures.get(crate::departures::Key::SeatFriction),
+            "frictionless"
+        );
         assert_eq!(cases[1].name, "seat_friction-frictionless");
         assert_ne!(cases[0].identity, cases[1].identity);
     }

@@ -1,6 +1,6 @@
 //! A sweep's results table: one row per case (its axis values, its name and what its prediction
-//! gave), the cases' rows joined in plan order with their timings, and the table read back as typed
-//! cells for the Parquet copy.
+//! gave), the cases' rows joined in plan order, their timings in a table of their own, and the
+//! table read back as typed cells for the Parquet copy.
 
 use super::{PlannedCase, Sweep, Value};
 use crate::departures::sensitivity::{case_cells, CaseOutcome, Cell};
@@ -8,9 +8,10 @@ use crate::error::{Error, Result};
 use crate::io::tables::CsvInput;
 use std::path::Path;
 
-/// The results table's last two columns: a case's wall time (the whole case, outputs included) and
-/// the routine's solve time, s, as measured when it ran. They are kept apart from the row, so that
-/// every other column is the same whatever machine, order or sharding ran the case.
+/// A case's timings: its wall time (the whole case, outputs included) and the routine's solve time,
+/// s, as measured when it ran. They depend on the machine and its load, so they are kept apart from
+/// the results (`timings.csv`, joined on `case`): the results are the same whatever machine, order
+/// or sharding ran the cases.
 pub const TIMING_COLUMNS: &str = "wall_time_s,solve_time_s";
 
 /// The results row of a case: its axis values, its name, and what its prediction gave.
@@ -36,22 +37,34 @@ pub(crate) fn row(sweep: &Sweep, c: &PlannedCase, outcome: &Result<CaseOutcome>)
     cells
 }
 
-/// The results table (CSV text) from each case's row file (header and one line) and its timing
-/// cells (`wall_time_s,solve_time_s`), in the order given.
+/// The results table (CSV text) from each case's row file (header and one line), in the order
+/// given.
 ///
 /// ```
-/// let t = sts_lab::sweep::results::table(&[("a,b\n1,2\n".into(), "3.5,1.0".into())]);
-/// assert_eq!(t, "a,b,wall_time_s,solve_time_s\n1,2,3.5,1.0\n");
+/// let t = sts_lab::sweep::results::table(&["a,b\n1,2\n".into(), "a,b\n3,4\n".into()]);
+/// assert_eq!(t, "a,b\n1,2\n3,4\n");
 /// ```
-pub fn table(rows: &[(String, String)]) -> String {
+pub fn table(rows: &[String]) -> String {
     let mut header = None;
     let mut lines = Vec::new();
-    for (text, timing) in rows {
+    for text in rows {
         let mut l = text.lines();
-        header = header.or(l.next().map(|h| format!("{h},{TIMING_COLUMNS}")));
-        lines.extend(l.map(|r| format!("{r},{timing}")));
+        header = header.or(l.next());
+        lines.extend(l);
     }
     format!("{}\n{}\n", header.unwrap_or_default(), lines.join("\n"))
+}
+
+/// The timings table (`timings.csv`): per case its name and timing cells
+/// (`wall_time_s,solve_time_s`), in the order given.
+///
+/// ```
+/// let t = sts_lab::sweep::results::timings(&[("a".into(), "3.5,1.0".into())]);
+/// assert_eq!(t, "case,wall_time_s,solve_time_s\na,3.5,1.0\n");
+/// ```
+pub fn timings(cases: &[(String, String)]) -> String {
+    let rows: String = cases.iter().map(|(name, cells)| format!("{name},{cells}\n")).collect();
+    format!("case,{TIMING_COLUMNS}\n{rows}")
 }
 
 /// The results CSV back as named cells (numbers where the column is numeric) for the Parquet copy.

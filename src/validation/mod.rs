@@ -112,9 +112,9 @@ fn synthetic_cohort(provenance_path: &Path) -> bool {
 /// every sample in the 1 %-wide bin round(pct) = k, k = 0..100.
 pub fn read_curves(path: &Path) -> Result<Curves> {
     use polars::prelude::{ParquetReader, SerReader};
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::io::text::read_input(path, crate::io::text::MAX_INPUT_BYTES)?;
     let bad = |m: String| Error::input(Location::file(path), m);
-    let df = ParquetReader::new(file)
+    let df = ParquetReader::new(std::io::Cursor::new(bytes))
         .finish()
         .map_err(|e| bad(format!("unreadable parquet: {e}")))?;
     let column = |name: &str| -> Result<Vec<f64>> {

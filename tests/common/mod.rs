@@ -93,6 +93,7 @@ pub fn ingest_run(raw: &Path, out: &Path) -> sts_lab::Result<sts_lab::stages::in
         raw: raw.to_path_buf(),
         out: out.to_path_buf(),
         config: Default::default(),
+        force: false,
         quiet: true,
     })
 }
@@ -223,20 +224,6 @@ pub fn sweep_env(file: &Path, out: &Path, more: &[&str], env: &[(&str, &str)]) -
     ];
     args.extend(more);
     sts_env(&args, env)
-}
-
-/// A results table without its last two columns (`wall_time_s,solve_time_s`).
-pub fn untimed(csv: &str) -> Vec<String> {
-    csv.lines()
-        .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or_default().to_string())
-        .collect()
-}
-
-/// A sweep's `results.parquet` without the timing columns (`wall_time_s`, `solve_time_s`).
-pub fn parquet_untimed(path: &Path) -> polars::prelude::DataFrame {
-    use polars::prelude::{ParquetReader, SerReader};
-    let df = ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap();
-    df.drop_many(["wall_time_s", "solve_time_s"])
 }
 
 /// The environment variable that enables the tests of real components (`slurm`, `chromium`,
