@@ -4,27 +4,9 @@
 //! before any work.
 
 mod common;
-use common::{fresh_dir, sts};
+use common::{files_under as outputs, fresh_dir, sts};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-
-/// The output files under `dir` (recursively), relative path → bytes.
-fn outputs(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut out = std::collections::BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let name = p.strip_prefix(dir).unwrap().to_string_lossy().to_string();
-                out.insert(name, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
-}
 
 fn ingest_args<'a>(raw: &'a str, out: &'a str, cutoff: &'a str) -> Vec<&'a str> {
     vec!["ingest", raw, "--out", out, "--quiet", "--cutoff-hz", cutoff]

@@ -4,30 +4,12 @@
 //! cannot make a stage write outside its output folder.
 
 mod common;
-use common::{copy_tree, fresh_dir, ingested, ok, sts, Scratch};
-use std::collections::BTreeMap;
+use common::{copy_tree, files_under, fresh_dir, ingested, ok, sts, Scratch};
 use std::path::{Path, PathBuf};
-
-/// Every file under `dir` (relative path → bytes), to show that a refused run changed nothing.
-fn tree(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.insert(p.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
-}
 
 /// `sts-lab args` run in `cwd` exits 1 with one line holding `says`, and leaves `kept` as it was.
 fn refused(cwd: &Path, args: &[&str], says: &str, kept: &Path) {
-    let before = tree(kept);
+    let before = files_under(kept);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_sts-lab"))
         .args(args)
         .current_dir(cwd)
@@ -41,7 +23,7 @@ fn refused(cwd: &Path, args: &[&str], says: &str, kept: &Path) {
         "{args:?}: {err}"
     );
     assert!(
-        tree(kept) == before,
+        files_under(kept) == before,
         "{args:?}: a refused run changed {}",
         kept.display()
     );
@@ -529,8 +511,17 @@ fn nothing_is_injected_into_the_slurm_scripts() {
             "{bad:?}: {err}"
         );
     }
+    let newline_buttocks = dir.join("b\nx");
+    let o = script_only(&out, &["--buttocks", newline_buttocks.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(1) && err.contains("a command word"), "{err}");
     let odd = dir.join("o<b>&x y");
-    ok(&script_only(&odd, &["--partition", "debug", "--time", "2-00:30:00"]));
+    let buttocks = dir.join("b'\"<b>&x");
+    let b = buttocks.to_str().unwrap();
+    ok(&script_only(
+        &odd,
+        &["--partition", "debug", "--time", "2-00:30:00", "--buttocks", b],
+    ));
     let script = std::fs::read_to_string(odd.join("slurm/sweep.sbatch")).unwrap();
     let exec = script.lines().find(|l| l.starts_with("exec ")).unwrap();
     // the shell's own reading of the command line: one word per line
@@ -548,6 +539,8 @@ fn nothing_is_injected_into_the_slurm_scripts() {
         std::path::absolute(&odd).unwrap().to_str().unwrap(),
         "{exec}"
     );
+    let at = words.iter().position(|w| *w == "--buttocks").unwrap();
+    assert_eq!(words[at + 1], b, "{exec}");
     assert!(words.ends_with(&["--quiet", "--shard", "1/2"]), "{words:?}");
     assert!(
         script.contains("#SBATCH --partition=\"debug\"\n#SBATCH --time=\"2-00:30:00\"\n"),

@@ -90,15 +90,8 @@ pub fn run(opts: &DeparturesOptions) -> Result<DeparturesSummary> {
     let lab = crate::io::lab::Lab::read(&lab_path)?.events.seat_off_fx;
     let base = loaded.experiment.departures.clone();
     let planned = pipeline::planned(pipeline::selected(plan(&base)?, &opts.only)?, &base, lab)?;
-    let inputs: Vec<&Path> = [Some(opts.raw.as_path()), opts.experiment.as_deref()]
-        .into_iter()
-        .flatten()
-        .collect();
-    let claim = crate::io::Claim {
-        inputs: &inputs,
-        replace_unmarked: opts.force,
-    };
-    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
+    let inputs = [Some(opts.raw.as_path()), opts.experiment.as_deref()];
+    let out = super::output_dir(&opts.out, &inputs, opts.force)?;
     let mut conventions: Vec<String> = planned.iter().map(|p| p.convention.clone()).collect();
     conventions.sort();
     conventions.dedup();

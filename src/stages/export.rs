@@ -23,7 +23,7 @@ pub fn opensim(case_dir: &Path, out: Option<&Path>, force: bool) -> Result<(Path
     );
     let config = config([("case", case_dir.display().to_string().into())]);
     let prov = provenance("export", &config, &[case_dir.join(CASE_RECORD)])?;
-    let dir = crate::io::OutputDir::begin(&out, &claim(&[case_dir], force))?;
+    let dir = super::output_dir(&out, &[Some(case_dir)], force)?;
     for (name, text) in &exported.files {
         write_with_provenance(&dir.path().join(name), text.as_bytes(), &prov)?;
     }
@@ -47,7 +47,7 @@ pub fn opensim_trials(raw: &Path, out: Option<&Path>, force: bool, quiet: bool) 
     let out = out.map_or_else(|| PathBuf::from("analysis/opensim/trials"), Path::to_path_buf);
     let config = config([("raw", raw.display().to_string().into())]);
     let prov = provenance("export", &config, &folder.sources)?;
-    let dir = crate::io::OutputDir::begin(&out, &claim(&[raw], force))?;
+    let dir = super::output_dir(&out, &[Some(raw)], force)?;
     let progress = Progress::new(folder.inputs.len() as u64, "export", quiet);
     let results: Vec<(String, Result<()>)> = folder
         .inputs
@@ -77,14 +77,6 @@ pub fn opensim_trials(raw: &Path, out: Option<&Path>, force: bool, quiet: bool) 
             rejected,
         },
     ))
-}
-
-/// An export's claim on its output folder: clear of `inputs`.
-fn claim<'a>(inputs: &'a [&'a Path], force: bool) -> crate::io::Claim<'a> {
-    crate::io::Claim {
-        inputs,
-        replace_unmarked: force,
-    }
 }
 
 /// The console summary of [`opensim_trials`].

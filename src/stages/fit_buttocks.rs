@@ -33,15 +33,8 @@ pub struct FitOptions {
 pub fn run(opts: &FitOptions) -> Result<PopulationFit> {
     let loaded = crate::experiment::load(opts.experiment.as_deref(), None)?;
     let contact_path = crate::io::made_by(&opts.ingest.join("seat_contact.csv"), "sts-lab ingest RAW")?;
-    let inputs: Vec<&Path> = [Some(opts.ingest.as_path()), opts.experiment.as_deref()]
-        .into_iter()
-        .flatten()
-        .collect();
-    let claim = crate::io::Claim {
-        inputs: &inputs,
-        replace_unmarked: opts.force,
-    };
-    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
+    let inputs = [Some(opts.ingest.as_path()), opts.experiment.as_deref()];
+    let out = super::output_dir(&opts.out, &inputs, opts.force)?;
     let contact = read_seat_contact(&contact_path)?;
     let progress = Progress::new(Model::ALL.len() as u64, "fit", opts.quiet);
     let summary = fit_population(

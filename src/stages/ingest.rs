@@ -57,11 +57,7 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         skipped,
         sources: folder_sources,
     } = LabFolder::open(&opts.raw, &opts.config)?;
-    let claim = crate::io::Claim {
-        inputs: &[opts.raw.as_path()],
-        replace_unmarked: opts.force,
-    };
-    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
+    let out = super::output_dir(&opts.out, &[Some(&opts.raw)], opts.force)?;
     let rule = opts.config.seat_off_fx.unwrap_or(ctx.lab.events.seat_off_fx);
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
     let processed = cohort::process(

@@ -70,19 +70,11 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
         .map(|(s, c)| buttocks(&c.buttocks, &opts.buttocks, opts.table_4_1).map(|b| (s, c, b)))
         .collect::<Result<Vec<_>>>()?;
     // each study's folder is replaced whole when all its cases are written
-    let mut inputs: Vec<&Path> = opts.studies.iter().map(PathBuf::as_path).collect();
-    inputs.extend(
-        [Some(opts.buttocks.as_path()), opts.experiment.as_deref()]
-            .into_iter()
-            .flatten(),
-    );
-    let claim = crate::io::Claim {
-        inputs: &inputs,
-        replace_unmarked: opts.force,
-    };
+    let mut inputs: Vec<Option<&Path>> = opts.studies.iter().map(|p| Some(p.as_path())).collect();
+    inputs.extend([Some(opts.buttocks.as_path()), opts.experiment.as_deref()]);
     let dirs = studies
         .iter()
-        .map(|s| crate::io::OutputDir::begin(&opts.out.join(&s.name), &claim))
+        .map(|s| super::output_dir(&opts.out.join(&s.name), &inputs, opts.force))
         .collect::<Result<Vec<_>>>()?;
     let staging = |s: &Study| {
         let k = studies.iter().position(|t| t.name == s.name).unwrap_or(0);

@@ -200,11 +200,7 @@ pub fn run(opts: &ReportOptions) -> Result<ReportSummary> {
             "nothing to draw: expected the outputs of ingest, fit-buttocks, predict, departures or sweep here; run `sts-lab ingest RAW` (then fit-buttocks and predict) first, or pass --analysis",
         ));
     }
-    let claim = crate::io::Claim {
-        inputs: &[opts.analysis.as_path()],
-        replace_unmarked: opts.force,
-    };
-    let out = crate::io::OutputDir::begin(&opts.out, &claim)?;
+    let out = super::output_dir(&opts.out, &[Some(&opts.analysis)], opts.force)?;
     let a = Analysis::read(&opts.analysis)?;
     let mut c = Collector {
         out: out.path(),
