@@ -182,6 +182,22 @@ const MUTATIONS: &[Mutation] = &[
         expect: Expect::UserError(&["lab.toml", "R_LFE and R_MM are both mapped to the marker 'R_LFE'"]),
     },
     Mutation {
+        name: "a plate's calibration outside the lab's folder",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            replace(
+                &raw.join("lab.toml"),
+                "calibration = \"calibration/OR6-7-4521",
+                "calibration = \"../../OR6-7-4521",
+            )
+        },
+        expect: Expect::UserError(&[
+            "lab.toml",
+            "calibration = \"../../OR6-7-4521.toml\"",
+            "inside the lab's folder",
+        ]),
+    },
+    Mutation {
         name: "frames missing from the middle of an export",
         stage: Stage::Ingest(&[]),
         edit: |raw| drop_frames(&raw.join("P05/P05_T01_3d.csv"), 400, 420),

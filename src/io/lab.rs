@@ -177,6 +177,13 @@ impl Lab {
             }
         }
         for p in &self.plates {
+            if !super::inner_path(&p.calibration) {
+                return bad(format!(
+                    "[[plates]] {} calibration = {:?}: expected a path inside the lab's folder (relative, without '..')",
+                    p.name,
+                    super::text::excerpt(&p.calibration)
+                ));
+            }
             let r = matrix3(&p.rotation_plate_to_lab);
             if (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-9 || (r.determinant() - 1.0).abs() > 1e-9 {
                 return bad(format!(

@@ -41,6 +41,22 @@ pub fn safe_name(name: &str) -> bool {
     !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
+/// Whether `path` (read from a file) stays inside the folder it is relative to: not empty, not
+/// absolute, and made of plain names only (no `..`, no `.`-only path).
+///
+/// ```
+/// assert!(sts_lab::io::inner_path("calibration/seat.toml"));
+/// assert!(!sts_lab::io::inner_path("../seat.toml") && !sts_lab::io::inner_path("/etc/x.toml") && !sts_lab::io::inner_path(""));
+/// ```
+pub fn inner_path(path: &str) -> bool {
+    use std::path::Component;
+    let p = std::path::Path::new(path);
+    p.components().next().is_some()
+        && p.components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+        && p.components().any(|c| matches!(c, Component::Normal(_)))
+}
+
 /// `path` when it exists; otherwise an error saying which command writes it.
 ///
 /// ```
