@@ -361,6 +361,7 @@ fn run(cli: Cli) -> sts_lab::Result<String> {
                 experiment,
                 table_4_1,
                 force,
+                validate_ingest: validate.then(|| ingest_dir.clone()),
                 quiet,
             })?;
             let table = if validate {

@@ -198,6 +198,45 @@ const MUTATIONS: &[Mutation] = &[
         ]),
     },
     Mutation {
+        name: "one analog channel read by both plates",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("lab.toml"), "[\"Analog_7\",", "[\"Analog_1\","),
+        expect: Expect::UserError(&["lab.toml", "analog channel 'Analog_1' read by both"]),
+    },
+    Mutation {
+        name: "a plate origin of nan",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| {
+            replace(
+                &raw.join("lab.toml"),
+                "origin_lab_m = [-0.2, 0.29, 0.0]",
+                "origin_lab_m = [nan, 0.29, 0.0]",
+            )
+        },
+        expect: Expect::UserError(&[
+            "lab.toml",
+            "origin_lab_m and rotation_plate_to_lab: expected finite numbers",
+        ]),
+    },
+    Mutation {
+        name: "frames missing at the start of a marker export",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| drop_frames(&raw.join("P05/P05_T01_3d.csv"), 1, 21),
+        expect: Expect::Rejected(&["P05_T01_3d.csv covers 9.800 s", "P05_T01_analog.csv", "one recording"]),
+    },
+    Mutation {
+        name: "a participant aged -5",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("participants.csv"), "P05,female,24,", "P05,female,-5,"),
+        expect: Expect::UserError(&["participants.csv:2:3", "participant_age_years = -5", "[0, 123]"]),
+    },
+    Mutation {
+        name: "a hip higher than the stature",
+        stage: Stage::Ingest(&[]),
+        edit: |raw| replace(&raw.join("participants.csv"), "0.88,1.73", "1.90,1.73"),
+        expect: Expect::UserError(&["participants.csv:2:5", "hip_to_floor_m = 1.9", "below the stature"]),
+    },
+    Mutation {
         name: "frames missing from the middle of an export",
         stage: Stage::Ingest(&[]),
         edit: |raw| drop_frames(&raw.join("P05/P05_T01_3d.csv"), 400, 420),

@@ -125,7 +125,7 @@ fn no_stage_writes_over_its_inputs_the_current_folder_or_home() {
                 "--out",
                 "analysis/buttocks",
             ],
-            "inside the input analysis/buttocks",
+            "it is the input analysis/buttocks",
             d.join("analysis"),
         ),
         (
@@ -165,6 +165,31 @@ fn no_stage_writes_over_its_inputs_the_current_folder_or_home() {
             d.join("analysis"),
         ),
         (vec!["synth", "--out", "."], "the current folder", d.to_path_buf()),
+        (
+            vec!["predict", "--study", "study.toml", "--table-4-1", "--out", "."],
+            "the current folder",
+            d.to_path_buf(),
+        ),
+        (
+            vec!["predict", "--study", "study.toml", "--table-4-1", "--out", ".."],
+            "holds the current folder",
+            d.to_path_buf(),
+        ),
+        (
+            vec![
+                "predict",
+                "--study",
+                "study.toml",
+                "--table-4-1",
+                "--validate",
+                "--ingest",
+                "analysis/ingest",
+                "--out",
+                "analysis/ingest",
+            ],
+            "it is the input analysis/ingest",
+            d.join("analysis"),
+        ),
         (vec!["bench", "--dir", "raw"], "no .sts-lab-output", d.join("raw")),
     ];
     for (args, says, kept) in &cases {
@@ -593,4 +618,113 @@ fn nothing_is_injected_into_the_report() {
         html.contains("Sweep one") && html.contains("short/chair_46cm"),
         "the real ones are reported"
     );
+}
+
+/// Inputs reached through symbolic links inside the lab's folder, the sweep's base study and a
+/// marker that is not a plain file do not let an output replace them; a `..` in --out creates
+/// nothing inside an input.
+#[test]
+fn inputs_behind_links_and_odd_markers_are_kept() {
+    let dir = fresh_dir("safety", "links");
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    let raw = dir.join("raw");
+    copy_tree(&sample, &raw);
+    // a participant's folder moved into a marked folder and linked back: the folder holds an input
+    let o = dir.join("o");
+    std::fs::create_dir_all(&o).unwrap();
+    std::fs::write(o.join(sts_lab::io::MARKER), "").unwrap();
+    std::fs::rename(raw.join("P13"), o.join("P13")).unwrap();
+    std::os::unix::fs::symlink(o.join("P13"), raw.join("P13")).unwrap();
+    refused(&dir, &["ingest", "raw", "--out", "o", "--quiet"], "holds the input", &o);
+    // the marker as a folder is no marker
+    let m = dir.join("m");
+    std::fs::create_dir_all(m.join(sts_lab::io::MARKER)).unwrap();
+    std::fs::write(m.join("data.txt"), "kept").unwrap();
+    refused(
+        &dir,
+        &["ingest", "raw", "--out", "m", "--quiet"],
+        "no .sts-lab-output",
+        &m,
+    );
+    // raw/new/../../x: the output is x beside raw, and nothing appears inside raw
+    let before = files_under(&raw);
+    let o = sts(&[
+        "ingest",
+        raw.to_str().unwrap(),
+        "--out",
+        raw.join("new/../../x").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("x/trials.csv").exists() && !raw.join("new").exists());
+    assert!(files_under(&raw) == before);
+    // a sweep's base study inside its output folder
+    let s = dir.join("s");
+    std::fs::create_dir_all(&s).unwrap();
+    std::fs::write(s.join("base.toml"), common::STUDY).unwrap();
+    std::fs::write(
+        dir.join("sw.toml"),
+        "name = \"sw\"\nbase_study = \"s/base.toml\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46]\n",
+    )
+    .unwrap();
+    refused(
+        &dir,
+        &["sweep", "sw.toml", "--table-4-1", "--out", "s"],
+        "holds the input",
+        &s,
+    );
+}
+
+/// synth carries a user's files into its folder, so it leaves the folder unmarked: no other stage
+/// then replaces it without --force.
+#[test]
+fn a_folder_synth_shares_with_a_user_stays_unmarked() {
+    let dir = fresh_dir("safety", "shared");
+    let u = dir.join("u");
+    std::fs::create_dir_all(&u).unwrap();
+    std::fs::write(u.join("thesis.docx"), "a draft").unwrap();
+    ok(&sts(&["synth", u.to_str().unwrap(), "--trials", "1", "--quiet"]));
+    assert!(u.join("thesis.docx").exists() && !u.join(sts_lab::io::MARKER).exists());
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
+    refused(
+        &dir,
+        &["ingest", sample.to_str().unwrap(), "--out", "u", "--quiet"],
+        "no .sts-lab-output",
+        &u,
+    );
+}
+
+/// A case record with a chair of NaN or a negative prediction window, and a fit of 10^300 s, are
+/// errors naming the key, not a crash or a NaN model.
+#[test]
+fn non_physical_records_and_settings_are_refused() {
+    let dir = fresh_dir("safety", "records");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (predict, _) = common::predict_with(&dir, common::STUDY, 4, &[], &["--quiet"]);
+    let case = predict.join("short/chair_46cm/case.toml");
+    let record = std::fs::read_to_string(&case).unwrap();
+    for (from, to, says) in [
+        ("chair_height_m = 0.46", "chair_height_m = nan", "chair_height_m = NaN"),
+        ("window_s = 5.0", "window_s = -5.0", "expected the prediction window"),
+    ] {
+        assert!(record.contains(from), "{from} not in case.toml");
+        std::fs::write(&case, record.replacen(from, to, 1)).unwrap();
+        let o = sts(&[
+            "validate",
+            "--predict",
+            predict.to_str().unwrap(),
+            "--ingest",
+            "/nonexistent",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            o.status.code() == Some(1) && err.contains("case.toml") && err.contains(says),
+            "{to}: {err}"
+        );
+    }
+    let exp = common::experiment_copy(&dir, &[("max_seconds", "max_seconds = 1e300")]);
+    let ingest = ingested(&dir);
+    let o = common::fit_with(&ingest, &dir.join("b"), &["--experiment", exp.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(1) && err.contains("max_seconds"), "{err}");
 }

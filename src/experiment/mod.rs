@@ -261,10 +261,13 @@ impl Experiment {
         if f.damping_min_ns_per_m.is_nan() || f.damping_min_ns_per_m < 0.0 {
             return bad("[fit_buttocks] damping_min_ns_per_m: expected a non-negative number (N s/m)");
         }
-        if !(f.max_seconds > 0.0 && f.max_seconds.is_finite() && (1..=10_000_000).contains(&f.max_iterations)) {
+        if !(f.max_seconds > 0.0 && f.max_seconds <= 1e6 && (1..=10_000_000).contains(&f.max_iterations)) {
             return bad(
-                "[fit_buttocks] max_seconds and max_iterations: expected positive numbers (at most 10^7 iterations)",
+                "[fit_buttocks] max_seconds and max_iterations: expected positive numbers (at most 10^6 s and 10^7 iterations)",
             );
+        }
+        if !(c.error_ratio_max >= 1.0 && c.error_ratio_max.is_finite()) {
+            return bad("[fit_buttocks] error_ratio_max: expected a finite ratio of at least 1 (the lowest error's own model has ratio 1)");
         }
         if f.ogden_alpha_starts.len() > 100 || f.memory > 1000 || c.monotone_grid_points > 100_000 {
             return bad("[fit_buttocks] ogden_alpha_starts, memory, monotone_grid_points: expected at most 100, 1000 and 100000");

@@ -31,6 +31,18 @@ pub struct LabFolder {
 }
 
 impl LabFolder {
+    /// The folder `raw` and every file a stage reads from it (its own files and each trial's), for
+    /// the output folder to stay clear of: a file reached through a symbolic link counts where the
+    /// link points.
+    pub fn files<'a>(&'a self, raw: &'a Path) -> Vec<Option<&'a Path>> {
+        let trials = self.inputs.iter().flat_map(|i| i.files.paths());
+        std::iter::once(raw)
+            .chain(self.sources.iter().map(PathBuf::as_path))
+            .chain(trials)
+            .map(Some)
+            .collect()
+    }
+
     /// Open the export folder `raw` for ingest with `config`.
     pub fn open(raw: &Path, config: &IngestConfig) -> Result<LabFolder> {
         if !raw.is_dir() {

@@ -113,7 +113,7 @@ impl Claim<'_> {
                 return Err(refuse(format!("it lies inside the input {shown}")));
             }
         }
-        if !self.replace_unmarked && t.is_dir() && !t.join(MARKER).exists() && holds_anything(&t) {
+        if !self.replace_unmarked && t.is_dir() && !marked(&t) && holds_anything(&t) {
             return Err(refuse(format!(
                 "it holds files but no {MARKER}, so no sts-lab stage wrote it (pass --force to replace it, or choose another folder)"
             )));
@@ -132,6 +132,12 @@ pub fn claim_scratch(dir: &Path) -> Result<()> {
 /// Put the [`MARKER`] into folder `dir` (created if missing).
 pub fn mark(dir: &Path) -> Result<()> {
     write_atomic(&dir.join(MARKER), MARKER_TEXT.as_bytes())
+}
+
+/// Whether folder `dir` holds the [`MARKER`] as a regular file of its own (not a folder, a FIFO or
+/// a symbolic link to one elsewhere).
+fn marked(dir: &Path) -> bool {
+    std::fs::symlink_metadata(dir.join(MARKER)).is_ok_and(|m| m.file_type().is_file())
 }
 
 /// Whether folder `dir` has any entry (an unreadable folder counts as holding some).
@@ -169,6 +175,8 @@ impl OutputDir {
     /// target, an unwritable place or a live lock is an error before any work.
     pub fn begin(target: &Path, claim: &Claim) -> Result<OutputDir> {
         claim.check(target)?;
+        // the folder as it resolves, so that a `..` in the path creates nothing on its way
+        let target = &resolved(target).map_err(|e| Error::io(target, e))?;
         let name = target
             .file_name()
             .ok_or_else(|| Error::Usage(format!("{}: not a folder path", target.display())))?

@@ -157,6 +157,12 @@ impl Lab {
         crate::plausibility::gate("chair_height_m")?
             .check(self.chair.height_m)
             .or_else(|m| bad(format!("[chair] height_m: {m}")))?;
+        if !(self.chair.mass_kg.is_finite() && self.chair.mass_kg >= 0.0) {
+            return bad(format!(
+                "[chair] mass_kg = {}: expected a mass of at least 0 kg",
+                self.chair.mass_kg
+            ));
+        }
         self.validate_units_and_gates(path)?;
         for l in REQUIRED_LANDMARKS {
             if !self.landmarks.contains_key(l) {
@@ -176,7 +182,27 @@ impl Lab {
                 return bad(format!("[[plates]]: expected a plate named '{name}'"));
             }
         }
+        let mut channels: BTreeMap<&str, &str> = BTreeMap::new();
         for p in &self.plates {
+            for c in &p.channels {
+                if let Some(first) = channels.insert(c, &p.name) {
+                    let by = if first == p.name {
+                        format!("twice by {first}")
+                    } else {
+                        format!("by both {first} and {}", p.name)
+                    };
+                    return bad(format!(
+                        "[[plates]] analog channel '{c}' read {by}: expected one channel per load"
+                    ));
+                }
+            }
+            let numbers = p.origin_lab_m.iter().chain(p.rotation_plate_to_lab.iter().flatten());
+            if numbers.into_iter().any(|v| !v.is_finite()) {
+                return bad(format!(
+                    "[[plates]] {}: origin_lab_m and rotation_plate_to_lab: expected finite numbers",
+                    p.name
+                ));
+            }
             if !super::inner_path(&p.calibration) {
                 return bad(format!(
                     "[[plates]] {} calibration = {:?}: expected a path inside the lab's folder (relative, without '..')",

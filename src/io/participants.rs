@@ -67,13 +67,22 @@ pub fn parse_participants(text: &str, path: &Path) -> Result<Vec<Participant>> {
                 .map_err(|m| csv.error(row, k, &m.to_string()))?;
             Ok(v)
         };
+        let height_m = gated(5, "participant_height_m")?;
+        let hip_to_floor_m = csv.number(row, 4)?;
+        if !(hip_to_floor_m > 0.0 && hip_to_floor_m < height_m) {
+            return Err(csv.error(
+                row,
+                4,
+                &format!("hip_to_floor_m = {hip_to_floor_m}: expected a hip height above 0 and below the stature {height_m} m"),
+            ));
+        }
         out.push(Participant {
             id: cell(0).to_string(),
             sex,
-            age_years: csv.number(row, 2)?,
+            age_years: gated(2, "participant_age_years")?,
             mass_kg: gated(3, "participant_mass_kg")?,
-            hip_to_floor_m: csv.number(row, 4)?,
-            height_m: gated(5, "participant_height_m")?,
+            hip_to_floor_m,
+            height_m,
             training_status: cell(6).to_string(),
         });
     }

@@ -79,7 +79,57 @@ impl CaseRecord {
             }
         }
         r.buttocks = r.buttocks.checked(path)?;
+        r.check_numbers(path)?;
         Ok(r)
+    }
+
+    /// Every number of the case and its controls is one `predict` could have written: the chair,
+    /// feet and friction within their plausibility gates, a positive tipping weight and duration,
+    /// finite strengths, and controls over the prediction window with finite values; otherwise an
+    /// error at `path` naming the key.
+    fn check_numbers(&self, path: &Path) -> Result<()> {
+        let bad = |m: String| Err(Error::input(Location::file(path), m));
+        let c = &self.case;
+        let gated = [
+            ("chair_height_m", Some(c.chair_height_m)),
+            ("foot_ap_m", c.foot_ap_m),
+            ("seat_friction", c.seat_friction),
+        ];
+        for (quantity, v) in gated.into_iter().filter_map(|(q, v)| v.map(|v| (q, v))) {
+            if let Err(m) = crate::plausibility::gate(quantity)?.check(v) {
+                return bad(format!("[case] {m}"));
+            }
+        }
+        for (key, v) in [("w_t_n2", c.w_t_n2), ("thesis_duration_s", c.thesis_duration_s)] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("[case] {key} = {v}: expected a positive number"));
+            }
+        }
+        if let Some((name, v)) = c.strength_scales.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            return bad(format!(
+                "[case] strength scale {name} = {v}: expected a number of at least 0"
+            ));
+        }
+        let window = crate::data::prediction_window()?;
+        for (k, p) in self.controls.paths.iter().enumerate() {
+            if p.window != window {
+                return bad(format!(
+                    "[controls] path {}: window {} s with {} s at rest: expected the prediction window ({} s, {} s)",
+                    k + 1,
+                    p.window.window_s,
+                    p.window.rest_s,
+                    window.window_s,
+                    window.rest_s
+                ));
+            }
+            let values = [p.sit, p.stand]
+                .into_iter()
+                .chain(p.time_logits.iter().chain(&p.interior_values).copied());
+            if let Some(v) = values.into_iter().find(|v| !v.is_finite()) {
+                return bad(format!("[controls] path {}: {v}: expected finite values", k + 1));
+            }
+        }
+        Ok(())
     }
 
     /// The case's results rebuilt from the record: its model from the inputs, the motion evaluated

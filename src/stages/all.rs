@@ -108,6 +108,7 @@ fn run_in_root(force: bool, quiet: bool) -> Result<AllSummary> {
         experiment: None,
         table_4_1: false,
         force,
+        validate_ingest: Some(out.clone()),
         quiet: opts.quiet,
     })?;
     let t_predict = t.elapsed().as_secs_f64();

@@ -47,7 +47,7 @@ pub fn opensim_trials(raw: &Path, out: Option<&Path>, force: bool, quiet: bool) 
     let out = out.map_or_else(|| PathBuf::from("analysis/opensim/trials"), Path::to_path_buf);
     let config = config([("raw", raw.display().to_string().into())]);
     let prov = provenance("export", &config, &folder.sources)?;
-    let dir = super::output_dir(&out, &[Some(raw)], force)?;
+    let dir = super::output_dir(&out, &folder.files(raw), force)?;
     let progress = Progress::new(folder.inputs.len() as u64, "export", quiet);
     let results: Vec<(String, Result<()>)> = folder
         .inputs

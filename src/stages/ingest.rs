@@ -51,13 +51,14 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     opts.config
         .check()
         .map_err(|(option, expected)| Error::input(Location::file(Path::new(option)), expected))?;
+    let folder = LabFolder::open(&opts.raw, &opts.config)?;
+    let out = super::output_dir(&opts.out, &folder.files(&opts.raw), opts.force)?;
     let LabFolder {
         ctx,
         inputs,
         skipped,
         sources: folder_sources,
-    } = LabFolder::open(&opts.raw, &opts.config)?;
-    let out = super::output_dir(&opts.out, &[Some(&opts.raw)], opts.force)?;
+    } = folder;
     let rule = opts.config.seat_off_fx.unwrap_or(ctx.lab.events.seat_off_fx);
     let progress = Progress::new(inputs.len() as u64, "ingest", opts.quiet);
     let processed = cohort::process(

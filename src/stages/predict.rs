@@ -31,6 +31,9 @@ pub struct PredictOptions {
     pub table_4_1: bool,
     /// Replace an output folder that sts-lab did not write.
     pub force: bool,
+    /// The ingest outputs a validation after the prediction reads (`predict --validate`): an input
+    /// the output folder must stay clear of too.
+    pub validate_ingest: Option<PathBuf>,
     pub quiet: bool,
 }
 
@@ -71,7 +74,19 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
         .collect::<Result<Vec<_>>>()?;
     // each study's folder is replaced whole when all its cases are written
     let mut inputs: Vec<Option<&Path>> = opts.studies.iter().map(|p| Some(p.as_path())).collect();
-    inputs.extend([Some(opts.buttocks.as_path()), opts.experiment.as_deref()]);
+    inputs.extend([
+        Some(opts.buttocks.as_path()),
+        opts.experiment.as_deref(),
+        opts.validate_ingest.as_deref(),
+    ]);
+    // the study folders go into `out`, which is not replaced but must not be an input, the
+    // current folder or home either
+    let clear: Vec<&Path> = inputs.iter().flatten().copied().collect();
+    crate::io::Claim {
+        inputs: &clear,
+        replace_unmarked: true,
+    }
+    .check(&opts.out)?;
     let dirs = studies
         .iter()
         .map(|s| super::output_dir(&opts.out.join(&s.name), &inputs, opts.force))

@@ -75,17 +75,24 @@ enum Found {
 }
 
 fn finished(dir: &Path, c: &PlannedCase) -> Found {
-    let Ok(identity) = std::fs::read_to_string(dir.join(IDENTITY)) else {
+    let Ok(identity) = small_file(&dir.join(IDENTITY)) else {
         return Found::Missing;
     };
     if identity.trim() != c.identity {
         return Found::Missing;
     }
-    let manifest = std::fs::read_to_string(dir.join(MANIFEST)).ok();
-    match (manifest, manifest_of(dir).ok(), std::fs::read_to_string(dir.join(ROW))) {
+    let manifest = small_file(&dir.join(MANIFEST)).ok();
+    match (manifest, manifest_of(dir).ok(), small_file(&dir.join(ROW))) {
         (Some(kept), Some(now), Ok(row)) if kept == now => Found::Finished(row),
         _ => Found::Changed,
     }
+}
+
+/// A case's own small text file (identity, row, manifest, timing): a regular file of at most
+/// [`crate::io::text::MAX_SETTINGS_BYTES`].
+fn small_file(path: &Path) -> Result<String> {
+    let bytes = crate::io::text::read_input(path, crate::io::text::MAX_SETTINGS_BYTES)?;
+    crate::io::text::decode(bytes, path)
 }
 
 /// Every file under `dir` but the manifest, by relative path, with its SHA-256: `sha  path` lines.
@@ -120,14 +127,16 @@ fn run_one(
     settings: &RoutineSettings,
     normative: &crate::validation::Normative,
     experiment: &Path,
+    force: bool,
 ) -> Result<Result<()>> {
     let started = std::time::Instant::now();
-    // the sweep's folder is claimed as a whole ([`claim`]); a case's folder is the sweep's own
+    // the sweep's folder was claimed clear of its inputs ([`claim`]); a case folder is replaced
+    // when it holds the marker, as every output folder
     let out = crate::io::OutputDir::begin(
         dir,
         &crate::io::Claim {
             inputs: &[],
-            replace_unmarked: true,
+            replace_unmarked: force,
         },
     )?;
     let case = &c.study.cases[0];
@@ -182,7 +191,7 @@ fn table(cases_dir: &Path, cases: &[PlannedCase]) -> std::result::Result<(String
 
 /// A finished case's `wall_time_s,solve_time_s` cells (empty when it kept none).
 fn timing_cells(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join(TIMING))
+    small_file(&dir.join(TIMING))
         .ok()
         .and_then(|t| t.lines().nth(1).map(String::from))
         .unwrap_or_else(|| ",".into())
@@ -223,7 +232,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     if opts.dry_run {
         return Ok(summary);
     }
-    claim(opts, &out)?;
+    claim(opts, &sweep, &out)?;
     if !opts.merge {
         let normative = crate::validation::normative(&opts.ingest)?;
         let (k, n) = opts.shard.unwrap_or((1, 1));
@@ -243,7 +252,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
                             Found::Changed => "ran again (its folder had changed since it ran)",
                             _ => "ran",
                         };
-                        run_one(&sweep, c, &dir, &settings, &normative, &loaded.source)
+                        run_one(&sweep, c, &dir, &settings, &normative, &loaded.source, opts.force)
                             .map(|rose| (c.name.clone(), how, rose))
                     }
                 };
@@ -284,9 +293,10 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
 /// Claim the sweep's folder `out` (refused as [`crate::io::Claim::check`] says, clear of the
 /// sweep's inputs) and mark it as sts-lab's. The folder is not replaced whole: cases are added to
 /// it and the table rewritten.
-fn claim(opts: &SweepOptions, out: &Path) -> Result<()> {
+fn claim(opts: &SweepOptions, sweep: &Sweep, out: &Path) -> Result<()> {
     let inputs: Vec<&Path> = [
         Some(opts.file.as_path()),
+        Some(sweep.base_study.as_path()),
         Some(opts.buttocks.as_path()),
         Some(opts.ingest.as_path()),
         opts.experiment.as_deref(),
@@ -435,7 +445,7 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
     if opts.force {
         command.push("--force".into());
     }
-    claim(opts, &planned.out)?;
+    claim(opts, &Sweep::read(&opts.file)?, &planned.out)?;
     let slurm_dir = planned.out.join("slurm");
     let job = SlurmJob {
         command,

@@ -71,6 +71,11 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
     let staged = OutputDir::begin(&opts.out, &claim)?;
     let out = staged.path();
     carry_over(&opts.out, out, &kept)?;
+    if !kept.is_empty() {
+        // the folder holds what synth did not write: no other stage may replace it whole
+        let marker = out.join(crate::io::MARKER);
+        std::fs::remove_file(&marker).map_err(|e| Error::io(&marker, e))?;
+    }
     write_lab(out, &loaded)?;
     let progress = Progress::new(specs.len() as u64, "synth", opts.quiet);
     let results: Vec<Result<(TrialData, u64)>> = specs
