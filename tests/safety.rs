@@ -728,3 +728,65 @@ fn non_physical_records_and_settings_are_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(1) && err.contains("max_seconds"), "{err}");
 }
+
+/// `--slurm` asks for --yes before it submits more than 10 000 cases, and refuses no tasks or no
+/// CPUs instead of quietly taking one.
+#[test]
+fn slurm_sizes_are_bounded() {
+    let dir = fresh_dir("safety", "slurmsize");
+    std::fs::create_dir_all(&dir).unwrap();
+    let values: Vec<String> = (0..20_001)
+        .map(|k| format!("{:.6}", 0.40 + 0.1 * k as f64 / 20_001.0))
+        .collect();
+    let big = dir.join("big.toml");
+    let text = format!(
+        "name = \"big\"\nbase_study = \"chapter4\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [{}]\n",
+        values.join(",")
+    );
+    std::fs::write(&big, text).unwrap();
+    let out = dir.join("out");
+    let o = common::sweep(&big, &out, &["--slurm", "--slurm-script-only"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(1) && err.contains("pass --yes"), "{err}");
+    let small = dir.join("small.toml");
+    std::fs::write(
+        &small,
+        "name = \"small\"\nbase_study = \"chapter4\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46, 0.5]\n",
+    )
+    .unwrap();
+    for (option, says) in [("--shards", "--shards 0"), ("--cpus", "--cpus")] {
+        let o = common::sweep(&small, &out, &["--slurm", "--slurm-script-only", option, "0"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.code() == Some(1) && err.contains(says), "{option}: {err}");
+    }
+}
+
+/// A sweep's rows are compared with `--ingest`'s cohort: another cohort redoes the cases.
+#[test]
+fn a_sweep_against_another_cohort_runs_again() {
+    let dir = fresh_dir("safety", "cohort");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ingest = ingested(&dir);
+    let file = dir.join("one.toml");
+    std::fs::write(
+        &file,
+        "name = \"one\"\nbase_study = \"chapter4\"\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46]\n",
+    )
+    .unwrap();
+    let out = dir.join("s");
+    let run = |cohort: &Path| {
+        ok(&sts(&[
+            "sweep",
+            file.to_str().unwrap(),
+            "--table-4-1",
+            "--out",
+            out.to_str().unwrap(),
+            "--ingest",
+            cohort.to_str().unwrap(),
+        ]))
+    };
+    let none = dir.join("none");
+    assert!(run(&none).contains("chair_height_m-0p46: ran"));
+    assert!(run(&none).contains("chair_height_m-0p46: reused"));
+    assert!(run(&ingest).contains("chair_height_m-0p46: ran"));
+}

@@ -214,7 +214,8 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     let mut base = Study::load(&sweep.base_study)?;
     base.departures = loaded.experiment.departures.overlaid(&base.departures);
     let b = study::buttocks(&base.cases[0].buttocks, &opts.buttocks, opts.table_4_1)?;
-    let cases = plan(&sweep, &base, &b, &settings)?;
+    let mut cases = plan(&sweep, &base, &b, &settings)?;
+    with_cohort(&mut cases, &opts.ingest);
     let out = opts
         .out
         .clone()
@@ -288,6 +289,21 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         Err(missing) => summary.missing = missing,
     }
     Ok(summary)
+}
+
+/// Fold the cohort the rows are compared with (`ingest`'s normative.toml and kinematics.parquet,
+/// where present, by SHA-256) into every case's identity: a sweep against another cohort redoes its
+/// cases instead of keeping rows compared with the old one.
+fn with_cohort(cases: &mut [PlannedCase], ingest: &Path) {
+    let cohort: Vec<String> = ["normative.toml", "kinematics.parquet"]
+        .iter()
+        .map(|f| ingest.join(f))
+        .filter(|p| p.is_file())
+        .map(|p| crate::io::sha256_file(&p))
+        .collect();
+    for c in cases {
+        c.identity = crate::io::sha256_hex(format!("{}|cohort {}", c.identity, cohort.join(",")).as_bytes());
+    }
 }
 
 /// Claim the sweep's folder `out` (refused as [`crate::io::Claim::check`] says, clear of the
@@ -420,10 +436,18 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
         dry_run: true,
         ..opts.clone()
     })?;
-    let shards = s
-        .shards
-        .unwrap_or(planned.cases.len())
-        .clamp(1, planned.cases.len().max(1));
+    let n = planned.cases.len();
+    if n > crate::sweep::plan::CONFIRM_CASES && !opts.yes {
+        return Err(Error::Usage(format!(
+            "{}: {n} cases, more than {} that are submitted without asking: pass --yes",
+            opts.file.display(),
+            crate::sweep::plan::CONFIRM_CASES
+        )));
+    }
+    if s.shards == Some(0) {
+        return Err(Error::Usage("--shards 0: expected at least one array task".into()));
+    }
+    let shards = s.shards.unwrap_or(n).min(n.max(1));
     let exe = std::env::current_exe().map_err(|e| Error::io(Path::new("sts-lab"), e))?;
     let mut command = vec![
         absolute(&exe)?,
@@ -455,7 +479,7 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
         shards,
         partition: s.partition.clone(),
         time: s.time.clone(),
-        cpus: s.cpus.max(1),
+        cpus: s.cpus,
     }
     .checked()?;
     let (array_script, merge_script) = (slurm_dir.join("sweep.sbatch"), slurm_dir.join("merge.sbatch"));
