@@ -1,5 +1,6 @@
-//! The SHA-256 of the sources the crate is built from (`STS_LAB_SOURCE_SHA256`): every file under
-//! `src/` and `experiments/`, and `Cargo.toml` and `Cargo.lock`, by relative path in sorted order.
+//! The SHA-256 of the sources the crate is built from (`STS_LAB_SOURCE_SHA256`): every `.rs`,
+//! `.toml`, `.csv` and `.md` file under `src/` and `experiments/` (not hidden ones: an editor's swap
+//! files do not count), and `Cargo.toml` and `Cargo.lock`, by relative path in sorted order.
 //! A sweep case's identity includes it, so a rebuilt binary does not reuse cases another build ran.
 
 use sha2::{Digest, Sha256};
@@ -17,9 +18,22 @@ fn files(path: &Path, out: &mut Vec<PathBuf>) {
         for e in entries {
             files(&e, out);
         }
-    } else if path.is_file() {
+    } else if path.is_file() && source(path) {
         out.push(path.to_path_buf());
     }
+}
+
+/// Whether `path` is a source file: not hidden, of a kind the crate embeds or compiles.
+fn source(path: &Path) -> bool {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let kind = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_string())
+        .unwrap_or_default();
+    !name.starts_with('.') && ["rs", "toml", "csv", "md", "lock"].contains(&kind.as_str())
 }
 
 fn main() {

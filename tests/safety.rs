@@ -685,6 +685,12 @@ fn a_folder_synth_shares_with_a_user_stays_unmarked() {
     std::fs::write(u.join("thesis.docx"), "a draft").unwrap();
     ok(&sts(&["synth", u.to_str().unwrap(), "--trials", "1", "--quiet"]));
     assert!(u.join("thesis.docx").exists() && !u.join(sts_lab::io::MARKER).exists());
+    // a folder synth alone writes keeps its marker run after run
+    let own = dir.join("own");
+    for _ in 0..2 {
+        ok(&sts(&["synth", own.to_str().unwrap(), "--trials", "1", "--quiet"]));
+        assert!(own.join(sts_lab::io::MARKER).exists());
+    }
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("raw_data/sample");
     refused(
         &dir,
@@ -748,6 +754,13 @@ fn slurm_sizes_are_bounded() {
     let o = common::sweep(&big, &out, &["--slurm", "--slurm-script-only"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(1) && err.contains("pass --yes"), "{err}");
+    // the merge job runs no case: it needs no --yes
+    let o = common::sweep(&big, &out, &["--merge"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("have no results yet"),
+        "{err}"
+    );
     let small = dir.join("small.toml");
     std::fs::write(
         &small,

@@ -129,8 +129,12 @@ pub fn claim_scratch(dir: &Path) -> Result<()> {
     mark(dir)
 }
 
-/// Put the [`MARKER`] into folder `dir` (created if missing).
+/// Put the [`MARKER`] into folder `dir` (created if missing), unless it is there already (so that
+/// the shards of one sweep, on several nodes, do not all rewrite it).
 pub fn mark(dir: &Path) -> Result<()> {
+    if marked(dir) {
+        return Ok(());
+    }
     write_atomic(&dir.join(MARKER), MARKER_TEXT.as_bytes())
 }
 
@@ -305,7 +309,8 @@ fn take_lock(lock: &Path) -> Result<()> {
                 let holder = std::fs::read_to_string(lock).unwrap_or_default();
                 let (on, pid) = holder.trim().rsplit_once(' ').unwrap_or(("", holder.trim()));
                 match pid.parse::<u32>() {
-                    Ok(pid) if on == here && !alive(pid) => {
+                    // a lock without a host name is an earlier build's, written on this host
+                    Ok(pid) if (on.is_empty() || on == here) && !alive(pid) => {
                         let _ = std::fs::remove_file(lock);
                     }
                     _ => {

@@ -232,14 +232,15 @@ impl<'a> Parameters<'a> {
         for _ in 0..10_000 {
             let len = usize::from((*self.bytes.get(at)? as i8).unsigned_abs());
             let id = *self.bytes.get(at + 1)? as i8;
+            let number = id.unsigned_abs();
             let Some(label) = self.bytes.get(at + 2..at + 2 + len).filter(|_| len > 0) else {
                 break;
             };
             let next = at + 2 + len;
             if id < 0 && label.eq_ignore_ascii_case(group.as_bytes()) {
-                group_id = Some(-id);
+                group_id = Some(number);
             } else if id > 0 && label.eq_ignore_ascii_case(name.as_bytes()) {
-                candidates.push((id, next + 2));
+                candidates.push((number, next + 2));
             }
             match self.u16_at(next).map(usize::from) {
                 Some(offset) if offset > 0 => at = next + offset,

@@ -350,7 +350,7 @@ fn next_frame(cell: &[u8], previous: Option<u64>) -> std::result::Result<u64, St
         .parse()
         .map_err(|_| format!("expected a frame number, found '{}'", text::excerpt(&text)))?;
     match previous {
-        Some(p) if frame != p + 1 => Err(format!(
+        Some(p) if p.checked_add(1) != Some(frame) => Err(format!(
             "frame {frame} follows frame {p}: expected consecutive frames (frames missing or out of order)"
         )),
         _ => Ok(frame),

@@ -70,11 +70,13 @@ impl CaseRecord {
         })?;
         let text = crate::io::text::decode(bytes, path)?;
         let mut r: CaseRecord = toml::from_str(&text).map_err(|e| Error::input(Location::file(path), e.to_string()))?;
+        // a sweep case's name keeps its axis' dotted parameter (`strength_scale.knee_extensors-0p5`)
+        let folder = |n: &str| !n.starts_with('.') && crate::io::safe_name(&n.replace('.', "_"));
         for (what, name) in [("study", &r.study), ("case name", &r.case.name)] {
-            if !crate::io::safe_name(name) {
+            if !folder(name) {
                 return Err(Error::input(
                     Location::file(path),
-                    format!("{what} '{name}': expected letters, digits, '_' and '-' only (it names an output folder)"),
+                    format!("{what} '{name}': expected letters, digits, '_', '-' and '.' only, not first (it names an output folder)"),
                 ));
             }
         }
@@ -101,8 +103,8 @@ impl CaseRecord {
             }
         }
         for (key, v) in [("w_t_n2", c.w_t_n2), ("thesis_duration_s", c.thesis_duration_s)] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(format!("[case] {key} = {v}: expected a positive number"));
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(format!("[case] {key} = {v}: expected a number of at least 0"));
             }
         }
         if let Some((name, v)) = c.strength_scales.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {

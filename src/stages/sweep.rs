@@ -201,7 +201,8 @@ fn timing_cells(dir: &Path) -> String {
 pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
     let started = std::time::Instant::now();
     let sweep = Sweep::read(&opts.file)?;
-    if sweep.count() > crate::sweep::plan::CONFIRM_CASES && !opts.yes && opts.shard.is_none() && !opts.dry_run {
+    let runs_all = !(opts.yes || opts.dry_run || opts.merge || opts.shard.is_some());
+    if sweep.count() > crate::sweep::plan::CONFIRM_CASES && runs_all {
         return Err(Error::Usage(format!(
             "{}: {} cases, more than {} that run without asking: pass --yes to run them all, or --shard K/N to run a slice",
             opts.file.display(),
@@ -468,6 +469,9 @@ pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
     }
     if opts.force {
         command.push("--force".into());
+    }
+    if opts.yes {
+        command.push("--yes".into());
     }
     claim(opts, &Sweep::read(&opts.file)?, &planned.out)?;
     let slurm_dir = planned.out.join("slurm");

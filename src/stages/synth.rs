@@ -134,8 +134,9 @@ fn foreign_entries(out: &Path, loaded: &Loaded, subjects: &[Subject]) -> Result<
     if lab_toml.exists() && !Lab::read(&lab_toml).is_ok_and(|l| l.synthetic) {
         return Err(not_synths(&lab_toml, "a lab.toml without `synthetic = true`"));
     }
-    let mut owned: std::collections::BTreeSet<String> =
-        ["lab.toml", "participants.csv", "_truth"].map(String::from).into();
+    let mut owned: std::collections::BTreeSet<String> = ["lab.toml", "participants.csv", "_truth", crate::io::MARKER]
+        .map(String::from)
+        .into();
     owned.extend(loaded.lab.plates.iter().filter_map(|p| {
         let first = Path::new(&p.calibration).components().next()?;
         Some(first.as_os_str().to_string_lossy().to_string())

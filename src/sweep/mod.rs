@@ -481,14 +481,10 @@ fn slurm_time(t: &str) -> bool {
     days.is_none_or(number) && parts.len() <= 3 && parts.iter().all(|p| number(p))
 }
 
-/// Whether `word` can stand in an `#SBATCH` line, double-quoted: printable ASCII without quotes,
+/// Whether `word` can stand in an `#SBATCH` line, double-quoted: no control characters, quotes,
 /// backslashes, `$`, backticks or `%` (Slurm's file-name patterns).
 fn sbatch_word(word: &str) -> bool {
-    !word.is_empty()
-        && word.len() <= 4096
-        && word
-            .bytes()
-            .all(|b| (b' '..=b'~').contains(&b) && !b"\"'\\$`%".contains(&b))
+    !word.is_empty() && word.len() <= 4096 && word.chars().all(|c| !c.is_control() && !"\"'\\$`%".contains(c))
 }
 
 impl SlurmJob {
@@ -529,18 +525,17 @@ impl SlurmJob {
         if let Some(t) = self.time.as_deref().filter(|t| !slurm_time(t)) {
             return bad("--time", t, "a Slurm time limit such as 30, 01:00:00 or 2-00:00:00");
         }
-        for (what, dir) in [
-            ("the Slurm folder", &self.slurm_dir),
-            ("the working folder", &self.workdir),
-        ] {
-            let text = dir.to_string_lossy();
-            if !sbatch_word(&text) {
-                return bad(
-                    what,
-                    &text,
-                    "a path of printable characters without quotes, '\\', '$', '`' or '%'",
-                );
-            }
+        let slurm_dir = self.slurm_dir.to_string_lossy();
+        if !sbatch_word(&slurm_dir) {
+            return bad(
+                "the Slurm folder",
+                &slurm_dir,
+                "a path without control characters, quotes, '\\', '$', '`' or '%' (it stands in #SBATCH lines)",
+            );
+        }
+        let workdir = self.workdir.to_string_lossy();
+        if workdir.chars().any(char::is_control) {
+            return bad("the working folder", &workdir, "no control characters (newlines, tabs)");
         }
         if let Some(w) = self.command.iter().find(|w| w.chars().any(char::is_control)) {
             return bad("a command word", w, "no control characters (newlines, tabs)");
