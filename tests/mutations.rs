@@ -222,7 +222,10 @@ const MUTATIONS: &[Mutation] = &[
         name: "frames missing at the start of a marker export",
         stage: Stage::Ingest(&[]),
         edit: |raw| drop_frames(&raw.join("P05/P05_T01_3d.csv"), 1, 21),
-        expect: Expect::Rejected(&["P05_T01_3d.csv covers 9.800 s", "P05_T01_analog.csv", "one recording"]),
+        expect: Expect::Rejected(&[
+            "P05_T01_3d.csv: the markers last 9.800 s, shorter than the analog's 10.000 s",
+            "one recording",
+        ]),
     },
     Mutation {
         name: "a participant aged -5",

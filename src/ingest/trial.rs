@@ -111,21 +111,6 @@ fn read(path: &Path) -> Result<(NdiTable, u64)> {
     Ok((t, text.len() as u64))
 }
 
-/// The marker and analog exports of one trial cover the same recording (within one sample of
-/// each): frames missing at the start or end of one would shift it against the other.
-fn same_span(m: &NdiTable, a: &NdiTable, markers: &Path, analog: &Path) -> Result<()> {
-    let span = |t: &NdiTable| t.frames() as f64 / t.frequency_hz;
-    let (ms, as_) = (span(m), span(a));
-    if (ms - as_).abs() > 1.0 / m.frequency_hz + 1.0 / a.frequency_hz {
-        return Err(Error::rejected(format!(
-            "{} covers {ms:.3} s and {} {as_:.3} s: expected one recording (frames missing at an end of one?)",
-            markers.display(),
-            analog.display()
-        )));
-    }
-    Ok(())
-}
-
 fn check_rate(t: &NdiTable, expected: f64, path: &Path, what: &str) -> Result<()> {
     if (t.frequency_hz - expected).abs() > 1e-9 * expected {
         return Err(Error::rejected(format!(
@@ -373,7 +358,6 @@ fn read_ndi_pair(ctx: &Context, markers: &Path, analog: &Path) -> Result<Recordi
     check_rate(&m, ctx.lab.streams.markers_hz, markers, "markers_hz")?;
     let (a, ab) = read(analog)?;
     check_rate(&a, ctx.lab.streams.analog_hz, analog, "analog_hz")?;
-    same_span(&m, &a, markers, analog)?;
     unit_factor(&ctx.lab, &a, analog, "analog")?;
     Ok(Recording {
         feet: ndi_plate_loads(&ctx.feet, &a, analog)?,
@@ -490,6 +474,14 @@ pub fn measure(ctx: &Context, input: &TrialInput) -> Result<Measured> {
         return Err(Error::rejected(format!(
             "{}: analog lasts {ta:.3} s, shorter than the markers' {tm:.3} s",
             rec.analog_path.display()
+        )));
+    }
+    // markers shorter than the analog by more than a frame: frames missing at an end would shift
+    // every marker against the plates
+    if tm + 1.0 / m.frequency_hz + 1e-9 < ta {
+        return Err(Error::rejected(format!(
+            "{}: the markers last {tm:.3} s, shorter than the analog's {ta:.3} s: expected one recording (frames missing at an end?)",
+            rec.markers_path.display()
         )));
     }
     let passes = 2;
