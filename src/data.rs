@@ -265,25 +265,6 @@ pub struct OgdenRow {
     pub c_ns_per_m: f64,
 }
 
-impl ButtocksTable {
-    /// The thesis' parameters of `model`, in [`crate::contact::fit::Model::parameter_names`] order.
-    pub fn params(&self, model: crate::contact::fit::Model) -> Vec<f64> {
-        use crate::contact::fit::Model;
-        match model {
-            Model::Linear => vec![self.linear.k_n_per_m, self.linear.c_ns_per_m],
-            Model::NeoHookean => vec![self.neo_hookean.mu_n, self.neo_hookean.c_ns_per_m],
-            Model::MooneyRivlin => {
-                let m = &self.mooney_rivlin;
-                vec![m.mu1_n, m.mu2_n, m.c_ns_per_m]
-            }
-            Model::Ogden => {
-                let o = &self.ogden;
-                vec![o.mu1_n, o.mu2_n, o.mu3_n, o.alpha, o.c_ns_per_m]
-            }
-        }
-    }
-}
-
 #[derive(serde::Deserialize)]
 struct ThesisButtocks {
     table_4_1_buttocks_parameters: ButtocksTable,

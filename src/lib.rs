@@ -2,7 +2,7 @@
 //! models and STS predictions (after a University of Waterloo 2019 PhD thesis; see README.md and docs/).
 //!
 //! Physics and numerics (`anatomy`, `body`, `contact`, `events`, `signal`, `predict`, `synth`) never
-//! touch the terminal; `study` holds the study files, `io` reads and writes formats; `stages` glue
+//! touch the terminal; `predict::study` holds the study files, `io` reads and writes formats; `stages` glue
 //! them into the commands: each reads its inputs, calls the library, writes and prints.
 
 pub mod anatomy;
@@ -26,10 +26,10 @@ pub mod predict;
 pub mod processing;
 pub mod qp;
 pub mod report;
+pub mod sensitivity;
 pub mod signal;
 pub mod stages;
 pub mod stats;
-pub mod study;
 pub mod sweep;
 pub mod synth;
 pub mod validation;

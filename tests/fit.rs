@@ -141,12 +141,12 @@ fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
     let kappa = chosen["thickness_factor"].as_float().unwrap();
     assert!((1.0..1.25).contains(&kappa), "{kappa}");
     // the prediction engine reads the choice as written (Chapter 4 study: buttocks = chosen)
-    let ch4 = sts_lab::study::Study::embedded()
+    let ch4 = sts_lab::predict::study::Study::embedded()
         .unwrap()
         .into_iter()
         .find(|s| s.name == "chapter4")
         .unwrap();
-    let b = sts_lab::study::buttocks(&ch4.buttocks, &out, false).unwrap();
+    let b = sts_lab::predict::study::buttocks(&ch4.buttocks, &out, false).unwrap();
     assert_eq!(b.model, sts_lab::contact::fit::Model::MooneyRivlin);
     assert_eq!(b.thickness_factor, kappa);
     assert_eq!(b.params[0], chosen["parameters"]["mu1"].as_float().unwrap());

@@ -184,7 +184,7 @@ fn seat_contact(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
 }
 
 fn study(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
-    sts_lab::study::Study::parse(&decode(bytes, path)?, path).map(|_| ())
+    sts_lab::predict::study::Study::parse(&decode(bytes, path)?, path).map(|_| ())
 }
 
 fn experiment(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {

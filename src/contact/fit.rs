@@ -7,6 +7,7 @@
 //! reparameterisation, c = c_min + s θ², so no iterate can violate it.
 
 use super::{KelvinVoigt, Spring};
+pub use crate::io::seat_contact::Frame;
 use argmin::core::{CostFunction, Executor, Gradient, State, TerminationReason};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
@@ -32,6 +33,27 @@ pub enum Model {
 impl Model {
     /// All candidates, in the order of Table 4.1.
     pub const ALL: [Model; 4] = [Model::Linear, Model::NeoHookean, Model::MooneyRivlin, Model::Ogden];
+
+    /// The thesis' parameters of the model (Table 4.1), in [`Model::parameter_names`] order.
+    pub fn table_4_1(self) -> crate::error::Result<Vec<f64>> {
+        Ok(self.in_table(&crate::data::table_4_1()?))
+    }
+
+    /// The model's parameters in a table of Table 4.1's form, in [`Model::parameter_names`] order.
+    pub fn in_table(self, t: &crate::data::ButtocksTable) -> Vec<f64> {
+        match self {
+            Model::Linear => vec![t.linear.k_n_per_m, t.linear.c_ns_per_m],
+            Model::NeoHookean => vec![t.neo_hookean.mu_n, t.neo_hookean.c_ns_per_m],
+            Model::MooneyRivlin => {
+                let m = &t.mooney_rivlin;
+                vec![m.mu1_n, m.mu2_n, m.c_ns_per_m]
+            }
+            Model::Ogden => {
+                let o = &t.ogden;
+                vec![o.mu1_n, o.mu2_n, o.mu3_n, o.alpha, o.c_ns_per_m]
+            }
+        }
+    }
 
     /// The key of the model in the output files (`linear`, `neo_hookean`, `mooney_rivlin`, `ogden`).
     pub fn key(self) -> &'static str {
@@ -128,19 +150,6 @@ impl Model {
     pub fn named(self, p: &[f64]) -> Vec<(&'static str, f64)> {
         self.parameter_names().iter().copied().zip(p.iter().copied()).collect()
     }
-}
-
-/// One frame of measured seat contact (section 4.1.4 outputs of ingest).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Frame {
-    /// λ = l / L (eq 4.7), dimensionless.
-    pub stretch: f64,
-    /// dl/dt, m/s (negative while compressing).
-    pub rate_m_s: f64,
-    /// The trial's undeformed thickness L, m.
-    pub undeformed_thickness_m: f64,
-    /// Measured buttocks force on the body, vertical, N (positive: the seat pushes up).
-    pub force_n: f64,
 }
 
 impl Frame {

@@ -10,14 +10,47 @@ use super::files::{
 use super::fit::{fit_model, sse_n2, Frame, Model, ModelFit};
 use crate::data::table_4_1;
 use crate::error::{Error, Location, Result};
-use crate::experiment::FitButtocksConfig;
 use crate::io::seat_contact::{ContactTrial, RejectedTrial, SeatContact};
 use crate::stats::{dunn, kruskal_wallis, tukey_kramer, Adjustment, KruskalWallis, Pairwise};
+use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The three multiple-comparison methods, in output order.
 pub const METHODS: [&str; 3] = ["tukey_kramer", "dunn_bonferroni", "dunn_holm"];
+
+/// `[fit_buttocks]`: the population fit (section 4.2.2) and the choice rule (section 4.2.3).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+pub struct FitButtocksConfig {
+    #[serde(flatten)]
+    pub fit: super::fit::FitSettings,
+    #[serde(flatten)]
+    pub choice: super::choice::ChoiceSettings,
+    #[serde(flatten)]
+    pub bootstrap: BootstrapSettings,
+}
+
+/// The most bootstrap resamples `[fit_buttocks]` may ask for.
+pub const MAX_RESAMPLES: usize = 100_000;
+
+/// The bootstrap of the fitted parameters' 95 % intervals (`[fit_buttocks]`).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+pub struct BootstrapSettings {
+    /// Resamples over participants (0: no intervals).
+    #[serde(default = "default_resamples")]
+    pub bootstrap_resamples: usize,
+    /// Seed of resample 0 (resample r uses seed + r).
+    #[serde(default = "default_bootstrap_seed")]
+    pub bootstrap_seed: u64,
+}
+
+fn default_resamples() -> usize {
+    200
+}
+
+fn default_bootstrap_seed() -> u64 {
+    20190417
+}
 
 /// What a run found.
 #[derive(Debug, Clone)]
@@ -260,7 +293,7 @@ impl PopulationFit {
                     converged: best.converged,
                     iterations: best.iterations,
                     termination: best.termination.clone(),
-                    thesis: Ordered::of(f.model, &thesis.params(f.model)),
+                    thesis: Ordered::of(f.model, &f.model.in_table(&thesis)),
                     starts,
                 };
                 (f.model.key().to_string(), entry)

@@ -4,9 +4,6 @@
 //! chooses alternatives in its `[departures]` table ([`Choices`]); `docs/departures.md` and the
 //! report are generated from the registry ([`markdown`]).
 
-pub mod pipeline;
-pub mod sensitivity;
-
 use crate::error::{Error, Location, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -431,7 +428,7 @@ mod tests {
     #[test]
     fn thesis_exact_sets_the_thesis_alternatives() {
         let text = include_str!("../../experiments/studies/thesis_exact.toml");
-        let study = crate::study::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
+        let study = crate::predict::study::Study::parse(text, Path::new("thesis_exact.toml")).unwrap();
         for d in registry().unwrap().iter().filter(|d| d.set_in == "study") {
             let want = d.thesis_alternative.as_deref().unwrap_or(&d.default);
             assert_eq!(study.departures.named(&d.key), Some(want), "{}", d.key);

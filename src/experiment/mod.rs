@@ -6,6 +6,7 @@
 mod loaded;
 pub use loaded::{load, Loaded, EMBEDDED};
 
+use crate::contact::population::MAX_RESAMPLES;
 use crate::departures::{Choices, Scope};
 use crate::error::{Error, Location, Result};
 use crate::io::lab::toml_error;
@@ -182,7 +183,7 @@ pub struct Experiment {
     /// lab.toml, relative to the experiment file.
     pub lab: PathBuf,
     pub synth: SynthConfig,
-    pub fit_buttocks: FitButtocksConfig,
+    pub fit_buttocks: crate::contact::population::FitButtocksConfig,
     pub predict: PredictConfig,
     /// `[departures]` as written (keys of src/data/departures.toml).
     #[serde(default, rename = "departures")]
@@ -197,39 +198,6 @@ pub struct Experiment {
 pub struct PredictConfig {
     #[serde(flatten)]
     pub routine: crate::predict::routine::RoutineSettings,
-}
-
-/// `[fit_buttocks]`: the population fit (section 4.2.2) and the choice rule (section 4.2.3).
-#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
-pub struct FitButtocksConfig {
-    #[serde(flatten)]
-    pub fit: crate::contact::fit::FitSettings,
-    #[serde(flatten)]
-    pub choice: crate::contact::choice::ChoiceSettings,
-    #[serde(flatten)]
-    pub bootstrap: BootstrapSettings,
-}
-
-/// The most bootstrap resamples `[fit_buttocks]` may ask for.
-pub const MAX_RESAMPLES: usize = 100_000;
-
-/// The bootstrap of the fitted parameters' 95 % intervals (`[fit_buttocks]`).
-#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
-pub struct BootstrapSettings {
-    /// Resamples over participants (0: no intervals).
-    #[serde(default = "default_resamples")]
-    pub bootstrap_resamples: usize,
-    /// Seed of resample 0 (resample r uses seed + r).
-    #[serde(default = "default_bootstrap_seed")]
-    pub bootstrap_seed: u64,
-}
-
-fn default_resamples() -> usize {
-    200
-}
-
-fn default_bootstrap_seed() -> u64 {
-    20190417
 }
 
 impl Experiment {

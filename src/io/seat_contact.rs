@@ -2,9 +2,21 @@
 //! trial (docs/data-contract.md columns).
 
 use super::tables::CsvInput;
-use crate::contact::fit::Frame;
 use crate::error::Result;
 use std::path::Path;
+
+/// One frame of measured seat contact (section 4.1.4 outputs of ingest).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// λ = l / L (eq 4.7), dimensionless.
+    pub stretch: f64,
+    /// dl/dt, m/s (negative while compressing).
+    pub rate_m_s: f64,
+    /// The trial's undeformed thickness L, m.
+    pub undeformed_thickness_m: f64,
+    /// Measured buttocks force on the body, vertical, N (positive: the seat pushes up).
+    pub force_n: f64,
+}
 
 /// The columns of seat_contact.csv (docs/data-contract.md), in the order ingest writes them; the fit reads all
 /// but the last (the stretch is recomputed from l and L at full precision).

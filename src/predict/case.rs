@@ -9,7 +9,7 @@ use super::{Evaluation, PredictModel};
 use crate::check::Check;
 use crate::error::{Error, Result};
 use crate::events::{detect, Definition, KraljSignals, Rules};
-use crate::study::{Buttocks, Case, Study};
+use crate::predict::study::{Buttocks, Case, Study};
 use std::time::Instant;
 
 /// What one case predicted.

@@ -9,7 +9,7 @@ use super::routine::Prediction;
 use super::{evaluate, PredictModel};
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
-use crate::study::{Buttocks, Case, Study};
+use crate::predict::study::{Buttocks, Case, Study};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -9,7 +9,7 @@ use crate::anatomy::Segment;
 use crate::check::Check;
 use crate::departures::Choices;
 use crate::error::{Error, Location, Result};
-use crate::study::Buttocks;
+use crate::predict::study::Buttocks;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -467,7 +467,7 @@ fn assumed_section() -> String {
     let mut files: Vec<(&str, &str)> = crate::data::TABLES.to_vec();
     let experiments = crate::experiment::EMBEDDED
         .iter()
-        .chain(&crate::study::STUDIES)
+        .chain(&crate::predict::study::STUDIES)
         .filter(|(name, _)| name.ends_with(".toml") && !name.contains("calibration"));
     // the experiment files are named as in the repository
     let named: Vec<(String, &str)> = experiments.map(|(n, t)| (format!("experiments/{n}"), *t)).collect();

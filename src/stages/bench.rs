@@ -277,8 +277,11 @@ fn chapter_3() -> Result<BenchResult> {
         .cases
         .par_iter()
         .map(|case| {
-            let (model, settings, initial) =
-                problem(&study, case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)?;
+            let (model, settings, initial) = problem(
+                &study,
+                case,
+                &crate::predict::study::Buttocks::table_4_1(case.buttocks.model)?,
+            )?;
             let p = crate::predict::routine::predict(&model, &initial, &settings);
             Ok((p.evaluation.cost, p.history.iter().map(|r| r.evaluations).sum()))
         })
@@ -354,13 +357,17 @@ const EVALUATIONS: usize = 200;
 fn study_case(name: &str) -> Result<Problem> {
     let study = embedded_study(name)?;
     let case = &study.cases[0]; // Study::parse: at least one case
-    problem(&study, case, &crate::study::Buttocks::table_4_1(case.buttocks.model)?)
+    problem(
+        &study,
+        case,
+        &crate::predict::study::Buttocks::table_4_1(case.buttocks.model)?,
+    )
 }
 
 /// The embedded study `name` as `sts-lab predict` reads it: the default experiment's departures
 /// overlaid on the study's own.
-fn embedded_study(name: &str) -> Result<crate::study::Study> {
-    let mut study = (crate::study::Study::embedded()?.into_iter())
+fn embedded_study(name: &str) -> Result<crate::predict::study::Study> {
+    let mut study = (crate::predict::study::Study::embedded()?.into_iter())
         .find(|s| s.name == name)
         .ok_or_else(|| Error::Bug(format!("embedded studies: expected {name}")))?;
     study.departures = crate::experiment::load(None, None)?
@@ -379,7 +386,11 @@ type Problem = (
 
 /// The problem of `case` of `study` on the buttocks `b` with the default experiment's `[predict]`
 /// settings, built by the function `sts-lab predict` builds its cases with.
-fn problem(study: &crate::study::Study, case: &crate::study::Case, b: &crate::study::Buttocks) -> Result<Problem> {
+fn problem(
+    study: &crate::predict::study::Study,
+    case: &crate::predict::study::Case,
+    b: &crate::predict::study::Buttocks,
+) -> Result<Problem> {
     let settings = crate::experiment::load(None, None)?.experiment.predict.routine;
     crate::predict::case::case_problem(study, case, b, &settings)
 }
@@ -468,7 +479,7 @@ pub fn fitted(dir: &Path, seeds: &[u64], quiet: bool) -> Result<Vec<BenchResult>
         for name in ["chapter4", "chapter5"] {
             let study = embedded_study(name)?;
             let case = &study.cases[0]; // Study::parse: at least one case
-            let b = crate::study::buttocks(&case.buttocks, &buttocks, false)?;
+            let b = crate::predict::study::buttocks(&case.buttocks, &buttocks, false)?;
             let (model, settings, initial) = problem(&study, case, &b)?;
             let r = repeated_prediction(name, (&model, &initial, &settings))?;
             let (seconds, label) = (r.seconds, format!("{name} case"));

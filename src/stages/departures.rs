@@ -1,6 +1,6 @@
 //! `sts-lab departures`: the sensitivity study of the departures from the thesis. The default
 //! pipeline (ingest, fit-buttocks, predict of every embedded study) runs once, then once per
-//! departure with its switch at each other alternative ([`crate::departures::sensitivity::plan`]).
+//! departure with its switch at each other alternative ([`crate::sensitivity::plan`]).
 //! A run reuses every stage its switch does not touch: one ingest per seat-off convention, one fit
 //! per distinct `seat_contact.csv` and thickness rule, one prediction per distinct case (buttocks and
 //! the departures the case uses). Results go to `analysis/departures/`: `results.csv` and
@@ -11,13 +11,13 @@ use super::ingest::{self, IngestConfig, IngestOptions};
 use super::progress::Progress;
 use super::provenance::{config, provenance, write_with_provenance};
 use crate::contact::population::fit_population;
-use crate::departures::pipeline::{self, FitKey};
-use crate::departures::sensitivity::{changes_csv, plan, results_csv, results_parquet, RunOutcome};
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
 use crate::io::seat_contact::read_seat_contact;
 use crate::predict::case::{run_case, CaseResult};
-use crate::study::{Buttocks, Study};
+use crate::predict::study::{Buttocks, Study};
+use crate::sensitivity::pipeline::{self, FitKey};
+use crate::sensitivity::{changes_csv, plan, results_csv, results_parquet, RunOutcome};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -220,7 +220,7 @@ pub fn report(s: &PopulationFit) -> Result<String> {
     );
     for (f, iv) in s.fits.iter().zip(&s.intervals) {
         let best = &f.starts[f.best_start];
-        let th = thesis.params(f.model);
+        let th = f.model.in_table(&thesis);
         for (i, (name, v)) in f.model.named(&f.params).into_iter().enumerate() {
             let (label, rmse, conv) = if i == 0 {
                 (

@@ -10,9 +10,9 @@ use crate::predict::case::{cross_checks, feet_reaction, run_case, CaseResult};
 use crate::predict::controls::Controls;
 use crate::predict::record::{CaseRecord, CASE_RECORD};
 use crate::predict::routine::RoutineSettings;
+use crate::predict::study::{buttocks, Buttocks, Case, Study};
 use crate::predict::summary::Summary;
 use crate::predict::{Evaluation, PredictModel};
-use crate::study::{buttocks, Buttocks, Case, Study};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 

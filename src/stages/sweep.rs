@@ -3,12 +3,12 @@
 
 use super::predict;
 use super::progress::Progress;
-use crate::departures::sensitivity::{case_outcome, cells_csv, cells_parquet};
 use crate::error::{Error, Location, Result};
 use crate::io::write_atomic;
 use crate::predict::case::run_case;
 use crate::predict::routine::RoutineSettings;
-use crate::study::{self, Study};
+use crate::predict::study::{self, Study};
+use crate::sensitivity::{case_outcome, cells_csv, cells_parquet};
 use crate::sweep::results::{self, parsed_rows, row, row_rose, TIMING_COLUMNS};
 use crate::sweep::{plan, PlannedCase, SlurmJob, Sweep};
 use rayon::prelude::*;

@@ -2,10 +2,10 @@
 //! identity (a hash of every input of its prediction).
 
 use super::{case_name, Axis, Sweep, Value};
-use crate::departures::sensitivity::case_identity;
 use crate::error::{Error, Location, Result};
 use crate::predict::routine::RoutineSettings;
-use crate::study::{Buttocks, Case, Study};
+use crate::predict::study::{Buttocks, Case, Study};
+use crate::sensitivity::case_identity;
 
 /// One planned case: its name, axis values, the study and buttocks it runs with, and its identity
 /// (a hash of every input of its prediction).

@@ -3,9 +3,9 @@
 //! table read back as typed cells for the Parquet copy.
 
 use super::{PlannedCase, Sweep, Value};
-use crate::departures::sensitivity::{case_cells, CaseOutcome, Cell};
 use crate::error::{Error, Result};
 use crate::io::tables::CsvInput;
+use crate::sensitivity::{case_cells, CaseOutcome, Cell};
 use std::path::Path;
 
 /// A case's timings: its wall time (the whole case, outputs included) and the routine's solve time,

@@ -2,9 +2,9 @@
 //! tipping weight, muscles, subject) and its `[departures]`; the buttocks a case runs with come from
 //! Table 4.1 or from fit-buttocks' choice.
 
+use super::PredictModel;
 use crate::contact::fit::Model;
 use crate::error::{Error, Location, Result};
-use crate::predict::PredictModel;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -12,15 +12,15 @@ use std::path::Path;
 pub(crate) const STUDIES: [(&str, &str); 3] = [
     (
         "studies/chapter3.toml",
-        include_str!("../experiments/studies/chapter3.toml"),
+        include_str!("../../experiments/studies/chapter3.toml"),
     ),
     (
         "studies/chapter4.toml",
-        include_str!("../experiments/studies/chapter4.toml"),
+        include_str!("../../experiments/studies/chapter4.toml"),
     ),
     (
         "studies/chapter5.toml",
-        include_str!("../experiments/studies/chapter5.toml"),
+        include_str!("../../experiments/studies/chapter5.toml"),
     ),
 ];
 
@@ -244,7 +244,7 @@ impl Buttocks {
     pub fn table_4_1(model: Model) -> Result<Buttocks> {
         Ok(Buttocks {
             model,
-            params: crate::data::table_4_1()?.params(model),
+            params: model.table_4_1()?,
             thickness_factor: 1.0,
             source: "thesis Table 4.1".into(),
         })
@@ -256,10 +256,10 @@ impl Buttocks {
     ///
     /// ```
     /// use sts_lab::contact::fit::Model;
-    /// let b = sts_lab::study::Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
+    /// let b = sts_lab::predict::study::Buttocks::table_4_1(Model::MooneyRivlin).unwrap();
     /// let p = std::path::Path::new("chosen.toml");
     /// assert!(b.clone().checked(p).is_ok());
-    /// let nan = sts_lab::study::Buttocks { params: vec![f64::NAN, 1.0, 1.0], ..b };
+    /// let nan = sts_lab::predict::study::Buttocks { params: vec![f64::NAN, 1.0, 1.0], ..b };
     /// assert!(nan.checked(p).unwrap_err().to_string().contains("mu1"));
     /// ```
     pub fn checked(self, path: &Path) -> Result<Buttocks> {

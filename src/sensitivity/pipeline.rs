@@ -2,13 +2,13 @@
 //! (thickness rule) and prediction cases, the distinct case predictions keyed by what they depend
 //! on, and what each run had to redo. `sts-lab departures` runs what this module plans.
 
-use super::sensitivity::{case_identity, case_outcome, FitOutcome, Run, RunOutcome};
-use super::Choices;
+use super::{case_identity, case_outcome, FitOutcome, Run, RunOutcome};
 use crate::contact::population::PopulationFit;
+use crate::departures::{registry, Choices, Key};
 use crate::error::{Error, Location, Result};
 use crate::events::SeatOffRule;
 use crate::predict::case::CaseResult;
-use crate::study::{Buttocks, ButtocksSource, Study};
+use crate::predict::study::{Buttocks, ButtocksSource, Study};
 use crate::validation::Normative;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -37,7 +37,7 @@ pub struct Jobs {
 /// The default run and the runs that flip a departure of `only` (every run when it is empty); a key
 /// that is not a departure is an error.
 pub fn selected(runs: Vec<Run>, only: &[String]) -> Result<Vec<Run>> {
-    let known = super::registry()?;
+    let known = registry()?;
     if let Some(k) = only.iter().find(|k| !known.iter().any(|d| &d.key == *k)) {
         let keys: Vec<&str> = known.iter().map(|d| d.key.as_str()).collect();
         return Err(Error::input(
@@ -85,7 +85,7 @@ pub fn planned(runs: Vec<Run>, base: &Choices, lab: SeatOffRule) -> Result<Vec<P
                 .collect();
             Ok(Planned {
                 convention: convention(&run, lab),
-                thickness: choices.get(super::Key::ThicknessFactor).to_string(),
+                thickness: choices.get(Key::ThicknessFactor).to_string(),
                 run,
                 cases,
             })
@@ -259,7 +259,7 @@ mod tests {
 
     #[test]
     fn runs_of_only_one_departure_keep_the_default() {
-        let runs = super::super::sensitivity::plan(&Choices::default()).unwrap();
+        let runs = super::super::plan(&Choices::default()).unwrap();
         let kept = selected(runs, &["thickness_factor".into()]).unwrap();
         assert!(kept[0].departure.is_none());
         assert!(kept[1..]

@@ -6,7 +6,9 @@
 //! prediction case, its outcome; `changes` has one row per run, case output and change from the
 //! default run (long form, for the report's tornado figures and for R or pandas).
 
-use super::{registry, Choices};
+pub mod pipeline;
+
+use crate::departures::{registry, Choices};
 use crate::error::Result;
 use crate::io::tables::{num, CsvTable, ParquetColumn};
 use crate::predict::case::CaseResult;
