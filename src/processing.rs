@@ -3,18 +3,23 @@
 //! calibration rounding, landmark estimation).
 
 /// Processing choices (docs/data-contract.md).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, clap::Args)]
 pub struct IngestConfig {
     /// Butterworth cutoff, Hz (section 4.1.3: 6 Hz).
+    #[arg(long, default_value_t = IngestConfig::default().cutoff_hz)]
     pub cutoff_hz: f64,
-    /// Winter's correction of the cutoff for the dual pass (off by default).
+    /// Apply Winter's correction of the cutoff for the dual pass (off by default).
+    #[arg(long = "winter")]
     pub winter_correction: bool,
-    /// Longest marker gap that is filled, s (default 0.5 s).
+    /// Longest marker gap that is filled, s.
+    #[arg(long, default_value_t = IngestConfig::default().max_gap_s)]
     pub max_gap_s: f64,
     /// Contact loss: seat force below this fraction of body weight (default 1 %).
+    #[arg(skip = IngestConfig::default().contact_loss_fraction)]
     pub contact_loss_fraction: f64,
     /// The seat-off convention in place of lab.toml's `[events] seat_off_fx` (`None`: lab.toml's).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[arg(skip)]
     pub seat_off_fx: Option<crate::events::SeatOffRule>,
 }
 

@@ -117,3 +117,23 @@ fn an_unknown_departure_is_named() {
     );
     assert!(!dir.exists(), "nothing written");
 }
+
+/// ρ weighs the muscle stresses (eq 5.12) and nothing else: a torque-driven case predicted from
+/// scratch with either unit is the same motion to the byte, which is why the study may reuse it.
+#[test]
+fn rho_does_not_reach_a_torque_driven_case() {
+    let text = include_str!("../experiments/studies/chapter4.toml");
+    let si = format!("{text}\n[departures]\nrho_units = \"si\"\n");
+    let (a, b) = (fresh_dir("departures", "rho_a"), fresh_dir("departures", "rho_b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    let (out_a, _) = common::predict_with(&a, text, 4, &["--quiet"], &["--table-4-1"]);
+    let (out_b, _) = common::predict_with(&b, &si, 4, &["--quiet"], &["--table-4-1"]);
+    let record = std::fs::read_to_string(out_b.join("chapter4/chair_46cm/case.toml")).unwrap();
+    assert!(record.contains("rho_units = \"si\""), "{record}");
+    common::assert_same_files(
+        &out_a.join("chapter4/chair_46cm"),
+        &out_b.join("chapter4/chair_46cm"),
+        &["paths.csv", "torques.csv"],
+    );
+}

@@ -44,6 +44,8 @@ fn sample_against_truth() {
             assert!(!g["reject_reason"].is_empty());
             continue;
         }
+        // the truth's events are the twin's noise-free signals read by the rules, which
+        // `the_twins_events_are_the_rules_as_the_thesis_states_them` holds to an independent reading
         for k in 0..6 {
             let tol = if k == 4 { 0.020 } else { 0.010 }; // s: kinetic events 10 ms, event4 20 ms
             let d = f(g, &format!("e{k}_s")) - f(t, &format!("e{k}_s"));
@@ -387,4 +389,119 @@ fn seat_off_auto_on_a_cohort_whose_feet_give_all_the_horizontal_force() {
     let (_, explicit_trials) = ingest_with_rule(&raw, Some("applied"), "shear0_applied");
     assert_eq!(explicit_trials, auto_trials);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Kralj events read off the twin's noise-free signals by the rules as the thesis states them
+/// (eqs 4.12, 2.2-2.5 and 4.13, or 2.1 and 2.6 for the original set), written here without the
+/// crate's detector: the oracle the twin's truth events, and through them ingest's, are held to.
+/// Times in s; `None` where a rule finds nothing.
+fn events_by_the_rules(d: &sts_lab::synth::trial::DetectedOn, original: bool, applied: bool) -> Option<[f64; 6]> {
+    const EDGE_S: f64 = 0.25; // the first and last 0.25 s are not searched
+    const STANDING_S: f64 = 1.0; // quiet standing: the last second
+    let slope = |x: &[f64], hz: f64| -> Vec<f64> {
+        let n = x.len();
+        (0..n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                (x[b] - x[a]) * hz / (b - a) as f64
+            })
+            .collect()
+    };
+    let hz = d.analog_hz;
+    let n = d.fy_n.len();
+    let (first, last) = ((EDGE_S * hz).round() as usize, n - 1 - (EDGE_S * hz).round() as usize);
+    let spread = |x: &[f64]| {
+        let w = &x[first..=last];
+        w.iter().cloned().fold(f64::MIN, f64::max) - w.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let (dfx, dfy, dmz) = (slope(&d.fx_n, hz), slope(&d.fy_n, hz), slope(&d.mz_nm, hz));
+    // an onset: the first sample from `from` where the condition holds, not holding at `from`
+    let onset = |from: usize, cond: &dyn Fn(usize) -> bool| -> Option<usize> {
+        if cond(from) {
+            return None;
+        }
+        (from..=last).find(|&i| cond(i))
+    };
+    let e0_mz = onset(first, &|i| dmz[i].abs() >= 0.025 * spread(&dmz))?; // eq 4.12: 2.5 %
+    let e0 = if original {
+        e0_mz.min(onset(first, &|i| dfx[i].abs() >= 0.025 * spread(&dfx))?) // eq 2.1
+    } else {
+        e0_mz
+    };
+    let e1 = onset(e0 + 1, &|i| dfy[i].abs() >= 0.10 * spread(&dfy))?; // eq 2.2: 10 %
+                                                                       // eq 2.3: the F_X maximum; the force the feet apply is minus the reaction
+    let sign = if applied { -1.0 } else { 1.0 };
+    let e2 = (first..=last).max_by(|&a, &b| (sign * d.fx_n[a]).total_cmp(&(sign * d.fx_n[b])).then(b.cmp(&a)))?;
+    let e3 = (e2 + 1..=last).min_by(|&a, &b| dfy[a].total_cmp(&dfy[b]).then(a.cmp(&b)))?; // eq 2.4
+    let t3 = e3 as f64 / hz;
+    let m = d.knee_rad.len();
+    let stand_m = (STANDING_S * d.marker_hz).round() as usize;
+    let knee_standing = d.knee_rad[m - stand_m..].iter().sum::<f64>() / stand_m as f64;
+    let k_last = m - 1 - (EDGE_S * d.marker_hz).round() as usize;
+    let k_first = ((t3 * d.marker_hz).floor() as usize + 1).max((EDGE_S * d.marker_hz).round() as usize);
+    let e4 = (k_first..=k_last).find(|&k| (d.knee_rad[k] - knee_standing).abs() <= 2f64.to_radians())?; // eq 2.5: 2°
+    let t4 = e4 as f64 / d.marker_hz;
+    let stand_n = (STANDING_S * hz).round() as usize;
+    let bodyweight = d.fy_n[n - stand_n..].iter().sum::<f64>() / stand_n as f64;
+    let from = ((t4 * hz).floor() as usize + 1).max(e3 + 1);
+    let e5 = (from..=last).find(|&i| {
+        if original {
+            (d.fy_n[i] - bodyweight).abs() <= 0.01 * bodyweight // eq 2.6: within 1 %
+        } else {
+            d.fy_n[i] >= 0.99 * bodyweight // eq 4.13: 99 %
+        }
+    })?;
+    Some([e0 as f64 / hz, e1 as f64 / hz, e2 as f64 / hz, t3, t4, e5 as f64 / hz])
+}
+
+#[test]
+fn the_twins_events_are_the_rules_as_the_thesis_states_them() {
+    use sts_lab::synth::{draw_subjects, plan_cohort, synth_lab, synth_trial};
+    let participants = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/sample_participants.csv");
+    let mut loaded = sts_lab::experiment::load(None, Some(&participants)).unwrap();
+    loaded.experiment.synth.seed = 11;
+    let cfg = &loaded.experiment.synth;
+    let lab = synth_lab(
+        &loaded.lab,
+        loaded.seat_calibration.clone(),
+        loaded.feet_calibration.clone(),
+        &loaded.lab_path,
+    )
+    .unwrap();
+    let subjects = draw_subjects(&loaded.participants, cfg).unwrap();
+    let specs = plan_cohort(subjects.len(), cfg, Some(3), Some(0)).unwrap();
+    let mut compared = 0;
+    for spec in &specs {
+        let t = synth_trial(&subjects, cfg, &lab, spec).unwrap().truth;
+        let d = &t.detected_on;
+        for (original, got) in [(false, &t.events), (true, &t.events_original)] {
+            // the twin detects with lab.toml's seat-off convention (the force the feet apply)
+            let want = events_by_the_rules(d, original, true);
+            let (Ok(got), Some(want)) = (got, want) else {
+                assert!(
+                    got.is_err() && want.is_none(),
+                    "trial {}: detector {:?}, rules {:?}",
+                    spec.trial_id(),
+                    got,
+                    want
+                );
+                continue;
+            };
+            for (k, (got, want)) in got.times_s.iter().zip(want).enumerate() {
+                let sample = if k == 4 { 1.0 / d.marker_hz } else { 1.0 / d.analog_hz };
+                assert!(
+                    (got - want).abs() < 0.5 * sample,
+                    "subject {} trial {} event{k} (original {original}): detector {got:.4} s, rules {want:.4} s",
+                    spec.subject,
+                    spec.trial_id(),
+                );
+            }
+            compared += 1;
+        }
+    }
+    assert!(
+        compared >= 2 * specs.len() - 2,
+        "{compared} of {} trials compared",
+        2 * specs.len()
+    );
 }

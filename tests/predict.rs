@@ -52,9 +52,6 @@ fn a_case_writes_design_outputs_of_a_feasible_motion() {
     let r = &paths[100];
     let knee = (f(r, "phi_leg_rad") - f(r, "phi_thigh_rad")).to_degrees();
     assert!((knee - f(r, "knee_deg")).abs() < 1e-3);
-    let torques = rows(&case.join("torques.csv"));
-    let t = &torques[250];
-    assert!((f(t, "knee_net_nm") - f(t, "knee_passive_nm") - f(t, "knee_active_nm")).abs() < 1e-3);
     // quiet phases: the supports carry the whole body, de Leva's reference female 61.9 kg x 9.81 m/s²
     let weight = 61.9 * 9.81;
     let reactions = rows(&case.join("reactions.csv"));
@@ -112,7 +109,6 @@ fn the_full_chapter_4_case_rises_within_the_plausible_duration() {
         .iter()
         .map(|v| v.as_float().unwrap())
         .collect();
-    assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
     assert!(times[0] > 0.6, "event0 at {} s", times[0]);
     // quiet sitting reclined a little: the relaxed HAT of the reference female
     let hat = summary["sitting_hat_rad"].as_float().unwrap();

@@ -166,6 +166,11 @@ fn ndi(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
     t.si_factor(path, &sts_lab::io::ndi::LENGTH_UNITS).map(|_| ())
 }
 
+fn ndi_volts(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
+    let t = sts_lab::io::NdiTable::parse(&decode(bytes, path)?, path)?;
+    t.si_factor(path, &sts_lab::io::ndi::VOLTAGE_UNITS).map(|_| ())
+}
+
 fn calibration(bytes: Vec<u8>, path: &Path) -> Result<(), Error> {
     let cal = sts_lab::io::amti::parse_calibration(&decode(bytes, path)?, path)?;
     cal.calibration_matrix(path).map(|_| ())
@@ -254,7 +259,7 @@ reader_property!(
 );
 reader_property!(
     ndi_analog,
-    ndi,
+    ndi_volts,
     sample("raw_data/sample/P13/P13_T01_analog.csv"),
     "P13_T01_analog.csv"
 );
@@ -300,6 +305,21 @@ reader_property!(
 fn the_valid_files_read() {
     for (reader, bytes, name) in [
         (ndi as Reader, sample("raw_data/sample/P13/P13_T01_3d.csv"), "a.csv"),
+        (
+            ndi_volts,
+            sample("raw_data/sample/P13/P13_T01_analog.csv"),
+            "a_analog.csv",
+        ),
+        (
+            calibration,
+            sample("raw_data/sample/calibration/OR6-7-4521.toml"),
+            "OR6-7-4521.toml",
+        ),
+        (
+            participants,
+            sample("raw_data/sample/participants.csv"),
+            "participants.csv",
+        ),
         (seat_contact, SEAT_CONTACT.as_bytes().to_vec(), "seat_contact.csv"),
         (c3d, sample("tests/fixtures/c3d/P13/P13_T01.c3d"), "a.c3d"),
         (study, sample("experiments/studies/chapter5.toml"), "s.toml"),

@@ -157,7 +157,7 @@ fn exports_parse_back_and_carry_ndi_codes() {
 fn same_seed_same_bytes_and_defects_are_labelled() {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/sample_participants.csv");
     let opts = |out: PathBuf| SynthOptions {
-        out,
+        out: Some(out),
         participants: Some(p.clone()),
         trials: Some(1),
         defects: Some(1),
@@ -209,7 +209,7 @@ fn same_seed_same_bytes_and_defects_are_labelled() {
 fn default_cohort_reproduces_table_4_2_timing() {
     let out = tmp("cohort");
     let s = run(&SynthOptions {
-        out: out.clone(),
+        out: Some(out.clone()),
         quiet: true,
         ..Default::default()
     })

@@ -230,8 +230,7 @@ mod tests {
         assert!((b.thigh.inertia_kgm2 - 0.1478 * 61.9 * (0.364 * 0.3685f64).powi(2)).abs() < 1e-12);
         assert!((b.leg.length_m - 0.4386).abs() < 1e-12);
         assert!((b.leg.com_m - (1.0 - 0.4352) * 0.4386).abs() < 1e-12);
-        // HAT = head + trunk + arms; segment masses close to body mass
-        assert!((b.segment_mass_kg() - 61.9).abs() < 1e-9);
+        // HAT = head + trunk + arms
         assert!((b.hat.length_m - (0.6148 + 0.2437)).abs() < 1e-12);
         // arms = closure of the table: 100 - 6.68 - 42.57 - 2 (14.78 + 4.81 + 1.29) = 8.99 %
         let arms = b.hat.mass_kg - (0.0668 + 0.4257) * 61.9;

@@ -452,14 +452,32 @@ mod tests {
         }
     }
 
+    /// The analytic trial with a slower braking triangle (1.5 to 7.5 s, deepest at 4.5 s) and F_Y
+    /// overshooting body weight by up to 20 N over 5.5 to 6.3 s: the two definitions part where
+    /// eqs 2.1 and 2.6 differ from eqs 4.12 and 4.13.
     #[test]
-    fn original_event5_within_band() {
-        let (fx, fy, mz, knee) = synthetic(5.0);
+    fn the_original_definitions_differ_where_eqs_2_1_and_2_6_do() {
+        let (mut fx, mut fy, mz, knee) = synthetic(5.0);
+        for i in 0..fx.len() {
+            let t = i as f64 / 1000.0;
+            fx[i] = -(50.0 - 50.0 / 3.0 * (t - 4.5).abs()).max(0.0);
+            if (5.5..6.3).contains(&t) {
+                fy[i] += 20.0 * (std::f64::consts::PI * (t - 5.5) / 0.8).sin();
+            }
+        }
         let s = signals(&fx, &fy, &mz, &knee);
-        let e = detect(&s, &Rules::default(), Definition::Original).unwrap();
-        // dFx/dt is ±50 (p-p 100): |dFx| >= 2.5 first at 4.0 s (triangle start), later than Mz at 2.158
-        assert!((e.times_s[0] - (2.0 + 0.025f64.sqrt())).abs() <= 1.5e-3);
-        assert!(e.times_s[5] >= e.times_s[4]);
+        let original = detect(&s, &Rules::default(), Definition::Original).unwrap().times_s;
+        let modified = detect(&s, &Rules::default(), Definition::Modified).unwrap().times_s;
+        // eq 2.1: |dFx/dt| = 50/3 N/s from 1.5 s (2.5 % of its p-p of 33.3 is 0.83), before the
+        // M_Z onset at 2.158 s that eq 4.12 alone keeps
+        assert!((original[0] - 1.5).abs() <= 1.5e-3, "{original:?}");
+        assert!((modified[0] - (2.0 + 0.025f64.sqrt())).abs() <= 1.5e-3, "{modified:?}");
+        // eq 4.13: F_Y >= 99 % of 525 N already at event4 (5.98 s): the next analog sample
+        assert!((modified[5] - 5.981).abs() < 1.5e-3, "{modified:?}");
+        // eq 2.6: |F_Y - 525| <= 5.25 N once 20 sin(pi (t - 5.5) / 0.8) <= 5.25 on the way down:
+        // t = 5.5 + 0.8 (pi - asin 0.2625) / pi = 6.2324 s
+        assert!((original[5] - 6.2324).abs() < 1.5e-3, "{original:?}");
+        assert_eq!(original[1..5], modified[1..5]);
     }
 
     #[test]

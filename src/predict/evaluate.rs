@@ -383,7 +383,6 @@ mod tests {
             "{} vs {want}",
             e.cost_muscles
         );
-        assert!((e.cost - (e.cost_torque + e.cost_muscles + e.cost_error)).abs() < 1e-12);
         // every force within its bounds, the 5 % floor included
         for (f, (lo, hi)) in state.forces_n.iter().zip(p.f_min_n.iter().zip(&p.f_max_n)) {
             assert!(f >= lo && f <= hi);

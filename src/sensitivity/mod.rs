@@ -43,7 +43,7 @@ impl Run {
 /// one `base` chooses.
 ///
 /// ```
-/// use sts_lab::departures::{sensitivity::plan, Choices};
+/// use sts_lab::{departures::Choices, sensitivity::plan};
 /// let runs = plan(&Choices::default()).unwrap();
 /// assert_eq!(runs[0].label(), "default");
 /// assert!(runs.iter().any(|r| r.label() == "solver = weighted_sum"));

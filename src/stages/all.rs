@@ -12,12 +12,19 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Options of `sts-lab all`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct AllOptions {
-    /// Project root: raw_data/, analysis/ and reports/ are written under it.
+    /// Project root holding raw_data/, analysis/, reports/ (written under it).
+    #[arg(long, default_value = ".")]
     pub root: PathBuf,
+    /// Print the wall time of each stage.
+    #[arg(long)]
+    pub timings: bool,
     /// Replace output folders that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
 }
 
@@ -63,18 +70,48 @@ pub fn run(opts: &AllOptions) -> Result<AllSummary> {
     Ok(summary)
 }
 
+/// The console text of a run: every stage's summary (none when `quiet`) and, with `timings`, the
+/// wall time of each stage.
+pub fn console(s: &AllSummary, opts: &AllOptions) -> Result<String> {
+    let mut said = String::new();
+    if !opts.quiet {
+        said += &format!(
+            "all: synth {} trials ({} defective)\n",
+            s.synth.trials, s.synth.defective
+        );
+        said += &super::ingest::report(&s.ingest)?;
+        said += &super::fit_buttocks::report(&s.buttocks)?;
+        said += &predict::report(&s.predictions);
+        said += &s.validation.text;
+        said += &format!(
+            "all: report with {} figures ({} skipped): {}\n",
+            s.report.figures.len(),
+            s.report.skipped.len(),
+            s.report.index.display()
+        );
+        said += &format!("all: {}\n", super::validate::count_all(&s.predictions, &s.validation));
+    }
+    if opts.timings {
+        for st in &s.timings {
+            said += &format!("timing {:<12} {:>8.2} s\n", st.stage, st.seconds);
+        }
+    }
+    Ok(said)
+}
+
 /// The chain in the working folder.
 fn run_in_root(force: bool, quiet: bool) -> Result<AllSummary> {
     let root = Path::new("");
     let opts = AllOptions {
         root: root.to_path_buf(),
+        timings: false,
         force,
         quiet,
     };
     let raw = opts.root.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {
-        out: raw.clone(),
+        out: Some(raw.clone()),
         quiet: opts.quiet,
         ..Default::default()
     })?;
@@ -108,7 +145,8 @@ fn run_in_root(force: bool, quiet: bool) -> Result<AllSummary> {
         experiment: None,
         table_4_1: false,
         force,
-        validate_ingest: Some(out.clone()),
+        validate: true,
+        ingest: out.clone(),
         quiet: opts.quiet,
     })?;
     let t_predict = t.elapsed().as_secs_f64();
@@ -121,6 +159,7 @@ fn run_in_root(force: bool, quiet: bool) -> Result<AllSummary> {
         analysis: opts.root.join("analysis"),
         out: opts.root.join("reports"),
         force,
+        quiet: opts.quiet,
     })?;
     let timings = vec![
         StageTiming {

@@ -5,8 +5,71 @@ use super::fit_buttocks::{self, FitOptions};
 use super::ingest::{self, IngestOptions};
 use super::synth::{self, SynthOptions};
 use crate::error::{Error, Result};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Options of `sts-lab bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchOptions {
+    /// Scratch directory (removed afterwards).
+    #[arg(long, default_value = "target/sts-lab-bench")]
+    pub dir: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Print docs/performance.md (the table with the date, commit and cores).
+    #[arg(long, conflicts_with = "json")]
+    pub markdown: bool,
+    /// Only how the Chapter 4 case's time grows with the samples (251 / 501 / 1001) and the
+    /// highest degree (6 / 8 / 10).
+    #[arg(long, conflicts_with = "predict_only")]
+    pub scaling: bool,
+    /// Only the prediction figures (no cohort needed: seconds instead of minutes).
+    #[arg(long)]
+    pub predict_only: bool,
+    /// Only the prediction cases on buttocks fitted to small synthetic cohorts of these seeds
+    /// (comma-separated; synth --trials 3, ingest, fit-buttocks each): per seed the median of
+    /// 3 runs per case, then min/median/max per case
+    #[arg(long, value_delimiter = ',', num_args = 0.., conflicts_with_all = ["predict_only", "scaling"])]
+    pub fitted: Option<Vec<u64>>,
+    /// Print nothing but the figures (no progress).
+    #[arg(long, global = true)]
+    pub quiet: bool,
+}
+
+/// Run `sts-lab bench` as `o` asks; returns the console text: one line per figure, JSON lines, or
+/// the Markdown page.
+pub fn command(o: &BenchOptions) -> Result<String> {
+    let (results, command) = match &o.fitted {
+        Some(seeds) => {
+            let seeds = if seeds.is_empty() {
+                FITTED_SEEDS.to_vec()
+            } else {
+                seeds.clone()
+            };
+            (fitted(&o.dir, &seeds, o.quiet)?, "sts-lab bench --fitted")
+        }
+        None if o.scaling => (scaling()?, "sts-lab bench --scaling"),
+        None if o.predict_only => (predict()?, "sts-lab bench --predict-only"),
+        None => (run(&o.dir, o.quiet)?, "sts-lab bench"),
+    };
+    if o.markdown {
+        return Ok(markdown(&results, &BenchContext::here(), command));
+    }
+    Ok(results
+        .iter()
+        .map(|r| {
+            if o.json {
+                format!(
+                    "{{\"name\":\"{}\",\"seconds\":{:.3},\"items\":{},\"bytes\":{}}}\n",
+                    r.name, r.seconds, r.items, r.bytes
+                )
+            } else {
+                format!("{}\n", r.line())
+            }
+        })
+        .collect())
+}
 
 /// One benchmark figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,7 +189,7 @@ pub fn run(dir: &Path, quiet: bool) -> Result<Vec<BenchResult>> {
     let raw = dir.join("raw_data");
     let t = Instant::now();
     let s = synth::run(&SynthOptions {
-        out: raw.clone(),
+        out: Some(raw.clone()),
         quiet,
         ..Default::default()
     })?;
@@ -544,7 +607,7 @@ fn repeated_prediction(
 fn fitted_cohort(dir: &Path, seed: u64, quiet: bool) -> Result<std::path::PathBuf> {
     let raw = dir.join("raw_data");
     synth::run(&SynthOptions {
-        out: raw.clone(),
+        out: Some(raw.clone()),
         seed: Some(seed),
         trials: Some(FITTED_TRIALS),
         quiet,

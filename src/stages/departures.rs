@@ -23,19 +23,33 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Options of `sts-lab departures` (the study; `--list` and `--markdown` print the registry).
-#[derive(Debug, Clone)]
+/// Options of `sts-lab departures`: the sensitivity study, or with `list` or `markdown` only the
+/// registry printed.
+#[derive(Debug, Clone, clap::Args)]
 pub struct DeparturesOptions {
-    /// The lab's export folder (as for ingest).
+    /// The lab's export folder the pipeline starts from.
+    #[arg(long, default_value = "raw_data")]
     pub raw: PathBuf,
     /// Output folder.
+    #[arg(long, default_value = "analysis/departures")]
     pub out: PathBuf,
-    /// Experiment whose settings and `[departures]` are the default run's; `None`: the embedded one.
+    /// Experiment whose settings and [departures] the default run uses; default: the embedded experiments/default.toml.
+    #[arg(long)]
     pub experiment: Option<PathBuf>,
-    /// Flip only these departures (keys of the registry); empty: every one.
+    /// Flip only this departure (repeatable; default: every one).
+    #[arg(long)]
     pub only: Vec<String>,
+    /// Only print the registry: key, default, the thesis' alternative, whether the default departs.
+    #[arg(long, conflicts_with = "markdown")]
+    pub list: bool,
+    /// Only print the registry as Markdown (docs/departures.md is this text).
+    #[arg(long)]
+    pub markdown: bool,
     /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
 }
 

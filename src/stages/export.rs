@@ -12,6 +12,45 @@ use crate::processing::IngestConfig;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// Options of `sts-lab export opensim`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct OpensimOptions {
+    /// The case folder (analysis/predict/<study>/<case>/, holding case.toml).
+    #[arg(required_unless_present = "ingest")]
+    pub case: Option<PathBuf>,
+    /// Export the lab's trials instead of a case: the landmarks as markers, the plates'
+    /// reactions as external loads (default folder analysis/opensim/trials/).
+    #[arg(long, conflicts_with = "case")]
+    pub ingest: bool,
+    /// With --ingest: the lab's export folder.
+    #[arg(long, default_value = "raw_data", requires = "ingest")]
+    pub raw: PathBuf,
+    /// Output folder; default: analysis/opensim/<study>/<case>/.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
+    pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+}
+
+/// Run `sts-lab export opensim`: the case, or with `ingest` the lab's trials; returns the console
+/// summary.
+pub fn run(o: &OpensimOptions) -> Result<String> {
+    match &o.case {
+        Some(case) if !o.ingest => {
+            let (dir, e) = opensim(case, o.out.as_deref(), o.force)?;
+            Ok(report(&dir, &e))
+        }
+        _ => {
+            let (dir, e) = opensim_trials(&o.raw, o.out.as_deref(), o.force, o.quiet)?;
+            Ok(trials_report(&dir, &e))
+        }
+    }
+}
+
 /// Export the case predicted into `case_dir` into `out` (default:
 /// `analysis/opensim/<study>/<case>/`), replaced whole (one sts-lab did not write only when
 /// `force`); returns the folder and what was written.

@@ -15,16 +15,22 @@ use crate::io::toml_with_header;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab fit-buttocks`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct FitOptions {
-    /// The ingest outputs (reads `seat_contact.csv`).
+    /// The ingest outputs to read (seat_contact.csv).
+    #[arg(long, default_value = "analysis/ingest")]
     pub ingest: PathBuf,
     /// Output folder.
+    #[arg(long, default_value = "analysis/buttocks")]
     pub out: PathBuf,
-    /// Experiment whose `[fit_buttocks]` settings are used; `None`: the embedded default.
+    /// Experiment whose [fit_buttocks] settings to use; default: the embedded experiments/default.toml.
+    #[arg(long)]
     pub experiment: Option<PathBuf>,
     /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
 }
 

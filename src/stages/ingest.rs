@@ -19,13 +19,20 @@ pub use crate::processing::IngestConfig;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab ingest`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct IngestOptions {
+    /// The lab's export folder (lab.toml, participants.csv, calibration/, <P>/<P>_<T>_*.csv).
     pub raw: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "analysis/ingest")]
     pub out: PathBuf,
+    #[command(flatten)]
     pub config: IngestConfig,
     /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
 }
 

@@ -17,24 +17,50 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab predict`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct PredictOptions {
-    /// Study files; empty: the embedded studies.
+    /// Study files (default: the embedded experiments/studies/chapter3.toml, chapter4.toml and chapter5.toml).
+    #[arg(long = "study")]
     pub studies: Vec<PathBuf>,
-    /// fit-buttocks outputs (reads `chosen.toml`).
+    /// The fit-buttocks outputs to read (chosen.toml).
+    #[arg(long, default_value = "analysis/buttocks")]
     pub buttocks: PathBuf,
     /// Output folder (one folder per study and case).
+    #[arg(long, default_value = "analysis/predict")]
     pub out: PathBuf,
-    /// Experiment whose `[predict]` settings are used; `None`: the embedded default.
+    /// Experiment whose [predict] settings to use; default: the embedded experiments/default.toml.
+    #[arg(long)]
     pub experiment: Option<PathBuf>,
-    /// Use Table 4.1 when `chosen.toml` is missing.
+    /// Use the thesis' Table 4.1 buttocks when analysis/buttocks/chosen.toml is missing.
+    #[arg(long)]
     pub table_4_1: bool,
+    /// Also validate every case against normative STS (Table 4.2 and the ingested cohort) and
+    /// write validation.toml per study.
+    #[arg(long)]
+    pub validate: bool,
+    /// The ingest outputs the validation compares with (normative.toml, kinematics.parquet): with
+    /// --validate, an input the output folder must stay clear of too.
+    #[arg(long, default_value = "analysis/ingest")]
+    pub ingest: PathBuf,
     /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
-    /// The ingest outputs a validation after the prediction reads (`predict --validate`): an input
-    /// the output folder must stay clear of too.
-    pub validate_ingest: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
+}
+
+/// Run `sts-lab predict` and, with `validate`, the validation of its cases; returns the console
+/// text (the cases, then the validation table and count).
+pub fn command(opts: &PredictOptions) -> Result<String> {
+    let r = run(opts)?;
+    let mut said = report(&r);
+    if opts.validate {
+        let table = super::validate::run(&r, &opts.ingest, &opts.out)?;
+        said += &table.text;
+        said += &format!("predict: {}\n", super::validate::count_all(&r, &table));
+    }
+    Ok(said)
 }
 
 /// Run `sts-lab predict`: every case of every study, in parallel, outputs per case.
@@ -77,7 +103,7 @@ pub fn run(opts: &PredictOptions) -> Result<Vec<CaseResult>> {
     inputs.extend([
         Some(opts.buttocks.as_path()),
         opts.experiment.as_deref(),
-        opts.validate_ingest.as_deref(),
+        opts.validate.then_some(opts.ingest.as_path()),
     ]);
     // the study folders go into `out`, which is not replaced but must not be an input, the
     // current folder or home either

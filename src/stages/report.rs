@@ -14,16 +14,23 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab report`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct ReportOptions {
     /// The analysis folder (ingest/, buttocks/, predict/).
+    #[arg(long, default_value = "analysis")]
     pub analysis: PathBuf,
     /// Output folder (figures and index.html).
+    #[arg(long, default_value = "reports")]
     pub out: PathBuf,
-    /// Also write `report.html`: the index with every figure embedded, one file to mail.
+    /// Also write report.html: the index with every figure embedded, one file to mail.
+    #[arg(long)]
     pub single_file: bool,
     /// Replace an output folder that sts-lab did not write.
+    #[arg(long, global = true)]
     pub force: bool,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
+    pub quiet: bool,
 }
 
 /// What `report` did: the figures, the notes on what it skipped, the index path.
@@ -32,6 +39,13 @@ pub struct ReportSummary {
     pub figures: Vec<Figure>,
     pub skipped: Vec<String>,
     pub index: PathBuf,
+}
+
+/// The console summary: what was skipped and why, the figures and the index.
+pub fn console(r: &ReportSummary) -> String {
+    let mut said: String = r.skipped.iter().map(|s| format!("report: skipped {s}\n")).collect();
+    said += &format!("report: {} figures, {}\n", r.figures.len(), r.index.display());
+    said
 }
 
 /// Write a figure as `stem`.svg/png for the screen (`draw` in [`SCREEN`]) and in `print/` at each

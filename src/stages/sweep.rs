@@ -15,28 +15,45 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab sweep`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SweepOptions {
+    /// The sweep file (see experiments/sweeps/).
     pub file: PathBuf,
-    /// Output folder; `None`: `analysis/sweeps/<name>/`.
+    /// Output folder; default: analysis/sweeps/<name>/.
+    #[arg(long)]
     pub out: Option<PathBuf>,
     /// fit-buttocks outputs (the base study's chosen buttocks).
+    #[arg(long, default_value = "analysis/buttocks")]
     pub buttocks: PathBuf,
-    /// Table 4.1's buttocks when `buttocks` holds no chosen.toml.
+    /// Use Table 4.1's buttocks when the buttocks folder holds no chosen.toml.
+    #[arg(long)]
     pub table_4_1: bool,
     /// ingest outputs (the joint-angle RMSE against the cohort, when present).
+    #[arg(long, default_value = "analysis/ingest")]
     pub ingest: PathBuf,
+    /// Experiment whose [predict] settings and [departures] are used; default: the embedded experiments/default.toml.
+    #[arg(long)]
     pub experiment: Option<PathBuf>,
-    /// Redo every case.
+    /// Redo every case, even those finished with the same inputs (and replace an output folder
+    /// that sts-lab did not write).
+    #[arg(long, global = true)]
     pub force: bool,
-    /// List the cases, run nothing.
+    /// List the cases (identity and name); run nothing.
+    #[arg(long)]
     pub dry_run: bool,
-    /// Run the K-th (1-based) of N slices: cases K, K + N, K + 2N, ...
+    /// Run only the K-th of N slices (cases K, K+N, ...), e.g. 2/4; `--merge` then writes the table.
+    #[arg(long, value_parser = crate::sweep::plan::shard)]
     pub shard: Option<(usize, usize)>,
-    /// Only combine the cases' rows into the results table.
+    /// Only combine the finished cases into results.csv and results.parquet.
+    #[arg(long, conflicts_with = "shard")]
     pub merge: bool,
-    /// Run a sweep of more than [`plan::CONFIRM_CASES`] cases whole.
+    /// Run a sweep of more than 10 000 cases whole (without it such a sweep asks for this or a --shard).
+    #[arg(long)]
     pub yes: bool,
+    #[command(flatten)]
+    pub slurm: SlurmOptions,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
 }
 
@@ -386,15 +403,26 @@ fn why_not_counts(handled: &[(String, &'static str, Result<()>)]) -> String {
 }
 
 /// `sts-lab sweep --slurm`: the job array's shape and where it runs.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SlurmOptions {
-    /// Array tasks (shards); `None`: one per case.
-    pub shards: Option<usize>,
-    pub partition: Option<String>,
-    pub time: Option<String>,
-    pub cpus: usize,
-    /// Write the scripts, submit nothing.
+    /// Submit the sweep as a Slurm job array (one task per shard) and a merge job that waits for it.
+    #[arg(long = "slurm", conflicts_with_all = ["shard", "merge", "dry_run"])]
+    pub submit: bool,
+    /// With --slurm: write the sbatch scripts into <out>/slurm/ without submitting them.
+    #[arg(long = "slurm-script-only", requires = "submit")]
     pub script_only: bool,
+    /// With --slurm: the number of array tasks (default: one per case).
+    #[arg(long, requires = "submit")]
+    pub shards: Option<usize>,
+    /// With --slurm: the partition.
+    #[arg(long, requires = "submit")]
+    pub partition: Option<String>,
+    /// With --slurm: each task's time limit (Slurm's format, e.g. 01:00:00).
+    #[arg(long, requires = "submit")]
+    pub time: Option<String>,
+    /// With --slurm: CPUs per task.
+    #[arg(long, requires = "submit", default_value_t = 1)]
+    pub cpus: usize,
 }
 
 /// The scripts written and, when submitted, the array's and the merge job's ids.
@@ -432,7 +460,8 @@ fn sbatch(args: &[&str]) -> Result<String> {
 
 /// Write the sweep's Slurm scripts into `<out>/slurm/` and, unless `script_only`, submit the array
 /// (one task per shard) and the merge job that waits for it (`--dependency=afterok`).
-pub fn slurm(opts: &SweepOptions, s: &SlurmOptions) -> Result<Submitted> {
+pub fn slurm(opts: &SweepOptions) -> Result<Submitted> {
+    let s = &opts.slurm;
     let planned = run(&SweepOptions {
         dry_run: true,
         ..opts.clone()

@@ -11,16 +11,45 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Options of `sts-lab synth`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SynthOptions {
-    pub out: PathBuf,
+    /// Output directory (raw_data/ layout); same as --out.
+    #[arg(value_name = "DIR", conflicts_with = "out")]
+    pub dir: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Experiment definition (TOML); default: the embedded experiments/default.toml.
+    #[arg(long)]
     pub experiment: Option<PathBuf>,
+    /// participants.csv to use instead of the experiment's (Table A.1 columns).
+    #[arg(long)]
     pub participants: Option<PathBuf>,
+    /// Random seed (default: the experiment's).
+    #[arg(long)]
     pub seed: Option<u64>,
+    /// Trials per participant (default: the experiment's 8-10, 147 in all).
+    #[arg(long)]
     pub trials: Option<usize>,
+    /// Number of defective trials (default: the experiment's proportion, 9 of 147).
+    #[arg(long)]
     pub defects: Option<usize>,
+    /// Recording length per trial, s (default 10).
+    #[arg(long = "duration")]
     pub duration_s: Option<f64>,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
     pub quiet: bool,
+}
+
+impl SynthOptions {
+    /// The output directory: DIR or --out.
+    pub fn out_dir(&self) -> Result<&Path> {
+        self.out
+            .as_deref()
+            .or(self.dir.as_deref())
+            .ok_or_else(|| Error::Usage("synth: expected an output directory (DIR or --out DIR)".into()))
+    }
 }
 
 /// What a run wrote.
@@ -31,6 +60,18 @@ pub struct SynthSummary {
     pub defective: usize,
     /// Bytes of export data written (3D + analog CSV).
     pub export_bytes: u64,
+}
+
+/// The console summary of a run that wrote into `out`.
+pub fn console(s: &SynthSummary, out: &Path) -> String {
+    format!(
+        "synth: {} participants, {} trials ({} defective), {:.1} MB of exports in {}\n",
+        s.participants,
+        s.trials,
+        s.defective,
+        s.export_bytes as f64 / 1e6,
+        out.display()
+    )
 }
 
 /// Run `sts-lab synth`.
@@ -57,7 +98,8 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
     )?;
     let subjects = synth::draw_subjects(&loaded.participants, cfg)?;
     let specs = synth::plan_cohort(subjects.len(), cfg, opts.trials, opts.defects)?;
-    let kept = foreign_entries(&opts.out, &loaded, &subjects)?;
+    let target = opts.out_dir()?;
+    let kept = foreign_entries(target, &loaded, &subjects)?;
     let inputs: Vec<&Path> = [opts.experiment.as_deref(), opts.participants.as_deref()]
         .into_iter()
         .flatten()
@@ -68,9 +110,9 @@ pub fn run(opts: &SynthOptions) -> Result<SynthSummary> {
         inputs: &inputs,
         replace_unmarked: true,
     };
-    let staged = OutputDir::begin(&opts.out, &claim)?;
+    let staged = OutputDir::begin(target, &claim)?;
     let out = staged.path();
-    carry_over(&opts.out, out, &kept)?;
+    carry_over(target, out, &kept)?;
     if !kept.is_empty() {
         // the folder holds what synth did not write: no other stage may replace it whole
         let marker = out.join(crate::io::MARKER);

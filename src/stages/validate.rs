@@ -12,6 +12,28 @@ use crate::validation::{chair_checks, chair_series, normative, thesis_rmse, vali
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// Options of `sts-lab validate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ValidateOptions {
+    /// The predict outputs (<study>/<case>/case.toml).
+    #[arg(long, default_value = "analysis/predict")]
+    pub predict: PathBuf,
+    /// The ingest outputs the validation compares with (normative.toml, kinematics.parquet).
+    #[arg(long, default_value = "analysis/ingest")]
+    pub ingest: PathBuf,
+    /// Print nothing but errors.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+}
+
+/// Run `sts-lab validate`: every case under `predict` rebuilt from its files and validated, each
+/// study's validation.toml written; returns the console table and count.
+pub fn replay(o: &ValidateOptions) -> Result<String> {
+    let results = replayed(&o.predict)?;
+    let table = run(&results, &o.ingest, &o.predict)?;
+    Ok(format!("{}validate: {}\n", table.text, count_all(&results, &table)))
+}
+
 /// Validate every case of `results` against the normative data in `ingest_dir`, write
 /// `out/<study>/validation.toml`, and return the printed table.
 pub fn run(results: &[CaseResult], ingest_dir: &Path, out: &Path) -> Result<Validated> {

@@ -65,6 +65,25 @@ pub struct TrialTruth {
     pub max_deformation_m: f64,
     pub max_deformation_rate_m_s: f64,
     pub series: TruthSeries,
+    /// The noise-free signals the truth events were detected on.
+    pub detected_on: DetectedOn,
+}
+
+/// The noise-free, filtered signals the twin's truth events are detected on: the feet reaction at
+/// the analog rate and the knee flexion from the landmarks at the marker rate (as ingest computes
+/// them from a recording).
+#[derive(Debug, Clone, Default)]
+pub struct DetectedOn {
+    /// Analog rate, Hz.
+    pub analog_hz: f64,
+    /// Feet reaction: fore-aft and vertical force (N), sagittal moment about the plate centre (N m).
+    pub fx_n: Vec<f64>,
+    pub fy_n: Vec<f64>,
+    pub mz_nm: Vec<f64>,
+    /// Marker rate, Hz.
+    pub marker_hz: f64,
+    /// Knee flexion, rad.
+    pub knee_rad: Vec<f64>,
 }
 
 /// Noise-free time series at the marker rate.
@@ -332,6 +351,14 @@ pub fn generate_trial(
             max_deformation_m: max_def,
             max_deformation_rate_m_s: max_rate,
             series,
+            detected_on: DetectedOn {
+                analog_hz: lab.analog_hz,
+                fx_n: fx,
+                fy_n: fy,
+                mz_nm: mz,
+                marker_hz: lab.markers_hz,
+                knee_rad,
+            },
         },
     })
 }
