@@ -803,3 +803,50 @@ fn a_sweep_against_another_cohort_runs_again() {
     assert!(run(&none).contains("chair_height_m-0p46: reused"));
     assert!(run(&ingest).contains("chair_height_m-0p46: ran"));
 }
+
+/// A tampered summary.toml (a NaN cost, events out of order) is a case the report skips, naming
+/// the file and the key; the untouched case is reported.
+#[test]
+fn a_tampered_summary_is_refused_by_name() {
+    let dir = project("summary");
+    let analysis = dir.join("analysis");
+    let (predict, _) = common::predict_with(&dir, common::STUDY, 4, &[], &["--quiet"]);
+    let study = analysis.join("predict/short");
+    copy_tree(&predict.join("short"), &study);
+    let text = std::fs::read_to_string(study.join("chair_46cm/summary.toml")).unwrap();
+    let replaced = |key: &str, value: &str| -> String {
+        let lines: Vec<String> = text
+            .lines()
+            .map(|l| match l.starts_with(key) {
+                true => format!("{key}{value}"),
+                false => l.to_string(),
+            })
+            .collect();
+        assert_ne!(lines.join("\n"), text.trim_end(), "{key} not in summary.toml");
+        lines.join("\n") + "\n"
+    };
+    for (case, key, value) in [
+        ("nan_cost", "cost_torque = ", "nan"),
+        ("unordered", "times_s = ", "[3.0, 2.0, 1.0, 4.0, 5.0, 6.0]"),
+    ] {
+        copy_tree(&study.join("chair_46cm"), &study.join(case));
+        std::fs::write(study.join(case).join("summary.toml"), replaced(key, value)).unwrap();
+    }
+    let reports = dir.join("reports");
+    let said = ok(&sts(&[
+        "report",
+        "--analysis",
+        analysis.to_str().unwrap(),
+        "--out",
+        reports.to_str().unwrap(),
+    ]));
+    for (case, key) in [("nan_cost", "cost_torque = NaN"), ("unordered", "times_s")] {
+        let line = said
+            .lines()
+            .find(|l| l.contains(&format!("{case}/summary.toml")))
+            .unwrap_or_else(|| panic!("{case} not skipped: {said}"));
+        assert!(line.contains("skipped") && line.contains(key), "{line}");
+    }
+    let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
+    assert!(html.contains("short/chair_46cm"));
+}

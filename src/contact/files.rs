@@ -178,17 +178,30 @@ pub struct Dropped {
 }
 
 impl Fits {
-    /// Read `fits.toml` at `path`; a parameter, κ or SSE that is not a finite number is an error
-    /// naming the model and the key.
+    /// Read `fits.toml` at `path`; a parameter, κ or SSE that is not a finite number, a damping c
+    /// or an SSE below 0 or a κ not above 0 (what no fit can return: c is bounded below, section
+    /// 4.2.2) is an error naming the model and the key.
     pub fn read(path: &Path) -> Result<Fits> {
         let fits: Fits = crate::io::read_toml(path)?;
         for (model, m) in &fits.models.0 {
+            let bad = |what: String| {
+                Err(crate::Error::input(
+                    crate::error::Location::file(path),
+                    format!("[{model}] {what}"),
+                ))
+            };
             let values = m.parameters.0.iter().map(|(k, v)| (k.as_str(), *v));
             let more = [("thickness_factor", m.thickness_factor), ("sse", m.sse)];
-            if let Some((k, v)) = values.chain(more).find(|(_, v)| !v.is_finite()) {
-                return Err(crate::Error::input(
-                    crate::error::Location::file(path),
-                    format!("[{model}] {k} = {v}: expected a finite number"),
+            if let Some((k, v)) = values.clone().chain(more).find(|(_, v)| !v.is_finite()) {
+                return bad(format!("{k} = {v}: expected a finite number"));
+            }
+            if let Some((k, v)) = values.chain(more).find(|&(k, v)| matches!(k, "c" | "sse") && v < 0.0) {
+                return bad(format!("{k} = {v}: expected at least 0"));
+            }
+            if m.thickness_factor <= 0.0 {
+                return bad(format!(
+                    "thickness_factor = {}: expected a positive number",
+                    m.thickness_factor
                 ));
             }
         }

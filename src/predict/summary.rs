@@ -164,9 +164,50 @@ impl Summary {
         )
     }
 
-    /// Read `summary.toml` at `path`.
+    /// Read `summary.toml` at `path`. A cost that is not a finite number of at least 0 (each is a
+    /// sum of squares, eqs 3.14-3.16 and 5.13), a HAT angle, duration or model mass that is not a
+    /// finite number, or event times that are not six finite times in order, is an error at `path`
+    /// naming the key.
     pub fn read(path: &Path) -> Result<Summary> {
-        crate::io::read_toml(path)
+        let s: Summary = crate::io::read_toml(path)?;
+        s.check_numbers()
+            .map_err(|what| Error::input(Location::file(path), what))?;
+        Ok(s)
+    }
+
+    fn check_numbers(&self) -> std::result::Result<(), String> {
+        let costs = [
+            ("cost_torque", self.cost_torque),
+            ("cost_error", self.cost_error),
+            ("cost_muscles", self.cost_muscles),
+            ("cost", self.cost),
+        ];
+        if let Some((k, v)) = costs.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            return Err(format!(
+                "{k} = {v}: expected a finite cost of at least 0 (a sum of squares)"
+            ));
+        }
+        if !self.sitting_hat_rad.is_finite() {
+            return Err(format!(
+                "sitting_hat_rad = {}: expected a finite angle",
+                self.sitting_hat_rad
+            ));
+        }
+        if let Some(d) = self.duration_s.filter(|d| !(d.is_finite() && *d >= 0.0)) {
+            return Err(format!("duration_s = {d}: expected a finite duration of at least 0 s"));
+        }
+        if let Some(t) = self.events.times_s {
+            if !(t.iter().all(|v| v.is_finite()) && t.windows(2).all(|w| w[0] <= w[1])) {
+                return Err(format!(
+                    "[events] times_s = {t:?}: expected six finite times in order (event0 to event5)"
+                ));
+            }
+        }
+        let m = self.model.mass_kg;
+        if !(m.is_finite() && m > 0.0) {
+            return Err(format!("[model] mass_kg = {m}: expected a positive mass"));
+        }
+        Ok(())
     }
 
     /// The predicted events (event0..event5, s), or an error saying why there are none.
