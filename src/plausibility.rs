@@ -64,6 +64,29 @@ pub fn gate(quantity: &str) -> Result<&'static Gate> {
         .ok_or_else(|| Error::Bug(format!("plausibility.toml: no gate {quantity}")))
 }
 
+/// What [`Gate::check`] says after the value when a value lies outside a gate's range.
+const OUTSIDE: &str = " outside the plausible range [";
+
+/// The gate whose check a rejection `reason` reports (the quantity named just before the words of
+/// [`Gate::check`]), or `None` when no gate rejected it.
+///
+/// ```
+/// use sts_lab::plausibility::{gate, rejected_by};
+/// let e = gate("ankle_dorsiflexion_deg").unwrap().check(99.0).unwrap_err();
+/// assert_eq!(rejected_by(&format!("P01_T01_3d.csv at 4.20 s: {e}")), Some("ankle_dorsiflexion_deg"));
+/// assert_eq!(rejected_by("event4 not found"), None);
+/// ```
+pub fn rejected_by(reason: &str) -> Option<&'static str> {
+    let before = &reason[..reason.find(OUTSIDE)?];
+    let gates = gates().ok()?;
+    gates
+        .iter()
+        .filter_map(|g| before.rfind(&format!("{} = ", g.quantity)).map(|at| (at, g)))
+        .filter(|(at, _)| !before[..*at].ends_with(|c: char| c.is_alphanumeric() || c == '_'))
+        .max_by_key(|(at, _)| *at)
+        .map(|(_, g)| g.quantity.as_str())
+}
+
 impl Gate {
     /// `Ok` when `value` lies in the range (a non-finite value never does); otherwise the sentence
     /// that says so: quantity, value, range and what the quantity is.
@@ -73,7 +96,7 @@ impl Gate {
             return Ok(());
         }
         Err(Error::rejected(format!(
-            "{} = {value:.4} outside the plausible range [{lo}, {hi}] ({}; {})",
+            "{} = {value:.4}{OUTSIDE}{lo}, {hi}] ({}; {})",
             self.quantity, self.what, self.defined_in
         )))
     }

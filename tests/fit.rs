@@ -85,8 +85,27 @@ fn sample_fit_outputs_bound_optimality_choice_and_determinism() {
     let out = dir.join("buttocks");
     let o = fit_kappa(&dir, &ingest, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let loud = dir.join("loud");
+    let said = common::ok(&sts(&[
+        "fit-buttocks",
+        "--ingest",
+        ingest.to_str().unwrap(),
+        "--out",
+        loud.to_str().unwrap(),
+    ]));
+    assert!(
+        said.contains("\n  warning: unreliable intervals: the bootstrap resamples 2 participants"),
+        "{said}"
+    );
 
     let fits = toml_file(&out.join("fits.toml"));
+    // two participants: the intervals are flagged, with the 3 distinct resamples (C(3, 2)) named
+    assert_eq!(fits["participants"].as_integer(), Some(2));
+    let first = fits["interval_notes"][0].as_str().unwrap();
+    assert!(
+        first.starts_with("unreliable intervals: the bootstrap resamples 2 participants, fewer than 5; only 3 distinct resamples exist"),
+        "{first}"
+    );
     let keys = ["linear", "neo_hookean", "mooney_rivlin", "ogden"];
     for k in keys {
         let m = fits[k].as_table().unwrap();
@@ -300,6 +319,17 @@ fn cohort_recovers_the_planted_mooney_rivlin() {
     );
     let chosen = toml_file(&out.join("chosen.toml"));
     assert_eq!(chosen["model"].as_str(), Some("mooney_rivlin"));
+    // the default cohort's participants (one trial each) are enough for the intervals
+    assert!(
+        fits["participants"].as_integer().unwrap() >= 5,
+        "{:?}",
+        fits["participants"]
+    );
+    let notes = fits["interval_notes"].as_array().unwrap();
+    assert!(
+        !notes.iter().any(|n| n.as_str().unwrap().contains("unreliable")),
+        "{notes:?}"
+    );
 }
 
 /// A bad `[fit_buttocks]` setting in a user's experiment is a one-line user error naming the file

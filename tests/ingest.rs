@@ -505,3 +505,70 @@ fn the_twins_events_are_the_rules_as_the_thesis_states_them() {
         2 * specs.len()
     );
 }
+
+/// A gate that rejects many trials of a cohort is counted and warned about, with the lab.toml key
+/// that sets it; each rejected trial names its gate in trials.csv.
+#[test]
+fn a_gate_that_rejects_many_trials_is_named_with_its_key() {
+    let ingest = |raw: &Path, name: &str| {
+        let out = tmp(name);
+        let s = run(&IngestOptions {
+            raw: raw.to_path_buf(),
+            out: out.clone(),
+            config: IngestConfig::default(),
+            force: false,
+            quiet: true,
+        })
+        .unwrap();
+        (s, out)
+    };
+    // the default ranges reject none of the sample's good trials
+    let (plain, plain_out) = ingest(&sample(), "gate_plain");
+    assert!(plain.rejected_per_gate().unwrap().is_empty());
+    assert!(!sts_lab::stages::ingest::report(&plain).unwrap().contains("warning"));
+    // a lab range between the accepted trials' peak dorsiflexions rejects the more flexed ones
+    let mut peaks: BTreeMap<(String, String), f64> = BTreeMap::new();
+    for r in rows(&plain_out.join("kinematics.csv")) {
+        let p = peaks
+            .entry((r["participant"].clone(), r["trial"].clone()))
+            .or_insert(f64::MIN);
+        *p = p.max(f(&r, "ankle_deg"));
+    }
+    let mut sorted: Vec<f64> = peaks.values().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    assert!(sorted.len() >= 2 && sorted[0] < sorted[1], "{peaks:?}");
+    let bound = 0.5 * (sorted[0] + sorted[1]);
+    let raw = tmp("gate_raw");
+    copy_dir(&sample(), &raw);
+    let lab = raw.join("lab.toml");
+    let text = std::fs::read_to_string(&lab).unwrap();
+    std::fs::write(
+        &lab,
+        format!("{text}\n[plausibility]\nankle_dorsiflexion_deg = [-65.0, {bound}]\n"),
+    )
+    .unwrap();
+    let (s, out) = ingest(&raw, "gate_out");
+    let trials = rows(&out.join("trials.csv"));
+    let by_gate = trials
+        .iter()
+        .filter(|r| r["reject_gate"] == "ankle_dorsiflexion_deg")
+        .count();
+    assert_eq!(by_gate, sorted.len() - 1, "{trials:?}");
+    for r in &trials {
+        let named = r["reject_gate"] == "ankle_dorsiflexion_deg";
+        assert_eq!(named, r["reject_reason"].contains("ankle_dorsiflexion_deg = "), "{r:?}");
+    }
+    let said = sts_lab::stages::ingest::report(&s).unwrap();
+    assert!(
+        said.contains(&format!("gate ankle_dorsiflexion_deg: {by_gate} of 4 trials rejected")),
+        "{said}"
+    );
+    let warning = said
+        .lines()
+        .find(|l| l.contains("warning: the ankle_dorsiflexion_deg gate"))
+        .unwrap_or_else(|| panic!("{said}"));
+    assert!(
+        warning.contains("[plausibility] ankle_dorsiflexion_deg = [min, max]"),
+        "{warning}"
+    );
+}

@@ -225,6 +225,9 @@ fn report_links_resolve_and_pngs_have_content() {
         "on 2025-12-13",
         "seat_contact.csv",
         "(SYNTHETIC cohort)",
+        "<h3>Trials rejected by the plausibility gates</h3>\n<p>No gate rejected any of the 4 trials.</p>",
+        "<li><strong>unreliable intervals: the bootstrap resamples 2 participants, fewer than 5",
+        "trials of 2 participants (",
     ] {
         assert!(html.contains(text), "index.html lacks {text}");
     }

@@ -7,6 +7,24 @@ use super::fit::{refit, FitSettings, Frame, ModelFit};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
+/// The fewest participants whose bootstrap intervals are reported as reliable. With n participants
+/// a resample is one of only C(2n - 1, n) multisets ([`distinct_resamples`]: 35 for 4, 126 for 5),
+/// the likeliest drawn many times over, so below 5 each 2.5 % tail rests on a handful of distinct
+/// refits and the interval says more about which participant was left out than about the
+/// population.
+pub const MIN_PARTICIPANTS: usize = 5;
+
+/// How many distinct resamples (multisets of n draws from n participants) exist: C(2n - 1, n).
+///
+/// ```
+/// use sts_lab::contact::bootstrap::distinct_resamples;
+/// assert_eq!((distinct_resamples(1), distinct_resamples(4), distinct_resamples(5)), (1, 35, 126));
+/// ```
+pub fn distinct_resamples(n: usize) -> u128 {
+    // C(2n - 1, n) = prod_{k=1..n} (n - 1 + k) / k, exact at every step
+    (1..=n as u128).fold(1, |c, k| c * (n as u128 - 1 + k) / k)
+}
+
 /// 95 % intervals of one model's fitted parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Intervals {

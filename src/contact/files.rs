@@ -63,8 +63,10 @@ impl<'de, V: Deserialize<'de>> Deserialize<'de> for Ordered<V> {
 /// `fits.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fits {
-    /// Accepted trials and the frames of eq 4.11's sum.
+    /// Accepted trials, their participants and the frames of eq 4.11's sum.
     pub trials: usize,
+    #[serde(default)]
+    pub participants: usize,
     pub frames: usize,
     pub damping_min_ns_per_m: f64,
     /// The lowest measured stretch: the range checked and plotted is [stretch_min, 1].
@@ -73,6 +75,10 @@ pub struct Fits {
     /// The bootstrap over participants behind each `ci95`.
     pub bootstrap_resamples: usize,
     pub bootstrap_seed: u64,
+    /// What a reader of the intervals must know (too few participants, an estimate outside its
+    /// interval); empty when nothing.
+    #[serde(default)]
+    pub interval_notes: Vec<String>,
     /// Per model key, in [`Model::ALL`] order.
     #[serde(flatten)]
     pub models: Ordered<ModelFitFile>,
@@ -249,12 +255,14 @@ mod tests {
         };
         let fits = Fits {
             trials: 1,
+            participants: 1,
             frames: 2,
             damping_min_ns_per_m: 0.0,
             stretch_min: 0.5,
             mean_undeformed_thickness_m: 0.1,
             bootstrap_resamples: 10,
             bootstrap_seed: 1,
+            interval_notes: vec!["a note".into()],
             models: Ordered(vec![("linear".into(), f.clone()), ("ogden".into(), f)]),
         };
         let text = toml::to_string(&fits).unwrap();
@@ -262,6 +270,7 @@ mod tests {
         assert!(text.find("[linear]") < text.find("[ogden]"), "{text}");
         let back: Fits = toml::from_str(&text).unwrap();
         assert_eq!(back.models.0.len(), 2);
+        assert_eq!(back.interval_notes, ["a note"]);
         let o = Ordered(vec![("mu".to_string(), 1.5), ("alpha".to_string(), 2.0)]);
         #[derive(Serialize, Deserialize)]
         struct T {

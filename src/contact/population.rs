@@ -2,7 +2,7 @@
 //! participant (Kruskal-Wallis and multiple comparisons, section 4.2.3), and the model chosen for the
 //! prediction engine: what `sts-lab fit-buttocks` computes, without reading or writing files.
 
-use super::bootstrap::{bootstrap, Intervals};
+use super::bootstrap::{bootstrap, distinct_resamples, Intervals, MIN_PARTICIPANTS};
 use super::choice::{choose, monotone_over, Candidate, Choice};
 use super::files::{
     Chosen, Dropped, Fits, KruskalWallisFile, ModelFitFile, Ordered, PairwiseFile, Rule, StartFile, Stats,
@@ -89,6 +89,58 @@ impl PopulationFit {
     pub fn mean_errors(&self) -> Vec<f64> {
         mean_errors(&self.participant_errors)
     }
+
+    /// What a reader of the 95 % intervals must know: that they rest on too few participants
+    /// (fewer than [`MIN_PARTICIPANTS`]), and every point estimate that lies outside its interval,
+    /// with why that can happen. Empty when neither holds or there are no intervals.
+    pub fn interval_notes(&self) -> Vec<String> {
+        let n = self.participant_errors.len();
+        if self.config.bootstrap.bootstrap_resamples == 0 {
+            return Vec::new();
+        }
+        let mut notes = Vec::new();
+        if n < MIN_PARTICIPANTS {
+            notes.push(format!(
+                "unreliable intervals: the bootstrap resamples {n} participant{}, fewer than {MIN_PARTICIPANTS}; only {} distinct resamples exist, so each 2.5 % tail rests on a few refits",
+                if n == 1 { "" } else { "s" },
+                distinct_resamples(n)
+            ));
+        }
+        for (f, iv) in self.fits.iter().zip(&self.intervals) {
+            notes.extend(outside_notes(f.model, &f.params, f.thickness_factor, iv));
+        }
+        notes
+    }
+}
+
+/// Relative distance within which an estimate counts as at an end of its interval (6 significant
+/// digits: well above a refit's convergence error, below any difference the fit can resolve).
+const AT_END: f64 = 1e-6;
+
+/// A note per estimate of `model` (its `params` and κ `kappa`) that lies outside its interval in
+/// `iv` or at one of its ends, with why that can happen; a parameter held fixed (an interval of
+/// one value equal to it) needs none.
+fn outside_notes(model: Model, params: &[f64], kappa: f64, iv: &Intervals) -> Vec<String> {
+    let names = model.parameter_names();
+    let values = params.iter().zip(&iv.params).zip(names.iter().copied());
+    let kappa = std::iter::once(((&kappa, &iv.thickness_factor), "thickness_factor"));
+    let near = |a: f64, b: f64| (a - b).abs() <= AT_END * a.abs().max(b.abs());
+    values
+        .chain(kappa)
+        .filter_map(|((&v, &[lo, hi]), name)| {
+            let head = format!("{} {name} = {v:.6} ", model.key());
+            let interval = format!("[{lo:.6}, {hi:.6}]");
+            if near(lo, hi) && near(v, lo) {
+                None
+            } else if near(v, lo) || near(v, hi) {
+                Some(format!("{head}lies at an end of its interval {interval}: no resample's refit moved it past that side, so the interval is one-sided"))
+            } else if !(lo < v && v < hi) {
+                Some(format!("{head}lies outside its interval {interval}: the resamples' refits are skewed away from the whole cohort's optimum (a percentile interval need not hold the estimate)"))
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 /// Mean over participants of `(participant, trials, errors per model)`, per model (N² per frame).
@@ -301,6 +353,8 @@ impl PopulationFit {
             .collect();
         Ok(Fits {
             trials: self.trials.len(),
+            participants: self.participant_errors.len(),
+            interval_notes: self.interval_notes(),
             frames: self.fits.first().map_or(0, |f| f.frames),
             damping_min_ns_per_m: self.config.fit.damping_min_ns_per_m,
             stretch_min: self.stretch_min,
@@ -393,4 +447,35 @@ pub fn outliers(s: &PopulationFit) -> Vec<(usize, f64, f64)> {
         .filter(|(_, e)| e[m] > OUTLIER_MULTIPLE * median)
         .map(|(t, e)| (t, e[m], e[m] / median))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An estimate beyond its interval (μ2 = 40 N against [10, 35] N) or at one of its ends is
+    /// named with its value and interval; one inside, or a parameter held fixed, is not.
+    #[test]
+    fn an_estimate_outside_its_interval_is_named() {
+        let iv = Intervals {
+            resamples: 200,
+            params: vec![[200.0, 213.0], [10.0, 35.0], [371.0, 400.0]],
+            thickness_factor: [1.0, 1.0],
+        };
+        let notes = outside_notes(Model::MooneyRivlin, &[210.0, 40.0, 380.0], 1.0, &iv);
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        assert!(
+            notes[0].starts_with("mooney_rivlin mu2 = 40.000000 lies outside its interval [10.000000, 35.000000]"),
+            "{}",
+            notes[0]
+        );
+        // inside, or held fixed (κ = 1 in [1, 1]): nothing to say
+        assert!(outside_notes(Model::MooneyRivlin, &[210.0, 20.0, 380.0], 1.0, &iv).is_empty());
+        // at an end to rounding: one-sided
+        let edge = outside_notes(Model::MooneyRivlin, &[213.0 * (1.0 + 1e-9), 20.0, 380.0], 1.0, &iv);
+        assert!(
+            edge.len() == 1 && edge[0].contains("mu1") && edge[0].contains("at an end"),
+            "{edge:?}"
+        );
+    }
 }

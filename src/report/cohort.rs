@@ -92,6 +92,30 @@ fn sexes(trials: &Path) -> Result<BTreeMap<String, String>> {
         .collect())
 }
 
+/// The trials ingest read and, per plausibility gate that rejected any, how many it rejected
+/// (trials.csv `accepted` and `reject_gate`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GateRejections {
+    pub trials: usize,
+    /// Gate quantity and rejected trials, sorted by gate.
+    pub per_gate: Vec<(String, usize)>,
+}
+
+impl GateRejections {
+    /// Read ingest's trials.csv at `trials`.
+    pub fn read(trials: &Path) -> Result<GateRejections> {
+        let t = CsvInput::read(trials, &["accepted", "reject_gate"])?;
+        let mut per_gate: BTreeMap<String, usize> = BTreeMap::new();
+        for r in (0..t.len()).filter(|&r| t.text(r, 0) == "false" && !t.text(r, 1).is_empty()) {
+            *per_gate.entry(t.text(r, 1).to_string()).or_default() += 1;
+        }
+        Ok(GateRejections {
+            trials: t.len(),
+            per_gate: per_gate.into_iter().collect(),
+        })
+    }
+}
+
 /// Per group (sex), value `k` scaled by `scale`: the mean over participants' means ± SD per bin, as
 /// a band and a mean line.
 fn group_curves(b: &Binned, sex: &BTreeMap<String, String>, k: usize, scale: f64) -> (Vec<Series>, Vec<Band>) {

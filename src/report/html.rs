@@ -4,6 +4,7 @@
 //! provenance (inputs with their SHA-256, version, date).
 
 use super::cases::{Case, Validations};
+use super::cohort::GateRejections;
 use super::inputs::Analysis;
 use super::Figure;
 use crate::check::Check;
@@ -131,7 +132,19 @@ fn buttocks_section(a: &Analysis) -> String {
         "<h3>Identified parameters beside Table 4.1{}</h3>\n",
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
+    h += &format!(
+        "<p>Fitted on {} trials of {} participants ({} frames); 95 % intervals from {} bootstrap resamples over participants.</p>\n",
+        fits.trials, fits.participants, fits.frames, fits.bootstrap_resamples
+    );
     h += &table(&BUTTOCKS_HEADER, &buttocks_rows(fits));
+    if !fits.interval_notes.is_empty() {
+        let items: String = fits
+            .interval_notes
+            .iter()
+            .map(|n| format!("<li><strong>{}</strong></li>\n", escape(n)))
+            .collect();
+        h += &format!("<ul>\n{items}</ul>\n");
+    }
     if let Ok(chosen) = &a.chosen {
         h += &format!(
             "<p>Chosen: <strong>{}</strong>.</p>\n<ul>\n",
@@ -226,6 +239,27 @@ fn events_section(n: &Normative) -> String {
         h += &format!("<p>No cohort events: {}</p>\n", escape(&e.to_string()));
     }
     h
+}
+
+/// The trials each plausibility gate rejected, with the share of the cohort (trials.csv).
+fn rejections_section(r: std::result::Result<&GateRejections, &crate::Error>) -> String {
+    let mut h = "<h3>Trials rejected by the plausibility gates</h3>\n".to_string();
+    match r {
+        Err(e) => h + &format!("<p>Not available: {}</p>\n", escape(&e.to_string())),
+        Ok(r) if r.per_gate.is_empty() => h + &format!("<p>No gate rejected any of the {} trials.</p>\n", r.trials),
+        Ok(r) => {
+            h += "<p>A gate catches a data error (a swapped marker, a unit slip, a dead channel); one that rejects many trials may be rejecting normal movement: a lab sets its own range in lab.toml <code>[plausibility]</code> (src/data/plausibility.toml gives each range with its source).</p>\n";
+            let rows: Vec<Vec<String>> = r
+                .per_gate
+                .iter()
+                .map(|(g, n)| {
+                    let share = 100.0 * *n as f64 / r.trials.max(1) as f64;
+                    vec![g.clone(), n.to_string(), format!("{share:.0} % of {}", r.trials)]
+                })
+                .collect();
+            h + &table(&["gate", "trials rejected", "share"], &rows)
+        }
+    }
 }
 
 /// The seat-off convention ingest used (normative.toml `[seat_off]`): one paragraph, or nothing
@@ -514,7 +548,9 @@ pub fn index_html(ix: &Index) -> String {
     }
     let b = buttocks_section(a) + &statistics_section(a.stats.as_ref().ok());
     sections.push(("buttocks", "Buttocks (Chapter 4)", b));
-    let events = events_section(&a.normative) + &seat_off_section(a.normative_file.as_ref());
+    let events = events_section(&a.normative)
+        + &seat_off_section(a.normative_file.as_ref())
+        + &rejections_section(a.rejections.as_ref());
     sections.push(("events", "Normative event timing", events));
     sections.push(("predictions", "Predictions", cases_section(&a.cases)));
     sections.push(("validation", "Validation", validation_section(&a.validations)));
@@ -560,6 +596,22 @@ pub fn index_html(ix: &Index) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A gate's rejections as a row with the share worked by hand: 3 of 10 trials, 30 %.
+    #[test]
+    fn the_gates_rejections_are_tabled_with_their_share() {
+        let r = GateRejections {
+            trials: 10,
+            per_gate: vec![("ankle_dorsiflexion_deg".into(), 3)],
+        };
+        let h = rejections_section(Ok(&r));
+        assert!(
+            h.contains("<tr><td>ankle_dorsiflexion_deg</td><td>3</td><td>30 % of 10</td></tr>"),
+            "{h}"
+        );
+        let none = GateRejections { per_gate: vec![], ..r };
+        assert!(rejections_section(Ok(&none)).contains("No gate rejected any of the 10 trials."));
+    }
 
     /// Four significant digits, by hand.
     #[test]

@@ -4,7 +4,7 @@
 //! error, and what needs it is skipped with it.
 
 use super::cases::{self, Case, Validations};
-use super::cohort::{Contact, FitTables};
+use super::cohort::{Contact, FitTables, GateRejections};
 use super::{sensitivity, sweeps};
 use crate::contact::files::{Chosen, Stats};
 use crate::error::Result;
@@ -33,6 +33,8 @@ pub struct Analysis {
     pub normative_file: Option<NormativeFile>,
     /// The cohort's seat contact binned per participant, or why not.
     pub contact: Result<Contact>,
+    /// The trials each plausibility gate rejected (ingest's trials.csv), or why not.
+    pub rejections: Result<GateRejections>,
     /// fit-buttocks' tables and fits.toml.
     pub fit: FitTables,
     pub chosen: Result<Chosen>,
@@ -74,6 +76,7 @@ impl Analysis {
             dir: dir.to_path_buf(),
             normative_file: NormativeFile::read(&ingest.join("normative.toml")).ok(),
             contact: Contact::read(&ingest, synthetic),
+            rejections: GateRejections::read(&ingest.join("trials.csv")),
             fit: FitTables::read(&buttocks, synthetic),
             chosen: Chosen::read(&buttocks.join("chosen.toml")),
             stats: Stats::read(&buttocks.join("stats.toml")),

@@ -213,6 +213,9 @@ pub fn report(s: &PopulationFit) -> Result<String> {
     for r in &s.rejected {
         out += &format!("  rejected {} {}: {}\n", r.participant, r.trial, r.reason);
     }
+    for note in s.interval_notes() {
+        out += &format!("  warning: {note}\n");
+    }
     for (t, e, k) in outliers(s) {
         let trial = &s.trials[t];
         out += &format!(

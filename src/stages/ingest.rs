@@ -47,10 +47,55 @@ pub struct IngestSummary {
     pub skipped: Vec<Skipped>,
 }
 
+/// The share of a cohort's trials above which a gate's rejections are reported as a warning: a
+/// gate exists to catch a data error (a swapped marker, a unit slip, a dead channel), which is rare;
+/// one that rejects many trials is more likely rejecting the movement of the people recorded.
+pub const GATE_WARNING_SHARE: f64 = 0.10;
+
 impl IngestSummary {
     pub fn accepted(&self) -> usize {
         self.outcomes.iter().filter(|o| o.result.is_ok()).count()
     }
+
+    /// Per plausibility gate that rejected trials (in src/data/plausibility.toml order), how many.
+    pub fn rejected_per_gate(&self) -> Result<Vec<(&'static crate::plausibility::Gate, usize)>> {
+        let by: Vec<&str> = self
+            .outcomes
+            .iter()
+            .filter_map(|o| o.result.as_ref().err())
+            .filter_map(|e| crate::plausibility::rejected_by(&e.to_string()))
+            .collect();
+        Ok(crate::plausibility::gates()?
+            .iter()
+            .map(|g| (g, by.iter().filter(|q| **q == g.quantity).count()))
+            .filter(|(_, n)| *n > 0)
+            .collect())
+    }
+}
+
+/// The console lines of the gates that rejected trials: per gate how many, and a warning naming
+/// the lab.toml key when one rejected more than [`GATE_WARNING_SHARE`] of the cohort.
+fn gate_lines(s: &IngestSummary) -> Result<String> {
+    let total = s.outcomes.len();
+    let mut out = String::new();
+    for (g, n) in s.rejected_per_gate()? {
+        out += &format!("  gate {}: {n} of {total} trials rejected\n", g.quantity);
+        if n as f64 > GATE_WARNING_SHARE * total as f64 {
+            let fix = match g.set_in_lab {
+                true => format!(
+                    "widen its range in lab.toml: [plausibility] {} = [min, max]",
+                    g.quantity
+                ),
+                false => "check the inputs it names".to_string(),
+            };
+            out += &format!(
+                "  warning: the {} gate rejected {n} of {total} trials, more than {:.0} %; a gate is meant to catch data errors, not people: if these trials are normal movement, {fix}\n",
+                g.quantity,
+                100.0 * GATE_WARNING_SHARE,
+            );
+        }
+    }
+    Ok(out)
 }
 
 /// Run `sts-lab ingest`.
@@ -204,6 +249,7 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         "trial",
         "accepted",
         "reject_reason",
+        "reject_gate",
         "bodyweight_n",
     ]
     .map(String::from)
@@ -223,7 +269,12 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
         let mut row = vec![p.clone(), sex, t.clone()];
         match &o.result {
             Ok(a) => {
-                row.extend([String::from("true"), String::new(), num(a.events.bodyweight_n, 3)]);
+                row.extend([
+                    String::from("true"),
+                    String::new(),
+                    String::new(),
+                    num(a.events.bodyweight_n, 3),
+                ]);
                 row.extend(event_cells(Some(&a.events)));
                 row.extend(event_cells(a.events_original.as_ref()));
                 row.extend([
@@ -233,7 +284,11 @@ fn write_outputs(out: &Path, s: &IngestSummary, sources: &[PathBuf], config: &In
                 ]);
             }
             Err(reason) => {
-                row.extend([String::from("false"), reason.to_string(), String::new()]);
+                let reason = reason.to_string();
+                let gate = crate::plausibility::rejected_by(&reason)
+                    .unwrap_or_default()
+                    .to_string();
+                row.extend([String::from("false"), reason, gate, String::new()]);
                 row.extend(vec![String::new(); 15]);
             }
         }
@@ -354,6 +409,7 @@ pub fn report(s: &IngestSummary) -> Result<String> {
             out += &format!("  rejected {} {}: {r}\n", o.input.participant_id, o.input.trial);
         }
     }
+    out += &gate_lines(s)?;
     for skip in &s.skipped {
         out += &format!("  skipped {}: {}\n", skip.file.display(), skip.reason);
     }
