@@ -327,3 +327,44 @@ fn study_departures_change_the_case_and_are_recorded() {
         "{err}"
     );
 }
+
+/// On the high chairs the predicted feet reaction starts changing at once (event1's rate above its
+/// threshold on the sample after event0): the events are still found, event1 right after event0,
+/// and the case has its duration (Chapter 3's 51 cm chair, and 56 cm with Table 4.1's
+/// Mooney-Rivlin).
+#[test]
+fn the_high_chairs_have_their_events() {
+    let study = r#"
+name = "high"
+title = "high chairs"
+w_t_n2 = 1000.0
+thesis_duration_s = 1.24
+[buttocks]
+source = "table_4_1"
+model = "linear"
+[[case]]
+name = "chair_51cm"
+chair_height_m = 0.51
+"#;
+    let mooney = STUDY.replace("chair_46cm", "chair_56cm").replace("0.46", "0.56");
+    for (name, text, case) in [
+        ("c51", study.to_string(), "high/chair_51cm"),
+        ("c56", mooney, "short/chair_56cm"),
+    ] {
+        let dir = tmp(name);
+        let (out, _) = predict_with(&dir, &text, 8, &["--quiet"], &[]);
+        let summary: toml::Table = std::fs::read_to_string(out.join(case).join("summary.toml"))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let times: Vec<f64> = summary["events"]["times_s"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{case}: {:?}", summary["events"]))
+            .iter()
+            .map(|v| v.as_float().unwrap())
+            .collect();
+        assert!(times[1] > times[0] && times[1] - times[0] <= 0.011, "{case}: {times:?}");
+        let duration = summary["duration_s"].as_float().unwrap();
+        assert!((0.8..=3.5).contains(&duration), "{case}: duration {duration} s");
+    }
+}

@@ -573,15 +573,36 @@ fn nothing_is_injected_into_the_slurm_scripts() {
     );
 }
 
-/// Folder names with quotes, `<`, `>`, `&` and newlines under analysis/ never reach the report's
-/// HTML as markup: such folders are skipped with a note, itself escaped.
-#[test]
-fn nothing_is_injected_into_the_report() {
-    let dir = project("html");
+/// A project folder whose analysis/predict/short/ holds one predicted case (chair_46cm): the
+/// folder, its analysis/ and that study folder.
+fn one_predicted_case(name: &str) -> (Scratch, PathBuf, PathBuf) {
+    let dir = project(name);
     let analysis = dir.join("analysis");
     let (predict, _) = common::predict_with(&dir, common::STUDY, 4, &[], &["--quiet"]);
     let study = analysis.join("predict/short");
     copy_tree(&predict.join("short"), &study);
+    (dir, analysis, study)
+}
+
+/// `sts-lab report` of `analysis` into `dir`/reports, expecting success: its console text and
+/// the reports folder.
+fn report(dir: &Path, analysis: &Path) -> (String, PathBuf) {
+    let reports = dir.join("reports");
+    let args = [
+        "report",
+        "--analysis",
+        analysis.to_str().unwrap(),
+        "--out",
+        reports.to_str().unwrap(),
+    ];
+    (ok(&sts(&args)), reports)
+}
+
+/// Folder names with quotes, `<`, `>`, `&` and newlines under analysis/ never reach the report's
+/// HTML as markup: such folders are skipped with a note, itself escaped.
+#[test]
+fn nothing_is_injected_into_the_report() {
+    let (dir, analysis, study) = one_predicted_case("html");
     copy_tree(&study.join("chair_46cm"), &study.join(PLANTED));
     copy_tree(&study, &analysis.join("predict").join(PLANTED));
     ok(&common::sweep(
@@ -590,14 +611,7 @@ fn nothing_is_injected_into_the_report() {
         &["--quiet"],
     ));
     copy_tree(&analysis.join("sweeps/one"), &analysis.join("sweeps").join(PLANTED));
-    let reports = dir.join("reports");
-    let said = ok(&sts(&[
-        "report",
-        "--analysis",
-        analysis.to_str().unwrap(),
-        "--out",
-        reports.to_str().unwrap(),
-    ]));
+    let (said, reports) = report(&dir, &analysis);
     let html = std::fs::read_to_string(reports.join("index.html")).unwrap();
     assert!(
         !html.contains("<b>") && !html.contains("y'z") && !html.contains("x\"y"),
@@ -808,11 +822,7 @@ fn a_sweep_against_another_cohort_runs_again() {
 /// the file and the key; the untouched case is reported.
 #[test]
 fn a_tampered_summary_is_refused_by_name() {
-    let dir = project("summary");
-    let analysis = dir.join("analysis");
-    let (predict, _) = common::predict_with(&dir, common::STUDY, 4, &[], &["--quiet"]);
-    let study = analysis.join("predict/short");
-    copy_tree(&predict.join("short"), &study);
+    let (dir, analysis, study) = one_predicted_case("summary");
     let text = std::fs::read_to_string(study.join("chair_46cm/summary.toml")).unwrap();
     let replaced = |key: &str, value: &str| -> String {
         let lines: Vec<String> = text
@@ -832,14 +842,7 @@ fn a_tampered_summary_is_refused_by_name() {
         copy_tree(&study.join("chair_46cm"), &study.join(case));
         std::fs::write(study.join(case).join("summary.toml"), replaced(key, value)).unwrap();
     }
-    let reports = dir.join("reports");
-    let said = ok(&sts(&[
-        "report",
-        "--analysis",
-        analysis.to_str().unwrap(),
-        "--out",
-        reports.to_str().unwrap(),
-    ]));
+    let (said, reports) = report(&dir, &analysis);
     for (case, key) in [("nan_cost", "cost_torque = NaN"), ("unordered", "times_s")] {
         let line = said
             .lines()

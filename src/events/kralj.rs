@@ -71,6 +71,11 @@ pub struct Rules {
     pub event5_band: f64,
     /// The sign of eq 2.3's F_X.
     pub seat_off: SeatOff,
+    /// Whether event1 may start with event0. In a recording, eq 2.2's condition already holding
+    /// where its search starts means movement before the search, and the trial is rejected; a
+    /// predicted motion starts every force changing at its first moving sample, so there event1
+    /// is the sample after event0 (the F_Y rate already above its threshold).
+    pub simultaneous_onsets: bool,
 }
 
 impl Default for Rules {
@@ -84,6 +89,7 @@ impl Default for Rules {
             event5_fraction: 0.99,
             event5_band: 0.01,
             seat_off: SeatOff::Applied,
+            simultaneous_onsets: false,
         }
     }
 }
@@ -250,12 +256,11 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
             }
         }
     };
-    let e1 = onset(
-        e0 + 1,
-        last,
-        |i| dfy[i].abs() >= rules.event1_fraction * pp_fy,
-        "event1",
-    )?; // eq 2.2
+    let e1_holds = |i: usize| dfy[i].abs() >= rules.event1_fraction * pp_fy; // eq 2.2
+    let e1 = match rules.simultaneous_onsets && e0 < last && e1_holds(e0 + 1) {
+        true => e0 + 1,
+        false => onset(e0 + 1, last, e1_holds, "event1")?,
+    };
     let e2 = rules.seat_off.index(s.fx_n, first, last); // eq 2.3
     if e2 <= e1 {
         return Err(Error::rejected(format!(
@@ -478,6 +483,35 @@ mod tests {
         // t = 5.5 + 0.8 (pi - asin 0.2625) / pi = 6.2324 s
         assert!((original[5] - 6.2324).abs() < 1.5e-3, "{original:?}");
         assert_eq!(original[1..5], modified[1..5]);
+    }
+
+    /// F_Y rising at 100 N/s from 2.0 s, before M_Z's onset at 2.158 s: in a recording event1 is
+    /// not discernible; with simultaneous onsets (a predicted motion) it is the next sample.
+    #[test]
+    fn event1_may_start_with_event0_in_a_predicted_motion() {
+        let (fx, mut fy, mz, knee) = synthetic(5.0);
+        for (i, f) in fy.iter_mut().enumerate() {
+            let t = i as f64 / 1000.0;
+            if (2.0..4.0).contains(&t) {
+                *f = 500.0 + 50.0 * (t - 2.0);
+            }
+        }
+        let s = signals(&fx, &fy, &mz, &knee);
+        let recorded = detect(&s, &Rules::default(), Definition::Modified)
+            .unwrap_err()
+            .to_string();
+        assert!(recorded.contains("event1 not discernible"), "{recorded}");
+        let rules = Rules {
+            simultaneous_onsets: true,
+            ..Rules::default()
+        };
+        let e = detect(&s, &rules, Definition::Modified).unwrap().times_s;
+        let t0 = 2.0 + 0.025f64.sqrt();
+        assert!(
+            (e[0] - t0).abs() <= 1.5e-3 && (e[1] - (e[0] + 1e-3)).abs() < 1e-9,
+            "{e:?}"
+        );
+        assert!((e[2] - 4.5).abs() <= 1e-9, "{e:?}");
     }
 
     #[test]

@@ -64,7 +64,14 @@ impl C3dTrial {
         let c3d = guarded(|| c3dio::C3d::from_bytes(&kept).map_err(|e| e.to_string()))
             .ok_or_else(|| bad("not a readable C3D file: its blocks do not fit together".into()))?
             .map_err(|e| bad(format!("not a readable C3D file: {e}")))?;
-        let units: String = c3d.points.units.iter().collect::<String>().trim().to_string();
+        // a C3D string is padded to its dimension, with spaces or NULs
+        let units: String = c3d
+            .points
+            .units
+            .iter()
+            .collect::<String>()
+            .trim_matches(|c: char| c.is_whitespace() || c == '\0')
+            .to_string();
         let metres_per_point_unit = LENGTH_UNITS
             .iter()
             .find(|(u, _)| u.eq_ignore_ascii_case(&units))

@@ -84,6 +84,7 @@ fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> Result<[f6
     let rules = Rules {
         edge_s: rest_s / 2.0,
         standing_window_s: rest_s,
+        simultaneous_onsets: true,
         ..Rules::default()
     };
     detect(&signals, &rules, Definition::Modified).map(|ev| ev.times_s)
