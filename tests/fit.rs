@@ -76,6 +76,19 @@ fn the_default_fit_takes_l_as_measured() {
         toml_file(&out.join("chosen.toml"))["thickness_factor"].as_float(),
         Some(1.0)
     );
+    // without resamples there are no intervals, and fits.toml says so
+    let exp = common::experiment_copy(&dir, &[("bootstrap_resamples", "bootstrap_resamples = 0")]);
+    let none = dir.join("no_intervals");
+    assert!(
+        common::fit_with(&ingest, &none, &["--experiment", exp.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let notes = toml_file(&none.join("fits.toml"))["interval_notes"].clone();
+    assert_eq!(
+        notes.as_array().unwrap()[0].as_str(),
+        Some("no 95 % intervals: bootstrap_resamples = 0")
+    );
 }
 
 #[test]

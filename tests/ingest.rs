@@ -571,4 +571,25 @@ fn a_gate_that_rejects_many_trials_is_named_with_its_key() {
         warning.contains("[plausibility] ankle_dorsiflexion_deg = [min, max]"),
         "{warning}"
     );
+    // a range no trial passes: the run's error still names the gate and its key
+    std::fs::write(
+        &lab,
+        format!("{text}\n[plausibility]\nankle_dorsiflexion_deg = [-65.0, -10.0]\n"),
+    )
+    .unwrap();
+    let none = tmp("gate_none");
+    let e = run(&IngestOptions {
+        raw: raw.to_path_buf(),
+        out: none.to_path_buf(),
+        config: IngestConfig::default(),
+        force: false,
+        quiet: true,
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("no trial accepted of 4 (gate ankle_dorsiflexion_deg rejected "),
+        "{e}"
+    );
+    assert!(e.contains("widen its range in lab.toml [plausibility]"), "{e}");
 }

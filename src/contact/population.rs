@@ -96,20 +96,31 @@ impl PopulationFit {
     pub fn interval_notes(&self) -> Vec<String> {
         let n = self.participant_errors.len();
         if self.config.bootstrap.bootstrap_resamples == 0 {
-            return Vec::new();
+            return vec!["no 95 % intervals: bootstrap_resamples = 0".into()];
         }
         let mut notes = Vec::new();
         if n < MIN_PARTICIPANTS {
+            let k = distinct_resamples(n);
             notes.push(format!(
-                "unreliable intervals: the bootstrap resamples {n} participant{}, fewer than {MIN_PARTICIPANTS}; only {} distinct resamples exist, so each 2.5 % tail rests on a few refits",
-                if n == 1 { "" } else { "s" },
-                distinct_resamples(n)
+                "unreliable intervals: the bootstrap resamples {n} participant{}, fewer than {MIN_PARTICIPANTS}; only {k} distinct resample{} exist{}, so each 2.5 % tail rests on a few refits",
+                plural(n as u128),
+                plural(k),
+                if k == 1 { "s" } else { "" }
             ));
         }
         for (f, iv) in self.fits.iter().zip(&self.intervals) {
             notes.extend(outside_notes(f.model, &f.params, f.thickness_factor, iv));
         }
         notes
+    }
+}
+
+/// "s" unless `n` is 1.
+fn plural(n: u128) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
     }
 }
 
@@ -135,7 +146,7 @@ fn outside_notes(model: Model, params: &[f64], kappa: f64, iv: &Intervals) -> Ve
             } else if near(v, lo) || near(v, hi) {
                 Some(format!("{head}lies at an end of its interval {interval}: no resample's refit moved it past that side, so the interval is one-sided"))
             } else if !(lo < v && v < hi) {
-                Some(format!("{head}lies outside its interval {interval}: the resamples' refits are skewed away from the whole cohort's optimum (a percentile interval need not hold the estimate)"))
+                Some(format!("{head}lies outside its interval {interval}: the resamples' refits lie away from the whole cohort's optimum, because their distribution is skewed (a percentile interval need not hold the estimate) or because a refit, started at that optimum, stops at the solver's tolerance elsewhere"))
             } else {
                 None
             }

@@ -124,8 +124,14 @@ pub fn buttocks_rows(fits: &Fits) -> Vec<Vec<String>> {
 
 /// Table 4.1 beside the identified parameters, per model (fits.toml), and the chosen model.
 fn buttocks_section(a: &Analysis) -> String {
-    let Ok(fits) = &a.fit.fits else {
-        return "<p>No buttocks fits (run <code>sts-lab fit-buttocks</code>).</p>\n".into();
+    let fits = match &a.fit.fits {
+        Ok(fits) => fits,
+        Err(e) => {
+            return format!(
+                "<p>No buttocks fits: {} (<code>sts-lab fit-buttocks</code> writes them).</p>\n",
+                escape(&e.to_string())
+            )
+        }
     };
     let synthetic = a.normative.synthetic;
     let mut h = format!(

@@ -131,10 +131,21 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
     };
     if summary.accepted() == 0 {
         let first = summary.outcomes.iter().find_map(|o| o.result.as_ref().err());
+        let gates: String = summary
+            .rejected_per_gate()?
+            .iter()
+            .map(|(g, n)| match g.set_in_lab {
+                true => format!(
+                    "gate {} rejected {n} (if they are normal movement, widen its range in lab.toml [plausibility]); ",
+                    g.quantity
+                ),
+                false => format!("gate {} rejected {n}; ", g.quantity),
+            })
+            .collect();
         return Err(Error::input(
             Location::file(&opts.raw),
             format!(
-                "no trial accepted of {} ({}); the previous outputs are kept",
+                "no trial accepted of {} ({gates}{}); the previous outputs are kept",
                 summary.outcomes.len(),
                 first.map_or("none found".into(), |r| format!("the first rejected: {r}"))
             ),
