@@ -93,7 +93,8 @@ fn sexes(trials: &Path) -> Result<BTreeMap<String, String>> {
 }
 
 /// The trials ingest read and, per plausibility gate that rejected any, how many it rejected
-/// (trials.csv `accepted` and `reject_gate`).
+/// (trials.csv `accepted` and `reject_reason`, whose words name the gate: a trials.csv written
+/// before its `reject_gate` column reads the same).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GateRejections {
     pub trials: usize,
@@ -104,10 +105,12 @@ pub struct GateRejections {
 impl GateRejections {
     /// Read ingest's trials.csv at `trials`.
     pub fn read(trials: &Path) -> Result<GateRejections> {
-        let t = CsvInput::read(trials, &["accepted", "reject_gate"])?;
+        let t = CsvInput::read(trials, &["accepted", "reject_reason"])?;
         let mut per_gate: BTreeMap<String, usize> = BTreeMap::new();
-        for r in (0..t.len()).filter(|&r| t.text(r, 0) == "false" && !t.text(r, 1).is_empty()) {
-            *per_gate.entry(t.text(r, 1).to_string()).or_default() += 1;
+        for r in (0..t.len()).filter(|&r| t.text(r, 0) == "false") {
+            if let Some(gate) = crate::plausibility::rejected_by(t.text(r, 1)) {
+                *per_gate.entry(gate.to_string()).or_default() += 1;
+            }
         }
         Ok(GateRejections {
             trials: t.len(),
@@ -523,6 +526,26 @@ pub fn springs_b2(k: usize) -> Result<Chart> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A trials.csv written before its `reject_gate` column: the gate is read from the reason's
+    /// words, and a rejection by an event rule counts for no gate.
+    #[test]
+    fn the_gate_of_a_rejection_is_read_from_its_reason() {
+        let gate = crate::plausibility::gate("ankle_dorsiflexion_deg").unwrap();
+        let reason = format!("P01_T01_3d.csv at 4.20 s: {}", gate.check(99.0).unwrap_err());
+        let csv = format!(
+            "participant,trial,accepted,reject_reason\nP01,T01,false,\"{reason}\"\nP01,T02,false,event4 not found\nP02,T01,true,\n"
+        );
+        let path = std::env::temp_dir().join(format!("sts_lab_gate_rejections_{}.csv", std::process::id()));
+        std::fs::write(&path, csv).unwrap();
+        let r = GateRejections::read(&path);
+        let _ = std::fs::remove_file(&path);
+        let r = r.unwrap();
+        assert_eq!(
+            (r.trials, r.per_gate),
+            (3, vec![("ankle_dorsiflexion_deg".to_string(), 1)])
+        );
+    }
 
     /// The bins cover −1 s to 0 s inclusive in 10 ms steps.
     #[test]

@@ -139,8 +139,11 @@ fn buttocks_section(a: &Analysis) -> String {
         if synthetic { " (SYNTHETIC cohort)" } else { "" }
     );
     h += &format!(
-        "<p>Fitted on {} trials of {} participants ({} frames); 95 % intervals from {} bootstrap resamples over participants.</p>\n",
-        fits.trials, fits.participants, fits.frames, fits.bootstrap_resamples
+        "<p>Fitted on {} of {} ({} frames); 95 % intervals from {} bootstrap resamples over participants.</p>\n",
+        counted(fits.trials, "trial"),
+        counted(fits.participants, "participant"),
+        fits.frames,
+        fits.bootstrap_resamples
     );
     h += &table(&BUTTOCKS_HEADER, &buttocks_rows(fits));
     if !fits.interval_notes.is_empty() {
@@ -245,6 +248,11 @@ fn events_section(n: &Normative) -> String {
         h += &format!("<p>No cohort events: {}</p>\n", escape(&e.to_string()));
     }
     h
+}
+
+/// `n` and `what`, plural unless `n` is 1 ("1 trial", "3 trials").
+fn counted(n: usize, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
 }
 
 /// The trials each plausibility gate rejected, with the share of the cohort (trials.csv).
