@@ -101,6 +101,23 @@ impl Gate {
         )))
     }
 
+    /// What a user does when this gate rejects normal movement: widen the lab's range of a
+    /// per-trial gate in lab.toml, or check the inputs the rejections name.
+    ///
+    /// ```
+    /// let g = sts_lab::plausibility::gate("ankle_dorsiflexion_deg").unwrap();
+    /// assert_eq!(g.remedy(), "widen its range in lab.toml: [plausibility] ankle_dorsiflexion_deg = [min, max]");
+    /// ```
+    pub fn remedy(&self) -> String {
+        match self.set_in_lab {
+            true => format!(
+                "widen its range in lab.toml: [plausibility] {} = [min, max]",
+                self.quantity
+            ),
+            false => "check the inputs it names".to_string(),
+        }
+    }
+
     /// This gate with a lab's own range, defined in `file`.
     ///
     /// ```

@@ -591,5 +591,8 @@ fn a_gate_that_rejects_many_trials_is_named_with_its_key() {
         e.contains("no trial accepted of 4 (gate ankle_dorsiflexion_deg rejected "),
         "{e}"
     );
-    assert!(e.contains("widen its range in lab.toml [plausibility]"), "{e}");
+    assert!(
+        e.contains("(if they are normal movement, widen its range in lab.toml: [plausibility] ankle_dorsiflexion_deg = [min, max]); "),
+        "{e}"
+    );
 }

@@ -81,17 +81,11 @@ fn gate_lines(s: &IngestSummary) -> Result<String> {
     for (g, n) in s.rejected_per_gate()? {
         out += &format!("  gate {}: {n} of {total} trials rejected\n", g.quantity);
         if n as f64 > GATE_WARNING_SHARE * total as f64 {
-            let fix = match g.set_in_lab {
-                true => format!(
-                    "widen its range in lab.toml: [plausibility] {} = [min, max]",
-                    g.quantity
-                ),
-                false => "check the inputs it names".to_string(),
-            };
             out += &format!(
-                "  warning: the {} gate rejected {n} of {total} trials, more than {:.0} %; a gate is meant to catch data errors, not people: if these trials are normal movement, {fix}\n",
+                "  warning: the {} gate rejected {n} of {total} trials, more than {:.0} %; a gate is meant to catch data errors, not people: if these trials are normal movement, {}\n",
                 g.quantity,
                 100.0 * GATE_WARNING_SHARE,
+                g.remedy()
             );
         }
     }
@@ -134,12 +128,12 @@ pub fn run(opts: &IngestOptions) -> Result<IngestSummary> {
         let gates: String = summary
             .rejected_per_gate()?
             .iter()
-            .map(|(g, n)| match g.set_in_lab {
-                true => format!(
-                    "gate {} rejected {n} (if they are normal movement, widen its range in lab.toml [plausibility]); ",
-                    g.quantity
-                ),
-                false => format!("gate {} rejected {n}; ", g.quantity),
+            .map(|(g, n)| {
+                format!(
+                    "gate {} rejected {n} (if they are normal movement, {}); ",
+                    g.quantity,
+                    g.remedy()
+                )
             })
             .collect();
         return Err(Error::input(
