@@ -409,7 +409,7 @@ fn settings_that_size_work_are_bounded() {
             "bootstrap_resamples = 1000000000000",
             "bootstrap_resamples",
         ),
-        ("max_degree = 8", "max_degree = 1000", "max_degree"),
+        ("max_degree = 10", "max_degree = 1000", "max_degree"),
     ] {
         assert!(default.contains(from), "{from}");
         std::fs::write(dir.join("e.toml"), default.replacen(from, to, 1)).unwrap();

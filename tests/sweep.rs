@@ -190,7 +190,10 @@ fn the_constrained_fallback_rescues_a_stalled_feasibility_stage() {
     let plan = "name = \"low\"\nbase_study = \"chapter4\"\nbase_case = \"chair_46cm\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_female\"]\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.40, 0.42, 0.44]\n";
     std::fs::write(&file, plan).unwrap();
     let a = dir.join("analysis/sweeps/low");
-    ok(&sweep(&file, &a, &[]));
+    // the thesis cubic alone: the history recorded is the reported start's
+    let only_cubic = [("shares", "shares = []"), ("rise_spans_s", "rise_spans_s = []")];
+    let exp = common::experiment_copy(&dir, &only_cubic);
+    ok(&sweep(&file, &a, &["--experiment", exp.to_str().unwrap()]));
     let results = std::fs::read_to_string(a.join("results.csv")).unwrap();
     let rescued = std::fs::read_dir(a.join("cases")).unwrap().filter(|case| {
         let case = case.as_ref().unwrap().path();

@@ -5,4 +5,4 @@ pub mod bezier;
 pub mod path;
 
 pub use bezier::Bezier;
-pub use path::{Path, Window};
+pub use path::{Path, Window, FLOOR_SHARE};

@@ -85,6 +85,32 @@ impl Path {
         }
     }
 
+    /// A motion component of degree `times_s.len() + 1` from `sit` to `stand` whose inner control
+    /// points sit at the increasing `times_s` (s, inside the motion span, each interval at least its
+    /// floor: [`FLOOR_SHARE`]) with the values `interior_values` between the two sitting and the two
+    /// standing points (degree − 3 of them).
+    ///
+    /// ```
+    /// use sts_lab::motion::{Path, Window};
+    /// let w = Window { window_s: 5.0, rest_s: 0.5 };
+    /// let p = Path::through(w, 0.1, 0.3, &[1.0, 2.0, 3.0, 4.0], &[0.1, 0.3]);
+    /// assert_eq!(p.degree(), 5);
+    /// let t = p.times();
+    /// assert!((t[2] - 2.0).abs() < 1e-12 && (t[3] - 3.0).abs() < 1e-12);
+    /// ```
+    pub fn through(window: Window, sit: f64, stand: f64, times_s: &[f64], interior_values: &[f64]) -> Path {
+        let (a, b) = window.motion_span();
+        let ends: Vec<f64> = std::iter::once(a).chain(times_s.iter().copied()).chain([b]).collect();
+        let d: Vec<f64> = ends.windows(2).map(|w| w[1] - w[0]).collect();
+        Path {
+            window,
+            sit,
+            stand,
+            time_logits: logits(&d, b - a),
+            interior_values: interior_values.to_vec(),
+        }
+    }
+
     /// Degree of the motion component.
     pub fn degree(&self) -> usize {
         self.time_logits.len()

@@ -4,7 +4,9 @@
 //! 4.3.2 and 5.3.1.
 
 use super::controls::{initial_controls, Controls};
-use super::routine::{predict, Prediction, RoutineSettings};
+use super::routine::{Prediction, RoutineSettings};
+use super::search::{distinct_optima, search_portfolio, Optimum, StartOutcome, StartPoint, StartRecord};
+use super::termination::Termination;
 use super::{Evaluation, PredictModel};
 use crate::check::Check;
 use crate::error::{Error, Result};
@@ -34,6 +36,10 @@ pub struct CaseResult {
     pub torque_cost_lower_than: Option<String>,
     /// With muscles: the forces at every sample (eq 5.9's where solvable, flag) and the geometry.
     pub muscles: Option<(Vec<super::muscle_forces::SampleForces>, super::muscle_forces::Geometry)>,
+    /// The search's distinct local optima (cheapest first) and every start's outcome; empty when
+    /// the case was rebuilt from its record.
+    pub optima: Vec<Optimum>,
+    pub starts: Vec<StartRecord>,
 }
 
 impl CaseResult {
@@ -193,13 +199,56 @@ pub fn case_problem(
 }
 
 /// Predict one case of `study` with the buttocks `b` and the routine `settings` (the study's
-/// departures applied), with its events, checks and, with muscles, forces and geometry.
+/// departures applied) by its portfolio of starts ([`super::search`]), with its events, checks
+/// and, with muscles, forces and geometry.
 pub fn run_case(study: &Study, case: &Case, b: &Buttocks, settings: &RoutineSettings) -> Result<CaseResult> {
-    let (model, settings, initial) = case_problem(study, case, b, settings)?;
+    run_case_from(study, case, b, settings, Vec::new())
+}
+
+/// [`run_case`] with the `extra` starts after the portfolio's own (a sweep's neighbours' optima).
+pub fn run_case_from(
+    study: &Study,
+    case: &Case,
+    b: &Buttocks,
+    settings: &RoutineSettings,
+    extra: Vec<StartPoint>,
+) -> Result<CaseResult> {
+    let (model, settings, _) = case_problem(study, case, b, settings)?;
+    let window = crate::data::prediction_window()?;
     let t = Instant::now();
-    let prediction = predict(&model, &initial, &settings);
+    let mut found = search_portfolio(&model, window, &settings, extra);
     let solve_time_s = t.elapsed().as_secs_f64();
-    assess(study, case, model, initial, prediction, solve_time_s)
+    let optima = distinct_optima(&found, settings.relative_cost_tolerance)
+        .into_iter()
+        .map(|(k, members)| optimum(&model, &found.starts[k], members.len(), window.rest_s))
+        .collect();
+    let starts = found.starts.iter().map(|s| s.record()).collect();
+    let k = found.reported();
+    let reported = &mut found.starts[k];
+    let prediction = reported
+        .prediction
+        .take()
+        .ok_or_else(|| Error::Bug("the reported start has no prediction".into()))?;
+    let initial = reported.controls.clone();
+    let mut r = assess(study, case, model, initial, prediction, solve_time_s)?;
+    (r.optima, r.starts) = (optima, starts);
+    Ok(r)
+}
+
+/// The summary entry of the optimum `s` reached (by `starts` starts in all).
+fn optimum(model: &PredictModel, s: &StartOutcome, starts: usize, rest_s: f64) -> Optimum {
+    let p = s.prediction.as_ref();
+    let e = p.map(|p| &p.evaluation);
+    let last = p.and_then(|p| p.history.last());
+    Optimum {
+        cost: e.map_or(f64::NAN, |e| e.cost),
+        cost_torque: e.map_or(f64::NAN, |e| e.cost_torque),
+        duration_s: e.and_then(|e| duration_s(&predicted_events(model, e, rest_s))),
+        termination: last.map_or(Termination::Failed, |r| r.outcome.termination),
+        kkt_residual: last.map_or(f64::NAN, |r| r.outcome.kkt_residual),
+        start: s.origin.to_string(),
+        starts,
+    }
 }
 
 /// A case's result from its model, initial paths and prediction: the predicted events, the checks and, with
@@ -241,6 +290,8 @@ pub(crate) fn assess(
         peaks_lower_than: study.peaks_lower_than.clone(),
         torque_cost_lower_than: study.torque_cost_lower_than.clone(),
         muscles,
+        optima: Vec::new(),
+        starts: Vec::new(),
     })
 }
 

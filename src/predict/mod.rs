@@ -11,6 +11,7 @@ pub mod model;
 pub mod muscle_forces;
 pub mod record;
 pub mod routine;
+pub mod search;
 pub mod study;
 pub mod summary;
 pub mod termination;

@@ -174,6 +174,9 @@ pub struct RoutineSettings {
     /// The full stage's solver (a departure: set in a study's `[departures]`, not here).
     #[serde(skip)]
     pub solver: Solver,
+    /// The portfolio of starts of every case (`[predict.search]`).
+    #[serde(default)]
+    pub search: super::search::SearchSettings,
 }
 
 /// The highest Bézier degree a routine may raise its paths to: each degree adds a control point
@@ -222,7 +225,8 @@ impl RoutineSettings {
         ok(
             (0.0..0.02).contains(&self.feasibility_muscle_margin),
             "feasibility_muscle_margin",
-        )
+        )?;
+        self.search.check()
     }
 }
 
@@ -528,17 +532,56 @@ fn optimise_degree(
 /// zero cost_error; `feasible` is false (and the controls are the feasibility stage's best) when no
 /// such motion was found.
 pub fn predict(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Prediction {
+    let start = feasible_start(model, initial, s);
+    descend(model, start, s)
+}
+
+/// The feasibility stage from `initial` (with muscles, then section 5.2.3's second problem): the
+/// first motion with zero cost_error, or `initial` when none was found, with the stages' history.
+pub struct Start {
+    pub controls: Controls,
+    pub evaluation: Evaluation,
+    pub history: Vec<StageReport>,
+    /// Whether the motion has zero cost_error.
+    pub feasible: bool,
+}
+
+/// The feasibility stage of [`predict`] from `initial`.
+pub fn feasible_start(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Start {
     let mut history = Vec::new();
-    let Some(start) = feasibility(model, initial, s, &mut history).map(|f| muscle_feasible(model, f, s, &mut history))
-    else {
-        return Prediction {
+    match feasibility(model, initial, s, &mut history).map(|f| muscle_feasible(model, f, s, &mut history)) {
+        Some(f) => Start {
+            controls: f.controls,
+            evaluation: f.evaluation,
+            history,
+            feasible: true,
+        },
+        None => Start {
             evaluation: evaluate(model, &initial.paths),
             controls: initial.clone(),
             history,
             feasible: false,
+        },
+    }
+}
+
+/// The degree-elevation loop of [`predict`] from a feasible `start` (an infeasible one is returned
+/// as it is).
+pub fn descend(model: &PredictModel, start: Start, s: &RoutineSettings) -> Prediction {
+    let Start {
+        mut controls,
+        evaluation: mut best,
+        mut history,
+        feasible,
+    } = start;
+    if !feasible {
+        return Prediction {
+            evaluation: best,
+            controls,
+            history,
+            feasible,
         };
-    };
-    let (mut controls, mut best) = (start.controls, start.evaluation);
+    }
     let mut flat = 0;
     loop {
         let before = best.cost;
@@ -588,6 +631,7 @@ mod tests {
             feasibility_reach_margin_m: 1e-4,
             feasibility_muscle_margin: 1e-3,
             solver: Solver::default(),
+            search: Default::default(),
         }
     }
 

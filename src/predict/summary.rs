@@ -4,6 +4,7 @@
 
 use super::case::CaseResult;
 use super::routine::{RoutineSettings, StageReport};
+use super::search::{Optimum, StartRecord};
 use super::PredictModel;
 use crate::anatomy::Segment;
 use crate::check::Check;
@@ -39,7 +40,14 @@ pub struct Summary {
     pub departures: BTreeMap<String, String>,
     #[serde(default)]
     pub check: Vec<Check>,
-    /// Every stage the routine ran, in order.
+    /// Every distinct local optimum the case's search found, cheapest first (the first is the
+    /// reported motion).
+    #[serde(default, rename = "optimum")]
+    pub optima: Vec<Optimum>,
+    /// Every start of the case's portfolio and what became of it, in portfolio order.
+    #[serde(default, rename = "start")]
+    pub starts: Vec<StartRecord>,
+    /// Every stage the routine ran from the reported start, in order.
     #[serde(default)]
     pub history: Vec<StageReport>,
     pub model: ModelParameters,
@@ -150,6 +158,8 @@ impl Summary {
             events,
             departures: departures.all().clone(),
             check: r.checks.clone(),
+            optima: r.optima.clone(),
+            starts: r.starts.clone(),
             history: p.history.clone(),
             model: ModelParameters::new(m, b),
             routine: settings.clone(),

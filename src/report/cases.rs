@@ -784,6 +784,8 @@ mod tests {
             },
             departures: Default::default(),
             check: vec![],
+            optima: vec![],
+            starts: vec![],
             history: vec![],
             model: ModelParameters {
                 mass_kg: 0.0,

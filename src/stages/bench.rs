@@ -475,16 +475,17 @@ fn predict_evaluation() -> Result<BenchResult> {
     })
 }
 
-/// The whole routine (feasibility stage and degree-elevation loop, the default experiment's
-/// `[predict]` settings) on the case of study `name`, in a pool of `threads` (one: the torque-driven
-/// issue's one-core figure; `None`: every core, the muscle-driven issue's wall-time figure); items
-/// are the whole-motion evaluations of its stages.
+/// The case of study `name` as `sts-lab predict` searches it (every start of the default
+/// experiment's `[predict.search]` portfolio through the feasibility stage and the degree loop), in
+/// a pool of `threads` (one core, or `None`: every core); items are the whole-motion evaluations of
+/// every start's stages.
 fn predict_case(name: &str, threads: Option<usize>) -> Result<BenchResult> {
     let (model, settings, initial) = study_case(name)?;
     timed_prediction(name, (&model, &initial, &settings), threads)
 }
 
-/// One prediction of `label`'s case, timed in a pool of `threads` (`None`: every core).
+/// One search of `label`'s case (the portfolio of `settings` on the window of the initial
+/// controls), timed in a pool of `threads` (`None`: every core).
 fn timed_prediction(
     label: &str,
     (model, initial, settings): (
@@ -498,20 +499,33 @@ fn timed_prediction(
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Bug(format!("thread pool: {e}")))?;
+    let window = initial.paths[0].window;
     let t = Instant::now();
-    let p = pool.install(|| crate::predict::routine::predict(model, initial, settings));
+    let found = pool.install(|| crate::predict::search::search_portfolio(model, window, settings, Vec::new()));
     let seconds = t.elapsed().as_secs_f64();
+    let p = found.starts[found.reported()]
+        .prediction
+        .as_ref()
+        .ok_or_else(|| Error::Bug("the reported start has no prediction".into()))?;
     let degree = p.controls.paths[0].degree();
+    let evaluations: usize = found
+        .starts
+        .iter()
+        .filter_map(|s| s.prediction.as_ref())
+        .flat_map(|p| p.history.iter().map(|r| r.evaluations))
+        .sum();
     let cores = threads.map_or(format!("{} cores", pool.current_num_threads()), |n| {
         format!("{n} core(s)")
     });
     Ok(BenchResult {
         name: format!(
-            "predict: {label} case on {cores}, degree {degree}, cost {:.0}, feasible {}",
-            p.evaluation.cost, p.feasible
+            "predict: {label} case with its {} starts on {cores}, degree {degree}, cost {:.0}, feasible {}",
+            found.starts.len(),
+            p.evaluation.cost,
+            p.feasible
         ),
         seconds,
-        items: p.history.iter().map(|r| r.evaluations).sum(),
+        items: evaluations,
         bytes: 0,
     })
 }
@@ -633,7 +647,7 @@ fn fitted_cohort(dir: &Path, seed: u64, quiet: bool) -> Result<std::path::PathBu
 }
 
 /// The scaling runs: (time samples over the window, highest degree).
-const SCALING: [(usize, usize); 5] = [(251, 8), (501, 8), (1001, 8), (501, 6), (501, 10)];
+const SCALING: [(usize, usize); 5] = [(251, 10), (501, 10), (1001, 10), (501, 8), (501, 12)];
 
 /// How the Chapter 4 case (Table 4.1's buttocks, every core) grows with the number of time
 /// samples (the model's step: the window over samples − 1) and with the highest degree of the

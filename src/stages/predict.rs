@@ -336,6 +336,7 @@ pub fn report(results: &[CaseResult]) -> String {
             peak[2],
             r.solve_time_s
         );
+        out += &search_line(r);
         r.checks.iter().for_each(|c| out += &c.line());
         if let Some((_, g)) = &r.muscles {
             out += &format!("      {}\n", g.lengths_line);
@@ -347,6 +348,28 @@ pub fn report(results: &[CaseResult]) -> String {
         cross.iter().for_each(|c| out += &c.line());
     }
     out
+}
+
+/// The case's search in one line: its starts, its distinct optima and where the reported one
+/// came from, with the next cheapest beside it.
+fn search_line(r: &CaseResult) -> String {
+    if r.starts.is_empty() {
+        return String::new(); // rebuilt from its record
+    }
+    let feasible = r.starts.iter().filter(|s| s.feasible).count();
+    let mut line = format!(
+        "      search: {} starts ({feasible} feasible), {} distinct optima",
+        r.starts.len(),
+        r.optima.len()
+    );
+    if let Some(best) = r.optima.first() {
+        line += &format!("; best from {}", best.start);
+    }
+    if let Some(next) = r.optima.get(1) {
+        let d = next.duration_s.map_or("no duration".into(), |d| format!("{d:.2} s"));
+        line += &format!("; next {:.1} ({d}, from {})", next.cost, next.start);
+    }
+    line + "\n"
 }
 
 #[cfg(test)]
