@@ -214,3 +214,71 @@ fn the_constrained_fallback_rescues_a_stalled_feasibility_stage() {
     });
     assert!(rescued.count() >= 1, "{results}");
 }
+
+/// Continuation on the reference female's 42, 44 and 46 cm chairs (Chapter 4, Table 4.1's
+/// buttocks): against the same sweep without continuation, no case costs more, at least one costs
+/// less, and that one's summary names the neighbour whose optimum it started from; the passes are
+/// recorded, and a rerun reuses every case and makes no pass.
+#[test]
+fn continuation_starts_cases_from_their_neighbours() {
+    let dir = fresh_dir("sweep", "continuation");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("three.toml");
+    let plan = "name = \"three\"\nbase_study = \"chapter4\"\nbase_case = \"chair_46cm\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_female\"]\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.42, 0.44, 0.46]\n";
+    std::fs::write(&file, plan).unwrap();
+    let without = dir.join("without");
+    let exp = common::experiment_copy(&dir, &[("continuation_passes", "continuation_passes = 0")]);
+    ok(&sweep(&file, &without, &["--experiment", exp.to_str().unwrap()]));
+    let with = dir.join("with");
+    let printed = ok(&sweep(&file, &with, &[]));
+    assert!(printed.contains("continuation pass 1: "), "{printed}");
+    let costs = |a: &std::path::Path| -> Vec<(String, f64)> {
+        let text = std::fs::read_to_string(a.join("results.csv")).unwrap();
+        let rows: Vec<Vec<String>> = text.lines().map(|l| l.split(',').map(String::from).collect()).collect();
+        let at = |name: &str| rows[0].iter().position(|c| c == name).unwrap();
+        let (case, cost) = (at("case"), at("cost_n2m2s"));
+        rows[1..]
+            .iter()
+            .map(|r| (r[case].clone(), r[cost].parse().unwrap()))
+            .collect()
+    };
+    let (plain, continued) = (costs(&without), costs(&with));
+    assert!(
+        plain.iter().zip(&continued).all(|(p, c)| c.1 <= p.1),
+        "{plain:?} {continued:?}"
+    );
+    let (name, _) = plain
+        .iter()
+        .zip(&continued)
+        .find(|(p, c)| c.1 < p.1)
+        .map(|(_, c)| c)
+        .unwrap();
+    let summary: toml::Table = std::fs::read_to_string(with.join("cases").join(name).join("summary.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let best = summary["optimum"][0]["start"].as_str().unwrap();
+    assert!(
+        best.starts_with("optimum of subject-reference_female_chair_height_m-0p4"),
+        "{name}: {best}"
+    );
+    let record: toml::Table = std::fs::read_to_string(with.join("continuation.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let passes = record["passes"].as_array().unwrap();
+    assert!(
+        passes
+            .iter()
+            .flat_map(|p| p.as_array().unwrap())
+            .any(|n| n.as_str() == Some(name)),
+        "{passes:?}"
+    );
+    let results = std::fs::read_to_string(with.join("results.csv")).unwrap();
+    let again = ok(&sweep(&file, &with, &[]));
+    assert!(
+        again.contains("3 of 3 cases handled (3 reused)") && !again.contains("continuation pass"),
+        "{again}"
+    );
+    assert_eq!(std::fs::read_to_string(with.join("results.csv")).unwrap(), results);
+}

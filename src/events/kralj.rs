@@ -76,6 +76,11 @@ pub struct Rules {
     /// predicted motion starts every force changing at its first moving sample, so there event1
     /// is the sample after event0 (the F_Y rate already above its threshold).
     pub simultaneous_onsets: bool,
+    /// A predicted motion's seat-off: the analog sample at which the model's seat force first
+    /// vanishes (exact contact loss). When given, event2 is that sample instead of eq 2.3's maximum
+    /// of F_X, which stands in for contact loss in a recording, where the seat force is not
+    /// measured.
+    pub contact_loss: Option<usize>,
 }
 
 impl Default for Rules {
@@ -90,6 +95,7 @@ impl Default for Rules {
             event5_band: 0.01,
             seat_off: SeatOff::Applied,
             simultaneous_onsets: false,
+            contact_loss: None,
         }
     }
 }
@@ -261,11 +267,16 @@ pub fn detect(s: &KraljSignals, rules: &Rules, def: Definition) -> Result<TrialE
         true => e0 + 1,
         false => onset(e0 + 1, last, e1_holds, "event1")?,
     };
-    let e2 = rules.seat_off.index(s.fx_n, first, last); // eq 2.3
+    let (e2, seat_off) = match rules.contact_loss {
+        Some(k) => (k, "contact loss".to_string()),
+        None => (
+            rules.seat_off.index(s.fx_n, first, last),
+            format!("max F_X {}", rules.seat_off.key()),
+        ), // eq 2.3
+    };
     if e2 <= e1 {
         return Err(Error::rejected(format!(
-            "events out of order: seat-off (event2, max F_X {}) at {:.3} s is not after event1 at {:.3} s",
-            rules.seat_off.key(),
+            "events out of order: seat-off (event2, {seat_off}) at {:.3} s is not after event1 at {:.3} s",
             t(e2),
             t(e1)
         )));
@@ -512,6 +523,29 @@ mod tests {
             "{e:?}"
         );
         assert!((e[2] - 4.5).abs() <= 1e-9, "{e:?}");
+    }
+
+    /// A predicted motion's contact loss is its seat-off: event2 at 4.8 s instead of F_X's maximum
+    /// at 4.5 s, event3 still F_Y's steepest fall after it (5.25 s, worked in [`synthetic`]); a
+    /// contact loss before event1 is out of order and says it was the contact loss.
+    #[test]
+    fn a_predicted_motion_leaves_the_seat_at_its_contact_loss() {
+        let (fx, fy, mz, knee) = synthetic(5.0);
+        let s = signals(&fx, &fy, &mz, &knee);
+        let at = |k: usize| Rules {
+            contact_loss: Some(k),
+            ..Rules::default()
+        };
+        let plain = detect(&s, &Rules::default(), Definition::Modified).unwrap().times_s;
+        let e = detect(&s, &at(4800), Definition::Modified).unwrap().times_s;
+        assert!(
+            (plain[2] - 4.5).abs() < 1e-9 && (e[2] - 4.8).abs() < 1e-9,
+            "{plain:?} {e:?}"
+        );
+        assert!((e[3] - 5.25).abs() <= 1e-3, "{e:?}");
+        assert_eq!((e[0], e[1], e[4], e[5]), (plain[0], plain[1], plain[4], plain[5]));
+        let early = detect(&s, &at(2100), Definition::Modified).unwrap_err().to_string();
+        assert!(early.contains("seat-off (event2, contact loss) at 2.100 s"), "{early}");
     }
 
     #[test]

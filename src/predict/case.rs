@@ -5,7 +5,9 @@
 
 use super::controls::{initial_controls, Controls};
 use super::routine::{Prediction, RoutineSettings};
-use super::search::{distinct_optima, search_portfolio, Optimum, StartOutcome, StartPoint, StartRecord};
+use super::search::{
+    distinct_optima, search, search_portfolio, Optimum, Origin, Search, StartOutcome, StartPoint, StartRecord,
+};
 use super::termination::Termination;
 use super::{Evaluation, PredictModel};
 use crate::check::Check;
@@ -78,8 +80,9 @@ pub fn feet_reaction(m: &PredictModel, s: &crate::predict::Sample) -> [f64; 4] {
 }
 
 /// The modified Kralj events of a prediction: the feet reaction and knee angle at the model's
-/// step, the event rules of docs/data-contract.md with the edges and the standing window shortened to the 0.5 s quiet
-/// components of the prediction window.
+/// step, the event rules of docs/data-contract.md with the edges and the standing window shortened
+/// to the 0.5 s quiet components of the prediction window, and seat-off (event2) at the model's
+/// exact contact loss, the first sample without seat force ([`Evaluation::seat_off`]).
 fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> Result<[f64; 6]> {
     let feet: Vec<[f64; 4]> = e.samples.iter().map(|s| feet_reaction(m, s)).collect();
     let col = |i: usize| feet.iter().map(|r| r[i]).collect::<Vec<f64>>();
@@ -91,6 +94,7 @@ fn predicted_events(m: &PredictModel, e: &Evaluation, rest_s: f64) -> Result<[f6
         edge_s: rest_s / 2.0,
         standing_window_s: rest_s,
         simultaneous_onsets: true,
+        contact_loss: e.samples.iter().position(|s| s.seat_force_n[1] == 0.0),
         ..Rules::default()
     };
     detect(&signals, &rules, Definition::Modified).map(|ev| ev.times_s)
@@ -216,11 +220,86 @@ pub fn run_case_from(
     let (model, settings, _) = case_problem(study, case, b, settings)?;
     let window = crate::data::prediction_window()?;
     let t = Instant::now();
-    let mut found = search_portfolio(&model, window, &settings, extra);
+    let found = search_portfolio(&model, window, &settings, extra);
     let solve_time_s = t.elapsed().as_secs_f64();
-    let optima = distinct_optima(&found, settings.relative_cost_tolerance)
+    searched(
+        study,
+        case,
+        model,
+        found,
+        (window.rest_s, settings.relative_cost_tolerance),
+        solve_time_s,
+    )
+}
+
+/// Another case's optimum to start from: its name, its model and its controls.
+pub struct Neighbour<'a> {
+    pub name: &'a str,
+    pub model: &'a PredictModel,
+    pub controls: &'a Controls,
+}
+
+/// Continue a case of `study` (buttocks `b`, routine `settings`) from the optima of `neighbours`
+/// (a sweep's continuation): each neighbour's controls carried over with the same parameters (the
+/// sitting hip keeps its share of the tissue compressed on this case's chair), every one searched
+/// to the end. The case's result when the cheapest feasible motion found costs less than
+/// `previous_cost` (N² m² s) by more than the routine's relative tolerance, or when the case had no
+/// feasible motion (`None`); its optima and starts are those of these starts alone.
+pub fn continue_case(
+    (study, case, b): (&Study, &Case, &Buttocks),
+    settings: &RoutineSettings,
+    neighbours: &[Neighbour],
+    previous_cost: Option<f64>,
+) -> Result<Option<CaseResult>> {
+    let (model, settings, _) = case_problem(study, case, b, settings)?;
+    let window = crate::data::prediction_window()?;
+    let starts: Vec<StartPoint> = neighbours
+        .iter()
+        .map(|n| StartPoint {
+            origin: Origin::Neighbour(n.name.to_string()),
+            controls: n.controls.with_params(&n.controls.params(n.model), &model),
+        })
+        .collect();
+    let t = Instant::now();
+    let keep = starts.len();
+    let found = search(&model, starts, &settings, keep);
+    let solve_time_s = t.elapsed().as_secs_f64();
+    let Some(k) = found.best else {
+        return Ok(None);
+    };
+    let cost = found.starts[k]
+        .prediction
+        .as_ref()
+        .map_or(f64::INFINITY, |p| p.evaluation.cost);
+    let better = previous_cost.is_none_or(|c| c - cost > settings.relative_cost_tolerance * c.abs());
+    if !better {
+        return Ok(None);
+    }
+    searched(
+        study,
+        case,
+        model,
+        found,
+        (window.rest_s, settings.relative_cost_tolerance),
+        solve_time_s,
+    )
+    .map(Some)
+}
+
+/// A case's result from its search `found` on `model`: the reported start's prediction assessed,
+/// with the distinct optima (one within `relative_tolerance`; events in the window whose quiet
+/// parts last `rest_s`, s) and every start's record.
+fn searched(
+    study: &Study,
+    case: &Case,
+    model: PredictModel,
+    mut found: Search,
+    (rest_s, relative_tolerance): (f64, f64),
+    solve_time_s: f64,
+) -> Result<CaseResult> {
+    let optima = distinct_optima(&found, relative_tolerance)
         .into_iter()
-        .map(|(k, members)| optimum(&model, &found.starts[k], members.len(), window.rest_s))
+        .map(|(k, members)| optimum(&model, &found.starts[k], members.len(), rest_s))
         .collect();
     let starts = found.starts.iter().map(|s| s.record()).collect();
     let k = found.reported();

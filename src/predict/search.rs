@@ -14,9 +14,9 @@ use crate::motion::{Path, Window, FLOOR_SHARE};
 use crate::numeric::bisect;
 use rayon::prelude::*;
 
-/// `[predict.search]`: the portfolio of starts of every case.
+/// `[predict.search]`: the portfolio of starts of every case; a key left out takes the default.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct SearchSettings {
     /// Further cubic starts: section 3.2's cubic with its two intermediate points at these shares
     /// (0-1, increasing) of the motion span.
@@ -27,7 +27,13 @@ pub struct SearchSettings {
     /// At most this many feasible starts, the cheapest after the feasibility stage (ties in the
     /// order of the starts), go on to the degree loop.
     pub keep: usize,
+    /// In a sweep, at most this many passes in which every case is also started from the optima
+    /// of its neighbours along each numeric axis (0: none); the passes stop when no case improves.
+    pub continuation_passes: usize,
 }
+
+/// Most continuation passes a sweep may ask for.
+pub const MAX_PASSES: usize = 20;
 
 impl Default for SearchSettings {
     /// The portfolio of the embedded experiments/default.toml.
@@ -36,6 +42,7 @@ impl Default for SearchSettings {
             shares: vec![[0.6, 0.9]],
             rise_spans_s: vec![1.5],
             keep: 3,
+            continuation_passes: 4,
         }
     }
 }
@@ -69,7 +76,8 @@ impl SearchSettings {
             1 + self.shares.len() + self.rise_spans_s.len() <= MAX_STARTS,
             "search.shares",
         )?;
-        ok(self.keep >= 1, "search.keep")
+        ok(self.keep >= 1, "search.keep")?;
+        ok(self.continuation_passes <= MAX_PASSES, "search.continuation_passes")
     }
 }
 
@@ -302,6 +310,21 @@ pub struct Optimum {
     pub start: String,
     /// How many starts reached it.
     pub starts: usize,
+}
+
+/// The optima of `a` and `b` as one list, cheapest first: entries whose costs differ by less than
+/// `relative_tolerance` of the cheaper are one optimum (the cheaper entry, its start counts summed).
+pub fn merged_optima(a: Vec<Optimum>, b: Vec<Optimum>, relative_tolerance: f64) -> Vec<Optimum> {
+    let mut all: Vec<Optimum> = a.into_iter().chain(b).collect();
+    all.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+    let mut out: Vec<Optimum> = Vec::new();
+    for o in all {
+        match out.last_mut() {
+            Some(first) if o.cost - first.cost <= relative_tolerance * first.cost.abs() => first.starts += o.starts,
+            _ => out.push(o),
+        }
+    }
+    out
 }
 
 /// What became of one start, as `summary.toml` lists it.

@@ -2,6 +2,7 @@
 
 pub mod all;
 pub mod bench;
+mod continuation;
 pub mod departures;
 pub mod export;
 pub mod fit_buttocks;

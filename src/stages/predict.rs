@@ -357,10 +357,13 @@ fn search_line(r: &CaseResult) -> String {
         return String::new(); // rebuilt from its record
     }
     let feasible = r.starts.iter().filter(|s| s.feasible).count();
+    let optima = match r.optima.len() {
+        1 => "1 distinct optimum".to_string(),
+        n => format!("{n} distinct optima"),
+    };
     let mut line = format!(
-        "      search: {} starts ({feasible} feasible), {} distinct optima",
-        r.starts.len(),
-        r.optima.len()
+        "      search: {} starts ({feasible} feasible), {optima}",
+        r.starts.len()
     );
     if let Some(best) = r.optima.first() {
         line += &format!("; best from {}", best.start);

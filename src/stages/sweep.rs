@@ -68,6 +68,9 @@ pub struct SweepSummary {
     /// The results table, when every case has its row.
     pub table: Option<PathBuf>,
     pub missing: Vec<String>,
+    /// The continuation passes this run made (none when the cases were as a finished
+    /// continuation left them): per pass the cases it improved.
+    pub continued: Vec<Vec<String>>,
     /// Wall time of this run, s.
     pub wall_time_s: f64,
 }
@@ -79,7 +82,7 @@ const IDENTITY: &str = "identity.txt";
 const TIMING: &str = "timing.csv";
 /// Every file of a finished case with its SHA-256, written last: a case whose files no longer
 /// match it was changed after it ran, and runs again.
-const MANIFEST: &str = "manifest.txt";
+pub(super) const MANIFEST: &str = "manifest.txt";
 
 /// What a case's folder holds for the planned case.
 enum Found {
@@ -107,7 +110,7 @@ fn finished(dir: &Path, c: &PlannedCase) -> Found {
 
 /// A case's own small text file (identity, row, manifest, timing): a regular file of at most
 /// [`crate::io::text::MAX_SETTINGS_BYTES`].
-fn small_file(path: &Path) -> Result<String> {
+pub(super) fn small_file(path: &Path) -> Result<String> {
     let bytes = crate::io::text::read_input(path, crate::io::text::MAX_SETTINGS_BYTES)?;
     crate::io::text::decode(bytes, path)
 }
@@ -137,16 +140,30 @@ fn manifest_of(dir: &Path) -> Result<String> {
 }
 
 /// Predict one case into `dir` (replaced whole): its outputs, then its identity and row.
-fn run_one(
+fn run_one(sweep: &Sweep, c: &PlannedCase, dir: &Path, writing: &Writing, force: bool) -> Result<Result<()>> {
+    let started = std::time::Instant::now();
+    let result = run_case(&c.study, &c.study.cases[0], &c.buttocks, writing.settings);
+    write_one(sweep, c, dir, (result, started), writing, force)
+}
+
+/// What writing a case needs besides its result: the routine settings it ran with, the cohort its
+/// row compares with and the experiment file its provenance names.
+pub(super) struct Writing<'a> {
+    pub settings: &'a RoutineSettings,
+    pub normative: &'a crate::validation::Normative,
+    pub experiment: &'a Path,
+}
+
+/// Write the case `c`'s `result` (timed from `started`) into `dir` (replaced whole): its outputs,
+/// then its identity, row, timing and manifest; whether it rose.
+pub(super) fn write_one(
     sweep: &Sweep,
     c: &PlannedCase,
     dir: &Path,
-    settings: &RoutineSettings,
-    normative: &crate::validation::Normative,
-    experiment: &Path,
+    (result, started): (Result<crate::predict::case::CaseResult>, std::time::Instant),
+    w: &Writing,
     force: bool,
 ) -> Result<Result<()>> {
-    let started = std::time::Instant::now();
     // the sweep's folder was claimed clear of its inputs ([`claim`]); a case folder is replaced
     // when it holds the marker, as every output folder
     let out = crate::io::OutputDir::begin(
@@ -156,12 +173,10 @@ fn run_one(
             replace_unmarked: force,
         },
     )?;
-    let case = &c.study.cases[0];
-    let result = run_case(&c.study, case, &c.buttocks, settings);
     let outcome = match &result {
         Ok(r) => {
-            predict::write_case(out.path(), &c.study, &c.buttocks, r, settings, experiment)?;
-            case_outcome(r, normative)
+            predict::write_case(out.path(), &c.study, &c.buttocks, r, w.settings, w.experiment)?;
+            case_outcome(r, w.normative)
         }
         Err(e) => Err(e.clone()),
     };
@@ -246,14 +261,20 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         handled: Vec::new(),
         table: None,
         missing: Vec::new(),
+        continued: Vec::new(),
         wall_time_s: 0.0,
     };
     if opts.dry_run {
         return Ok(summary);
     }
     claim(opts, &sweep, &out)?;
+    let normative = crate::validation::normative(&opts.ingest)?;
+    let writing = Writing {
+        settings: &settings,
+        normative: &normative,
+        experiment: &loaded.source,
+    };
     if !opts.merge {
-        let normative = crate::validation::normative(&opts.ingest)?;
         let (k, n) = opts.shard.unwrap_or((1, 1));
         let mine = crate::sweep::plan::slice(&summary.cases, k, n);
         let progress = Progress::new(mine.len() as u64, "sweep", opts.quiet);
@@ -271,8 +292,7 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
                             Found::Changed => "ran again (its folder had changed since it ran)",
                             _ => "ran",
                         };
-                        run_one(&sweep, c, &dir, &settings, &normative, &loaded.source, opts.force)
-                            .map(|rose| (c.name.clone(), how, rose))
+                        run_one(&sweep, c, &dir, &writing, opts.force).map(|rose| (c.name.clone(), how, rose))
                     }
                 };
                 progress.finished(&c.name, !matches!(r, Ok((_, _, Ok(())))));
@@ -284,6 +304,17 @@ pub fn run(opts: &SweepOptions) -> Result<SweepSummary> {
         if opts.shard.is_some() {
             return Ok(summary);
         }
+    }
+    if table(&cases_dir, &summary.cases).is_ok() {
+        let continued = super::continuation::continue_sweep(&sweep, &summary.cases, &out, &writing, opts.quiet)?;
+        for (name, rose) in continued.rises {
+            match summary.handled.iter_mut().find(|h| h.0 == name) {
+                Some(h) => (h.1, h.2) = ("continued", rose),
+                None => summary.handled.push((name, "continued", rose)),
+            }
+        }
+        summary.continued = continued.passes;
+        summary.wall_time_s = started.elapsed().as_secs_f64();
     }
     match table(&cases_dir, &summary.cases) {
         Ok((csv, timings)) => {
@@ -375,6 +406,18 @@ pub fn report(s: &SweepSummary, dry_run: bool) -> String {
         s.handled.len() - rose,
         why_not_counts(&s.handled)
     );
+    for (k, improved) in s.continued.iter().enumerate() {
+        out += &format!(
+            "sweep {}: continuation pass {}: {} cases improved from their neighbours' optima{}\n",
+            s.name,
+            k + 1,
+            improved.len(),
+            match improved.is_empty() {
+                true => String::new(),
+                false => format!(" ({})", improved.join(", ")),
+            }
+        );
+    }
     match (&s.table, s.missing.first()) {
         (Some(t), _) => out += &format!("sweep {}: results {}\n", s.name, t.display()),
         (None, Some(m)) => {

@@ -317,6 +317,69 @@ impl Sweep {
     }
 }
 
+impl Sweep {
+    /// Per case of [`Sweep::cases`], the cases next to it along each numeric axis: the nearest
+    /// lower and higher value of that axis with every other axis' value the same (of a zipped
+    /// sweep, whose axes move together, the cases before and after it when every axis is numeric).
+    ///
+    /// ```
+    /// let s = sts_lab::sweep::Sweep::parse(
+    ///     "name = \"s\"\nbase_study = \"chapter4\"\n[[axis]]\nparameter = \"subject\"\nvalues = [\"reference_female\", \"reference_male\"]\n[[axis]]\nparameter = \"chair_height_m\"\nvalues = [0.46, 0.42, 0.50]\n",
+    ///     std::path::Path::new("s.toml"),
+    /// ).unwrap();
+    /// let n = s.neighbours();
+    /// assert_eq!(n[0], vec![1, 2]);      // 46 cm: 42 and 50 cm, same subject
+    /// assert_eq!(n[4], vec![3]);         // the male's 42 cm: 46 cm only
+    /// ```
+    pub fn neighbours(&self) -> Vec<Vec<usize>> {
+        let numeric = |a: &Axis| a.values.iter().all(|v| matches!(v, Value::Number(_)));
+        let n = self.count();
+        if self.combine == Combine::Zip {
+            let all = self.axes.iter().all(numeric);
+            return (0..n)
+                .map(|i| match all {
+                    true => [i.checked_sub(1), (i + 1 < n).then_some(i + 1)]
+                        .into_iter()
+                        .flatten()
+                        .collect(),
+                    false => Vec::new(),
+                })
+                .collect();
+        }
+        let strides: Vec<usize> = (0..self.axes.len())
+            .map(|a| self.axes[a + 1..].iter().map(|x| x.values.len()).product())
+            .collect();
+        (0..n)
+            .map(|i| {
+                let mut out = Vec::new();
+                for (a, axis) in self.axes.iter().enumerate().filter(|(_, a)| numeric(a)) {
+                    let here = (i / strides[a]) % axis.values.len();
+                    for other in nearest(&axis.values, here) {
+                        out.push(i - here * strides[a] + other * strides[a]);
+                    }
+                }
+                out
+            })
+            .collect()
+    }
+}
+
+/// Indices of the nearest lower and the nearest higher number of `values` than the `k`-th (either
+/// may be missing), lower first.
+fn nearest(values: &[Value], k: usize) -> Vec<usize> {
+    let x = |i: usize| match values[i] {
+        Value::Number(x) => x,
+        Value::Text(_) => f64::NAN,
+    };
+    let below = (0..values.len())
+        .filter(|&i| x(i) < x(k))
+        .max_by(|&i, &j| x(i).total_cmp(&x(j)));
+    let above = (0..values.len())
+        .filter(|&i| x(i) > x(k))
+        .min_by(|&i, &j| x(i).total_cmp(&x(j)));
+    below.into_iter().chain(above).collect()
+}
+
 /// A case's name from its values: `chair_height_m-0p46_stiffness_scale-2` (a safe folder name).
 ///
 /// ```
