@@ -299,7 +299,7 @@ fn searched(
 ) -> Result<CaseResult> {
     let optima = distinct_optima(&found, relative_tolerance)
         .into_iter()
-        .map(|(k, members)| optimum(&model, &found.starts[k], members.len(), rest_s))
+        .map(|(k, members)| optimum(&model, (&found.starts[k], found.solvable[k]), members.len(), rest_s))
         .collect();
     let starts = found.starts.iter().map(|s| s.record()).collect();
     let k = found.reported();
@@ -314,8 +314,9 @@ fn searched(
     Ok(r)
 }
 
-/// The summary entry of the optimum `s` reached (by `starts` starts in all).
-fn optimum(model: &PredictModel, s: &StartOutcome, starts: usize, rest_s: f64) -> Optimum {
+/// The summary entry of the optimum `s` reached (by `starts` starts in all; `solvable`: eq 5.9
+/// has a solution at every sample of it).
+fn optimum(model: &PredictModel, (s, solvable): (&StartOutcome, bool), starts: usize, rest_s: f64) -> Optimum {
     let p = s.prediction.as_ref();
     let e = p.map(|p| &p.evaluation);
     let last = p.and_then(|p| p.history.last());
@@ -327,6 +328,7 @@ fn optimum(model: &PredictModel, s: &StartOutcome, starts: usize, rest_s: f64) -
         kkt_residual: last.map_or(f64::NAN, |r| r.outcome.kkt_residual),
         start: s.origin.to_string(),
         starts,
+        muscle_feasible: solvable,
     }
 }
 

@@ -582,12 +582,23 @@ pub fn descend(model: &PredictModel, start: Start, s: &RoutineSettings) -> Predi
             feasible,
         };
     }
+    // with muscles, a motion whose eq 5.9 has a solution at every sample is only ever replaced by
+    // another such motion (section 5.2.3: the prediction stays biomechanically feasible): a
+    // degree's motion without one goes through the muscles stage first
+    let solvable = muscles_solvable(model, &best);
     let mut flat = 0;
     loop {
         let before = best.cost;
-        let solved = optimise_degree(model, (&controls, best.cost), s, &mut history);
+        let solved = optimise_degree(model, (&controls, best.cost), s, &mut history).map(|f| {
+            if solvable {
+                muscle_feasible(model, f, s, &mut history)
+            } else {
+                f
+            }
+        });
         let found_one = solved.is_some();
-        if let Some(found) = solved.filter(|f| f.evaluation.cost < best.cost) {
+        let keeps = |f: &Found| f.evaluation.cost < best.cost && (!solvable || muscles_solvable(model, &f.evaluation));
+        if let Some(found) = solved.filter(keeps) {
             (controls, best) = (found.controls, found.evaluation);
         }
         // converged when successive degrees gain less than the tolerance `settle_degrees` times in

@@ -7,7 +7,7 @@
 //! starts, with every distinct local optimum beside it.
 
 use super::controls::{initial_controls, Controls};
-use super::routine::{descend, feasible_start, Prediction, RoutineSettings};
+use super::routine::{descend, feasible_start, muscles_solvable, Prediction, RoutineSettings};
 use super::termination::Termination;
 use super::PredictModel;
 use crate::motion::{Path, Window, FLOOR_SHARE};
@@ -204,10 +204,14 @@ pub struct Search {
     /// Index into `starts` of the cheapest prediction (ties: the earlier start); `None` when no
     /// start was feasible.
     pub best: Option<usize>,
+    /// Per start, whether its prediction's eq 5.9 has a solution at every sample (true without
+    /// muscles; false without a prediction).
+    pub solvable: Vec<bool>,
 }
 
 /// Run the portfolio `starts` on `model`: the feasibility stage from every start, then the degree
-/// loop from the `keep` cheapest feasible ones. Starts run in parallel; each is deterministic, so
+/// loop from the `keep` cheapest feasible ones; the best is the cheapest feasible prediction, with
+/// muscles the cheapest whose eq 5.9 has a solution at every sample when any has. Starts run in parallel; each is deterministic, so
 /// the search does not depend on the thread count.
 pub fn search(model: &PredictModel, starts: Vec<StartPoint>, s: &RoutineSettings, keep: usize) -> Search {
     let feasible: Vec<_> = starts
@@ -229,11 +233,18 @@ pub fn search(model: &PredictModel, starts: Vec<StartPoint>, s: &RoutineSettings
         .enumerate()
         .map(|(k, f)| (order.contains(&k) || !f.feasible).then(|| descend(model, f, s)))
         .collect();
+    // with muscles, a motion whose eq 5.9 has a solution at every sample comes before any other
+    let solvable: Vec<bool> = predictions
+        .iter()
+        .map(|p| p.as_ref().is_some_and(|p| muscles_solvable(model, &p.evaluation)))
+        .collect();
     let best = (0..predictions.len())
         .filter(|&k| predictions[k].as_ref().is_some_and(|p| p.feasible))
         .min_by(|&i, &j| {
-            cost_of(&predictions[i])
-                .total_cmp(&cost_of(&predictions[j]))
+            let cost = |k: usize| cost_of(&predictions[k]);
+            solvable[j]
+                .cmp(&solvable[i])
+                .then(cost(i).total_cmp(&cost(j)))
                 .then(i.cmp(&j))
         });
     let starts = starts
@@ -248,7 +259,7 @@ pub fn search(model: &PredictModel, starts: Vec<StartPoint>, s: &RoutineSettings
             prediction: pred.take(),
         })
         .collect();
-    Search { starts, best }
+    Search { starts, best, solvable }
 }
 
 impl Search {
@@ -269,7 +280,8 @@ fn cost_of(p: &Option<Prediction>) -> f64 {
     p.as_ref().map_or(f64::INFINITY, |p| p.evaluation.cost)
 }
 
-/// The distinct local optima of a search, cheapest first: predictions whose costs differ by less
+/// The distinct local optima of a search, cheapest first (with muscles, those whose eq 5.9 has a
+/// solution at every sample first): predictions whose costs differ by less
 /// than `relative_tolerance` (the routine's own [`RoutineSettings::relative_cost_tolerance`]) of
 /// the cheaper are one optimum, named by the first start (in cost order) that reached it. Each as
 /// the index into `starts` of that start and the indices of every start that reached it.
@@ -278,11 +290,20 @@ pub fn distinct_optima(search: &Search, relative_tolerance: f64) -> Vec<(usize, 
         .filter(|&k| search.starts[k].prediction.as_ref().is_some_and(|p| p.feasible))
         .collect();
     let cost = |k: usize| cost_of(&search.starts[k].prediction);
-    found.sort_by(|&i, &j| cost(i).total_cmp(&cost(j)).then(i.cmp(&j)));
+    let solvable = |k: usize| search.solvable.get(k).copied().unwrap_or(false);
+    found.sort_by(|&i, &j| {
+        solvable(j)
+            .cmp(&solvable(i))
+            .then(cost(i).total_cmp(&cost(j)))
+            .then(i.cmp(&j))
+    });
     let mut out: Vec<(usize, Vec<usize>)> = Vec::new();
     for k in found {
         match out.last_mut() {
-            Some((first, members)) if cost(k) - cost(*first) <= relative_tolerance * cost(*first).abs() => {
+            Some((first, members))
+                if solvable(k) == solvable(*first)
+                    && cost(k) - cost(*first) <= relative_tolerance * cost(*first).abs() =>
+            {
                 members.push(k)
             }
             _ => out.push((k, vec![k])),
@@ -310,17 +331,33 @@ pub struct Optimum {
     pub start: String,
     /// How many starts reached it.
     pub starts: usize,
+    /// With muscles: whether eq 5.9 has a solution at every sample of it (written only when not).
+    #[serde(default = "yes", skip_serializing_if = "Clone::clone")]
+    pub muscle_feasible: bool,
 }
 
-/// The optima of `a` and `b` as one list, cheapest first: entries whose costs differ by less than
+fn yes() -> bool {
+    true
+}
+
+/// The optima of `a` and `b` as one list, cheapest first (muscle-feasible ones first): entries whose costs differ by less than
 /// `relative_tolerance` of the cheaper are one optimum (the cheaper entry, its start counts summed).
 pub fn merged_optima(a: Vec<Optimum>, b: Vec<Optimum>, relative_tolerance: f64) -> Vec<Optimum> {
     let mut all: Vec<Optimum> = a.into_iter().chain(b).collect();
-    all.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+    all.sort_by(|x, y| {
+        y.muscle_feasible
+            .cmp(&x.muscle_feasible)
+            .then(x.cost.total_cmp(&y.cost))
+    });
     let mut out: Vec<Optimum> = Vec::new();
     for o in all {
         match out.last_mut() {
-            Some(first) if o.cost - first.cost <= relative_tolerance * first.cost.abs() => first.starts += o.starts,
+            Some(first)
+                if o.muscle_feasible == first.muscle_feasible
+                    && o.cost - first.cost <= relative_tolerance * first.cost.abs() =>
+            {
+                first.starts += o.starts
+            }
             _ => out.push(o),
         }
     }
@@ -463,6 +500,7 @@ mod tests {
                 outcome(p(1000.0)),
             ],
             best: Some(1),
+            solvable: vec![true; 5],
         };
         assert_eq!(distinct_optima(&search, 1e-3), vec![(1, vec![1, 4, 0]), (3, vec![3])]);
     }
