@@ -222,14 +222,7 @@ pub fn run_case_from(
     let t = Instant::now();
     let found = search_portfolio(&model, window, &settings, extra);
     let solve_time_s = t.elapsed().as_secs_f64();
-    searched(
-        study,
-        case,
-        model,
-        found,
-        (window.rest_s, settings.relative_cost_tolerance),
-        solve_time_s,
-    )
+    searched((study, case), model, found, &settings, solve_time_s)
 }
 
 /// Another case's optimum to start from: its name, its model and its controls.
@@ -252,7 +245,6 @@ pub fn continue_case(
     previous_cost: Option<f64>,
 ) -> Result<Option<CaseResult>> {
     let (model, settings, _) = case_problem(study, case, b, settings)?;
-    let window = crate::data::prediction_window()?;
     let starts: Vec<StartPoint> = neighbours
         .iter()
         .map(|n| StartPoint {
@@ -275,28 +267,21 @@ pub fn continue_case(
     if !better {
         return Ok(None);
     }
-    searched(
-        study,
-        case,
-        model,
-        found,
-        (window.rest_s, settings.relative_cost_tolerance),
-        solve_time_s,
-    )
-    .map(Some)
+    searched((study, case), model, found, &settings, solve_time_s).map(Some)
 }
 
-/// A case's result from its search `found` on `model`: the reported start's prediction assessed,
-/// with the distinct optima (one within `relative_tolerance`; events in the window whose quiet
-/// parts last `rest_s`, s) and every start's record.
+/// A case's result from its search `found` on `model` with the routine `settings`: the reported
+/// start's prediction assessed, with the distinct optima (one within the routine's relative
+/// tolerance) and every start's record.
 fn searched(
-    study: &Study,
-    case: &Case,
+    (study, case): (&Study, &Case),
     model: PredictModel,
     mut found: Search,
-    (rest_s, relative_tolerance): (f64, f64),
+    settings: &RoutineSettings,
     solve_time_s: f64,
 ) -> Result<CaseResult> {
+    let rest_s = crate::data::prediction_window()?.rest_s;
+    let relative_tolerance = settings.relative_cost_tolerance;
     let optima = distinct_optima(&found, relative_tolerance)
         .into_iter()
         .map(|(k, members)| optimum(&model, (&found.starts[k], found.solvable[k]), members.len(), rest_s))

@@ -377,6 +377,10 @@ pub struct StartRecord {
     /// The cost after the degree loop, N² m² s (when it went on to it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cost: Option<f64>,
+    /// Its cost_error (eq 3.14) then, N² m² s: zero unless the solver trades errors for torque
+    /// (`[departures] solver = "weighted_sum"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_error: Option<f64>,
     /// Why the last stage it ran stopped.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub termination: Option<Termination>,
@@ -391,6 +395,7 @@ impl StartOutcome {
             feasible: self.feasible,
             feasible_cost: self.feasible.then_some(self.feasible_cost),
             cost: p.filter(|p| p.feasible).map(|p| p.evaluation.cost),
+            cost_error: p.filter(|p| p.feasible).map(|p| p.evaluation.cost_error),
             termination: p.and_then(|p| p.history.last()).map(|r| r.outcome.termination),
         }
     }
