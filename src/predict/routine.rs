@@ -453,10 +453,16 @@ fn constrained_feasibility(
 /// solution of eq 5.9 at every sample: the constrained stage minimising the muscles' moment
 /// mismatch of eq 5.12 (w_m ∫ ‖Jᵀ F − Q‖² dt) subject to zero errors. `start` itself when it
 /// already has one, when there are no muscles, or when the stage finds none (the degree loop goes on
-/// from the feasible motion; the outputs say at which samples eq 5.9 has no solution).
-fn muscle_feasible(model: &PredictModel, start: Found, s: &RoutineSettings, history: &mut Vec<StageReport>) -> Found {
+/// from the feasible motion; the outputs say at which samples eq 5.9 has no solution); with whether
+/// the motion returned has a solution of eq 5.9 at every sample (true without muscles).
+fn muscle_feasible(
+    model: &PredictModel,
+    start: Found,
+    s: &RoutineSettings,
+    history: &mut Vec<StageReport>,
+) -> (Found, bool) {
     if model.muscles.is_none() || muscles_solvable(model, &start.evaluation) {
-        return start;
+        return (start, true);
     }
     let tight = tight_model(model, s);
     let numerics = (s.tolerance, s.max_evaluations);
@@ -474,9 +480,9 @@ fn muscle_feasible(model: &PredictModel, start: Found, s: &RoutineSettings, hist
     let run = (rep.evaluations, rep.outcome);
     let found = logged(model, (Stage::Muscles, found), run, history);
     if found.feasible() && (reached || muscles_solvable(model, &found.evaluation)) {
-        found
+        (found, true)
     } else {
-        start
+        (start, false)
     }
 }
 
@@ -549,7 +555,7 @@ pub struct Start {
 /// The feasibility stage of [`predict`] from `initial`.
 pub fn feasible_start(model: &PredictModel, initial: &Controls, s: &RoutineSettings) -> Start {
     let mut history = Vec::new();
-    match feasibility(model, initial, s, &mut history).map(|f| muscle_feasible(model, f, s, &mut history)) {
+    match feasibility(model, initial, s, &mut history).map(|f| muscle_feasible(model, f, s, &mut history).0) {
         Some(f) => Start {
             controls: f.controls,
             evaluation: f.evaluation,
@@ -589,16 +595,13 @@ pub fn descend(model: &PredictModel, start: Start, s: &RoutineSettings) -> Predi
     let mut flat = 0;
     loop {
         let before = best.cost;
-        let solved = optimise_degree(model, (&controls, best.cost), s, &mut history).map(|f| {
-            if solvable {
-                muscle_feasible(model, f, s, &mut history)
-            } else {
-                f
-            }
+        let solved = optimise_degree(model, (&controls, best.cost), s, &mut history).map(|f| match solvable {
+            true => muscle_feasible(model, f, s, &mut history),
+            false => (f, false),
         });
         let found_one = solved.is_some();
-        let keeps = |f: &Found| f.evaluation.cost < best.cost && (!solvable || muscles_solvable(model, &f.evaluation));
-        if let Some(found) = solved.filter(keeps) {
+        let keeps = |(f, ok): &(Found, bool)| f.evaluation.cost < best.cost && (!solvable || *ok);
+        if let Some((found, _)) = solved.filter(keeps) {
             (controls, best) = (found.controls, found.evaluation);
         }
         // converged when successive degrees gain less than the tolerance `settle_degrees` times in
