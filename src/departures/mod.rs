@@ -334,7 +334,8 @@ pub fn markdown() -> Result<String> {
          - `results.csv` and `results.parquet`: one row per run (`departure`, `alternative`, `reran`), the\n\
            fitted model and parameters (`fit.*`), and per case `<study>.<case>.*`: `rose` and `why_not`,\n\
            `cost_torque_n2m2s`, `cost_error_n2m2s`, `cost_n2m2s`, `duration_s`, `interval1_s` to\n\
-           `interval5_s`, `peak_<joint>_nm`, `capacity_ratio_<joint>` (peak active moment over the muscles'\n\
+           `interval5_s`, `peak_<joint>_nm`, `peak_trunk_flexion_deg` (the HAT's largest forward inclination),\n\
+           `capacity_ratio_<joint>` (peak active moment over the muscles'\n\
            capacity), `rmse_<joint>_deg` against the run's cohort, for Chapter 5 `top_muscles`, then\n\
            `solver_status` and `evaluations` (`rose` as in [sweeps](sweeps.md));\n\
          - `changes.csv`: per run and numeric output the default's value, the run's, the change and the\n\

@@ -9,12 +9,13 @@ use crate::plot::{Chart, Series};
 use std::path::{Path, PathBuf};
 
 /// The outputs charted against the axes: (column, label with unit).
-const OUTPUTS: [(&str, &str); 8] = [
+const OUTPUTS: [(&str, &str); 9] = [
     ("cost_torque_n2m2s", "cost_torque (N² m² s)"),
     ("duration_s", "duration event0-event5 (s)"),
     ("peak_ankle_nm", "peak active ankle moment (N m)"),
     ("peak_knee_nm", "peak active knee moment (N m)"),
     ("peak_hip_nm", "peak active hip moment (N m)"),
+    ("peak_trunk_flexion_deg", "peak trunk flexion (deg)"),
     ("capacity_ratio_ankle", "peak ankle moment / muscles' capacity"),
     ("capacity_ratio_knee", "peak knee moment / muscles' capacity"),
     ("capacity_ratio_hip", "peak hip moment / muscles' capacity"),

@@ -101,6 +101,8 @@ pub struct CaseOutcome {
     pub events_s: Option<[f64; 6]>,
     /// Peak |active moment| per joint (ankle, knee, hip), N m per leg.
     pub peak_active_nm: [f64; 3],
+    /// Peak forward inclination of the HAT from the vertical over the window, deg.
+    pub peak_trunk_flexion_deg: f64,
     /// Joint-angle RMSE against the run's cohort (ankle, knee, hip), deg.
     pub rmse_deg: Option<[f64; 3]>,
     /// Chapter 5: the three most loaded muscles (mean F/F_max event0-event5), most loaded first.
@@ -148,6 +150,7 @@ pub(crate) fn case_cells(p: &str, o: Option<&CaseOutcome>, out: &mut Vec<(String
     for (j, joint) in JOINTS.iter().enumerate() {
         out.push(n(&format!("peak_{joint}_nm"), o.map(|c| c.peak_active_nm[j])));
     }
+    out.push(n("peak_trunk_flexion_deg", o.map(|c| c.peak_trunk_flexion_deg)));
     for (j, joint) in JOINTS.iter().enumerate() {
         out.push(n(&format!("capacity_ratio_{joint}"), o.map(|c| c.capacity_ratio[j])));
     }
@@ -360,6 +363,11 @@ pub fn case_outcome(r: &CaseResult, normative: &crate::validation::Normative) ->
         cost: e.cost,
         events_s: r.events.as_ref().ok().copied(),
         peak_active_nm: r.peak_active_nm(),
+        peak_trunk_flexion_deg: e
+            .samples
+            .iter()
+            .map(|s| s.state.phi[2].to_degrees())
+            .fold(f64::NEG_INFINITY, f64::max),
         rmse_deg: v.rmse_deg.ok(),
         top_muscles,
         capacity_ratio: v.capacity_ratio,
@@ -385,6 +393,7 @@ mod tests {
             cost,
             events_s: Some([0.5, 0.7, 1.0, 1.2, 1.5, 0.5 + duration]),
             peak_active_nm: [10.0, 70.0, 40.0],
+            peak_trunk_flexion_deg: 35.0,
             rmse_deg: Some([3.0, 5.0, 7.0]),
             top_muscles: vec![],
             capacity_ratio: [0.2, 0.6, 0.4],
