@@ -238,15 +238,8 @@ pub fn search(model: &PredictModel, starts: Vec<StartPoint>, s: &RoutineSettings
         .iter()
         .map(|p| p.as_ref().is_some_and(|p| muscles_solvable(model, &p.evaluation)))
         .collect();
-    let best = (0..predictions.len())
-        .filter(|&k| predictions[k].as_ref().is_some_and(|p| p.feasible))
-        .min_by(|&i, &j| {
-            let cost = |k: usize| cost_of(&predictions[k]);
-            solvable[j]
-                .cmp(&solvable[i])
-                .then(cost(i).total_cmp(&cost(j)))
-                .then(i.cmp(&j))
-        });
+    let refs: Vec<Option<&Prediction>> = predictions.iter().map(Option::as_ref).collect();
+    let best = ranked(&refs, &solvable).first().copied();
     let starts = starts
         .into_iter()
         .zip(costs)
@@ -276,8 +269,24 @@ pub fn search_portfolio(model: &PredictModel, window: Window, s: &RoutineSetting
     search(model, portfolio(model, window, &s.search, extra), s, s.search.keep)
 }
 
-fn cost_of(p: &Option<Prediction>) -> f64 {
+fn cost_of(p: Option<&Prediction>) -> f64 {
     p.as_ref().map_or(f64::INFINITY, |p| p.evaluation.cost)
+}
+
+/// The indices of the feasible `predictions`, best first: those whose eq 5.9 has a solution at
+/// every sample (`solvable`) before the others, then by cost, ties in start order.
+fn ranked(predictions: &[Option<&Prediction>], solvable: &[bool]) -> Vec<usize> {
+    let mut found: Vec<usize> = (0..predictions.len())
+        .filter(|&k| predictions[k].as_ref().is_some_and(|p| p.feasible))
+        .collect();
+    let cost = |k: usize| cost_of(predictions[k]);
+    found.sort_by(|&i, &j| {
+        solvable[j]
+            .cmp(&solvable[i])
+            .then(cost(i).total_cmp(&cost(j)))
+            .then(i.cmp(&j))
+    });
+    found
 }
 
 /// The distinct local optima of a search, cheapest first (with muscles, those whose eq 5.9 has a
@@ -286,19 +295,11 @@ fn cost_of(p: &Option<Prediction>) -> f64 {
 /// the cheaper are one optimum, named by the first start (in cost order) that reached it. Each as
 /// the index into `starts` of that start and the indices of every start that reached it.
 pub fn distinct_optima(search: &Search, relative_tolerance: f64) -> Vec<(usize, Vec<usize>)> {
-    let mut found: Vec<usize> = (0..search.starts.len())
-        .filter(|&k| search.starts[k].prediction.as_ref().is_some_and(|p| p.feasible))
-        .collect();
-    let cost = |k: usize| cost_of(&search.starts[k].prediction);
-    let solvable = |k: usize| search.solvable.get(k).copied().unwrap_or(false);
-    found.sort_by(|&i, &j| {
-        solvable(j)
-            .cmp(&solvable(i))
-            .then(cost(i).total_cmp(&cost(j)))
-            .then(i.cmp(&j))
-    });
+    let predictions: Vec<Option<&Prediction>> = search.starts.iter().map(|s| s.prediction.as_ref()).collect();
+    let cost = |k: usize| cost_of(predictions[k]);
+    let solvable = |k: usize| search.solvable[k];
     let mut out: Vec<(usize, Vec<usize>)> = Vec::new();
-    for k in found {
+    for k in ranked(&predictions, &search.solvable) {
         match out.last_mut() {
             Some((first, members))
                 if solvable(k) == solvable(*first)
